@@ -1,0 +1,38 @@
+# tdsim make targets. Every target builds .venv from nothing if needed.
+PY ?= python3.11
+VENV := .venv
+BIN := $(VENV)/bin
+STAMP := $(VENV)/.installed
+
+.PHONY: venv demo test lint bench paper paper-quick clean
+
+venv: $(STAMP)
+
+$(STAMP): pyproject.toml
+	@command -v $(PY) >/dev/null 2>&1 || { echo "error: $(PY) not found (tdsim needs Python >= 3.11; set PY=...)"; exit 2; }
+	$(PY) -m venv $(VENV)
+	$(BIN)/python -m pip install --quiet --upgrade pip
+	$(BIN)/python -m pip install --quiet -e '.[dev,dask]'
+	@touch $(STAMP)
+
+demo: venv
+	$(BIN)/tdsim run scenarios/quickstart.yaml
+
+test: venv
+	$(BIN)/python -m pytest
+
+lint: venv
+	$(BIN)/ruff check tdsim tests benchmarks
+	$(BIN)/mypy
+
+bench: venv
+	$(BIN)/python benchmarks/bench_solver.py
+
+paper: venv
+	$(BIN)/tdsim paper --out results/paper
+
+paper-quick: venv
+	$(BIN)/tdsim paper --out results/paper-quick --quick
+
+clean:
+	rm -rf $(VENV) build *.egg-info

@@ -1,0 +1,704 @@
+"""Exact engagement solver: when and where the defender starts a full-information phase.
+
+Given the defender's position and an intruder in its radial run, find the
+earliest delay tau at which the defender can stand on the intruder's
+engagement surface (Eq. 4), so that the Apollonius circle is tangent to the
+target and the capture happens on the capture circle.
+
+The paper's Eq. (8) asks only that the surface point be within straight-line
+reach, ``|x_A(tau) + rho_A u(theta_e) - x_D| <= tau``. It ignores that the
+straight path may cross the intruder's sensing disc first, which starts the
+full-information phase early, from a different configuration. This module
+solves the sensing-safe problem in the intruder's co-moving frame, where the
+disc stands still and the defender's relative velocity ranges over the unit
+disc centred at nu u(theta_A):
+
+* a straight relative leg q0 -> q1 has the closed-form minimum time of
+  `geometry.relative_leg_time` and is safe iff it reaches the disc from outside
+  (q0 . q1 >= rho_A^2);
+* otherwise the fastest way is a tangent leg and a slide along the circle, an
+  *infimum* (the arc is on the sensing boundary). The executed plan replaces the
+  arc by a circumscribed polygon of straight relative legs just outside the
+  disc (vertices on a fixed grid of ``detour_sides`` directions, inradius
+  rho_A (1 + ``detour_margin``)). Straight relative legs are straight ground legs
+  at constant velocity, so every later sensing check stays a quadratic root.
+
+A surface point p(tau) is feasible iff the minimum safe time to reach it is
+<= tau (the defender may always arrive later by flying the same legs slower).
+The earliest feasible point is found by `rootfind.first_nonnegative`
+(Lipschitz-certified, Brent-polished), never by a grid. Where the
+unconstrained Eq. (8) optimum is already safe it is returned exactly.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from functools import lru_cache
+
+import numpy as np
+
+from tdsim import geometry as geo
+from tdsim.geometry import Point
+from tdsim.params import GameParams
+from tdsim.rootfind import PieceFn, first_nonnegative
+
+TWO_PI = 2.0 * math.pi
+
+
+@dataclass(frozen=True, slots=True)
+class PlannerConfig:
+    """How detours are executed.
+
+    detour_sides: directions of the polygon grid around the sensing disc (even, >= 16).
+    detour_margin: relative clearance of the polygon's edges outside the disc.
+    """
+
+    detour_sides: int = 256
+    detour_margin: float = 1e-6
+
+    def __post_init__(self) -> None:
+        if self.detour_sides < 16 or self.detour_sides % 2:
+            raise ValueError(f"detour_sides={self.detour_sides!r}: must be an even integer >= 16")
+        if not 0.0 < self.detour_margin < 1e-2:
+            raise ValueError(f"detour_margin={self.detour_margin!r}: must satisfy 0 < margin < 1e-2")
+
+
+DEFAULT_PLANNER = PlannerConfig()
+
+
+@dataclass(frozen=True, slots=True)
+class Leg:
+    """Constant-velocity ground leg from (x0, y0) at time t0 to (x1, y1) at t1."""
+
+    t0: float
+    t1: float
+    x0: float
+    y0: float
+    x1: float
+    y1: float
+
+    @property
+    def velocity(self) -> Point:
+        dt = self.t1 - self.t0
+        if dt <= 0.0:
+            return (0.0, 0.0)
+        return ((self.x1 - self.x0) / dt, (self.y1 - self.y0) / dt)
+
+    def position(self, t: float) -> Point:
+        """Position at time t (clamped to the leg)."""
+        dt = self.t1 - self.t0
+        if dt <= 0.0:
+            return (self.x1, self.y1)
+        s = min(1.0, max(0.0, (t - self.t0) / dt))
+        return (self.x0 + s * (self.x1 - self.x0), self.y0 + s * (self.y1 - self.y0))
+
+    def shifted(self, dt: float) -> Leg:
+        return Leg(self.t0 + dt, self.t1 + dt, self.x0, self.y0, self.x1, self.y1)
+
+
+@dataclass(frozen=True, slots=True)
+class Engagement:
+    """A planned engagement; times are relative to the moment of planning.
+
+    tau: delay until the full-information phase starts (the plan's end).
+    point: defender's engagement position; intruder_point: the intruder's then.
+    capture_point, capture_duration: outcome of that configuration (Eq. 10).
+    legs: the defender's motion plan, constant-velocity ground legs from 0 to tau.
+    phi: signed engagement offset; method: 'straight', 'detour-ccw', 'detour-cw',
+    'contact' (already in contact) or 'wait' (go, then hold still).
+    rule: 'earliest', 'eq8', 'first-intruder' or 'min-total'.
+    sensing_safe: the plan keeps the defender outside the intruder's sensing disc
+    until tau (always True for 'earliest'; checked for the others).
+    tau_infimum: the tangent-and-arc infimum of the same problem (nan if not asked).
+    outcome: the contact outcome the configuration gives ('capture' on the surface).
+    """
+
+    tau: float
+    point: Point
+    intruder_point: Point
+    capture_point: Point
+    capture_duration: float
+    legs: tuple[Leg, ...]
+    phi: float
+    method: str
+    rule: str
+    sensing_safe: bool
+    tau_infimum: float
+    outcome: str
+
+    @property
+    def capture_time(self) -> float:
+        """tau + capture duration: when the capture happens, relative to planning."""
+        return self.tau + self.capture_duration
+
+
+# --------------------------------------------------------------------------------------
+# the frame of one problem
+# --------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True, slots=True)
+class _Frame:
+    r_a: float
+    cos_t: float
+    sin_t: float
+    q0: Point  # defender relative to intruder, intruder-aligned axes
+    x_a: Point
+    x_d: Point
+
+    def to_ground_offset(self, q: Point) -> Point:
+        return (self.cos_t * q[0] - self.sin_t * q[1], self.sin_t * q[0] + self.cos_t * q[1])
+
+
+def _frame(defender_xy: Point, intruder_xy: Point) -> _Frame:
+    r_a = math.hypot(*intruder_xy)
+    if r_a == 0.0:
+        raise ValueError("intruder at the target centre has no radial direction")
+    c, s = intruder_xy[0] / r_a, intruder_xy[1] / r_a
+    dx, dy = defender_xy[0] - intruder_xy[0], defender_xy[1] - intruder_xy[1]
+    q0 = (c * dx + s * dy, -s * dx + c * dy)
+    return _Frame(r_a, c, s, q0, (float(intruder_xy[0]), float(intruder_xy[1])), (float(defender_xy[0]), float(defender_xy[1])))
+
+
+# --------------------------------------------------------------------------------------
+# polygon grid around the disc (cached per (rho_A, nu, sides, margin))
+# --------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class _Polygon:
+    n: int
+    step: float
+    a: float
+    a_s: float
+    rho_v: float
+    vx: np.ndarray
+    vy: np.ndarray
+    prefix: np.ndarray  # prefix sums of ccw edge times over 3n edges
+
+    def vertex(self, k: int) -> Point:
+        i = k % self.n
+        return (float(self.vx[i]), float(self.vy[i]))
+
+    def cum(self, j: int, k: int) -> float:
+        """Time along the polygon edges from vertex j to vertex k >= j (ccw, unwrapped)."""
+        if k <= j:
+            return 0.0
+        b = j % self.n
+        return float(self.prefix[b + (k - j)] - self.prefix[b])
+
+
+@lru_cache(maxsize=64)
+def _polygon(a: float, nu: float, n: int, margin: float) -> _Polygon:
+    step = TWO_PI / n
+    a_s = a * (1.0 + margin)
+    rho_v = a_s / math.cos(step / 2.0)
+    ang = np.arange(n) * step
+    vx, vy = rho_v * np.cos(ang), rho_v * np.sin(ang)
+    ex = np.roll(vx, -1) - vx
+    ey = np.roll(vy, -1) - vy
+    edge = geo.relative_leg_time_array(ex, ey, nu)
+    prefix = np.concatenate([[0.0], np.cumsum(np.tile(edge, 3))])
+    return _Polygon(n, step, a, a_s, rho_v, vx, vy, prefix)
+
+
+def _segment_clearance(p: Point, q: Point) -> float:
+    """Minimum distance from the origin to the segment p-q."""
+    dx, dy = q[0] - p[0], q[1] - p[1]
+    d2 = dx * dx + dy * dy
+    if d2 == 0.0:
+        return math.hypot(*p)
+    s = min(1.0, max(0.0, -(p[0] * dx + p[1] * dy) / d2))
+    return math.hypot(p[0] + s * dx, p[1] + s * dy)
+
+
+def _first_vertex(poly: _Polygon, q0: Point) -> int | None:
+    """The polygon vertex the ccw detour flies to first (the polygon's tangent vertex from q0)."""
+    rho0 = math.hypot(*q0)
+    psi0 = math.atan2(q0[1], q0[0])
+    omega_s = math.acos(min(1.0, poly.a_s / rho0))
+    j = round((psi0 + omega_s) / poly.step)
+    for jj in (j, j - 1, j - 2, j - 3):
+        if _segment_clearance(q0, poly.vertex(jj)) > poly.a:
+            return jj
+    return None
+
+
+# --------------------------------------------------------------------------------------
+# one branch of the surface: feasibility functions and their pieces
+# --------------------------------------------------------------------------------------
+
+
+def _lipschitz(params: GameParams) -> float:
+    """Lipschitz bound in phi of tau(phi) - T(phi) for every reach time T used here."""
+    a, be, ga, nu = params.sensing_radius, params.beta, params.gamma, params.speed_ratio
+    k = params.target_radius + ga * a
+    qmin = math.sqrt(k * k - (be * a) ** 2)
+    return (be * a / nu) * (1.0 + be * a / qmin) + a / (1.0 - nu)
+
+
+def _intervals_visible(psi0: float, omega: float, lo: float, hi: float) -> tuple[list[tuple[float, float]], list[tuple[float, float]]]:
+    """Split [lo, hi] into the parts inside / outside the arc |psi - psi0| <= omega (mod 2 pi)."""
+    vis: list[tuple[float, float]] = []
+    for s in (-TWO_PI, 0.0, TWO_PI):
+        a0, a1 = max(lo, psi0 - omega + s), min(hi, psi0 + omega + s)
+        if a0 <= a1:
+            vis.append((a0, a1))
+    vis.sort()
+    rest: list[tuple[float, float]] = []
+    cur = lo
+    for a0, a1 in vis:
+        if a0 > cur:
+            rest.append((cur, a0))
+        cur = max(cur, a1)
+    if cur < hi:
+        rest.append((cur, hi))
+    return vis, rest
+
+
+def _never(x: np.ndarray, _pid: np.ndarray) -> np.ndarray:
+    return np.full(x.shape, -np.inf)
+
+
+class _Branch:
+    """The upper branch (phi >= 0) of the surface, for a defender at relative position q0.
+
+    The lower branch is this one with q0 reflected across the intruder's line.
+    """
+
+    def __init__(self, params: GameParams, r_a: float, q0: Point, cfg: PlannerConfig):
+        self.p = params
+        self.r_a = r_a
+        self.q0 = q0
+        self.cfg = cfg
+        self.a = params.sensing_radius
+        self.nu = params.speed_ratio
+        lo, hi = params.surface_radial_range
+        self.exists = r_a >= lo
+        self.phi_lo = 0.0 if r_a >= hi else (geo.surface_phi(params, r_a) if self.exists else math.pi)
+        self.rho0 = math.hypot(*q0)
+        self.psi0 = math.atan2(q0[1], q0[0])
+        self.omega = math.acos(min(1.0, self.a / self.rho0))
+        self.lip = _lipschitz(params)
+
+    # tau(phi) and reach times ------------------------------------------------------------
+    def tau(self, phi: np.ndarray) -> np.ndarray:
+        return (self.r_a - geo.surface_radius(self.p, phi)) / self.nu  # type: ignore[no-any-return]
+
+    def t_straight(self, phi: np.ndarray) -> np.ndarray:
+        return geo.relative_leg_time_array(
+            self.a * np.cos(phi) - self.q0[0], self.a * np.sin(phi) - self.q0[1], self.nu
+        )
+
+    def pieces(self, kind: str, lo: float, hi: float) -> tuple[np.ndarray, np.ndarray, PieceFn]:
+        """Pieces of [lo, hi] on which reach kind ``kind`` applies, and tau - T on them."""
+        empty = (np.empty(0), np.empty(0), _never)
+        if hi < lo:
+            return empty
+        if kind == "eq8":
+            return np.array([lo]), np.array([hi]), lambda x, _p: self.tau(x) - self.t_straight(x)
+        vis, rest = _intervals_visible(self.psi0, self.omega, lo, hi)
+        if kind == "straight":
+            if not vis:
+                return empty
+            return (
+                np.array([v[0] for v in vis]),
+                np.array([v[1] for v in vis]),
+                lambda x, _p: self.tau(x) - self.t_straight(x),
+            )
+        if not rest:
+            return empty
+        sign = 1.0 if kind.endswith("ccw") else -1.0
+        q = self.q0 if sign > 0 else (self.q0[0], -self.q0[1])
+        psi0 = math.atan2(q[1], q[0])
+        if kind.startswith("inf"):
+            omega = math.acos(min(1.0, self.a / self.rho0))
+            pt = psi0 + omega
+            tp = (self.a * math.cos(pt), self.a * math.sin(pt))
+            base = geo.relative_leg_time(tp[0] - q[0], tp[1] - q[1], self.nu)
+            return (
+                np.array([r[0] for r in rest]),
+                np.array([r[1] for r in rest]),
+                self._inf_fn(sign, psi0, pt, base),
+            )
+        poly = _polygon(self.a, self.nu, self.cfg.detour_sides, self.cfg.detour_margin)
+        j = _first_vertex(poly, q)
+        if j is None:
+            return empty
+        vj = poly.vertex(j)
+        base = geo.relative_leg_time(vj[0] - q[0], vj[1] - q[1], self.nu)
+        los: list[float] = []
+        his: list[float] = []
+        ks: list[int] = []
+        for a0, a1 in rest:
+            # target angle psi = sign*phi in the detour frame, unwrapped past the detour's start
+            pa, pb = (sign * a0, sign * a1) if sign > 0 else (sign * a1, sign * a0)
+            ua = psi0 + (pa - psi0) % TWO_PI
+            ub = ua + (pb - pa)  # no wrap inside an invisible interval
+            off = ua - pa  # u = psi + off
+            kmin = max(j, round(ua / poly.step))
+            kmax = max(j, round(ub / poly.step))
+            for k in range(kmin, kmax + 1):
+                u0 = ua if k == kmin else max(ua, (k - 0.5) * poly.step)
+                u1 = ub if k == kmax else min(ub, (k + 0.5) * poly.step)
+                if u1 < u0:
+                    continue
+                if sign > 0:
+                    los.append(u0 - off)
+                    his.append(u1 - off)
+                else:
+                    los.append(-(u1 - off))
+                    his.append(-(u0 - off))
+                ks.append(k)
+        order = np.argsort(np.array(los), kind="stable")
+        lo_a = np.array(los)[order]
+        hi_a = np.array(his)[order]
+        k_a = np.array(ks)[order]
+        kidx = np.mod(k_a, poly.n)
+        vx, vy = poly.vx[kidx], poly.vy[kidx]
+        const = base + np.array([poly.cum(j, int(k)) for k in k_a])
+        a, nu = self.a, self.nu
+
+        def f(x: np.ndarray, pid: np.ndarray) -> np.ndarray:
+            psi = sign * x
+            last = geo.relative_leg_time_array(a * np.cos(psi) - vx[pid], a * np.sin(psi) - vy[pid], nu)
+            return self.tau(x) - (const[pid] + last)  # type: ignore[no-any-return]
+
+        return lo_a, hi_a, f
+
+    def _inf_fn(self, sign: float, psi0: float, pt: float, base: float) -> PieceFn:
+        from scipy.special import ellipeinc
+
+        a, nu = self.a, self.nu
+        m = nu * nu
+        e_t = float(ellipeinc(pt + math.pi / 2, m))
+        c_t = math.cos(pt)
+
+        def f(x: np.ndarray, _pid: np.ndarray) -> np.ndarray:
+            psi = sign * x
+            u = psi0 + np.mod(psi - psi0, TWO_PI)
+            arc = a / (1.0 - m) * (ellipeinc(u + math.pi / 2, m) - e_t + nu * (c_t - np.cos(u)))
+            return self.tau(x) - (base + arc)  # type: ignore[no-any-return]
+
+        return f
+
+    def first(self, kinds: tuple[str, ...], lo: float | None = None, hi: float = math.pi) -> tuple[float, str] | None:
+        """Smallest feasible phi in [lo, hi] over the given reach kinds (first kind wins ties)."""
+        best: tuple[float, str] | None = None
+        start = self.phi_lo if lo is None else max(lo, self.phi_lo)
+        for kind in kinds:
+            cap = hi if best is None else best[0]
+            lo_a, hi_a, f = self.pieces(kind, start, cap)
+            r = first_nonnegative(lo_a, hi_a, f, self.lip)
+            if r is not None and (best is None or r[0] < best[0]):
+                best = (r[0], kind)
+        return best
+
+    # waypoints of the executed plan in this branch's frame -------------------------------
+    def waypoints(self, phi: float, kind: str) -> list[Point]:
+        q1 = (self.a * math.cos(phi), self.a * math.sin(phi))
+        if kind in ("straight", "eq8"):
+            return [self.q0, q1]
+        sign = 1.0 if kind.endswith("ccw") else -1.0
+        q = self.q0 if sign > 0 else (self.q0[0], -self.q0[1])
+        poly = _polygon(self.a, self.nu, self.cfg.detour_sides, self.cfg.detour_margin)
+        j = _first_vertex(poly, q)
+        assert j is not None
+        psi = sign * phi
+        psi0 = math.atan2(q[1], q[0])
+        u = psi0 + (psi - psi0) % TWO_PI
+        q1 = (self.a * math.cos(psi), self.a * math.sin(psi))
+        # the nearest grid vertex; at a piece boundary both neighbours are safe: take the faster
+        reach = math.acos(min(1.0, self.a / poly.rho_v))
+        best: tuple[float, list[Point]] | None = None
+        for k in sorted({max(j, math.floor(u / poly.step)), max(j, math.ceil(u / poly.step))}):
+            if abs(u - k * poly.step) > reach and k != j:
+                continue
+            pts = [q] + [poly.vertex(i) for i in range(j, k + 1)] + [q1]
+            t = sum(
+                geo.relative_leg_time(b[0] - a_[0], b[1] - a_[1], self.nu)
+                for a_, b in zip(pts[:-1], pts[1:], strict=True)
+            )
+            if best is None or t < best[0]:
+                best = (t, pts)
+        assert best is not None
+        pts = best[1]
+        if sign < 0:
+            pts = [(x, -y) for x, y in pts]
+        return pts
+
+
+KINDS_SAFE = ("straight", "detour-ccw", "detour-cw")
+KINDS_INF = ("straight", "inf-ccw", "inf-cw")
+
+
+def _solve(params: GameParams, fr: _Frame, kinds: tuple[str, ...], cfg: PlannerConfig) -> tuple[float, str, int] | None:
+    """Earliest (phi >= 0, kind, branch) over both branches.
+
+    The unconstrained Eq. (8) optimum phi_8 of each branch is solved first: no
+    sensing-safe reach is faster than free reach, so nothing before phi_8 is
+    feasible, and a branch without an Eq. (8) solution has no safe one either.
+    """
+    best: tuple[float, str, int] | None = None
+    for branch in (1, -1):
+        q0 = fr.q0 if branch > 0 else (fr.q0[0], -fr.q0[1])
+        b = _Branch(params, fr.r_a, q0, cfg)
+        if not b.exists:
+            return None
+        cap = math.pi if best is None else best[0]
+        free = b.first(("eq8",), hi=cap)
+        if free is None:
+            continue
+        if kinds == ("eq8",):
+            r: tuple[float, str] | None = free
+        else:
+            r = b.first(kinds, lo=free[0], hi=cap)
+        if r is not None and (best is None or r[0] < best[0]):
+            best = (r[0], r[1], branch)
+    return best
+
+
+def _contact_engagement(params: GameParams, fr: _Frame, rule: str) -> Engagement | None:
+    """The defender is already inside the sensing disc: the phase starts now."""
+    out = geo.classify_contact(params, fr.x_a, fr.x_d)
+    if out.outcome != "capture":
+        return None
+    leg = Leg(0.0, 0.0, fr.x_d[0], fr.x_d[1], fr.x_d[0], fr.x_d[1])
+    phi = math.atan2(fr.q0[1], fr.q0[0])
+    return Engagement(0.0, fr.x_d, fr.x_a, out.point, out.duration, (leg,), phi, "contact", rule, True, 0.0, out.outcome)
+
+
+def _build(
+    params: GameParams, fr: _Frame, phi: float, kind: str, branch: int, cfg: PlannerConfig, rule: str
+) -> Engagement:
+    b = _Branch(params, fr.r_a, fr.q0 if branch > 0 else (fr.q0[0], -fr.q0[1]), cfg)
+    tau = float(b.tau(np.array([phi]))[0])
+    pts = b.waypoints(phi, kind)
+    if branch < 0:
+        pts = [(x, -y) for x, y in pts]
+    nu = params.speed_ratio
+    times = [geo.relative_leg_time(q[0] - p[0], q[1] - p[1], nu) for p, q in zip(pts[:-1], pts[1:], strict=True)]
+    total = sum(times)
+    scale = tau / total if total > 0.0 else 0.0
+    legs: list[Leg] = []
+    t = 0.0
+    # ground position at time t of relative waypoint q: x_A(t) + R(theta_A) q
+    va = (-nu * fr.cos_t, -nu * fr.sin_t)
+
+    def ground(q: Point, tt: float) -> Point:
+        off = fr.to_ground_offset(q)
+        return (fr.x_a[0] + va[0] * tt + off[0], fr.x_a[1] + va[1] * tt + off[1])
+
+    start = fr.x_d
+    for i, dt in enumerate(times):
+        t1 = tau if i == len(times) - 1 else t + dt * scale
+        end = ground(pts[i + 1], t1)
+        legs.append(Leg(t, t1, start[0], start[1], end[0], end[1]))
+        start, t = end, t1
+    x_int = (fr.x_a[0] + va[0] * tau, fr.x_a[1] + va[1] * tau)
+    out = geo.classify_contact(params, x_int, start)
+    method = {"straight": "straight", "eq8": "straight", "detour-ccw": "detour-ccw", "detour-cw": "detour-cw"}[kind]
+    safe = True if kind != "eq8" else _plan_is_safe(params, fr, tuple(legs), tau)
+    signed_phi = phi * branch
+    return Engagement(tau, start, x_int, out.point, out.duration, tuple(legs), signed_phi, method, rule, safe, math.nan, out.outcome)
+
+
+def _plan_is_safe(params: GameParams, fr: _Frame, legs: tuple[Leg, ...], tau: float, tol: float = 1e-9) -> bool:
+    """True iff the legs stay outside the intruder's sensing disc (by tol) before tau - tol."""
+    nu = params.speed_ratio
+    va = (-nu * fr.cos_t, -nu * fr.sin_t)
+    a = params.sensing_radius
+    for leg in legs:
+        if leg.t1 <= leg.t0:
+            continue
+        ia = (fr.x_a[0] + va[0] * leg.t0, fr.x_a[1] + va[1] * leg.t0)
+        v = leg.velocity
+        rel_p = (leg.x0 - ia[0], leg.y0 - ia[1])
+        rel_v = (v[0] - va[0], v[1] - va[1])
+        t = geo.first_contact_time(rel_p, rel_v, a - tol, leg.t1 - leg.t0)
+        if t is not None and leg.t0 + t < tau - tol:
+            return False
+    return True
+
+
+# --------------------------------------------------------------------------------------
+# public API
+# --------------------------------------------------------------------------------------
+
+
+def earliest_engagement(
+    params: GameParams,
+    defender_xy: Point,
+    intruder_xy: Point,
+    *,
+    config: PlannerConfig = DEFAULT_PLANNER,
+    with_infimum: bool = False,
+) -> Engagement | None:
+    """Earliest sensing-safe surface engagement of an intruder in its radial run, or None.
+
+    The returned plan keeps the defender outside the intruder's sensing disc until
+    ``tau`` and puts it on the disc's boundary exactly at ``tau``, at a surface
+    point (capture on the capture circle). If the defender is already within the
+    disc, the full-information phase starts now (``method='contact'``) and the
+    engagement exists only if that configuration is a capture.
+    ``with_infimum`` also solves the tangent-and-arc infimum problem (``tau_infimum``).
+    """
+    fr = _frame(defender_xy, intruder_xy)
+    if math.hypot(*fr.q0) <= params.sensing_radius:
+        return _contact_engagement(params, fr, "earliest")
+    sol = _solve(params, fr, KINDS_SAFE, config)
+    if sol is None:
+        return None
+    eng = _build(params, fr, sol[0], sol[1], sol[2], config, "earliest")
+    if with_infimum:
+        inf = _solve(params, fr, KINDS_INF, config)
+        tau_inf = math.nan if inf is None else float(
+            _Branch(params, fr.r_a, fr.q0, config).tau(np.array([inf[0]]))[0]
+        )
+        eng = _replace(eng, tau_infimum=tau_inf)
+    return eng
+
+
+def infimum_tau(params: GameParams, defender_xy: Point, intruder_xy: Point) -> float | None:
+    """tau of the tangent-and-arc infimum problem (a lower bound on the safe tau), or None."""
+    fr = _frame(defender_xy, intruder_xy)
+    if math.hypot(*fr.q0) <= params.sensing_radius:
+        e = _contact_engagement(params, fr, "earliest")
+        return None if e is None else 0.0
+    sol = _solve(params, fr, KINDS_INF, DEFAULT_PLANNER)
+    if sol is None:
+        return None
+    return float(_Branch(params, fr.r_a, fr.q0, DEFAULT_PLANNER).tau(np.array([sol[0]]))[0])
+
+
+def eq8_engagement(params: GameParams, defender_xy: Point, intruder_xy: Point) -> Engagement | None:
+    """The paper's Eq. (8) as written: earliest surface point within straight-line reach.
+
+    The plan is one straight ground leg; ``sensing_safe`` says whether it really
+    stays outside the sensing disc until tau (an ablation: the engine lets the
+    physics decide what happens when it does not).
+    """
+    fr = _frame(defender_xy, intruder_xy)
+    if math.hypot(*fr.q0) <= params.sensing_radius:
+        return _contact_engagement(params, fr, "eq8")
+    sol = _solve(params, fr, ("eq8",), DEFAULT_PLANNER)
+    if sol is None:
+        return None
+    return _build(params, fr, sol[0], "eq8", sol[2], DEFAULT_PLANNER, "eq8")
+
+
+def is_capturable_safe(
+    params: GameParams, defender_xy: Point, intruder_xy: Point, *, config: PlannerConfig = DEFAULT_PLANNER
+) -> bool:
+    """Omega_cap with sensing safety: does a safe surface engagement exist?"""
+    fr = _frame(defender_xy, intruder_xy)
+    if math.hypot(*fr.q0) <= params.sensing_radius:
+        return _contact_engagement(params, fr, "earliest") is not None
+    return _solve(params, fr, KINDS_SAFE, config) is not None
+
+
+def first_intruder_engagement(
+    params: GameParams, defender_xy: Point, intruder_xy: Point, samples: int = 2049
+) -> Engagement | None:
+    """The paper's first-intruder rule: go to the closest engagement point, then wait.
+
+    Minimises |p(tau) - x_D| over surface points the defender can reach by tau
+    (straight, at speed 1), flies there and holds still until the intruder senses
+    it. From the target centre the closest point is the frontal one, phi = pi, at
+    radius r_T - rho_A/(1+nu) (|p|^2 = const + 2 alpha rho_A r' cos(phi) is smallest
+    where r' is), giving tau = rho_T/nu - rho_A/(1+nu), capture on the capture
+    circle at rho_T/nu + 2 gamma rho_A. ``sensing_safe`` reports whether the
+    go-then-wait plan is sensed early.
+    """
+    from scipy.optimize import minimize_scalar
+
+    fr = _frame(defender_xy, intruder_xy)
+    if math.hypot(*fr.q0) <= params.sensing_radius:
+        return _contact_engagement(params, fr, "first-intruder")
+    best: tuple[float, float, int] | None = None  # (dist, phi, branch)
+    for branch in (1, -1):
+        q0 = fr.q0 if branch > 0 else (fr.q0[0], -fr.q0[1])
+        b = _Branch(params, fr.r_a, q0, DEFAULT_PLANNER)
+        if not b.exists:
+            return None
+        phi = np.linspace(b.phi_lo, math.pi, samples)
+        a = params.sensing_radius
+
+        def dist(x: np.ndarray, b: _Branch = b, q0: Point = q0) -> np.ndarray:
+            # distance in the ground frame = |q1 + (intruder displacement) - q0|
+            return np.hypot(a * np.cos(x) - nu_tau(b, x) - q0[0], a * np.sin(x) - q0[1])  # type: ignore[no-any-return]
+
+        def nu_tau(b: _Branch, x: np.ndarray) -> np.ndarray:
+            return b.nu * b.tau(x)  # type: ignore[no-any-return]
+
+        d = dist(phi)
+        feas = d <= b.tau(phi)
+        if not feas.any():
+            continue
+        dd = np.where(feas, d, np.inf)
+        i = int(np.argmin(dd))
+        cand = [(float(dd[i]), float(phi[i]))]
+        lo_, hi_ = float(phi[max(i - 1, 0)]), float(phi[min(i + 1, samples - 1)])
+        if hi_ > lo_:
+            res = minimize_scalar(lambda x: float(dist(np.array([x]))[0]), bounds=(lo_, hi_), method="bounded", options={"xatol": 1e-12})
+            x = float(res.x)
+            if dist(np.array([x]))[0] <= b.tau(np.array([x]))[0]:
+                cand.append((float(res.fun), x))
+        dmin, pmin = min(cand)
+        if best is None or dmin < best[0] - 1e-15:
+            best = (dmin, pmin, branch)
+    if best is None:
+        return None
+    dmin, phi_b, branch = best
+    b = _Branch(params, fr.r_a, fr.q0, DEFAULT_PLANNER)
+    tau = float(b.tau(np.array([phi_b]))[0])
+    signed = phi_b * branch
+    tau_c, xa, xd = geo.surface_point(params, fr.x_a, signed)
+    legs = (
+        Leg(0.0, dmin, fr.x_d[0], fr.x_d[1], xd[0], xd[1]),
+        Leg(dmin, tau, xd[0], xd[1], xd[0], xd[1]),
+    )
+    out = geo.classify_contact(params, xa, xd)
+    safe = _plan_is_safe(params, fr, legs, tau)
+    return Engagement(tau, xd, xa, out.point, out.duration, legs, signed, "wait", "first-intruder", safe, math.nan, out.outcome)
+
+
+def min_total_time_engagement(
+    params: GameParams, defender_xy: Point, intruder_xy: Point, *, config: PlannerConfig = DEFAULT_PLANNER
+) -> Engagement | None:
+    """The remark's variant: minimise tau + capture duration over safe surface points.
+
+    On the surface both tau and the capture duration depend on |phi| only, and
+    both are non-decreasing in |phi| whenever `total_time_is_monotone` holds (it
+    does on the whole admissible range we tested): then the minimiser is the
+    earliest engagement and this returns it, relabelled. Otherwise it raises.
+    """
+    if not total_time_is_monotone(params):
+        raise NotImplementedError(
+            "tau + capture duration is not monotone in |phi| for these parameters"
+        )
+    e = earliest_engagement(params, defender_xy, intruder_xy, config=config)
+    return None if e is None else _replace(e, rule="min-total")
+
+
+@lru_cache(maxsize=256)
+def total_time_is_monotone(params: GameParams, samples: int = 20001) -> bool:
+    """Is d/d|phi| [tau(phi) + t_cap(phi)] >= 0 on [0, pi]? (both terms depend on |phi| only)
+
+    Checked on a dense sample of the derivative's two terms: tau' = -r''/nu and the
+    capture duration, whose increments are compared sample to sample.
+    """
+    phi = np.linspace(0.0, math.pi, samples)
+    a, be, nu = params.sensing_radius, params.beta, params.speed_ratio
+    rp = geo.surface_radius(params, phi)
+    theta_c = np.arctan2(-be * a * np.sin(phi), rp - be * a * np.cos(phi))
+    tcap = params.alpha * a * np.sqrt(1 + nu * nu - 2 * nu * np.cos(phi - theta_c))
+    total = -rp / nu + tcap
+    return bool(np.all(np.diff(total) >= -1e-13))
+
+
+def _replace(e: Engagement, **kw: object) -> Engagement:
+    from dataclasses import replace
+
+    return replace(e, **kw)  # type: ignore[arg-type]
