@@ -238,6 +238,33 @@ def _lipschitz(params: GameParams) -> float:
     return (be * a / nu) * (1.0 + be * a / qmin) + a / (1.0 - nu)
 
 
+@lru_cache(maxsize=256)
+def _tau_curvature(params: GameParams) -> float:
+    """A bound on |tau''(phi)| = |d^2 r'/d phi^2| / nu over [0, pi].
+
+    Dense evaluation of the closed-form d r'/d phi, differenced, with a 25% margin:
+    the function is smooth and varies slowly on the scale of the sampling.
+    """
+    phi = np.linspace(0.0, math.pi, 8001)
+    d1 = geo.surface_radius_dphi(params, phi)
+    d2 = np.gradient(d1, phi)
+    return 1.25 * float(np.max(np.abs(d2))) / params.speed_ratio
+
+
+def _leg_time_grad(dx: np.ndarray, dy: np.ndarray, nu: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """relative_leg_time and its gradient in (dx, dy): T = (s - nu dx)/k, s = sqrt(nu^2 dx^2 + k|d|^2).
+
+    dT/ddx = (dx/s - nu)/k, dT/ddy = dy/s (since nu^2 + k = 1).
+    """
+    k = 1.0 - nu * nu
+    ndx = nu * dx
+    s = np.sqrt(ndx * ndx + k * (dx * dx + dy * dy))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        gx = (dx / s - nu) / k
+        gy = dy / s
+    return (s - ndx) / k, gx, gy
+
+
 def _intervals_visible(psi0: float, omega: float, lo: float, hi: float) -> tuple[list[tuple[float, float]], list[tuple[float, float]]]:
     """Split [lo, hi] into the parts inside / outside the arc |psi - psi0| <= omega (mod 2 pi)."""
     vis: list[tuple[float, float]] = []
@@ -257,8 +284,8 @@ def _intervals_visible(psi0: float, omega: float, lo: float, hi: float) -> tuple
     return vis, rest
 
 
-def _never(x: np.ndarray, _pid: np.ndarray) -> np.ndarray:
-    return np.full(x.shape, -np.inf)
+def _never(x: np.ndarray, _pid: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    return np.full(x.shape, -np.inf), np.zeros(x.shape), np.full(x.shape, np.inf)
 
 
 class _Branch:
@@ -281,6 +308,29 @@ class _Branch:
         self.psi0 = math.atan2(q0[1], q0[0])
         self.omega = math.acos(min(1.0, self.a / self.rho0))
         self.lip = _lipschitz(params)
+        k = 1.0 - self.nu * self.nu
+        self.c_tau = _tau_curvature(params)
+        self.c_leg = self.a * self.a / k**1.5
+        self.c_lin = self.a / (1.0 - self.nu)
+        self.c_inf = self.c_tau + self.a * (self.nu * self.nu / math.sqrt(k) + self.nu) / k
+
+    def curv_leg(self, dmin: float) -> float:
+        """|F''| bound for tau minus a leg time to the moving point a u(+-phi), |d| >= dmin."""
+        return self.c_tau + self.c_leg / dmin + self.c_lin
+
+    def curv_inf(self, _dmin: float) -> float:
+        return self.c_inf
+
+    def dtau(self, phi: np.ndarray) -> np.ndarray:
+        return -geo.surface_radius_dphi(self.p, phi) / self.nu  # type: ignore[no-any-return]
+
+    def f_straight(self, x: np.ndarray, _pid: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        a = self.a
+        c, s_ = np.cos(x), np.sin(x)
+        dx, dy = a * c - self.q0[0], a * s_ - self.q0[1]
+        t, gx, gy = _leg_time_grad(dx, dy, self.nu)
+        der = self.dtau(x) - (gx * (-a * s_) + gy * (a * c))
+        return self.tau(x) - t, der, np.hypot(dx, dy)
 
     # tau(phi) and reach times ------------------------------------------------------------
     def tau(self, phi: np.ndarray) -> np.ndarray:
@@ -293,20 +343,16 @@ class _Branch:
 
     def pieces(self, kind: str, lo: float, hi: float) -> tuple[np.ndarray, np.ndarray, PieceFn]:
         """Pieces of [lo, hi] on which reach kind ``kind`` applies, and tau - T on them."""
-        empty = (np.empty(0), np.empty(0), _never)
+        empty: tuple[np.ndarray, np.ndarray, PieceFn] = (np.empty(0), np.empty(0), _never)
         if hi < lo:
             return empty
         if kind == "eq8":
-            return np.array([lo]), np.array([hi]), lambda x, _p: self.tau(x) - self.t_straight(x)
+            return np.array([lo]), np.array([hi]), self.f_straight
         vis, rest = _intervals_visible(self.psi0, self.omega, lo, hi)
         if kind == "straight":
             if not vis:
                 return empty
-            return (
-                np.array([v[0] for v in vis]),
-                np.array([v[1] for v in vis]),
-                lambda x, _p: self.tau(x) - self.t_straight(x),
-            )
+            return np.array([v[0] for v in vis]), np.array([v[1] for v in vis]), self.f_straight
         if not rest:
             return empty
         sign = 1.0 if kind.endswith("ccw") else -1.0
@@ -360,10 +406,13 @@ class _Branch:
         const = base + np.array([poly.cum(j, int(k)) for k in k_a])
         a, nu = self.a, self.nu
 
-        def f(x: np.ndarray, pid: np.ndarray) -> np.ndarray:
+        def f(x: np.ndarray, pid: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
             psi = sign * x
-            last = geo.relative_leg_time_array(a * np.cos(psi) - vx[pid], a * np.sin(psi) - vy[pid], nu)
-            return self.tau(x) - (const[pid] + last)  # type: ignore[no-any-return]
+            c, s_ = np.cos(psi), np.sin(psi)
+            dx, dy = a * c - vx[pid], a * s_ - vy[pid]
+            last, gx, gy = _leg_time_grad(dx, dy, nu)
+            der = self.dtau(x) - sign * (gx * (-a * s_) + gy * (a * c))
+            return self.tau(x) - (const[pid] + last), der, np.hypot(dx, dy)
 
         return lo_a, hi_a, f
 
@@ -375,11 +424,16 @@ class _Branch:
         e_t = float(ellipeinc(pt + math.pi / 2, m))
         c_t = math.cos(pt)
 
-        def f(x: np.ndarray, _pid: np.ndarray) -> np.ndarray:
+        k = 1.0 - m
+
+        def f(x: np.ndarray, _pid: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
             psi = sign * x
             u = psi0 + np.mod(psi - psi0, TWO_PI)
-            arc = a / (1.0 - m) * (ellipeinc(u + math.pi / 2, m) - e_t + nu * (c_t - np.cos(u)))
-            return self.tau(x) - (base + arc)  # type: ignore[no-any-return]
+            cu = np.cos(u)
+            arc = a / k * (ellipeinc(u + math.pi / 2, m) - e_t + nu * (c_t - cu))
+            inv_s = (np.sqrt(1.0 - m * cu * cu) + nu * np.sin(u)) / k
+            der = self.dtau(x) - sign * a * inv_s
+            return self.tau(x) - (base + arc), der, np.full(x.shape, np.inf)
 
         return f
 
@@ -390,7 +444,10 @@ class _Branch:
         for kind in kinds:
             cap = hi if best is None else best[0]
             lo_a, hi_a, f = self.pieces(kind, start, cap)
-            r = first_nonnegative(lo_a, hi_a, f, self.lip)
+            if kind.startswith("inf"):
+                r = first_nonnegative(lo_a, hi_a, f, self.lip, self.curv_inf)
+            else:
+                r = first_nonnegative(lo_a, hi_a, f, self.lip, self.curv_leg, self.a)
             if r is not None and (best is None or r[0] < best[0]):
                 best = (r[0], kind)
         return best

@@ -265,14 +265,19 @@ def first_contact_time(
     rel_pos, rel_vel: position and velocity of one agent relative to the other
     (both constant). Closed form: the smaller root of
     |v|^2 t^2 + 2 (p.v) t + |p|^2 - radius^2 = 0. Returns 0.0 if already within
-    ``radius``. Grazing (double root) counts as contact.
+    ``radius`` (or on its boundary moving in); None when on the boundary moving out.
+    Grazing (double root) counts as contact.
     """
     px, py = rel_pos
     vx, vy = rel_vel
     c = px * px + py * py - radius * radius
-    if c <= 0.0:
-        return 0.0
     b = px * vx + py * vy  # half the linear coefficient
+    if c <= 0.0:
+        # inside, or on the boundary moving in; on the boundary (to rounding) moving out
+        # is no contact, so that a grazing touch is counted once, not forever
+        if b < 0.0 or c < -1e-12 * radius * radius:
+            return 0.0
+        return None
     if b >= 0.0:
         return None  # moving apart (or parallel) and outside: never closer than now
     a2 = vx * vx + vy * vy
@@ -328,14 +333,15 @@ def relative_leg_time(dx: float, dy: float, nu: float) -> float:
 
 
 def relative_leg_time_array(dx: np.ndarray, dy: np.ndarray, nu: float) -> np.ndarray:
-    """Vectorised `relative_leg_time`."""
-    d2 = dx * dx + dy * dy
+    """Vectorised `relative_leg_time`: (sqrt(nu^2 dx^2 + (1-nu^2)|d|^2) - nu dx) / (1 - nu^2).
+
+    The unrationalised form loses at most a factor nu/(1-nu) of relative precision
+    (about 1e-14 for nu <= 0.99), which is why the scalar version is preferred
+    where a single value decides something.
+    """
     k = 1.0 - nu * nu
-    s = np.sqrt(nu * nu * dx * dx + k * d2)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        pos = np.where(nu * dx + s > 0, d2 / (nu * dx + s), 0.0)
-    neg = (s - nu * dx) / k
-    return np.where(dx >= 0.0, pos, neg)  # type: ignore[no-any-return]
+    ndx = nu * dx
+    return (np.sqrt(ndx * ndx + k * (dx * dx + dy * dy)) - ndx) / k  # type: ignore[no-any-return]
 
 
 def straight_is_safe(q0: Point, q1: Point, radius: float) -> bool:

@@ -1,17 +1,22 @@
-"""Certified search for the first point where a piecewise-Lipschitz function becomes >= 0.
+"""Certified search for the first point where a piecewise-smooth function becomes >= 0.
 
 The engagement solver must return the *earliest* feasible engagement, so a root
-finder that returns "a" root is not enough. Given a function that is L-Lipschitz
-on each of a list of pieces, `first_nonnegative` proves intervals root-free with
-the Lipschitz bound (on [x0, x1] with f(x0), f(x1) < 0, f < 0 throughout when
-|f(x0)| + |f(x1)| > L (x1 - x0)), subdivides what it cannot prove, and polishes
-the first sign change with Brent's method. No sample decides an answer: a
-sample only ever proves absence or brackets a root.
+finder that returns "a" root is not enough. `first_nonnegative` works on pieces
+where f is smooth, with two certificates that need no sample to "decide":
 
-Resolution: intervals narrower than ``h_min`` that can be neither proved
-root-free nor bracketed are skipped; on them f < L h_min / 2 everywhere, so what
-can be missed is a sliver where f exceeds 0 by less than that (about 1e-10 with
-the defaults: a plan that would be feasible by less than 1e-10 time units).
+* first order (Lipschitz L): on [x0, x1] with f(x0), f(x1) < 0, f < 0 throughout
+  when |f(x0)| + |f(x1)| > L (x1 - x0);
+* second order (|f''| <= K on the interval): f(x0 + t) <= f(x0) + f'(x0) t + K t^2/2
+  from the left end and likewise from the right, which proves an interval
+  root-free even next to a root; and if f' > K h at both ends of a bracket of
+  half-width h, f is strictly increasing on it, so its sign change is the only
+  root and Brent's method finds it.
+
+Intervals that neither certificate settles are subdivided. Resolution: an
+interval narrower than ``h_min`` that is still unsettled is skipped; there
+f < L h_min / 2, so what can be missed is a sliver where f exceeds 0 by less than
+that (about 1e-10 with the defaults: a plan that would be feasible by less than
+1e-10 time units).
 """
 
 from __future__ import annotations
@@ -21,8 +26,21 @@ from collections.abc import Callable
 import numpy as np
 from scipy.optimize import brentq
 
-PieceFn = Callable[[np.ndarray, np.ndarray], np.ndarray]
-"""f(x, piece) -> values: x and piece (int index) are arrays of equal shape."""
+PieceFn = Callable[[np.ndarray, np.ndarray], tuple[np.ndarray, np.ndarray, np.ndarray]]
+"""f(x, piece) -> (value, derivative, aux): arrays shaped like x. ``aux`` is passed to the
+curvature bound (the engagement solver uses it for the distance that bounds f'')."""
+
+CurvFn = Callable[[float], float]
+"""curvature(aux_min) -> bound on |f''| over an interval whose aux values are >= aux_min."""
+
+_TS: dict[int, np.ndarray] = {}
+
+
+def _linspace01(n: int) -> np.ndarray:
+    t = _TS.get(n)
+    if t is None:
+        t = _TS[n] = np.linspace(0.0, 1.0, n)
+    return t
 
 
 def first_nonnegative(
@@ -30,78 +48,100 @@ def first_nonnegative(
     hi: np.ndarray,
     f: PieceFn,
     lipschitz: float,
+    curvature: CurvFn,
+    aux_slope: float = 0.0,
     *,
-    samples: int = 5,
-    split: int = 8,
+    samples: int = 17,
+    split: int = 6,
     h_min: float = 1e-10,
     xtol: float = 1e-14,
 ) -> tuple[float, int] | None:
     """Smallest x (and its piece) in the union of [lo[i], hi[i]] with f(x, i) >= 0, or None.
 
-    Pieces must be sorted by lo and disjoint except for shared endpoints; f must
-    be ``lipschitz``-Lipschitz in x on each piece (it may jump between pieces).
+    Pieces must be sorted by lo and disjoint except for shared endpoints; on each
+    piece f must be ``lipschitz``-Lipschitz and |f''| <= curvature(min aux) where
+    aux changes at most ``aux_slope`` per unit of x (it may jump between pieces).
     """
     n = len(lo)
     if n == 0:
         return None
-    t = np.linspace(0.0, 1.0, samples)
+    t = _linspace01(samples)
     xs = lo[:, None] + (hi - lo)[:, None] * t[None, :]
     pid = np.broadcast_to(np.arange(n)[:, None], xs.shape)
-    ys = f(xs.ravel(), pid.ravel()).reshape(xs.shape)
+    ys, ds, aux = (v.reshape(xs.shape) for v in f(xs.ravel(), pid.ravel()))
     h = (hi - lo) / (samples - 1)
     y0, y1 = ys[:, :-1], ys[:, 1:]
     proved = (y0 < 0.0) & (y1 < 0.0) & (-(y0 + y1) > lipschitz * h[:, None])
     open_pairs = np.flatnonzero(~proved.ravel())
     m = samples - 1
+    ctx = (f, lipschitz, curvature, aux_slope, split, h_min, xtol)
     for flat in open_pairs:
         i, k = divmod(int(flat), m)
-        r = _first_in_pair(
-            f, i, float(xs[i, k]), float(xs[i, k + 1]), float(ys[i, k]), float(ys[i, k + 1]),
-            lipschitz, split, h_min, xtol,
-        )
+        a0 = (float(xs[i, k]), float(ys[i, k]), float(ds[i, k]), float(aux[i, k]))
+        a1 = (float(xs[i, k + 1]), float(ys[i, k + 1]), float(ds[i, k + 1]), float(aux[i, k + 1]))
+        r = _first_in_pair(i, a0, a1, ctx)
         if r is not None:
             return r, i
     return None
 
 
-def _first_in_pair(
-    f: PieceFn,
-    piece: int,
-    x0: float,
-    x1: float,
-    y0: float,
-    y1: float,
-    lip: float,
-    split: int,
-    h_min: float,
-    xtol: float,
-) -> float | None:
-    stack = [(x0, x1, y0, y1)]
+Sample = tuple[float, float, float, float]  # x, f, f', aux
+
+
+def _first_in_pair(piece: int, s0: Sample, s1: Sample, ctx: tuple) -> float | None:  # type: ignore[type-arg]
+    f, lip, curv, aux_slope, split, h_min, xtol = ctx
+    stack = [(s0, s1)]
     while stack:
-        a, b, ya, yb = stack.pop()
-        if ya >= 0.0:
-            return a
-        w = b - a
-        if yb >= 0.0:
+        p0, p1 = stack.pop()
+        x0, y0, d0, u0 = p0
+        x1, y1, d1, u1 = p1
+        if y0 >= 0.0:
+            return x0
+        w = x1 - x0
+        hh = 0.5 * w
+        umin = min(u0, u1) - aux_slope * hh
+        k2 = curv(umin) if umin > 0.0 else np.inf
+        if y1 >= 0.0:
+            # a sign change: unique if f is increasing on the whole bracket
+            if (d0 > k2 * hh and d1 > k2 * hh) or w <= h_min:
+                return _polish(f, piece, x0, x1, xtol)
+        else:
+            if -(y0 + y1) > lip * w:
+                continue  # first-order certificate
+            if (
+                max(y0, y0 + d0 * hh + 0.5 * k2 * hh * hh) < 0.0
+                and max(y1, y1 - d1 * hh + 0.5 * k2 * hh * hh) < 0.0
+            ):
+                continue  # second-order certificate
             if w <= h_min:
-                return _polish(f, piece, a, b, xtol)
-        elif -(ya + yb) > lip * w or w <= h_min:
-            continue  # proved root-free, or below resolution
-        inner = np.linspace(a, b, split + 1)[1:-1]
-        yi = f(inner, np.full(inner.shape, piece))
-        px = [a, *inner.tolist(), b]
-        py = [ya, *yi.tolist(), yb]
-        for j in range(len(px) - 2, -1, -1):
-            stack.append((px[j], px[j + 1], py[j], py[j + 1]))
+                continue  # below resolution
+        inner = x0 + w * _frac(split)
+        yi, di, ui = f(inner, np.full(inner.shape, piece))
+        pts = [p0, *zip(inner.tolist(), yi.tolist(), di.tolist(), ui.tolist(), strict=True), p1]
+        for j in range(len(pts) - 2, -1, -1):
+            stack.append((pts[j], pts[j + 1]))
     return None
+
+
+_FRAC: dict[int, np.ndarray] = {}
+
+
+def _frac(split: int) -> np.ndarray:
+    """Interior fractions 1/split, ..., (split-1)/split (cached)."""
+    fr = _FRAC.get(split)
+    if fr is None:
+        fr = _FRAC[split] = np.arange(1, split) / split
+    return fr
 
 
 def _polish(f: PieceFn, piece: int, x0: float, x1: float, xtol: float) -> float:
     pa = np.array([piece])
 
     def g(x: float) -> float:
-        return float(f(np.array([x]), pa)[0])
+        return float(f(np.array([x]), pa)[0][0])
 
+    if g(x0) >= 0.0:
+        return x0
     root = float(brentq(g, x0, x1, xtol=xtol, rtol=4 * float(np.finfo(float).eps)))
     # brentq's root may sit a rounding step left of the sign change; step right until
     # f >= 0 so the caller's feasibility promise holds (x1 itself always qualifies).

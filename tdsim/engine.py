@@ -1,0 +1,605 @@
+"""The event-driven game: SimPy processes that jump between closed-form events.
+
+Processes
+---------
+* arrivals: sleeps until each scheduled arrival, creates the intruder, and wakes
+  the defender if it has no target.
+* one lifecycle per intruder: a radial run at speed nu that ends in a breach at
+  ``t_arrival + rho_T/nu`` unless its first contact with the defender (a
+  quadratic root along the defender's current legs) starts a full-information
+  phase, which the Apollonius circle at that instant decides
+  (`geometry.classify_contact`): breach, escape, capture if the defender is
+  really coming for it, or a resumed radial run if the defender is after
+  another intruder (paper, end of section III-B).
+* the defender: decision epochs (after each capture, at each arrival while it
+  has no target, and whenever its target's fate changes). At an epoch it asks
+  the strategy for a target among the intruders in their radial run and
+  follows the planner's legs; with no capturable intruder it runs radially
+  toward the centre, stopping at the guaranteed radius (or the centre).
+
+Nothing is granted because a plan expected it: a planned engagement happens
+only if the defender really is on the sensing boundary at the planned instant
+and was not sensed before; contacts of the target that the plan did not
+foresee are counted (``plan_deviations``; zero with the sensing-safe planner).
+
+Every event time is a closed form or a root to 1e-9; no time step exists.
+Stale wake-ups are avoided by recomputing an intruder's next event only when
+the defender's legs change, and by interrupting only those whose next event
+moved.
+"""
+
+from __future__ import annotations
+
+import math
+import time as _time
+from dataclasses import dataclass, field, replace
+from typing import Any, Literal
+
+import numpy as np
+import simpy
+
+from tdsim import engagement as eng
+from tdsim import geometry as geo
+from tdsim.arrivals import Arrival, ArrivalProcess
+from tdsim.engagement import Engagement, Leg, PlannerConfig
+from tdsim.geometry import Point
+from tdsim.params import GameParams
+from tdsim.strategies import Candidate, DecisionContext, Strategy, strategy_weight
+
+OUTCOMES = ("captured", "breached", "escaped", "active")
+TIME_TOL = 1e-9
+"""Time tolerance: a contact of the target within this of the planned instant is the planned one."""
+LENGTH_TOL = 1e-9
+"""Length tolerance: the target senses the defender early only if it comes within rho_A - LENGTH_TOL."""
+
+RADIAL, RUN, CHASE, DONE = 0, 1, 2, 3
+
+
+@dataclass(frozen=True, slots=True)
+class EngineOptions:
+    """Modelling choices the paper leaves open; each default is the paper's reading.
+
+    planner: 'safe' (sensing-safe earliest engagement) or 'eq8' (the paper's Eq. 8
+        as written; the physics decides what happens when its path is sensed early).
+    first_intruder: 'paper' (closest engagement point, then wait: the rule of
+        section IV, first capture at rho_T/nu + 2 gamma rho_A) or 'strategy'.
+    idle_stop: where the idle radial run stops: 'guaranteed' (rho_T/nu - r_T, the
+        radius Algorithm 2's text and Lemma 2 use) or 'center'.
+    non_target_escape: what a non-target intruder does when its Apollonius circle
+        leaves the TSR: 'resume' its radial run (paper: "a rational defender will
+        not waste time engaging with an intruder that can escape", so it infers it
+        is not the target) or 'escape'.
+    """
+
+    planner: Literal["safe", "eq8"] = "safe"
+    first_intruder: Literal["paper", "strategy"] = "paper"
+    idle_stop: Literal["guaranteed", "center"] = "guaranteed"
+    non_target_escape: Literal["resume", "escape"] = "resume"
+    record_path: bool = False
+    record_events: bool = False
+    planner_config: PlannerConfig = field(default_factory=PlannerConfig)
+
+    def __post_init__(self) -> None:
+        for name, allowed in (
+            ("planner", ("safe", "eq8")),
+            ("first_intruder", ("paper", "strategy")),
+            ("idle_stop", ("guaranteed", "center")),
+            ("non_target_escape", ("resume", "escape")),
+        ):
+            v = getattr(self, name)
+            if v not in allowed:
+                raise ValueError(f"{name}={v!r}: must be one of {', '.join(allowed)}")
+
+
+@dataclass(frozen=True)
+class TrialSpec:
+    """Everything one trial needs except its random stream."""
+
+    params: GameParams
+    arrivals: ArrivalProcess
+    strategy: Strategy
+    horizon: float
+    options: EngineOptions = field(default_factory=EngineOptions)
+    labels: dict[str, Any] = field(default_factory=dict)
+    """Columns prepended to every record row (scenario, strategy, weight, period, trial, ...)."""
+
+    def __post_init__(self) -> None:
+        if not (isinstance(self.horizon, (int, float)) and math.isfinite(self.horizon) and self.horizon > 0):
+            raise ValueError(f"horizon={self.horizon!r}: must be a finite number > 0")
+
+
+@dataclass
+class TrialResult:
+    """Columnar records of one trial: table name -> column name -> values."""
+
+    tables: dict[str, dict[str, list[Any]]]
+    summary: dict[str, Any]
+
+
+class _Intruder:
+    __slots__ = (
+        "id", "t_arrival", "theta", "p", "state", "t0", "x0", "y0", "vx", "vy", "t_stop",
+        "end_kind", "outcome", "t_end", "x_end", "y_end", "t_sensed", "t_engaged",
+        "in_contact", "proc", "wake_at", "t_breach",
+    )
+
+    def __init__(self, idx: int, arr: Arrival, p: GameParams):
+        self.id = idx
+        self.t_arrival = arr.t
+        self.theta = arr.theta
+        self.p = p
+        self.state = RADIAL
+        rs = p.spawn_radius
+        c, s = math.cos(arr.theta), math.sin(arr.theta)
+        self.t0, self.x0, self.y0 = arr.t, rs * c, rs * s
+        self.vx, self.vy = -p.speed_ratio * c, -p.speed_ratio * s
+        self.t_breach = arr.t + p.tsr_width / p.speed_ratio
+        self.t_stop = self.t_breach
+        self.end_kind = "breached"
+        self.outcome = "active"
+        self.t_end = math.nan
+        self.x_end = math.nan
+        self.y_end = math.nan
+        self.t_sensed = math.nan
+        self.t_engaged = math.nan
+        self.in_contact = False
+        self.proc: Any = None
+        self.wake_at = math.nan
+
+    def pos(self, t: float) -> Point:
+        dt = min(t, self.t_stop) - self.t0
+        return (self.x0 + self.vx * dt, self.y0 + self.vy * dt)
+
+    def run_to(self, t: float, target: Point, speed: float, kind: str) -> None:
+        x, y = self.pos(t)
+        d = math.hypot(target[0] - x, target[1] - y)
+        dur = d / speed
+        self.t0, self.x0, self.y0 = t, x, y
+        self.vx, self.vy = ((target[0] - x) / dur, (target[1] - y) / dur) if dur > 0 else (0.0, 0.0)
+        self.t_stop = t + dur
+        self.end_kind = kind
+
+
+class _Defender:
+    __slots__ = ("legs", "mode", "target", "plan", "plan_t", "version", "proc", "flown", "leg_modes")
+
+    def __init__(self) -> None:
+        self.legs: list[Leg] = [Leg(0.0, 0.0, 0.0, 0.0, 0.0, 0.0)]
+        self.leg_modes: list[tuple[str, int]] = [("hold", -1)]
+        self.mode = "idle"
+        self.target = -1
+        self.plan: Engagement | None = None
+        self.plan_t = math.nan  # absolute time of the planned engagement
+        self.version = 0
+        self.proc: Any = None
+        self.flown: list[tuple[Leg, str, int]] = []
+
+    def pos(self, t: float) -> Point:
+        for leg in self.legs:
+            if t <= leg.t1:
+                return leg.position(t)
+        last = self.legs[-1]
+        return (last.x1, last.y1)
+
+    def segments_from(self, t: float) -> list[tuple[float, float, float, float, float, float]]:
+        """(s0, s1, x, y, vx, vy) pieces of the motion from t on, ending with an endless hold."""
+        out = []
+        for leg in self.legs:
+            if leg.t1 <= t:
+                continue
+            s0 = max(t, leg.t0)
+            x, y = leg.position(s0)
+            vx, vy = leg.velocity
+            out.append((s0, leg.t1, x, y, vx, vy))
+        last = self.legs[-1]
+        s0 = max(t, last.t1)
+        out.append((s0, math.inf, last.x1, last.y1, 0.0, 0.0))
+        return out
+
+
+class Game:
+    """One trial of the game as a SimPy model. Use `run_trial`."""
+
+    def __init__(self, spec: TrialSpec, rng: np.random.Generator):
+        self.spec = spec
+        self.p = spec.params
+        self.opt = spec.options
+        self.env = simpy.Environment()
+        self.schedule = spec.arrivals.schedule(spec.horizon, rng)
+        self.intruders: list[_Intruder] = []
+        self.alive: dict[int, _Intruder] = {}
+        self.d = _Defender()
+        self.first_rule_pending = self.opt.first_intruder == "paper"
+        self.plan_deviations = 0
+        self.n_events = 0
+        self.n_epochs = 0
+        self.n_solves = 0
+        self.events: dict[str, list[Any]] = {k: [] for k in ("t", "kind", "intruder", "x", "y")}
+        r_stop = self.p.guaranteed_radius if self.opt.idle_stop == "guaranteed" else 0.0
+        self.r_stop = max(0.0, r_stop)
+        # the defender first: it must be waiting before the first arrival wakes it
+        self.d.proc = self.env.process(self._defender())
+        self.env.process(self._arrivals())
+
+    # -- logging ---------------------------------------------------------------------------
+    def _log(self, kind: str, intruder: int, xy: Point) -> None:
+        self.n_events += 1
+        if self.opt.record_events:
+            ev = self.events
+            ev["t"].append(self.env.now)
+            ev["kind"].append(kind)
+            ev["intruder"].append(intruder)
+            ev["x"].append(xy[0])
+            ev["y"].append(xy[1])
+
+    # -- intruder parameters (heterogeneous intruders keep the game's target and TSR) -------
+    def _params_for(self, arr: Arrival) -> GameParams:
+        if arr.speed_ratio is None and arr.sensing_radius is None:
+            return self.p
+        return replace(
+            self.p,
+            speed_ratio=self.p.speed_ratio if arr.speed_ratio is None else arr.speed_ratio,
+            sensing_radius=self.p.sensing_radius if arr.sensing_radius is None else arr.sensing_radius,
+        )
+
+    # -- processes ---------------------------------------------------------------------------
+    def _arrivals(self) -> Any:
+        env = self.env
+        for idx, arr in enumerate(self.schedule):
+            if arr.t > env.now:
+                yield env.timeout(arr.t - env.now)
+            it = _Intruder(idx, arr, self._params_for(arr))
+            self.intruders.append(it)
+            self.alive[idx] = it
+            self._log("arrival", idx, (it.x0, it.y0))
+            it.proc = env.process(self._lifecycle(it))
+            if self.d.mode == "idle":
+                self._wake_defender(("arrival", self.d.version))
+
+    def _lifecycle(self, it: _Intruder) -> Any:
+        env = self.env
+        while it.state != DONE:
+            t_next, kind = self._next_event(it)
+            it.wake_at = t_next
+            try:
+                if t_next == math.inf:
+                    yield env.event()  # never fires: only an interrupt moves us on
+                else:
+                    yield env.timeout(max(0.0, t_next - env.now))
+            except simpy.Interrupt:
+                continue  # rescheduled (the defender's legs or our own state changed)
+            self._handle(it, kind)
+
+    def _defender(self) -> Any:
+        env = self.env
+        d = self.d
+        while True:
+            self._epoch()
+            while True:
+                try:
+                    if d.mode == "engage" and math.isfinite(d.plan_t):
+                        # watchdog: the planned contact must have happened by then
+                        version = d.version
+                        yield env.timeout(max(0.0, d.plan_t - env.now) + 10 * TIME_TOL)
+                        if d.version == version and d.mode == "engage":
+                            self._plan_failed()
+                            break
+                        continue
+                    yield env.event()  # only an interrupt wakes us
+                except simpy.Interrupt as intr:
+                    cause, version = intr.cause
+                    if version != d.version:
+                        continue  # stale
+                    if cause == "arrival" and d.mode != "idle":
+                        continue
+                    break
+
+    def _wake_defender(self, cause: tuple[str, int]) -> None:
+        if self.d.proc is not None and self.d.proc.is_alive and self.d.proc is not self.env.active_process:
+            self.d.proc.interrupt(cause)
+
+    # -- intruder events ---------------------------------------------------------------------
+    def _next_event(self, it: _Intruder) -> tuple[float, str]:
+        now = self.env.now
+        if it.state in (RUN, CHASE):
+            return it.t_stop, "arrive"
+        t_b = it.t_breach
+        d = self.d
+        a = it.p.sensing_radius
+        if d.target == it.id and d.mode == "engage" and math.isfinite(d.plan_t):
+            t_early = self._entry(it, now, a - LENGTH_TOL, min(d.plan_t, t_b))
+            if t_early < d.plan_t - TIME_TOL:
+                return (t_early, "contact") if t_early < t_b else (t_b, "breach")
+            return (d.plan_t, "planned") if d.plan_t < t_b else (t_b, "breach")
+        if it.in_contact:
+            t_x = self._exit(it, now, a, t_b)
+            return (t_x, "exit") if t_x < t_b else (t_b, "breach")
+        t_c = self._entry(it, now, a, t_b)
+        return (t_c, "contact") if t_c < t_b else (t_b, "breach")
+
+    def _entry(self, it: _Intruder, now: float, radius: float, t_max: float) -> float:
+        for s0, s1, x, y, vx, vy in self.d.segments_from(now):
+            if s0 >= t_max:
+                break
+            ix, iy = it.pos(s0)
+            t = geo.first_contact_time((x - ix, y - iy), (vx - it.vx, vy - it.vy), radius, min(s1, t_max) - s0)
+            if t is not None:
+                return s0 + t
+        return math.inf
+
+    def _exit(self, it: _Intruder, now: float, radius: float, t_max: float) -> float:
+        for s0, s1, x, y, vx, vy in self.d.segments_from(now):
+            if s0 >= t_max:
+                break
+            ix, iy = it.pos(s0)
+            rel, relv = (x - ix, y - iy), (vx - it.vx, vy - it.vy)
+            if rel[0] ** 2 + rel[1] ** 2 - radius * radius > 1e-12 * radius * radius:
+                return s0  # already outside at this piece's start (beyond rounding)
+            t = geo.exit_time(rel, relv, radius)
+            if s0 + t < s1:
+                return s0 + t
+        return math.inf
+
+    def _handle(self, it: _Intruder, kind: str) -> None:
+        now = self.env.now
+        if kind == "arrive":
+            self._finish(it, it.end_kind, now)
+        elif kind == "breach":
+            self._finish(it, "breached", now)
+        elif kind == "exit":
+            it.in_contact = False
+        elif kind == "contact":
+            is_target = self.d.target == it.id and self.d.mode == "engage"
+            if is_target:
+                self.plan_deviations += 1
+                self._log("deviation", it.id, self.d.pos(now))
+            self._full_info(it, now, is_target)
+        elif kind == "planned":
+            xd = self.d.pos(now)
+            xa = it.pos(now)
+            if math.hypot(xd[0] - xa[0], xd[1] - xa[1]) > it.p.sensing_radius + 1e-7:
+                # the plan promised a contact the physics does not grant
+                self.plan_deviations += 1
+                self._log("deviation", it.id, xd)
+                self._plan_failed()
+                return
+            self._full_info(it, now, True)
+
+    def _finish(self, it: _Intruder, outcome: str, now: float) -> None:
+        x, y = it.pos(now)
+        it.state = DONE
+        it.outcome = outcome
+        it.t_end, it.x_end, it.y_end = now, x, y
+        del self.alive[it.id]
+        self._log(outcome, it.id, (x, y))
+        if self.d.target == it.id:
+            self._wake_defender(("target", self.d.version))
+
+    def _full_info(self, it: _Intruder, now: float, is_target: bool) -> None:
+        """Start of a full-information phase: the Apollonius circle now decides."""
+        xa = it.pos(now)
+        xd = self.d.pos(now)
+        if math.isnan(it.t_sensed):
+            it.t_sensed = now
+        self._log("sensed", it.id, xa)
+        out = geo.classify_contact(it.p, xa, xd)
+        nu = it.p.speed_ratio
+        if out.outcome == "breach":
+            it.state = RUN
+            it.run_to(now, out.point, nu, "breached")
+            if is_target:
+                it.t_engaged = now
+                self._wake_defender(("target", self.d.version))
+        elif out.outcome == "escape" and (is_target or self.opt.non_target_escape == "escape"):
+            it.state = RUN
+            it.run_to(now, out.point, nu, "escaped")
+            if is_target:
+                it.t_engaged = now
+                self._wake_defender(("target", self.d.version))
+        elif out.outcome == "capture" and is_target:
+            it.state = CHASE
+            it.t_engaged = now
+            it.run_to(now, out.point, nu, "captured")
+            self._log("engaged", it.id, xd)
+            self._set_legs(
+                [Leg(now, it.t_stop, xd[0], xd[1], out.point[0], out.point[1])],
+                [("chase", it.id)],
+                "chase",
+                it.id,
+            )
+            self.d.plan_t = math.nan
+        else:
+            it.in_contact = True  # the defender is after someone else: resume the radial run
+        self._reschedule(it)
+
+    def _reschedule(self, it: _Intruder) -> None:
+        if it.proc is None or not it.proc.is_alive or it.proc is self.env.active_process:
+            return  # the running lifecycle recomputes its next event itself
+        t_next, _ = self._next_event(it)
+        if t_next != it.wake_at:
+            it.proc.interrupt("reschedule")
+
+    # -- defender ------------------------------------------------------------------------------
+    def _close_flown(self, now: float) -> None:
+        """Append the part of the current legs flown before ``now`` to the path record."""
+        d = self.d
+        for leg, (m, tg) in zip(d.legs, d.leg_modes, strict=True):
+            if leg.t0 >= now:
+                break
+            if leg.t1 > leg.t0:
+                t1 = min(leg.t1, now)
+                x1, y1 = leg.position(t1)
+                d.flown.append((Leg(leg.t0, t1, leg.x0, leg.y0, x1, y1), m, tg))
+        last = d.legs[-1]
+        if now > last.t1:
+            d.flown.append((Leg(last.t1, now, last.x1, last.y1, last.x1, last.y1), "hold", -1))
+
+    def _set_legs(self, legs: list[Leg], modes: list[tuple[str, int]], mode: str, target: int) -> None:
+        d = self.d
+        if self.opt.record_path:
+            self._close_flown(self.env.now)
+        d.legs = legs
+        d.leg_modes = modes
+        d.mode = mode
+        d.target = target
+        for other in list(self.alive.values()):
+            if other.state == RADIAL:
+                self._reschedule(other)
+
+    def _solve(self, it: _Intruder, xd: Point) -> Engagement | None:
+        self.n_solves += 1
+        xa = it.pos(self.env.now)
+        if self.opt.planner == "safe":
+            return eng.earliest_engagement(it.p, xd, xa, config=self.opt.planner_config)
+        return eng.eq8_engagement(it.p, xd, xa)
+
+    def _epoch(self) -> None:
+        env = self.env
+        now = env.now
+        d = self.d
+        d.version += 1
+        self.n_epochs += 1
+        xd = d.pos(now)
+        cands = [it for it in self.alive.values() if it.state == RADIAL and it.t_breach > now]
+        chosen: tuple[_Intruder, Engagement] | None = None
+        if self.first_rule_pending and cands:
+            self.first_rule_pending = False
+            first = min(cands, key=lambda it: it.id)
+            plan = eng.first_intruder_engagement(first.p, xd, first.pos(now))
+            if plan is not None:
+                self.n_solves += 1
+                chosen = (first, plan)
+        if chosen is None and cands:
+            by_id = {it.id: it for it in cands}
+            views = []
+            for it in cands:
+                x, y = it.pos(now)
+                dist = math.hypot(x - xd[0], y - xd[1])
+                views.append(Candidate(it.id, (x, y), math.hypot(x, y), dist, dist <= it.p.sensing_radius))
+            ctx = DecisionContext(now, xd, views, lambda i: self._solve(by_id[i], xd))
+            cid = self.spec.strategy.choose(ctx)
+            if cid is not None:
+                plan = ctx.engagement(cid)
+                if plan is None:
+                    raise RuntimeError(f"strategy chose intruder {cid}, which is not capturable")
+                chosen = (by_id[cid], plan)
+        self._log("epoch", -1 if chosen is None else chosen[0].id, xd)
+        if chosen is None:
+            self._go_idle(xd)
+            return
+        it, plan = chosen
+        d.plan = plan
+        if plan.method == "contact":
+            d.plan_t = math.nan
+            self._set_legs([Leg(now, now, xd[0], xd[1], xd[0], xd[1])], [("engage", it.id)], "engage", it.id)
+            self._full_info(it, now, True)
+            return
+        legs = [leg.shifted(now) for leg in plan.legs]
+        t_e = now + plan.tau
+        cp = plan.capture_point
+        legs.append(Leg(t_e, t_e + plan.capture_duration, plan.point[0], plan.point[1], cp[0], cp[1]))
+        modes = [("engage", it.id)] * (len(legs) - 1) + [("chase", it.id)]
+        d.plan_t = t_e
+        self._set_legs(legs, modes, "engage", it.id)
+        self._log("plan", it.id, plan.point)
+
+    def _go_idle(self, xd: Point) -> None:
+        now = self.env.now
+        r = math.hypot(*xd)
+        self.d.plan = None
+        self.d.plan_t = math.nan
+        if r > self.r_stop + 1e-12:
+            s = self.r_stop / r
+            end = (xd[0] * s, xd[1] * s)
+            legs = [Leg(now, now + (r - self.r_stop), xd[0], xd[1], end[0], end[1])]
+        else:
+            legs = [Leg(now, now, xd[0], xd[1], xd[0], xd[1])]
+        self._set_legs(legs, [("idle", -1)], "idle", -1)
+
+    def _plan_failed(self) -> None:
+        """The planned engagement did not happen: hold here and decide again."""
+        if self.d.mode != "engage":
+            return
+        self.d.plan_t = math.nan
+        self.d.mode = "replan"
+        self._wake_defender(("target", self.d.version))
+
+    # -- results -----------------------------------------------------------------------------
+    def run(self) -> TrialResult:
+        t_start = _time.perf_counter()
+        self.env.run(until=self.spec.horizon)
+        wall = _time.perf_counter() - t_start
+        return self._results(wall)
+
+    def _results(self, wall: float) -> TrialResult:
+        h = self.spec.horizon
+        labels = self.spec.labels
+        counts = dict.fromkeys(OUTCOMES, 0)
+        intr: dict[str, list[Any]] = {
+            k: []
+            for k in ("intruder", "t_arrival", "theta_arrival", "outcome", "t_end", "x_end", "y_end", "t_sensed", "t_engaged")
+        }
+        for it in self.intruders:
+            if it.state != DONE:
+                it.x_end, it.y_end = it.pos(h)
+                it.t_end = h
+                it.outcome = "active"
+            counts[it.outcome] += 1
+            intr["intruder"].append(it.id)
+            intr["t_arrival"].append(it.t_arrival)
+            intr["theta_arrival"].append(it.theta)
+            intr["outcome"].append(it.outcome)
+            intr["t_end"].append(it.t_end)
+            intr["x_end"].append(it.x_end)
+            intr["y_end"].append(it.y_end)
+            intr["t_sensed"].append(it.t_sensed)
+            intr["t_engaged"].append(it.t_engaged)
+        n = len(self.intruders)
+        trial = {
+            "horizon": h,
+            "n_arrived": n,
+            "n_captured": counts["captured"],
+            "n_breached": counts["breached"],
+            "n_escaped": counts["escaped"],
+            "n_active": counts["active"],
+            "capture_fraction": counts["captured"] / n if n else math.nan,
+            "plan_deviations": self.plan_deviations,
+            "events": self.n_events,
+            "epochs": self.n_epochs,
+            "solves": self.n_solves,
+            "wall_seconds": wall,
+        }
+        tables: dict[str, dict[str, list[Any]]] = {}
+        tables["trials"] = _with_labels(labels, {k: [v] for k, v in trial.items()}, 1)
+        tables["intruders"] = _with_labels(labels, intr, n)
+        if self.opt.record_path:
+            self._close_flown(h)
+            path: dict[str, list[Any]] = {k: [] for k in ("seg", "t_start", "t_end", "x_start", "y_start", "x_end", "y_end", "mode", "target")}
+            for i, (leg, m, tg) in enumerate(self.d.flown):
+                path["seg"].append(i)
+                path["t_start"].append(leg.t0)
+                path["t_end"].append(leg.t1)
+                path["x_start"].append(leg.x0)
+                path["y_start"].append(leg.y0)
+                path["x_end"].append(leg.x1)
+                path["y_end"].append(leg.y1)
+                path["mode"].append(m)
+                path["target"].append(tg)
+            tables["defender_path"] = _with_labels(labels, path, len(self.d.flown))
+        if self.opt.record_events:
+            tables["events"] = _with_labels(labels, self.events, len(self.events["t"]))
+        return TrialResult(tables, trial)
+
+def _with_labels(labels: dict[str, Any], cols: dict[str, list[Any]], n: int) -> dict[str, list[Any]]:
+    out = {k: [v] * n for k, v in labels.items()}
+    out.update(cols)
+    return out
+
+
+def run_trial(spec: TrialSpec, rng: np.random.Generator) -> TrialResult:
+    """Play one trial to its horizon; the arrival schedule is drawn from ``rng`` up front."""
+    return Game(spec, rng).run()
+
+
+def default_labels(strategy: Strategy, **extra: Any) -> dict[str, Any]:
+    return {"strategy": strategy.name, "weight": strategy_weight(strategy), **extra}

@@ -1,0 +1,283 @@
+"""Running a scenario: chunks of trials on an executor, atomic Parquet files, resume.
+
+Work is cut into tasks of ``chunk`` consecutive trials of one cell. A task
+writes one file per recorded table, named from (cell key, trial range) only,
+under a hidden name renamed into place; the ``trials`` file is written last, so
+its presence marks the task complete. Rerunning skips complete tasks and
+rewrites incomplete ones (a rename replaces, never duplicates). Chunk sizes
+depend on the scenario only, never on the number of workers, so the same seed
+gives the same files whatever the executor.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import math
+import os
+import shutil
+import sys
+import time
+from collections.abc import Callable, Iterable, Iterator
+from concurrent.futures import Executor, Future, ProcessPoolExecutor, as_completed
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pandas as pd
+
+from tdsim import __version__
+from tdsim.engine import TrialSpec, run_trial
+from tdsim.records import merge_columns, run_metadata, to_arrow, write_atomic
+from tdsim.scenario import Cell, Plan
+from tdsim.strategies import make_strategy, strategy_weight
+
+MANIFEST = "_tdsim_run.json"
+TARGET_ARRIVALS_PER_CHUNK = 50_000
+
+
+class RunError(RuntimeError):
+    """A run cannot start (e.g. its output folder holds a different run)."""
+
+
+@dataclass(frozen=True)
+class Task:
+    cell: Cell
+    start: int
+    stop: int
+
+    @property
+    def stem(self) -> str:
+        return f"{self.cell.key}-t{self.start:07d}-{self.stop:07d}"
+
+
+def chunk_size(plan: Plan, cell: Cell) -> int:
+    """Trials per task: the scenario's run.chunk, else about 50k arrivals per task."""
+    run = plan.scenario.run
+    if run.chunk is not None:
+        return min(run.chunk, run.trials)
+    per_trial = max(1.0, run.horizon / cell.period)
+    return max(1, min(run.trials, math.ceil(TARGET_ARRIVALS_PER_CHUNK / per_trial)))
+
+
+def tasks(plan: Plan) -> list[Task]:
+    out = []
+    n = plan.scenario.run.trials
+    for cell in plan.cells:
+        c = chunk_size(plan, cell)
+        out.extend(Task(cell, s, min(n, s + c)) for s in range(0, n, c))
+    return out
+
+
+def trial_rng(seed: int, trial: int) -> np.random.Generator:
+    """Trial i's stream: the i-th child of SeedSequence(seed) (``spawn_key=(i,)``)."""
+    return np.random.default_rng(np.random.SeedSequence(seed, spawn_key=(trial,)))
+
+
+def run_chunk(task: Task, plan_name: str, seed: int, horizon: float, tables: tuple[str, ...], out: str, metadata: dict[str, str]) -> dict[str, list[Any]]:
+    """Run one task's trials and write its files; returns its ``trials`` columns."""
+    cell = task.cell
+    strategy = make_strategy(cell.strategy, cell.weight)
+    parts: dict[str, list[dict[str, list[Any]]]] = {t: [] for t in tables}
+    for trial in range(task.start, task.stop):
+        labels = {
+            "scenario": plan_name,
+            "cell": cell.key,
+            "strategy": strategy.name,
+            "weight": strategy_weight(strategy),
+            "period": cell.period,
+            "trial": trial,
+        }
+        spec = TrialSpec(cell.params, cell.arrivals, strategy, horizon, cell.options, labels)
+        res = run_trial(spec, trial_rng(seed, trial))
+        extra = {
+            "seed": [seed],
+            "planner": [cell.options.planner],
+            "arrivals": [cell.arrivals_label],
+            **{k: [v] for k, v in cell.params.as_dict().items()},
+        }
+        res.tables["trials"].update(extra)
+        for t in tables:
+            parts[t].append(res.tables[t])
+    root = Path(out)
+    merged = {t: merge_columns(parts[t]) for t in tables}
+    # every other table first, trials last: its file marks the task complete
+    for t in [*(x for x in tables if x != "trials"), "trials"]:
+        write_atomic(to_arrow(t, merged[t], metadata), root / t / f"{task.stem}.parquet")
+    return merged["trials"]
+
+
+def _manifest(plan: Plan) -> dict[str, Any]:
+    return {
+        "scenario": plan.scenario.name,
+        "digest": hashlib.sha1(plan.text.encode()).hexdigest(),
+        "tdsim": __version__,
+        "cells": [c.key for c in plan.cells],
+        "trials": plan.scenario.run.trials,
+    }
+
+
+def prepare_output(plan: Plan, out: Path, overwrite: bool = False) -> None:
+    """Create (or check) the output folder. Refuses to mix two different runs."""
+    man_path = out / MANIFEST
+    want = _manifest(plan)
+    if overwrite and out.exists():
+        for t in ("trials", "intruders", "defender_path", "events"):
+            shutil.rmtree(out / t, ignore_errors=True)
+        man_path.unlink(missing_ok=True)
+    if man_path.exists():
+        have = json.loads(man_path.read_text())
+        if have.get("digest") != want["digest"]:
+            raise RunError(
+                f"output folder {str(out)!r} holds results of a different scenario or settings "
+                f"({have.get('scenario')!r}); use another --out or pass --overwrite"
+            )
+        return
+    if out.exists() and any((out / t).exists() for t in ("trials", "intruders", "defender_path", "events")):
+        raise RunError(f"output folder {str(out)!r} holds results without a manifest; use another --out or --overwrite")
+    out.mkdir(parents=True, exist_ok=True)
+    tmp = out / f".{MANIFEST}.tmp"
+    tmp.write_text(json.dumps(want, indent=1))
+    os.replace(tmp, man_path)
+
+
+def pending(plan: Plan, out: Path) -> tuple[list[Task], int]:
+    """Tasks whose trials file is missing, and the number of trials already complete."""
+    todo, done = [], 0
+    for t in tasks(plan):
+        if (out / "trials" / f"{t.stem}.parquet").exists():
+            done += t.stop - t.start
+        else:
+            todo.append(t)
+    return todo, done
+
+
+def make_executor(kind: str, workers: int | None, scheduler: str | None) -> tuple[Executor | None, Callable[[], None]]:
+    """An executor (None means: run in this process) and its shutdown function."""
+    if kind == "process":
+        n = workers or os.cpu_count() or 1
+        if n <= 1:
+            return None, lambda: None
+        ex = ProcessPoolExecutor(max_workers=n)
+        return ex, lambda: ex.shutdown(wait=True, cancel_futures=True)
+    if kind == "dask":
+        try:
+            from dask.distributed import Client, LocalCluster
+        except ImportError as exc:  # pragma: no cover - depends on the extra
+            raise RunError("--executor dask needs the optional extra: pip install 'tdsim[dask]'") from exc
+        address = scheduler or os.environ.get("DASK_SCHEDULER_ADDRESS")
+        if address:
+            client = Client(address)
+            cluster = None
+        else:
+            cluster = LocalCluster(n_workers=workers or os.cpu_count() or 1, threads_per_worker=1, processes=True, dashboard_address=None)
+            client = Client(cluster)
+        ex = client.get_executor()
+
+        def close() -> None:
+            client.close()
+            if cluster is not None:
+                cluster.close()
+
+        return ex, close
+    raise RunError(f"executor={kind!r}: must be 'process' or 'dask'")
+
+
+def execute(
+    plan: Plan,
+    out: Path,
+    *,
+    workers: int | None = None,
+    executor: str = "process",
+    scheduler: str | None = None,
+    overwrite: bool = False,
+    progress: bool | None = None,
+) -> dict[str, Any]:
+    """Run every pending task of the plan into ``out``; returns run statistics."""
+    from tqdm import tqdm
+
+    prepare_output(plan, out, overwrite)
+    todo, done = pending(plan, out)
+    sc = plan.scenario
+    metadata = run_metadata(plan.text, __version__)
+    tables = tuple(sc.record)
+    total = plan.n_trials
+    t0 = time.perf_counter()
+    bar = tqdm(total=total, initial=done, unit="trial", disable=(None if progress is None else not progress), dynamic_ncols=True, desc=sc.name, file=sys.stderr)
+    args = (sc.name, sc.run.seed, sc.run.horizon, tables, str(out), metadata)
+    ran = 0
+    try:
+        ex, close = make_executor(executor, workers, scheduler) if todo else (None, lambda: None)
+        try:
+            if ex is None:
+                for t in todo:
+                    run_chunk(t, *args)
+                    bar.update(t.stop - t.start)
+                    ran += t.stop - t.start
+            else:
+                futs: dict[Future[Any], Task] = {ex.submit(run_chunk, t, *args): t for t in todo}
+                for f in as_completed(futs):
+                    f.result()
+                    t = futs[f]
+                    bar.update(t.stop - t.start)
+                    ran += t.stop - t.start
+        finally:
+            close()
+    finally:
+        bar.close()
+    return {"trials_run": ran, "trials_skipped": done, "wall_seconds": time.perf_counter() - t0, "tasks": len(todo)}
+
+
+def load_table(out: Path, table: str) -> pd.DataFrame:
+    """A result table as a DataFrame (all files of the run)."""
+    path = out / table
+    if not path.exists():
+        raise FileNotFoundError(f"{str(path)!r}: no such table in this run (recorded tables are set by the scenario's record:)")
+    return pd.read_parquet(path)
+
+
+def summarize(trials: pd.DataFrame) -> pd.DataFrame:
+    """Per cell: mean capture fraction with a 95% normal interval, counts and engine speed."""
+    keys = ["strategy", "weight", "period", "planner"]
+    g = trials.groupby(keys, dropna=False, sort=True)
+    df = g.agg(
+        trials=("trial", "size"),
+        capture_fraction=("capture_fraction", "mean"),
+        sd=("capture_fraction", "std"),
+        arrived=("n_arrived", "sum"),
+        captured=("n_captured", "sum"),
+        breached=("n_breached", "sum"),
+        escaped=("n_escaped", "sum"),
+        deviations=("plan_deviations", "sum"),
+        events=("events", "sum"),
+        wall=("wall_seconds", "sum"),
+    ).reset_index()
+    half = 1.96 * df["sd"].fillna(0.0) / np.sqrt(df["trials"])
+    df["ci95"] = half
+    df["events_per_s"] = df["events"] / df["wall"]
+    df["us_per_intruder"] = 1e6 * df["wall"] / df["arrived"]
+    return df.drop(columns=["sd"])
+
+
+def format_summary(df: pd.DataFrame) -> str:
+    lines = [
+        f"{'strategy':<18} {'w':>5} {'T':>6} {'planner':>7} {'trials':>6} {'capture fraction':>22} "
+        f"{'arrived':>9} {'capt':>7} {'breach':>7} {'esc':>5} {'dev':>4} {'ev/s':>8} {'us/intr':>8}"
+    ]
+    for r in df.itertuples(index=False):
+        w = "-" if pd.isna(r.weight) else f"{r.weight:g}"
+        lines.append(
+            f"{r.strategy:<18} {w:>5} {r.period:>6g} {r.planner:>7} {r.trials:>6d} "
+            f"{r.capture_fraction:>12.4f} ± {r.ci95:<7.4f} {r.arrived:>9d} {r.captured:>7d} {r.breached:>7d} "
+            f"{r.escaped:>5d} {r.deviations:>4d} {r.events_per_s:>8.0f} {r.us_per_intruder:>8.1f}"
+        )
+    return "\n".join(lines)
+
+
+def iter_cells(plan: Plan) -> Iterator[Cell]:
+    yield from plan.cells
+
+
+def _unused(_: Iterable[Any]) -> None:  # pragma: no cover
+    pass
