@@ -41,6 +41,8 @@ import numpy as np
 from tdsim import geometry as geo
 from tdsim.geometry import Point
 from tdsim.params import GameParams
+from scipy.special import ellipeinc
+
 from tdsim.rootfind import PieceFn, first_nonnegative
 
 TWO_PI = 2.0 * math.pi
@@ -230,6 +232,7 @@ def _first_vertex(poly: _Polygon, q0: Point) -> int | None:
 # --------------------------------------------------------------------------------------
 
 
+@lru_cache(maxsize=256)
 def _lipschitz(params: GameParams) -> float:
     """Lipschitz bound in phi of tau(phi) - T(phi) for every reach time T used here."""
     a, be, ga, nu = params.sensing_radius, params.beta, params.gamma, params.speed_ratio
@@ -284,8 +287,91 @@ def _intervals_visible(psi0: float, omega: float, lo: float, hi: float) -> tuple
     return vis, rest
 
 
-def _never(x: np.ndarray, _pid: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    return np.full(x.shape, -np.inf), np.zeros(x.shape), np.full(x.shape, np.inf)
+class _LegFn:
+    """tau(phi) - (const + leg time from a fixed point p to a u(sign*phi)), per piece.
+
+    Covers the straight reach (one piece, p = q0) and the polygon detours (p = the last
+    vertex of each piece). ``vec`` serves the vectorised first pass, ``scalar`` the
+    refinement and polishing, where numpy's per-call overhead would dominate.
+    """
+
+    __slots__ = ("b", "sign", "px", "py", "const", "pxl", "pyl", "cl")
+
+    def __init__(self, b: _Branch, sign: float, px: np.ndarray, py: np.ndarray, const: np.ndarray):
+        self.b, self.sign = b, sign
+        self.px, self.py, self.const = px, py, const
+        self.pxl, self.pyl, self.cl = px.tolist(), py.tolist(), const.tolist()
+
+    def vec(self, x: np.ndarray, pid: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        b, a, sg = self.b, self.b.a, self.sign
+        psi = sg * x
+        c, s_ = np.cos(psi), np.sin(psi)
+        dx, dy = a * c - self.px[pid], a * s_ - self.py[pid]
+        t, gx, gy = _leg_time_grad(dx, dy, b.nu)
+        cx, sx = np.cos(x), np.sin(x)
+        q = np.sqrt(b.k2 - (b.ba * sx) ** 2)
+        rp = b.ba * cx + q
+        drp = -b.ba * sx * (1.0 + b.ba * cx / q)
+        der = -drp / b.nu - sg * (gx * (-a * s_) + gy * (a * c))
+        return (b.r_a - rp) / b.nu - (self.const[pid] + t), der, np.hypot(dx, dy)
+
+    def scalar(self, x: float, i: int) -> tuple[float, float, float]:
+        b, a, sg, nu = self.b, self.b.a, self.sign, self.b.nu
+        psi = sg * x
+        c, s_ = math.cos(psi), math.sin(psi)
+        dx, dy = a * c - self.pxl[i], a * s_ - self.pyl[i]
+        ndx = nu * dx
+        d2 = dx * dx + dy * dy
+        kk = b.kk
+        sq = math.sqrt(ndx * ndx + kk * d2)
+        t = (sq - ndx) / kk
+        if sq > 0.0:
+            gx, gy = (dx / sq - nu) / kk, dy / sq
+        else:
+            gx = gy = 0.0
+        cx, sx = math.cos(x), math.sin(x)
+        q = math.sqrt(b.k2 - (b.ba * sx) ** 2)
+        rp = b.ba * cx + q
+        drp = -b.ba * sx * (1.0 + b.ba * cx / q)
+        der = -drp / nu - sg * (gx * (-a * s_) + gy * (a * c))
+        return (b.r_a - rp) / nu - (self.cl[i] + t), der, math.sqrt(d2)
+
+
+class _InfFn:
+    """tau(phi) - (tangent leg + elliptic arc time): the infimum detour, one side."""
+
+    __slots__ = ("b", "sign", "psi0", "base", "e_t", "c_t")
+
+    def __init__(self, b: _Branch, sign: float, psi0: float, pt: float, base: float):
+        self.b, self.sign, self.psi0, self.base = b, sign, psi0, base
+        m = b.nu * b.nu
+        self.e_t = float(ellipeinc(pt + math.pi / 2, m))
+        self.c_t = math.cos(pt)
+
+    def vec(self, x: np.ndarray, _pid: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        b, a, nu, sg = self.b, self.b.a, self.b.nu, self.sign
+        m, kk = nu * nu, b.kk
+        u = self.psi0 + np.mod(sg * x - self.psi0, TWO_PI)
+        cu = np.cos(u)
+        arc = a / kk * (ellipeinc(u + math.pi / 2, m) - self.e_t + nu * (self.c_t - cu))
+        inv_s = (np.sqrt(1.0 - m * cu * cu) + nu * np.sin(u)) / kk
+        der = b.dtau(x) - sg * a * inv_s
+        return b.tau(x) - (self.base + arc), der, np.full(x.shape, np.inf)
+
+    def scalar(self, x: float, i: int) -> tuple[float, float, float]:
+        v, d, u = self.vec(np.array([x]), np.array([i]))
+        return float(v[0]), float(d[0]), float(u[0])
+
+
+class _NeverFn:
+    def vec(self, x: np.ndarray, _pid: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        return np.full(x.shape, -np.inf), np.zeros(x.shape), np.full(x.shape, np.inf)
+
+    def scalar(self, x: float, i: int) -> tuple[float, float, float]:
+        return -math.inf, 0.0, math.inf
+
+
+_NEVER = _NeverFn()
 
 
 class _Branch:
@@ -309,6 +395,9 @@ class _Branch:
         self.omega = math.acos(min(1.0, self.a / self.rho0))
         self.lip = _lipschitz(params)
         k = 1.0 - self.nu * self.nu
+        self.kk = k
+        self.ba = params.beta * self.a
+        self.k2 = (params.target_radius + params.gamma * self.a) ** 2
         self.c_tau = _tau_curvature(params)
         self.c_leg = self.a * self.a / k**1.5
         self.c_lin = self.a / (1.0 - self.nu)
@@ -343,16 +432,19 @@ class _Branch:
 
     def pieces(self, kind: str, lo: float, hi: float) -> tuple[np.ndarray, np.ndarray, PieceFn]:
         """Pieces of [lo, hi] on which reach kind ``kind`` applies, and tau - T on them."""
-        empty: tuple[np.ndarray, np.ndarray, PieceFn] = (np.empty(0), np.empty(0), _never)
+        empty: tuple[np.ndarray, np.ndarray, PieceFn] = (np.empty(0), np.empty(0), _NEVER)
         if hi < lo:
             return empty
+        straight = _LegFn(self, 1.0, np.array([self.q0[0]]), np.array([self.q0[1]]), np.zeros(1))
         if kind == "eq8":
-            return np.array([lo]), np.array([hi]), self.f_straight
+            return np.array([lo]), np.array([hi]), straight
         vis, rest = _intervals_visible(self.psi0, self.omega, lo, hi)
         if kind == "straight":
             if not vis:
                 return empty
-            return np.array([v[0] for v in vis]), np.array([v[1] for v in vis]), self.f_straight
+            n = len(vis)
+            st = _LegFn(self, 1.0, np.full(n, self.q0[0]), np.full(n, self.q0[1]), np.zeros(n))
+            return np.array([v[0] for v in vis]), np.array([v[1] for v in vis]), st
         if not rest:
             return empty
         sign = 1.0 if kind.endswith("ccw") else -1.0
@@ -366,7 +458,7 @@ class _Branch:
             return (
                 np.array([r[0] for r in rest]),
                 np.array([r[1] for r in rest]),
-                self._inf_fn(sign, psi0, pt, base),
+                _InfFn(self, sign, psi0, pt, base),
             )
         poly = _polygon(self.a, self.nu, self.cfg.detour_sides, self.cfg.detour_margin)
         j = _first_vertex(poly, q)
@@ -404,38 +496,7 @@ class _Branch:
         kidx = np.mod(k_a, poly.n)
         vx, vy = poly.vx[kidx], poly.vy[kidx]
         const = base + np.array([poly.cum(j, int(k)) for k in k_a])
-        a, nu = self.a, self.nu
-
-        def f(x: np.ndarray, pid: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-            psi = sign * x
-            c, s_ = np.cos(psi), np.sin(psi)
-            dx, dy = a * c - vx[pid], a * s_ - vy[pid]
-            last, gx, gy = _leg_time_grad(dx, dy, nu)
-            der = self.dtau(x) - sign * (gx * (-a * s_) + gy * (a * c))
-            return self.tau(x) - (const[pid] + last), der, np.hypot(dx, dy)
-
-        return lo_a, hi_a, f
-
-    def _inf_fn(self, sign: float, psi0: float, pt: float, base: float) -> PieceFn:
-        from scipy.special import ellipeinc
-
-        a, nu = self.a, self.nu
-        m = nu * nu
-        e_t = float(ellipeinc(pt + math.pi / 2, m))
-        c_t = math.cos(pt)
-
-        k = 1.0 - m
-
-        def f(x: np.ndarray, _pid: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-            psi = sign * x
-            u = psi0 + np.mod(psi - psi0, TWO_PI)
-            cu = np.cos(u)
-            arc = a / k * (ellipeinc(u + math.pi / 2, m) - e_t + nu * (c_t - cu))
-            inv_s = (np.sqrt(1.0 - m * cu * cu) + nu * np.sin(u)) / k
-            der = self.dtau(x) - sign * a * inv_s
-            return self.tau(x) - (base + arc), der, np.full(x.shape, np.inf)
-
-        return f
+        return lo_a, hi_a, _LegFn(self, sign, vx, vy, const)
 
     def first(self, kinds: tuple[str, ...], lo: float | None = None, hi: float = math.pi) -> tuple[float, str] | None:
         """Smallest feasible phi in [lo, hi] over the given reach kinds (first kind wins ties)."""
@@ -490,6 +551,22 @@ KINDS_SAFE = ("straight", "detour-ccw", "detour-cw")
 KINDS_INF = ("straight", "inf-ccw", "inf-cw")
 
 
+def reach_possible(params: GameParams, fr: _Frame) -> bool:
+    """Cheap necessary condition for any surface engagement (straight reach or safe).
+
+    A surface point at intruder radius r' lies within rho_A of x_A(tau) = r' u(theta_A),
+    so it is reachable in time only if g(r') = |x_D - r' u| - rho_A - (r_A - r')/nu <= 0
+    for some r' in [r_low, min(r_A, r_high)]. g is increasing in r' (its derivative is
+    cos(angle) + 1/nu > 0), so the test is g(r_low) <= 0.
+    """
+    lo, _ = params.surface_radial_range
+    if fr.r_a < lo:
+        return False
+    # q0 is x_D - x_A in intruder-aligned axes; x_D - r_lo u = q0 + (r_A - r_lo, 0)
+    dx = fr.q0[0] + (fr.r_a - lo)
+    return math.hypot(dx, fr.q0[1]) - params.sensing_radius <= (fr.r_a - lo) / params.speed_ratio + 1e-12
+
+
 def _solve(params: GameParams, fr: _Frame, kinds: tuple[str, ...], cfg: PlannerConfig) -> tuple[float, str, int] | None:
     """Earliest (phi >= 0, kind, branch) over both branches.
 
@@ -497,6 +574,8 @@ def _solve(params: GameParams, fr: _Frame, kinds: tuple[str, ...], cfg: PlannerC
     sensing-safe reach is faster than free reach, so nothing before phi_8 is
     feasible, and a branch without an Eq. (8) solution has no safe one either.
     """
+    if not reach_possible(params, fr):
+        return None
     best: tuple[float, str, int] | None = None
     for branch in (1, -1):
         q0 = fr.q0 if branch > 0 else (fr.q0[0], -fr.q0[1])

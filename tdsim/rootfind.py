@@ -22,13 +22,19 @@ that (about 1e-10 with the defaults: a plan that would be feasible by less than
 from __future__ import annotations
 
 from collections.abc import Callable
+from typing import Protocol
 
 import numpy as np
 from scipy.optimize import brentq
 
-PieceFn = Callable[[np.ndarray, np.ndarray], tuple[np.ndarray, np.ndarray, np.ndarray]]
-"""f(x, piece) -> (value, derivative, aux): arrays shaped like x. ``aux`` is passed to the
-curvature bound (the engagement solver uses it for the distance that bounds f'')."""
+class PieceFn(Protocol):
+    """f.vec(x, piece) -> (value, derivative, aux) arrays shaped like x; f.scalar(x, i) the same
+    for one point (fast path for refinement). ``aux`` feeds the curvature bound (the
+    engagement solver passes the distance that bounds f'')."""
+
+    def vec(self, x: np.ndarray, piece: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]: ...
+
+    def scalar(self, x: float, piece: int) -> tuple[float, float, float]: ...
 
 CurvFn = Callable[[float], float]
 """curvature(aux_min) -> bound on |f''| over an interval whose aux values are >= aux_min."""
@@ -68,7 +74,7 @@ def first_nonnegative(
     t = _linspace01(samples)
     xs = lo[:, None] + (hi - lo)[:, None] * t[None, :]
     pid = np.broadcast_to(np.arange(n)[:, None], xs.shape)
-    ys, ds, aux = (v.reshape(xs.shape) for v in f(xs.ravel(), pid.ravel()))
+    ys, ds, aux = (v.reshape(xs.shape) for v in f.vec(xs.ravel(), pid.ravel()))
     h = (hi - lo) / (samples - 1)
     y0, y1 = ys[:, :-1], ys[:, 1:]
     proved = (y0 < 0.0) & (y1 < 0.0) & (-(y0 + y1) > lipschitz * h[:, None])
@@ -115,30 +121,30 @@ def _first_in_pair(piece: int, s0: Sample, s1: Sample, ctx: tuple) -> float | No
                 continue  # second-order certificate
             if w <= h_min:
                 continue  # below resolution
-        inner = x0 + w * _frac(split)
-        yi, di, ui = f(inner, np.full(inner.shape, piece))
-        pts = [p0, *zip(inner.tolist(), yi.tolist(), di.tolist(), ui.tolist(), strict=True), p1]
+        pts = [p0]
+        for fr in _frac(split):
+            x = x0 + w * fr
+            pts.append((x, *f.scalar(x, piece)))
+        pts.append(p1)
         for j in range(len(pts) - 2, -1, -1):
             stack.append((pts[j], pts[j + 1]))
     return None
 
 
-_FRAC: dict[int, np.ndarray] = {}
+_FRAC: dict[int, list[float]] = {}
 
 
-def _frac(split: int) -> np.ndarray:
+def _frac(split: int) -> list[float]:
     """Interior fractions 1/split, ..., (split-1)/split (cached)."""
     fr = _FRAC.get(split)
     if fr is None:
-        fr = _FRAC[split] = np.arange(1, split) / split
+        fr = _FRAC[split] = [i / split for i in range(1, split)]
     return fr
 
 
 def _polish(f: PieceFn, piece: int, x0: float, x1: float, xtol: float) -> float:
-    pa = np.array([piece])
-
     def g(x: float) -> float:
-        return float(f(np.array([x]), pa)[0][0])
+        return f.scalar(x, piece)[0]
 
     if g(x0) >= 0.0:
         return x0
