@@ -1,0 +1,85 @@
+"""Regenerate the paper's numerical section (``tdsim paper``, ``make paper``).
+
+Runs the shipped scenarios (Figs. 4-6 and the planner ablation) into
+``OUT/<scenario>/``, writes the lower-bound table and draws every figure from
+the result tables into ``OUT/figures/``. ``quick=True`` cuts trials and horizons
+for a check in minutes; the full run uses the papers' 100 trials x 1e4.
+Interrupted runs resume where they stopped.
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+from pathlib import Path
+
+SCENARIOS = Path(__file__).resolve().parent.parent / "scenarios"
+
+FULL = {
+    "paper-robot": {},
+    "paper-fig4": {},
+    "paper-fig5": {},
+    "paper-planner-ablation": {},
+}
+QUICK = {
+    "paper-robot": {},
+    "paper-fig4": {"run.trials": 10, "run.horizon": 2000.0},
+    "paper-fig5": {"run.trials": 8, "run.horizon": 1000.0},
+    "paper-planner-ablation": {"run.trials": 4, "run.horizon": 500.0},
+}
+
+
+def _log(msg: str) -> None:
+    print(msg, file=sys.stderr, flush=True)
+
+
+def reproduce(out: Path, quick: bool = False, workers: int | None = None, scenarios_dir: Path | None = None) -> dict[str, float]:
+    """Run everything; returns the wall time of each step in seconds."""
+    from tdsim.runner import execute, format_summary, load_table, summarize
+    from tdsim.scenario import load_scenario
+
+    src = scenarios_dir or SCENARIOS
+    plan_set = QUICK if quick else FULL
+    out.mkdir(parents=True, exist_ok=True)
+    times: dict[str, float] = {}
+    plans = {}
+    # validate everything before running anything
+    for name, over in plan_set.items():
+        path = src / f"{name}.yaml"
+        plans[name] = load_scenario(path, over)
+    t_all = time.perf_counter()
+    for name, plan in plans.items():
+        t0 = time.perf_counter()
+        _log(f"== {name}: {len(plan.cells)} cell(s) x {plan.scenario.run.trials} trial(s), horizon {plan.scenario.run.horizon:g}")
+        execute(plan, out / name, workers=workers)
+        times[name] = time.perf_counter() - t0
+        summary = format_summary(summarize(load_table(out / name, "trials")))
+        (out / name / "summary.txt").write_text(summary + "\n")
+        _log(summary)
+    t0 = time.perf_counter()
+    try:
+        from tdsim.bounds import bound_table
+        from tdsim.params import PAPER_PARAMS
+
+        periods = [float(t) for t in range(1, 16)]
+        for reading in ("full", "literal"):
+            bound_table(PAPER_PARAMS, periods, reading=reading).to_csv(out / f"bound-{reading}.csv", index=False)
+    except ImportError:  # pragma: no cover - bounds are part of the package
+        _log("tdsim.bounds not available: no bound table")
+    try:
+        from tdsim.plotting import fig_geometry, plot_run
+        from tdsim.params import PAPER_PARAMS
+
+        figs = out / "figures"
+        for name in plans:
+            for f in plot_run(out / name, figs / name):
+                _log(f"figure {f}")
+        for f in fig_geometry(PAPER_PARAMS, figs / "geometry"):
+            _log(f"figure {f}")
+    except ImportError:  # pragma: no cover
+        _log("tdsim.plotting not available: no figures")
+    times["tables_and_figures"] = time.perf_counter() - t0
+    times["total"] = time.perf_counter() - t_all
+    (out / "wall_times.txt").write_text("".join(f"{k}: {v:.1f} s\n" for k, v in times.items()))
+    _log("".join(f"{k}: {v:.1f} s\n" for k, v in times.items()))
+    return times
