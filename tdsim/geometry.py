@@ -103,11 +103,7 @@ def classify_contact(
     dc = math.hypot(cx, cy)
     rt = params.target_radius
     clearance = dc - rc - rt
-    if dc > 0.0:
-        ux, uy = cx / dc, cy / dc
-    else:  # centre at the origin: any direction is as deep; use the intruder's own
-        ra = math.hypot(*x_a)
-        ux, uy = (x_a[0] / ra, x_a[1] / ra) if ra > 0 else (1.0, 0.0)
+    ux, uy = _centre_direction(cx, cy, x_a)
     nu = params.speed_ratio
     if clearance < -tol:
         p = (rt * ux, rt * uy)
@@ -123,8 +119,17 @@ def classify_contact(
 def capture_point(params: GameParams, x_a: Point, x_d: Point) -> Point:
     """x_p = x_C + r_C u(theta_C): the Apollonius point farthest from the target (Eq. 10)."""
     cx, cy, rc = apollonius_circle(params, x_a, x_d)
+    ux, uy = _centre_direction(cx, cy, x_a)
+    return (cx + rc * ux, cy + rc * uy)
+
+
+def _centre_direction(cx: float, cy: float, x_a: Point) -> Point:
+    """u(theta_C); when the centre is the origin every direction is as far: use the intruder's."""
     dc = math.hypot(cx, cy)
-    return (cx + rc * cx / dc, cy + rc * cy / dc)
+    if dc > 0.0:
+        return cx / dc, cy / dc
+    ra = math.hypot(*x_a)
+    return (x_a[0] / ra, x_a[1] / ra) if ra > 0 else (1.0, 0.0)
 
 
 def capture_duration(params: GameParams, x_a: Point, x_d: Point) -> float:

@@ -63,7 +63,8 @@ class GameParams:
                 raise ParameterError(
                     f"tsr_width={self.tsr_width!r}: Assumption (2b) of the paper requires "
                     f"speed_ratio * target_radius <= tsr_width, i.e. tsr_width >= "
-                    f"{nu * self.target_radius:.6g} (pass check_assumption=False to waive)"
+                    f"{nu * self.target_radius:.6g} for target_radius={self.target_radius!r}, "
+                    f"speed_ratio={nu!r} (pass check_assumption=False to waive)"
                 )
 
     # --- Apollonius coefficients (Eq. 3) -------------------------------------------------
