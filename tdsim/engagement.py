@@ -466,36 +466,41 @@ class _Branch:
             return empty
         vj = poly.vertex(j)
         base = geo.relative_leg_time(vj[0] - q[0], vj[1] - q[1], self.nu)
-        los: list[float] = []
-        his: list[float] = []
-        ks: list[int] = []
+        lo_parts: list[np.ndarray] = []
+        hi_parts: list[np.ndarray] = []
+        k_parts: list[np.ndarray] = []
+        step = poly.step
         for a0, a1 in rest:
             # target angle psi = sign*phi in the detour frame, unwrapped past the detour's start
             pa, pb = (sign * a0, sign * a1) if sign > 0 else (sign * a1, sign * a0)
             ua = psi0 + (pa - psi0) % TWO_PI
             ub = ua + (pb - pa)  # no wrap inside an invisible interval
             off = ua - pa  # u = psi + off
-            kmin = max(j, round(ua / poly.step))
-            kmax = max(j, round(ub / poly.step))
-            for k in range(kmin, kmax + 1):
-                u0 = ua if k == kmin else max(ua, (k - 0.5) * poly.step)
-                u1 = ub if k == kmax else min(ub, (k + 0.5) * poly.step)
-                if u1 < u0:
-                    continue
-                if sign > 0:
-                    los.append(u0 - off)
-                    his.append(u1 - off)
-                else:
-                    los.append(-(u1 - off))
-                    his.append(-(u0 - off))
-                ks.append(k)
-        order = np.argsort(np.array(los), kind="stable")
-        lo_a = np.array(los)[order]
-        hi_a = np.array(his)[order]
-        k_a = np.array(ks)[order]
+            kmin = max(j, round(ua / step))
+            kmax = max(j, round(ub / step))
+            ks = np.arange(kmin, kmax + 1)
+            u0 = np.maximum(ua, (ks - 0.5) * step)
+            u1 = np.minimum(ub, (ks + 0.5) * step)
+            u0[0] = ua
+            u1[-1] = ub
+            keep = u1 >= u0
+            ks, u0, u1 = ks[keep], u0[keep], u1[keep]
+            if sign > 0:
+                lo_parts.append(u0 - off)
+                hi_parts.append(u1 - off)
+            else:
+                lo_parts.append(-(u1 - off))
+                hi_parts.append(-(u0 - off))
+            k_parts.append(ks)
+        lo_all = np.concatenate(lo_parts)
+        order = np.argsort(lo_all, kind="stable")
+        lo_a = lo_all[order]
+        hi_a = np.concatenate(hi_parts)[order]
+        k_a = np.concatenate(k_parts)[order]
         kidx = np.mod(k_a, poly.n)
         vx, vy = poly.vx[kidx], poly.vy[kidx]
-        const = base + np.array([poly.cum(j, int(k)) for k in k_a])
+        b0 = j % poly.n
+        const = base + (poly.prefix[b0 + (k_a - j)] - poly.prefix[b0])
         return lo_a, hi_a, _LegFn(self, sign, vx, vy, const)
 
     def first(self, kinds: tuple[str, ...], lo: float | None = None, hi: float = math.pi) -> tuple[float, str] | None:
@@ -508,7 +513,9 @@ class _Branch:
             if kind.startswith("inf"):
                 r = first_nonnegative(lo_a, hi_a, f, self.lip, self.curv_inf)
             else:
-                r = first_nonnegative(lo_a, hi_a, f, self.lip, self.curv_leg, self.a)
+                # polygon pieces are narrow (one grid step): few first-pass samples each
+                n_s = 17 if kind in ("eq8", "straight") else 4
+                r = first_nonnegative(lo_a, hi_a, f, self.lip, self.curv_leg, self.a, samples=n_s)
             if r is not None and (best is None or r[0] < best[0]):
                 best = (r[0], kind)
         return best

@@ -18,7 +18,7 @@ import os
 import shutil
 import sys
 import time
-from collections.abc import Callable, Iterable, Iterator
+from collections.abc import Callable
 from concurrent.futures import Executor, Future, ProcessPoolExecutor, as_completed
 from dataclasses import dataclass
 from pathlib import Path
@@ -126,6 +126,10 @@ def prepare_output(plan: Plan, out: Path, overwrite: bool = False) -> None:
         for t in ("trials", "intruders", "defender_path", "events"):
             shutil.rmtree(out / t, ignore_errors=True)
         man_path.unlink(missing_ok=True)
+    for t in ("trials", "intruders", "defender_path", "events"):
+        # leftovers of writes that a kill interrupted (hidden, so no reader ever saw them)
+        for stale in (out / t).glob(".*.tmp") if (out / t).exists() else ():
+            stale.unlink(missing_ok=True)
     if man_path.exists():
         have = json.loads(man_path.read_text())
         if have.get("digest") != want["digest"]:
@@ -275,9 +279,3 @@ def format_summary(df: pd.DataFrame) -> str:
     return "\n".join(lines)
 
 
-def iter_cells(plan: Plan) -> Iterator[Cell]:
-    yield from plan.cells
-
-
-def _unused(_: Iterable[Any]) -> None:  # pragma: no cover
-    pass
