@@ -178,6 +178,9 @@ class _Polygon:
     vx: np.ndarray
     vy: np.ndarray
     prefix: np.ndarray  # prefix sums of ccw edge times over 3n edges
+    edge_unit: np.ndarray  # time per unit length along edge k (V_k -> V_k+1)
+    curv: float  # bound on |T''| of the edge-and-drop path on one edge (see _PolyFn)
+    curv_direct: float  # |W'|^2 / k^1.5: the 1/|d| part for the first (direct) edge
 
     def vertex(self, k: int) -> Point:
         i = k % self.n
@@ -202,7 +205,22 @@ def _polygon(a: float, nu: float, n: int, margin: float) -> _Polygon:
     ey = np.roll(vy, -1) - vy
     edge = geo.relative_leg_time_array(ex, ey, nu)
     prefix = np.concatenate([[0.0], np.cumsum(np.tile(edge, 3))])
-    return _Polygon(n, step, a, a_s, rho_v, vx, vy, prefix)
+    edge_len = 2.0 * a_s * math.tan(step / 2.0)
+    edge_unit = edge / edge_len
+    # curvature bounds of the edge-and-drop path (x = u - m in [-step/2, step/2]):
+    k = 1.0 - nu * nu
+    sec, tan = 1.0 / math.cos(step / 2.0), math.tan(step / 2.0)
+    g0 = (nu + 1.0) / k
+    g1 = (nu + nu * nu / math.sqrt(k)) / k
+    g2 = (nu + nu * nu / math.sqrt(k) + nu**4 / k**1.5) / k
+    rho2 = a_s * (sec * tan * tan + sec**3)
+    t2 = rho2 * g0 + 2.0 * a_s * sec * tan * g1 + (a_s * sec - a) * g2
+    t1_edge = float(np.max(edge_unit)) * 2.0 * a_s * tan * sec * sec
+    w1 = a_s * sec * sec
+    w2 = a_s * (sec**3 * (1.0 + tan * tan) + sec + 2.0 * sec * tan)
+    t1_direct = w2 / (1.0 - nu)
+    curv = t2 + max(t1_edge, t1_direct)
+    return _Polygon(n, step, a, a_s, rho_v, vx, vy, prefix, edge_unit, curv, w1 * w1 / k**1.5)
 
 
 def _segment_clearance(p: Point, q: Point) -> float:
@@ -337,6 +355,93 @@ class _LegFn:
         return (b.r_a - rp) / nu - (self.cl[i] + t), der, math.sqrt(d2)
 
 
+class _PolyFn:
+    """tau(phi) - polygon detour time, per piece (one polygon edge each).
+
+    For a target at angle u (detour frame) on edge k (between vertices k and k+1) the path
+    is q0 -> V_j -> ... -> V_k -> W(u) -> q1, where W(u) is the point of edge k radially
+    above q1 and the last leg drops radially onto the sensing circle (it approaches from
+    outside). On the first edge (k = j - 1) the path is q0 -> W(u) -> q1. The time is
+    continuous from edge to edge and exceeds the tangent-and-arc infimum by O(step^2 + margin).
+    """
+
+    __slots__ = ("b", "sign", "m", "te", "const", "direct", "ml", "tel", "cl", "dl", "q0", "a_s", "tan_h")
+
+    def __init__(self, b: _Branch, sign: float, poly: _Polygon, q0: Point, k: np.ndarray, const: np.ndarray, direct: np.ndarray):
+        self.b, self.sign, self.q0 = b, sign, q0
+        self.a_s = poly.a_s
+        self.tan_h = math.tan(poly.step / 2.0)
+        self.m = (k + 0.5) * poly.step
+        self.te = poly.edge_unit[np.mod(k, poly.n)]
+        self.const, self.direct = const, direct
+        self.ml, self.tel, self.cl, self.dl = self.m.tolist(), self.te.tolist(), const.tolist(), direct.tolist()
+
+    def vec(self, x: np.ndarray, pid: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        b, a, sg, nu, kk, a_s = self.b, self.b.a, self.sign, self.b.nu, self.b.kk, self.a_s
+        u = sg * x
+        xm = u - self.m[pid]
+        cm = np.cos(xm)
+        tm = np.tan(xm)
+        rho = a_s / cm
+        drho = rho * tm
+        cu, su = np.cos(u), np.sin(u)
+        h = np.sqrt(nu * nu * cu * cu + kk)
+        g = (nu * cu + h) / kk
+        dg = (-nu * su - nu * nu * su * cu / h) / kk
+        t2 = (rho - a) * g
+        dt2 = drho * g + (rho - a) * dg
+        # along the edge from V_k
+        t1 = self.te[pid] * a_s * (tm + self.tan_h)
+        dt1 = self.te[pid] * a_s / (cm * cm)
+        aux = np.full(x.shape, np.inf)
+        dr = self.direct[pid]
+        if dr.any():
+            wx, wy = rho * cu, rho * su
+            dx, dy = wx - self.q0[0], wy - self.q0[1]
+            tq, gx, gy = _leg_time_grad(dx, dy, nu)
+            dwx, dwy = drho * cu - rho * su, drho * su + rho * cu
+            t1 = np.where(dr, tq, t1)
+            dt1 = np.where(dr, gx * dwx + gy * dwy, dt1)
+            aux = np.where(dr, np.hypot(dx, dy), aux)
+        val = b.tau(x) - (self.const[pid] + t1 + t2)
+        der = b.dtau(x) - sg * (dt1 + dt2)
+        return val, der, aux
+
+    def scalar(self, x: float, i: int) -> tuple[float, float, float]:
+        b, a, sg, nu, kk, a_s = self.b, self.b.a, self.sign, self.b.nu, self.b.kk, self.a_s
+        u = sg * x
+        xm = u - self.ml[i]
+        cm = math.cos(xm)
+        tm = math.tan(xm)
+        rho = a_s / cm
+        drho = rho * tm
+        cu, su = math.cos(u), math.sin(u)
+        h = math.sqrt(nu * nu * cu * cu + kk)
+        g = (nu * cu + h) / kk
+        dg = (-nu * su - nu * nu * su * cu / h) / kk
+        t2 = (rho - a) * g
+        dt2 = drho * g + (rho - a) * dg
+        aux = math.inf
+        if self.dl[i]:
+            wx, wy = rho * cu, rho * su
+            dx, dy = wx - self.q0[0], wy - self.q0[1]
+            ndx = nu * dx
+            d2 = dx * dx + dy * dy
+            sq = math.sqrt(ndx * ndx + kk * d2)
+            t1 = (sq - ndx) / kk
+            gx, gy = ((dx / sq - nu) / kk, dy / sq) if sq > 0 else (0.0, 0.0)
+            dt1 = gx * (drho * cu - rho * su) + gy * (drho * su + rho * cu)
+            aux = math.sqrt(d2)
+        else:
+            t1 = self.tel[i] * a_s * (tm + self.tan_h)
+            dt1 = self.tel[i] * a_s / (cm * cm)
+        cx, sx = math.cos(x), math.sin(x)
+        q = math.sqrt(b.k2 - (b.ba * sx) ** 2)
+        rp = b.ba * cx + q
+        drp = -b.ba * sx * (1.0 + b.ba * cx / q)
+        return (b.r_a - rp) / nu - (self.cl[i] + t1 + t2), -drp / nu - sg * (dt1 + dt2), aux
+
+
 class _InfFn:
     """tau(phi) - (tangent leg + elliptic arc time): the infimum detour, one side."""
 
@@ -469,39 +574,47 @@ class _Branch:
         lo_parts: list[np.ndarray] = []
         hi_parts: list[np.ndarray] = []
         k_parts: list[np.ndarray] = []
+        d_parts: list[np.ndarray] = []
         step = poly.step
+        psi_j = j * step
         for a0, a1 in rest:
             # target angle psi = sign*phi in the detour frame, unwrapped past the detour's start
             pa, pb = (sign * a0, sign * a1) if sign > 0 else (sign * a1, sign * a0)
             ua = psi0 + (pa - psi0) % TWO_PI
             ub = ua + (pb - pa)  # no wrap inside an invisible interval
             off = ua - pa  # u = psi + off
-            kmin = max(j, round(ua / step))
-            kmax = max(j, round(ub / step))
-            ks = np.arange(kmin, kmax + 1)
-            u0 = np.maximum(ua, (ks - 0.5) * step)
-            u1 = np.minimum(ub, (ks + 0.5) * step)
-            u0[0] = ua
-            u1[-1] = ub
-            keep = u1 >= u0
-            ks, u0, u1 = ks[keep], u0[keep], u1[keep]
+            u0s: list[np.ndarray] = []
+            u1s: list[np.ndarray] = []
+            if ua < psi_j:  # first edge, flown straight from q0
+                u0s.append(np.array([ua]))
+                u1s.append(np.array([min(ub, psi_j)]))
+                k_parts.append(np.array([j - 1]))
+                d_parts.append(np.array([True]))
+            if ub >= psi_j:
+                ks = np.arange(max(j, math.floor(ua / step)), max(j, math.floor(ub / step)) + 1)
+                u0 = np.maximum(ua, ks * step)
+                u1 = np.minimum(ub, (ks + 1) * step)
+                keep = u1 >= u0
+                u0s.append(u0[keep])
+                u1s.append(u1[keep])
+                k_parts.append(ks[keep])
+                d_parts.append(np.zeros(int(keep.sum()), dtype=bool))
+            u0c, u1c = np.concatenate(u0s), np.concatenate(u1s)
             if sign > 0:
-                lo_parts.append(u0 - off)
-                hi_parts.append(u1 - off)
+                lo_parts.append(u0c - off)
+                hi_parts.append(u1c - off)
             else:
-                lo_parts.append(-(u1 - off))
-                hi_parts.append(-(u0 - off))
-            k_parts.append(ks)
+                lo_parts.append(-(u1c - off))
+                hi_parts.append(-(u0c - off))
         lo_all = np.concatenate(lo_parts)
         order = np.argsort(lo_all, kind="stable")
         lo_a = lo_all[order]
         hi_a = np.concatenate(hi_parts)[order]
         k_a = np.concatenate(k_parts)[order]
-        kidx = np.mod(k_a, poly.n)
-        vx, vy = poly.vx[kidx], poly.vy[kidx]
+        d_a = np.concatenate(d_parts)[order]
         b0 = j % poly.n
-        const = base + (poly.prefix[b0 + (k_a - j)] - poly.prefix[b0])
-        return lo_a, hi_a, _LegFn(self, sign, vx, vy, const)
+        const = np.where(d_a, 0.0, base + (poly.prefix[b0 + np.maximum(k_a - j, 0)] - poly.prefix[b0]))
+        return lo_a, hi_a, _PolyFn(self, sign, poly, q, k_a, const, d_a)
 
     def first(self, kinds: tuple[str, ...], lo: float | None = None, hi: float = math.pi) -> tuple[float, str] | None:
         """Smallest feasible phi in [lo, hi] over the given reach kinds (first kind wins ties)."""
@@ -512,10 +625,18 @@ class _Branch:
             lo_a, hi_a, f = self.pieces(kind, start, cap)
             if kind.startswith("inf"):
                 r = first_nonnegative(lo_a, hi_a, f, self.lip, self.curv_inf)
+            elif kind in ("eq8", "straight"):
+                r = first_nonnegative(lo_a, hi_a, f, self.lip, self.curv_leg, self.a)
             else:
                 # polygon pieces are narrow (one grid step): few first-pass samples each
-                n_s = 17 if kind in ("eq8", "straight") else 4
-                r = first_nonnegative(lo_a, hi_a, f, self.lip, self.curv_leg, self.a, samples=n_s)
+                poly = _polygon(self.a, self.nu, self.cfg.detour_sides, self.cfg.detour_margin)
+                c0 = self.c_tau + poly.curv
+                c1 = poly.curv_direct
+
+                def curv(dmin: float, c0: float = c0, c1: float = c1) -> float:
+                    return c0 + c1 / dmin
+
+                r = first_nonnegative(lo_a, hi_a, f, self.lip, curv, 1.01 * poly.a_s / math.cos(poly.step / 2) ** 2, samples=4)
             if r is not None and (best is None or r[0] < best[0]):
                 best = (r[0], kind)
         return best
@@ -534,21 +655,17 @@ class _Branch:
         psi0 = math.atan2(q[1], q[0])
         u = psi0 + (psi - psi0) % TWO_PI
         q1 = (self.a * math.cos(psi), self.a * math.sin(psi))
-        # the nearest grid vertex; at a piece boundary both neighbours are safe: take the faster
-        reach = math.acos(min(1.0, self.a / poly.rho_v))
-        best: tuple[float, list[Point]] | None = None
-        for k in sorted({max(j, math.floor(u / poly.step)), max(j, math.ceil(u / poly.step))}):
-            if abs(u - k * poly.step) > reach and k != j:
-                continue
-            pts = [q] + [poly.vertex(i) for i in range(j, k + 1)] + [q1]
-            t = sum(
-                geo.relative_leg_time(b[0] - a_[0], b[1] - a_[1], self.nu)
-                for a_, b in zip(pts[:-1], pts[1:], strict=True)
-            )
-            if best is None or t < best[0]:
-                best = (t, pts)
-        assert best is not None
-        pts = best[1]
+        step = poly.step
+        if u < j * step:
+            k, pts = j - 1, [q]
+        else:
+            k = max(j, math.floor(u / step))
+            pts = [q] + [poly.vertex(i) for i in range(j, k + 1)]
+        rho = poly.a_s / math.cos(u - (k + 0.5) * step)
+        w = (rho * math.cos(psi), rho * math.sin(psi))
+        if math.hypot(w[0] - pts[-1][0], w[1] - pts[-1][1]) > 1e-15:
+            pts.append(w)
+        pts.append(q1)
         if sign < 0:
             pts = [(x, -y) for x, y in pts]
         return pts
