@@ -759,7 +759,13 @@ def _build(
     x_int = (fr.x_a[0] + va[0] * tau, fr.x_a[1] + va[1] * tau)
     out = geo.classify_contact(params, x_int, start)
     method = {"straight": "straight", "eq8": "straight", "detour-ccw": "detour-ccw", "detour-cw": "detour-cw"}[kind]
-    safe = True if kind != "eq8" else _plan_is_safe(params, fr, tuple(legs), tau)
+    if kind == "eq8":
+        # the solver's own visibility criterion (q0 . q1 >= rho_A^2), not a sampled replay
+        q0b = fr.q0 if branch > 0 else (fr.q0[0], -fr.q0[1])
+        a = params.sensing_radius
+        safe = geo.straight_is_safe(q0b, (a * math.cos(phi), a * math.sin(phi)), a)
+    else:
+        safe = True
     signed_phi = phi * branch
     return Engagement(tau, start, x_int, out.point, out.duration, tuple(legs), signed_phi, method, rule, safe, math.nan, out.outcome)
 

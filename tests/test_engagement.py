@@ -440,11 +440,6 @@ optimum's straight leg is exactly tangent to the sensing disc at its end (found 
 on q0 . q1 - rho_A^2). Slightly below it the leg dips into the disc by less than 1e-9."""
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "eq8_engagement's sensing_safe uses _plan_is_safe(tol=1e-9): a straight leg that enters "
-    "the disc by < 1e-9 (chord ~6e-5 long, i.e. sensed ~6e-5 early) is reported safe, while "
-    "the solver's strict visibility test q0.q1 >= rho_A^2 rejects it, so earliest_engagement "
-    "differs from a 'safe' Eq. (8) optimum by up to ~6e-5 (docs promise exact equality)"))
 @pytest.mark.parametrize("offset", [-5e-6, -1e-5])
 def test_eq8_flag_matches_solver_near_grazing(offset: float) -> None:
     xa = (P.spawn_radius, 0.0)
