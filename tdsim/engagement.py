@@ -710,10 +710,14 @@ def _solve(params: GameParams, fr: _Frame, kinds: tuple[str, ...], cfg: PlannerC
         free = b.first(("eq8",), hi=cap)
         if free is None:
             continue
+        phi8 = free[0]
         if kinds == ("eq8",):
             r: tuple[float, str] | None = free
+        elif math.cos(phi8 - b.psi0) * b.rho0 >= b.a:
+            # the Eq. (8) optimum is reached by a safe straight leg: nothing safe is earlier
+            r = (phi8, "straight")
         else:
-            r = b.first(kinds, lo=free[0], hi=cap)
+            r = b.first(kinds, lo=phi8, hi=cap)
         if r is not None and (best is None or r[0] < best[0]):
             best = (r[0], r[1], branch)
     return best

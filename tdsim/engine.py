@@ -161,10 +161,11 @@ class _Intruder:
 
 
 class _Defender:
-    __slots__ = ("legs", "mode", "target", "plan", "plan_t", "version", "proc", "flown", "leg_modes")
+    __slots__ = ("legs", "mode", "target", "plan", "plan_t", "version", "proc", "flown", "leg_modes", "segs")
 
     def __init__(self) -> None:
         self.legs: list[Leg] = [Leg(0.0, 0.0, 0.0, 0.0, 0.0, 0.0)]
+        self.segs = _segments(self.legs)
         self.leg_modes: list[tuple[str, int]] = [("hold", -1)]
         self.mode = "idle"
         self.target = -1
@@ -318,11 +319,18 @@ class Game:
         return (t_c, "contact") if t_c < t_b else (t_b, "breach")
 
     def _entry(self, it: _Intruder, now: float, radius: float, t_max: float) -> float:
-        for s0, s1, x, y, vx, vy in self.d.segments_from(now):
+        ivx, ivy = it.vx, it.vy
+        ix0, iy0, it0 = it.x0, it.y0, it.t0
+        for t0, t1, x0, y0, vx, vy in self.d.segs:
+            if t1 <= now:
+                continue
+            s0 = t0 if t0 > now else now
             if s0 >= t_max:
                 break
-            ix, iy = it.pos(s0)
-            t = geo.first_contact_time((x - ix, y - iy), (vx - it.vx, vy - it.vy), radius, min(s1, t_max) - s0)
+            # relative position and velocity of the defender seen from the intruder
+            px = x0 + vx * (s0 - t0) - (ix0 + ivx * (s0 - it0))
+            py = y0 + vy * (s0 - t0) - (iy0 + ivy * (s0 - it0))
+            t = geo.first_contact_time((px, py), (vx - ivx, vy - ivy), radius, (t1 if t1 < t_max else t_max) - s0)
             if t is not None:
                 return s0 + t
         return math.inf
@@ -439,6 +447,7 @@ class Game:
         if self.opt.record_path:
             self._close_flown(self.env.now)
         d.legs = legs
+        d.segs = _segments(legs)
         d.leg_modes = modes
         d.mode = mode
         d.target = target
@@ -589,6 +598,18 @@ class Game:
         if self.opt.record_events:
             tables["events"] = _with_labels(labels, self.events, len(self.events["t"]))
         return TrialResult(tables, trial)
+
+def _segments(legs: list[Leg]) -> list[tuple[float, float, float, float, float, float]]:
+    """(t0, t1, x0, y0, vx, vy) of each leg with positive duration, then an endless hold."""
+    out = []
+    for leg in legs:
+        if leg.t1 > leg.t0:
+            vx, vy = leg.velocity
+            out.append((leg.t0, leg.t1, leg.x0, leg.y0, vx, vy))
+    last = legs[-1]
+    out.append((last.t1, math.inf, last.x1, last.y1, 0.0, 0.0))
+    return out
+
 
 def _with_labels(labels: dict[str, Any], cols: dict[str, list[Any]], n: int) -> dict[str, list[Any]]:
     out = {k: [v] * n for k, v in labels.items()}

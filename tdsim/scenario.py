@@ -102,6 +102,8 @@ class ArrivalsSection(_Model):
             raise ValueError("process 'poisson' needs 'rate' (a number > 0 or a list)")
         if self.process == "poisson" and self.period is not None:
             raise ValueError("process 'poisson' takes 'rate', not 'period'")
+        if self.process != "poisson" and self.rate is not None:
+            raise ValueError(f"process {self.process!r} takes 'period', not 'rate'")
         if isinstance(self.period, list) and not self.period:
             raise ValueError("period: empty list")
         return self
@@ -207,15 +209,21 @@ class Plan:
 
 
 def _fmt_errors(exc: ValidationError) -> str:
-    lines = []
+    """One line per problem: dotted path, rule, value (pydantic's union-branch tags dropped)."""
+    rows: list[tuple[str, str, Any]] = []
     for e in exc.errors():
-        loc = ".".join(str(p) for p in e["loc"] if not isinstance(p, int) or True)
-        # drop pydantic's union-branch tags (e.g. 'float', 'list[...]') from the path
-        loc = ".".join(p for p in loc.split(".") if not (p.startswith("list[") or p in ("float", "int", "str", "function-after[_needs()]", "constrained-float")))
-        msg = e["msg"].removeprefix("Value error, ")
-        val = e.get("input")
-        shown = repr(val) if not isinstance(val, dict) else "{...}"
-        lines.append(f"  {loc or '<root>'}: {msg} (got {shown})")
+        parts = [str(p) for p in e["loc"]]
+        # drop union-branch tags such as 'float', 'list[...]', 'literal[...]', 'function-after[...]'
+        parts = [p for p in parts if not ("[" in p or p in ("float", "int", "str", "bool", "constrained-float"))]
+        rows.append((".".join(parts) or "<root>", e["msg"].removeprefix("Value error, "), e.get("input")))
+    # a value that fails every branch of 'number or list' also fails 'list': keep the real rule
+    paths_with_rule = {r[0] for r in rows if not r[1].startswith("Input should be a valid list")}
+    lines = []
+    for path, msg, val in rows:
+        if msg.startswith("Input should be a valid list") and path in paths_with_rule:
+            continue
+        shown = "{...}" if isinstance(val, dict) else repr(val)
+        lines.append(f"  {path}: {msg} (got {shown})")
     return "\n".join(dict.fromkeys(lines))
 
 
@@ -275,19 +283,19 @@ def _expand(sc: Scenario, source: str) -> tuple[Cell, ...]:
     )
     from tdsim.strategies import make_strategy
 
-    seen_params: set[tuple[float, ...]] = set()
+    seen_params: set[tuple[float, float, float, float]] = set()
     for rt, ra, rho, nu, rate, strat, w, planner in grid:
         try:
             params = GameParams(rt, ra, rho, nu, check_assumption=g.check_assumption)
         except ParameterError as exc:
-            key = (rt, ra, rho, nu)
-            if key not in seen_params:
+            pkey = (rt, ra, rho, nu)
+            if pkey not in seen_params:
                 problems.append(f"  game: {exc}")
-                seen_params.add(key)
+                seen_params.add(pkey)
             continue
         try:
             make_strategy(strat, w)
-        except ValueError as exc:
+        except (ValueError, TypeError) as exc:
             problems.append(f"  defender: {exc}")
             continue
         angles = _angles(ar.angles)

@@ -173,11 +173,18 @@ def make_strategy(name: str, weight: float | None = None) -> Strategy:
             f"strategy={name!r}: unknown; registered: {', '.join(registered())} "
             "(or give a dotted path package.module:Class)"
         )
+    if not callable(factory):
+        raise ValueError(f"strategy={name!r}: names a {type(factory).__name__}, not a class or factory")
     try:
         takes_weight = "weight" in inspect.signature(factory).parameters
     except (TypeError, ValueError):
         takes_weight = False
-    strat = factory(weight=weight) if (takes_weight and weight is not None) else factory()
+    if weight is not None and not takes_weight:
+        raise ValueError(f"strategy={name!r}: takes no weight (got weight={weight!r})")
+    try:
+        strat = factory(weight=weight) if (takes_weight and weight is not None) else factory()
+    except TypeError as exc:
+        raise ValueError(f"strategy={name!r}: cannot be constructed ({exc})") from exc
     if not callable(getattr(strat, "choose", None)):
         raise ValueError(f"strategy={name!r}: object has no choose(ctx) method")
     if not hasattr(strat, "name"):
