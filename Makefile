@@ -19,7 +19,7 @@ demo: venv
 	$(BIN)/tdsim run scenarios/quickstart.yaml
 
 test: venv
-	$(BIN)/python -m pytest
+	$(BIN)/python -m pytest -q
 
 lint: venv
 	$(BIN)/ruff check tdsim tests benchmarks

@@ -15,17 +15,17 @@ from pathlib import Path
 
 SCENARIOS = Path(__file__).resolve().parent.parent / "scenarios"
 
-FULL = {
+FULL: dict[str, dict[str, float]] = {
     "paper-robot": {},
     "paper-fig4": {},
     "paper-fig5": {},
     "paper-planner-ablation": {},
 }
-QUICK = {
+QUICK: dict[str, dict[str, float]] = {
     "paper-robot": {},
-    "paper-fig4": {"run.trials": 10, "run.horizon": 2000.0},
-    "paper-fig5": {"run.trials": 8, "run.horizon": 1000.0},
-    "paper-planner-ablation": {"run.trials": 4, "run.horizon": 500.0},
+    "paper-fig4": {"run.trials": 10, "run.horizon": 5000.0},
+    "paper-fig5": {"run.trials": 6, "run.horizon": 1500.0},
+    "paper-planner-ablation": {"run.trials": 4, "run.horizon": 1000.0},
 }
 
 
