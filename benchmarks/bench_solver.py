@@ -81,8 +81,7 @@ def grid_eq8(p: GameParams, xd: Point, xa: Point, h: float) -> float | None:
     return None if best == math.inf else best
 
 
-def median_time(fn: Callable[[Point, Point], object], cfgs: list[tuple[Point, Point]],
-                repeats: int = 3) -> float:
+def median_time(fn: Callable[[Point, Point], object], cfgs: list[tuple[Point, Point]], repeats: int = 3) -> float:
     """Median over configurations of the best of ``repeats`` timings of one solve."""
     per = []
     for xd, xa in cfgs:
@@ -126,17 +125,24 @@ def main() -> int:
 
     print("tdsim engagement solver benchmark")
     print(f"  params: {P.as_dict()}")
-    print(f"  configurations: {len(cfgs)} (defender on the capture circle r={P.capture_radius:.6g},"
-          f" intruder radius uniform in [{P.surface_radial_range[0]:.6g}, {P.spawn_radius:.6g}]),"
-          f" seed {SEED}")
-    print("  grid ladder (step -> max |tau_grid - tau_eq8|): "
-          + ", ".join(f"{hh:.2e} -> {ee:.2e}" for hh, ee in ladder))
+    print(
+        f"  configurations: {len(cfgs)} (defender on the capture circle r={P.capture_radius:.6g},"
+        f" intruder radius uniform in [{P.surface_radial_range[0]:.6g}, {P.spawn_radius:.6g}]),"
+        f" seed {SEED}"
+    )
+    print(
+        "  grid ladder (step -> max |tau_grid - tau_eq8|): " + ", ".join(f"{hh:.2e} -> {ee:.2e}" for hh, ee in ladder)
+    )
     tau_max = max((math.hypot(*xa) - P.surface_radial_range[0]) / P.speed_ratio for _, xa in cfgs)
-    print(f"  grid: uniform tau step {h:.3e} on both surface branches"
-          f" (up to {tau_max / h + 1:.0f} tau samples per branch)")
-    print(f"  accuracy: max |tau_grid - tau_exact| = {grid_err:.3e}"
-          f" (target <= {TARGET_ACCURACY:.0e});"
-          f" min(tau_grid - tau_exact) = {grid_lead:.3e} (>= 0: the exact solver is never later)")
+    print(
+        f"  grid: uniform tau step {h:.3e} on both surface branches"
+        f" (up to {tau_max / h + 1:.0f} tau samples per branch)"
+    )
+    print(
+        f"  accuracy: max |tau_grid - tau_exact| = {grid_err:.3e}"
+        f" (target <= {TARGET_ACCURACY:.0e});"
+        f" min(tau_grid - tau_exact) = {grid_lead:.3e} (>= 0: the exact solver is never later)"
+    )
     print("  median time per solve:")
     print(f"    eq8_engagement (exact)            {t_eq8 * 1e3:9.3f} ms")
     print(f"    earliest_engagement (safe, exact) {t_safe * 1e3:9.3f} ms")
@@ -146,12 +152,16 @@ def main() -> int:
     for name, ratio in (("eq8: ", r8), ("safe:", rs)):
         verdict = "MET" if ratio >= TARGET_SPEEDUP else "NOT MET"
         print(f"    {name} {ratio:8.2f}x   target >= {TARGET_SPEEDUP:.0f}x: {verdict}")
-    print(f"  Eq. (8) plans that cross the sensing disc (sensing_safe False): {unsafe_share:.3f}"
-          f" ({round(unsafe_share * len(cfgs))}/{len(cfgs)})")
+    print(
+        f"  Eq. (8) plans that cross the sensing disc (sensing_safe False): {unsafe_share:.3f}"
+        f" ({round(unsafe_share * len(cfgs))}/{len(cfgs)})"
+    )
     print(f"  configurations with an Eq. (8) but no sensing-safe engagement: {missing}")
     print(f"  safe tau - Eq. (8) tau: max {delay.max():.3e}, median {np.median(delay):.3e}")
-    print(f"  gap tau - tau_infimum: max {gaps.max():.3e}, median {np.median(gaps):.3e},"
-          f" share > 1e-9: {np.mean(gaps > 1e-9):.3f}")
+    print(
+        f"  gap tau - tau_infimum: max {gaps.max():.3e}, median {np.median(gaps):.3e},"
+        f" share > 1e-9: {np.mean(gaps > 1e-9):.3f}"
+    )
     print(f"  total benchmark time {time.perf_counter() - t_start:.1f} s")
     return 0
 

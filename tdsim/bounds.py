@@ -272,7 +272,7 @@ def arc_probability(theta_max: float | None, reading: str = "full") -> float:
 
 def _reach_angle(params: GameParams, r_d: float, r_a: float, phi: np.ndarray) -> np.ndarray:
     """Eq. (6) at surface offsets phi, uncapped: arccos(...) + phi_eng; -inf where unreachable."""
-    rp = geo.surface_radius(params, phi)  # type: ignore[arg-type]
+    rp = geo.surface_radius(params, phi)
     tau = np.maximum((r_a - rp) / params.speed_ratio, 0.0)
     a = params.sensing_radius
     ex, ey = rp + a * np.cos(phi), a * np.sin(phi)
@@ -325,9 +325,7 @@ def argmax_delay(params: GameParams, r_defender: float, r_intruder: float) -> fl
     x_best, v_best = float(phi[i]), float(ang[i])
     a_, b_ = float(phi[max(i - 1, 0)]), float(phi[min(i + 1, phi.size - 1)])
     if b_ > a_:
-        res = minimize_scalar(
-            lambda x: -ang_of(x), bounds=(a_, b_), method="bounded", options={"xatol": 1e-13}
-        )
+        res = minimize_scalar(lambda x: -ang_of(x), bounds=(a_, b_), method="bounded", options={"xatol": 1e-13})
         if -float(res.fun) > v_best:
             x_best = float(res.x)
     return tau_of(x_best)

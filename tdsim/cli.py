@@ -30,7 +30,10 @@ def validate(scenario: Annotated[Path, typer.Argument(help="scenario YAML file")
     """Check a scenario file without running it."""
     plan = _load(scenario)
     sc = plan.scenario
-    typer.echo(f"{scenario}: ok: scenario {sc.name!r}, {len(plan.cells)} cell(s) x {sc.run.trials} trial(s), horizon {sc.run.horizon:g}, records {', '.join(sc.record)}")
+    typer.echo(
+        f"{scenario}: ok: scenario {sc.name!r}, {len(plan.cells)} cell(s) x {sc.run.trials} trial(s), "
+        f"horizon {sc.run.horizon:g}, records {', '.join(sc.record)}"
+    )
 
 
 @app.command()
@@ -44,7 +47,9 @@ def run(
     executor: Annotated[str, typer.Option(help="'process' (local pool) or 'dask'")] = "process",
     scheduler: Annotated[str | None, typer.Option(help="Dask scheduler address (or DASK_SCHEDULER_ADDRESS)")] = None,
     overwrite: Annotated[bool, typer.Option(help="discard results already in the output folder")] = False,
-    progress: Annotated[bool | None, typer.Option("--progress/--no-progress", help="progress bar (default: on a terminal)")] = None,
+    progress: Annotated[
+        bool | None, typer.Option("--progress/--no-progress", help="progress bar (default: on a terminal)")
+    ] = None,
 ) -> None:
     """Run a scenario and print a per-strategy summary."""
     from tdsim.runner import RunError, execute, format_summary, load_table, summarize
@@ -57,12 +62,20 @@ def run(
     sc = plan.scenario
     dest = out if out is not None else Path("results") / sc.name
     try:
-        stats = execute(plan, dest, workers=workers, executor=executor, scheduler=scheduler, overwrite=overwrite, progress=progress)
+        stats = execute(
+            plan, dest, workers=workers, executor=executor, scheduler=scheduler, overwrite=overwrite, progress=progress
+        )
     except RunError as exc:
         _fail(str(exc))
     trials_df = load_table(dest, "trials")
-    typer.echo(f"scenario {sc.name!r}: {len(plan.cells)} cell(s) x {sc.run.trials} trial(s), horizon {sc.run.horizon:g}, seed {sc.run.seed}")
-    typer.echo(f"ran {stats['trials_run']} trial(s) in {stats['wall_seconds']:.2f} s ({stats['trials_skipped']} already complete); results in {dest}/")
+    typer.echo(
+        f"scenario {sc.name!r}: {len(plan.cells)} cell(s) x {sc.run.trials} trial(s), "
+        f"horizon {sc.run.horizon:g}, seed {sc.run.seed}"
+    )
+    typer.echo(
+        f"ran {stats['trials_run']} trial(s) in {stats['wall_seconds']:.2f} s "
+        f"({stats['trials_skipped']} already complete); results in {dest}/"
+    )
     typer.echo(format_summary(summarize(trials_df)))
 
 
@@ -73,7 +86,9 @@ def bound(
     sensing_radius: float = 1.0,
     tsr_width: float = 5.0,
     speed_ratio: float = 0.75,
-    reading: Annotated[str, typer.Option(help="arc probability: 'full' (theta_max/pi) or 'literal' (phi/(2 pi))")] = "full",
+    reading: Annotated[
+        str, typer.Option(help="arc probability: 'full' (theta_max/pi) or 'literal' (phi/(2 pi))")
+    ] = "full",
 ) -> None:
     """Lemma 1/2 lower bound on the Earliest Breach capture fraction, per period."""
     from tdsim.bounds import bound_table
@@ -95,7 +110,7 @@ def bound(
         _fail(f"--periods={periods!r}: every period must be > 0")
     if reading not in ("full", "literal"):
         _fail(f"--reading={reading!r}: must be 'full' or 'literal'")
-    typer.echo(bound_table(params, ts, reading=reading).to_string(index=False))
+    typer.echo(bound_table(params, ts, reading="full" if reading == "full" else "literal").to_string(index=False))
 
 
 @app.command()

@@ -32,17 +32,18 @@ unconstrained Eq. (8) optimum is already safe it is returned exactly.
 
 from __future__ import annotations
 
+import itertools
 import math
 from dataclasses import dataclass
 from functools import lru_cache
+from typing import Any
 
 import numpy as np
+from scipy.special import ellipeinc
 
 from tdsim import geometry as geo
 from tdsim.geometry import Point
 from tdsim.params import GameParams
-from scipy.special import ellipeinc
-
 from tdsim.rootfind import PieceFn, first_nonnegative
 
 TWO_PI = 2.0 * math.pi
@@ -160,7 +161,9 @@ def _frame(defender_xy: Point, intruder_xy: Point) -> _Frame:
     c, s = intruder_xy[0] / r_a, intruder_xy[1] / r_a
     dx, dy = defender_xy[0] - intruder_xy[0], defender_xy[1] - intruder_xy[1]
     q0 = (c * dx + s * dy, -s * dx + c * dy)
-    return _Frame(r_a, c, s, q0, (float(intruder_xy[0]), float(intruder_xy[1])), (float(defender_xy[0]), float(defender_xy[1])))
+    return _Frame(
+        r_a, c, s, q0, (float(intruder_xy[0]), float(intruder_xy[1])), (float(defender_xy[0]), float(defender_xy[1]))
+    )
 
 
 # --------------------------------------------------------------------------------------
@@ -286,7 +289,9 @@ def _leg_time_grad(dx: np.ndarray, dy: np.ndarray, nu: float) -> tuple[np.ndarra
     return (s - ndx) / k, gx, gy
 
 
-def _intervals_visible(psi0: float, omega: float, lo: float, hi: float) -> tuple[list[tuple[float, float]], list[tuple[float, float]]]:
+def _intervals_visible(
+    psi0: float, omega: float, lo: float, hi: float
+) -> tuple[list[tuple[float, float]], list[tuple[float, float]]]:
     """Split [lo, hi] into the parts inside / outside the arc |psi - psi0| <= omega (mod 2 pi)."""
     vis: list[tuple[float, float]] = []
     for s in (-TWO_PI, 0.0, TWO_PI):
@@ -313,7 +318,7 @@ class _LegFn:
     refinement and polishing, where numpy's per-call overhead would dominate.
     """
 
-    __slots__ = ("b", "sign", "px", "py", "const", "pxl", "pyl", "cl")
+    __slots__ = ("b", "cl", "const", "px", "pxl", "py", "pyl", "sign")
 
     def __init__(self, b: _Branch, sign: float, px: np.ndarray, py: np.ndarray, const: np.ndarray):
         self.b, self.sign = b, sign
@@ -365,9 +370,11 @@ class _PolyFn:
     continuous from edge to edge and exceeds the tangent-and-arc infimum by O(step^2 + margin).
     """
 
-    __slots__ = ("b", "sign", "m", "te", "const", "direct", "ml", "tel", "cl", "dl", "q0", "a_s", "tan_h")
+    __slots__ = ("a_s", "b", "cl", "const", "direct", "dl", "m", "ml", "q0", "sign", "tan_h", "te", "tel")
 
-    def __init__(self, b: _Branch, sign: float, poly: _Polygon, q0: Point, k: np.ndarray, const: np.ndarray, direct: np.ndarray):
+    def __init__(
+        self, b: _Branch, sign: float, poly: _Polygon, q0: Point, k: np.ndarray, const: np.ndarray, direct: np.ndarray
+    ):
         self.b, self.sign, self.q0 = b, sign, q0
         self.a_s = poly.a_s
         self.tan_h = math.tan(poly.step / 2.0)
@@ -445,7 +452,7 @@ class _PolyFn:
 class _InfFn:
     """tau(phi) - (tangent leg + elliptic arc time): the infimum detour, one side."""
 
-    __slots__ = ("b", "sign", "psi0", "base", "e_t", "c_t")
+    __slots__ = ("b", "base", "c_t", "e_t", "psi0", "sign")
 
     def __init__(self, b: _Branch, sign: float, psi0: float, pt: float, base: float):
         self.b, self.sign, self.psi0, self.base = b, sign, psi0, base
@@ -516,7 +523,7 @@ class _Branch:
         return self.c_inf
 
     def dtau(self, phi: np.ndarray) -> np.ndarray:
-        return -geo.surface_radius_dphi(self.p, phi) / self.nu  # type: ignore[no-any-return]
+        return -geo.surface_radius_dphi(self.p, phi) / self.nu
 
     def f_straight(self, x: np.ndarray, _pid: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         a = self.a
@@ -528,7 +535,7 @@ class _Branch:
 
     # tau(phi) and reach times ------------------------------------------------------------
     def tau(self, phi: np.ndarray) -> np.ndarray:
-        return (self.r_a - geo.surface_radius(self.p, phi)) / self.nu  # type: ignore[no-any-return]
+        return (self.r_a - geo.surface_radius(self.p, phi)) / self.nu
 
     def t_straight(self, phi: np.ndarray) -> np.ndarray:
         return geo.relative_leg_time_array(
@@ -636,7 +643,9 @@ class _Branch:
                 def curv(dmin: float, c0: float = c0, c1: float = c1) -> float:
                     return c0 + c1 / dmin
 
-                r = first_nonnegative(lo_a, hi_a, f, self.lip, curv, 1.01 * poly.a_s / math.cos(poly.step / 2) ** 2, samples=4)
+                r = first_nonnegative(
+                    lo_a, hi_a, f, self.lip, curv, 1.01 * poly.a_s / math.cos(poly.step / 2) ** 2, samples=4
+                )
             if r is not None and (best is None or r[0] < best[0]):
                 best = (r[0], kind)
         return best
@@ -730,7 +739,9 @@ def _contact_engagement(params: GameParams, fr: _Frame, rule: str) -> Engagement
         return None
     leg = Leg(0.0, 0.0, fr.x_d[0], fr.x_d[1], fr.x_d[0], fr.x_d[1])
     phi = math.atan2(fr.q0[1], fr.q0[0])
-    return Engagement(0.0, fr.x_d, fr.x_a, out.point, out.duration, (leg,), phi, "contact", rule, True, 0.0, out.outcome)
+    return Engagement(
+        0.0, fr.x_d, fr.x_a, out.point, out.duration, (leg,), phi, "contact", rule, True, 0.0, out.outcome
+    )
 
 
 def _build(
@@ -742,7 +753,7 @@ def _build(
     if branch < 0:
         pts = [(x, -y) for x, y in pts]
     nu = params.speed_ratio
-    times = [geo.relative_leg_time(q[0] - p[0], q[1] - p[1], nu) for p, q in zip(pts[:-1], pts[1:], strict=True)]
+    times = [geo.relative_leg_time(q[0] - p[0], q[1] - p[1], nu) for p, q in itertools.pairwise(pts)]
     total = sum(times)
     scale = tau / total if total > 0.0 else 0.0
     legs: list[Leg] = []
@@ -771,7 +782,9 @@ def _build(
     else:
         safe = True
     signed_phi = phi * branch
-    return Engagement(tau, start, x_int, out.point, out.duration, tuple(legs), signed_phi, method, rule, safe, math.nan, out.outcome)
+    return Engagement(
+        tau, start, x_int, out.point, out.duration, tuple(legs), signed_phi, method, rule, safe, math.nan, out.outcome
+    )
 
 
 def _plan_is_safe(params: GameParams, fr: _Frame, legs: tuple[Leg, ...], tau: float, tol: float = 1e-9) -> bool:
@@ -823,9 +836,7 @@ def earliest_engagement(
     eng = _build(params, fr, sol[0], sol[1], sol[2], config, "earliest")
     if with_infimum:
         inf = _solve(params, fr, KINDS_INF, config)
-        tau_inf = math.nan if inf is None else float(
-            _Branch(params, fr.r_a, fr.q0, config).tau(np.array([inf[0]]))[0]
-        )
+        tau_inf = math.nan if inf is None else float(_Branch(params, fr.r_a, fr.q0, config).tau(np.array([inf[0]]))[0])
         eng = _replace(eng, tau_infimum=tau_inf)
     return eng
 
@@ -892,46 +903,53 @@ def first_intruder_engagement(
         b = _Branch(params, fr.r_a, q0, DEFAULT_PLANNER)
         if not b.exists:
             return None
-        phi = np.linspace(b.phi_lo, math.pi, samples)
-        a = params.sensing_radius
-
-        def dist(x: np.ndarray, b: _Branch = b, q0: Point = q0) -> np.ndarray:
-            # distance in the ground frame = |q1 + (intruder displacement) - q0|
-            return np.hypot(a * np.cos(x) - nu_tau(b, x) - q0[0], a * np.sin(x) - q0[1])  # type: ignore[no-any-return]
-
-        def nu_tau(b: _Branch, x: np.ndarray) -> np.ndarray:
-            return b.nu * b.tau(x)  # type: ignore[no-any-return]
-
-        d = dist(phi)
-        feas = d <= b.tau(phi)
-        if not feas.any():
-            continue
-        dd = np.where(feas, d, np.inf)
-        i = int(np.argmin(dd))
-        cand = [(float(dd[i]), float(phi[i]))]
-        lo_, hi_ = float(phi[max(i - 1, 0)]), float(phi[min(i + 1, samples - 1)])
-        if hi_ > lo_:
-            res = minimize_scalar(lambda x: float(dist(np.array([x]))[0]), bounds=(lo_, hi_), method="bounded", options={"xatol": 1e-12})
-            x = float(res.x)
-            if dist(np.array([x]))[0] <= b.tau(np.array([x]))[0]:
-                cand.append((float(res.fun), x))
-        dmin, pmin = min(cand)
-        if best is None or dmin < best[0] - 1e-15:
-            best = (dmin, pmin, branch)
+        found = _closest_reachable(b, q0, samples, minimize_scalar)
+        if found is not None and (best is None or found[0] < best[0] - 1e-15):
+            best = (found[0], found[1], branch)
     if best is None:
         return None
     dmin, phi_b, branch = best
     b = _Branch(params, fr.r_a, fr.q0, DEFAULT_PLANNER)
     tau = float(b.tau(np.array([phi_b]))[0])
     signed = phi_b * branch
-    tau_c, xa, xd = geo.surface_point(params, fr.x_a, signed)
+    _, xa, xd = geo.surface_point(params, fr.x_a, signed)
     legs = (
         Leg(0.0, dmin, fr.x_d[0], fr.x_d[1], xd[0], xd[1]),
         Leg(dmin, tau, xd[0], xd[1], xd[0], xd[1]),
     )
     out = geo.classify_contact(params, xa, xd)
     safe = _plan_is_safe(params, fr, legs, tau)
-    return Engagement(tau, xd, xa, out.point, out.duration, legs, signed, "wait", "first-intruder", safe, math.nan, out.outcome)
+    return Engagement(
+        tau, xd, xa, out.point, out.duration, legs, signed, "wait", "first-intruder", safe, math.nan, out.outcome
+    )
+
+
+def _closest_reachable(b: _Branch, q0: Point, samples: int, minimize_scalar: Any) -> tuple[float, float] | None:
+    """(distance, phi) of the surface point of this branch closest to the defender among those
+    it reaches by their tau at speed 1 (dense sample, refined by a bounded scalar search)."""
+    a = b.a
+
+    def dist(x: np.ndarray) -> np.ndarray:
+        # ground-frame distance = |q1 + intruder displacement (-nu tau, 0) - q0|
+        return np.hypot(a * np.cos(x) - b.nu * b.tau(x) - q0[0], a * np.sin(x) - q0[1])
+
+    phi = np.linspace(b.phi_lo, math.pi, samples)
+    d = dist(phi)
+    feas = d <= b.tau(phi)
+    if not feas.any():
+        return None
+    dd = np.where(feas, d, np.inf)
+    i = int(np.argmin(dd))
+    cand = [(float(dd[i]), float(phi[i]))]
+    lo_, hi_ = float(phi[max(i - 1, 0)]), float(phi[min(i + 1, samples - 1)])
+    if hi_ > lo_:
+        res = minimize_scalar(
+            lambda x: float(dist(np.array([x]))[0]), bounds=(lo_, hi_), method="bounded", options={"xatol": 1e-12}
+        )
+        x = float(res.x)
+        if dist(np.array([x]))[0] <= b.tau(np.array([x]))[0]:
+            cand.append((float(res.fun), x))
+    return min(cand)
 
 
 def min_total_time_engagement(
@@ -945,9 +963,7 @@ def min_total_time_engagement(
     earliest engagement and this returns it, relabelled. Otherwise it raises.
     """
     if not total_time_is_monotone(params):
-        raise NotImplementedError(
-            "tau + capture duration is not monotone in |phi| for these parameters"
-        )
+        raise NotImplementedError("tau + capture duration is not monotone in |phi| for these parameters")
     e = earliest_engagement(params, defender_xy, intruder_xy, config=config)
     return None if e is None else _replace(e, rule="min-total")
 

@@ -33,7 +33,7 @@ from __future__ import annotations
 import math
 import time as _time
 from dataclasses import dataclass, field, replace
-from typing import Any, Literal
+from typing import Any, Literal, cast
 
 import numpy as np
 import simpy
@@ -118,9 +118,28 @@ class TrialResult:
 
 class _Intruder:
     __slots__ = (
-        "id", "t_arrival", "theta", "p", "state", "t0", "x0", "y0", "vx", "vy", "t_stop",
-        "end_kind", "outcome", "t_end", "x_end", "y_end", "t_sensed", "t_engaged",
-        "in_contact", "proc", "wake_at", "t_breach",
+        "end_kind",
+        "id",
+        "in_contact",
+        "outcome",
+        "p",
+        "proc",
+        "state",
+        "t0",
+        "t_arrival",
+        "t_breach",
+        "t_end",
+        "t_engaged",
+        "t_sensed",
+        "t_stop",
+        "theta",
+        "vx",
+        "vy",
+        "wake_at",
+        "x0",
+        "x_end",
+        "y0",
+        "y_end",
     )
 
     def __init__(self, idx: int, arr: Arrival, p: GameParams):
@@ -161,7 +180,7 @@ class _Intruder:
 
 
 class _Defender:
-    __slots__ = ("legs", "mode", "target", "plan", "plan_t", "version", "proc", "flown", "leg_modes", "segs")
+    __slots__ = ("flown", "leg_modes", "legs", "mode", "plan", "plan_t", "proc", "segs", "target", "version")
 
     def __init__(self) -> None:
         self.legs: list[Leg] = [Leg(0.0, 0.0, 0.0, 0.0, 0.0, 0.0)]
@@ -288,7 +307,7 @@ class Game:
                         continue
                     yield env.event()  # only an interrupt wakes us
                 except simpy.Interrupt as intr:
-                    cause, version = intr.cause
+                    cause, version = cast(tuple[str, int], intr.cause)
                     if version != d.version:
                         continue  # stale
                     if cause == "arrival" and d.mode != "idle":
@@ -546,7 +565,17 @@ class Game:
         counts = dict.fromkeys(OUTCOMES, 0)
         intr: dict[str, list[Any]] = {
             k: []
-            for k in ("intruder", "t_arrival", "theta_arrival", "outcome", "t_end", "x_end", "y_end", "t_sensed", "t_engaged")
+            for k in (
+                "intruder",
+                "t_arrival",
+                "theta_arrival",
+                "outcome",
+                "t_end",
+                "x_end",
+                "y_end",
+                "t_sensed",
+                "t_engaged",
+            )
         }
         for it in self.intruders:
             if it.state != DONE:
@@ -583,7 +612,9 @@ class Game:
         tables["intruders"] = _with_labels(labels, intr, n)
         if self.opt.record_path:
             self._close_flown(h)
-            path: dict[str, list[Any]] = {k: [] for k in ("seg", "t_start", "t_end", "x_start", "y_start", "x_end", "y_end", "mode", "target")}
+            path: dict[str, list[Any]] = {
+                k: [] for k in ("seg", "t_start", "t_end", "x_start", "y_start", "x_end", "y_end", "mode", "target")
+            }
             for i, (leg, m, tg) in enumerate(self.d.flown):
                 path["seg"].append(i)
                 path["t_start"].append(leg.t0)
@@ -598,6 +629,7 @@ class Game:
         if self.opt.record_events:
             tables["events"] = _with_labels(labels, self.events, len(self.events["t"]))
         return TrialResult(tables, trial)
+
 
 def _segments(legs: list[Leg]) -> list[tuple[float, float, float, float, float, float]]:
     """(t0, t1, x0, y0, vx, vy) of each leg with positive duration, then an endless hold."""

@@ -24,7 +24,7 @@ Conventions used throughout:
 from __future__ import annotations
 
 import math
-from typing import NamedTuple
+from typing import NamedTuple, TypeVar, cast
 
 import numpy as np
 from scipy.special import ellipeinc
@@ -37,6 +37,8 @@ distance of the target (or of the TSR boundary) without crossing it by more coun
 capture. Surface engagements are tangent by construction and land within ~1e-14."""
 
 Point = tuple[float, float]
+FloatOrArray = TypeVar("FloatOrArray", float, np.ndarray)
+"""Closed forms that accept a float or a numpy array return the same kind."""
 
 
 def unit(theta: float) -> Point:
@@ -85,9 +87,7 @@ class ContactOutcome(NamedTuple):
     """|x_C| - r_C - r_T: distance by which the circle clears the target (<0: meets it)."""
 
 
-def classify_contact(
-    params: GameParams, x_a: Point, x_d: Point, tol: float = TANGENCY_TOL
-) -> ContactOutcome:
+def classify_contact(params: GameParams, x_a: Point, x_d: Point, tol: float = TANGENCY_TOL) -> ContactOutcome:
     """Full-information outcome of an intruder at x_a that senses the defender at x_d.
 
     Rule (paper section III-B): breach if the Apollonius disc meets the target
@@ -151,8 +151,10 @@ def capture_duration_remark(params: GameParams, theta_e: float, theta_c: float) 
     Range: rho_A/(1+nu) (defender behind, theta_e = theta_C) to rho_A/(1-nu) (frontal).
     """
     nu = params.speed_ratio
-    return params.alpha * params.sensing_radius * math.sqrt(
-        max(0.0, 1.0 + nu * nu - 2.0 * nu * math.cos(theta_e - theta_c))
+    return (
+        params.alpha
+        * params.sensing_radius
+        * math.sqrt(max(0.0, 1.0 + nu * nu - 2.0 * nu * math.cos(theta_e - theta_c)))
     )
 
 
@@ -184,7 +186,7 @@ def surface_phi(params: GameParams, r: float) -> float:
     return 2.0 * math.asin(math.sqrt(s2))
 
 
-def surface_radius(params: GameParams, phi: float) -> float:
+def surface_radius(params: GameParams, phi: FloatOrArray) -> FloatOrArray:
     """Intruder radius r'(phi) at which offset phi lies on the surface (inverse of Eq. 4).
 
     r' = beta rho_A cos(phi) + sqrt((r_T + gamma rho_A)^2 - beta^2 rho_A^2 sin^2(phi)),
@@ -195,21 +197,21 @@ def surface_radius(params: GameParams, phi: float) -> float:
     a, be, ga = params.sensing_radius, params.beta, params.gamma
     k = params.target_radius + ga * a
     ba = be * a
-    return ba * np.cos(phi) + np.sqrt(k * k - (ba * np.sin(phi)) ** 2)  # type: ignore[no-any-return]
+    return cast(FloatOrArray, ba * np.cos(phi) + np.sqrt(k * k - (ba * np.sin(phi)) ** 2))
 
 
-def surface_radius_dphi(params: GameParams, phi: float) -> float:
+def surface_radius_dphi(params: GameParams, phi: FloatOrArray) -> FloatOrArray:
     """d r'/d phi = -beta rho_A sin(phi) (1 + beta rho_A cos(phi) / Q), Q the square root above."""
     a, be, ga = params.sensing_radius, params.beta, params.gamma
     k = params.target_radius + ga * a
     ba = be * a
     q = np.sqrt(k * k - (ba * np.sin(phi)) ** 2)
-    return -ba * np.sin(phi) * (1.0 + ba * np.cos(phi) / q)  # type: ignore[no-any-return]
+    return cast(FloatOrArray, -ba * np.sin(phi) * (1.0 + ba * np.cos(phi) / q))
 
 
-def surface_tau(params: GameParams, r_a: float, phi: float) -> float:
+def surface_tau(params: GameParams, r_a: float, phi: FloatOrArray) -> FloatOrArray:
     """Delay tau(phi) = (r_A - r'(phi)) / nu until an intruder now at radius r_A reaches r'(phi)."""
-    return (r_a - surface_radius(params, phi)) / params.speed_ratio  # type: ignore[no-any-return]
+    return cast(FloatOrArray, (r_a - surface_radius(params, phi)) / params.speed_ratio)
 
 
 def surface_point(params: GameParams, x_a: Point, phi: float) -> tuple[float, Point, Point]:
@@ -229,9 +231,7 @@ def surface_point(params: GameParams, x_a: Point, phi: float) -> tuple[float, Po
     return tau, xa, xd
 
 
-def surface_point_at_tau(
-    params: GameParams, x_a: Point, tau: float, branch: int = 1
-) -> tuple[Point, Point]:
+def surface_point_at_tau(params: GameParams, x_a: Point, tau: float, branch: int = 1) -> tuple[Point, Point]:
     """Surface engagement at delay tau on branch +1 (phi > 0) or -1 (Eq. 4 solved for phi).
 
     Returns (intruder position, defender engagement position). tau must put the
@@ -262,9 +262,7 @@ def surface_engagement_outcome(params: GameParams, phi: float) -> tuple[float, f
 # --------------------------------------------------------------------------------------
 
 
-def first_contact_time(
-    rel_pos: Point, rel_vel: Point, radius: float, t_max: float = math.inf
-) -> float | None:
+def first_contact_time(rel_pos: Point, rel_vel: Point, radius: float, t_max: float = math.inf) -> float | None:
     """First t in [0, t_max] with |rel_pos + rel_vel t| <= radius, or None.
 
     rel_pos, rel_vel: position and velocity of one agent relative to the other
@@ -346,7 +344,7 @@ def relative_leg_time_array(dx: np.ndarray, dy: np.ndarray, nu: float) -> np.nda
     """
     k = 1.0 - nu * nu
     ndx = nu * dx
-    return (np.sqrt(ndx * ndx + k * (dx * dx + dy * dy)) - ndx) / k  # type: ignore[no-any-return]
+    return (np.sqrt(ndx * ndx + k * (dx * dx + dy * dy)) - ndx) / k
 
 
 def straight_is_safe(q0: Point, q1: Point, radius: float) -> bool:
@@ -399,10 +397,10 @@ def _reach_angle(params: GameParams, r_d: float, phi: np.ndarray, r_i: float) ->
     _, tau, reng, phieng = _surface_at(params, r_i, phi)
     if r_d == 0.0:
         ok = reng <= tau
-        return np.where(ok, math.pi, -np.inf)  # type: ignore[no-any-return]
+        return np.where(ok, math.pi, -np.inf)
     arg = (reng**2 + r_d**2 - tau**2) / (2.0 * reng * r_d)
     ang = np.where(arg <= -1.0, math.pi, np.arccos(np.clip(arg, -1.0, 1.0)) + phieng)
-    return np.where(arg > 1.0, -np.inf, np.minimum(ang, math.pi))  # type: ignore[no-any-return]
+    return np.where(arg > 1.0, -np.inf, np.minimum(ang, math.pi))
 
 
 def _surface_at(params: GameParams, r_i: float, phi: np.ndarray) -> tuple[np.ndarray, ...]:

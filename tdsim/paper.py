@@ -33,7 +33,9 @@ def _log(msg: str) -> None:
     print(msg, file=sys.stderr, flush=True)
 
 
-def reproduce(out: Path, quick: bool = False, workers: int | None = None, scenarios_dir: Path | None = None) -> dict[str, float]:
+def reproduce(
+    out: Path, quick: bool = False, workers: int | None = None, scenarios_dir: Path | None = None
+) -> dict[str, float]:
     """Run everything; returns the wall time of each step in seconds."""
     from tdsim.runner import execute, format_summary, load_table, summarize
     from tdsim.scenario import load_scenario
@@ -50,7 +52,10 @@ def reproduce(out: Path, quick: bool = False, workers: int | None = None, scenar
     t_all = time.perf_counter()
     for name, plan in plans.items():
         t0 = time.perf_counter()
-        _log(f"== {name}: {len(plan.cells)} cell(s) x {plan.scenario.run.trials} trial(s), horizon {plan.scenario.run.horizon:g}")
+        _log(
+            f"== {name}: {len(plan.cells)} cell(s) x {plan.scenario.run.trials} trial(s), "
+            f"horizon {plan.scenario.run.horizon:g}"
+        )
         execute(plan, out / name, workers=workers)
         times[name] = time.perf_counter() - t0
         summary = format_summary(summarize(load_table(out / name, "trials")))
@@ -67,8 +72,8 @@ def reproduce(out: Path, quick: bool = False, workers: int | None = None, scenar
     except ImportError:  # pragma: no cover - bounds are part of the package
         _log("tdsim.bounds not available: no bound table")
     try:
-        from tdsim.plotting import fig_geometry, plot_run
         from tdsim.params import PAPER_PARAMS
+        from tdsim.plotting import fig_geometry, plot_run
 
         figs = out / "figures"
         for name in plans:

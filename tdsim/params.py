@@ -47,9 +47,7 @@ class GameParams:
                 raise ParameterError(f"{name}={value!r}: must be > 0")
         nu = self.speed_ratio
         if not 0.0 < nu < 1.0:
-            raise ParameterError(
-                f"speed_ratio={nu!r}: must satisfy 0 < speed_ratio < 1 (the defender is faster)"
-            )
+            raise ParameterError(f"speed_ratio={nu!r}: must satisfy 0 < speed_ratio < 1 (the defender is faster)")
         if self.check_assumption:
             need = (1.0 + 2.0 * nu / (1.0 - nu * nu)) * self.sensing_radius
             if need > self.tsr_width * (1.0 + 1e-12):

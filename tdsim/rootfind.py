@@ -27,6 +27,7 @@ from typing import Protocol
 import numpy as np
 from scipy.optimize import brentq
 
+
 class PieceFn(Protocol):
     """f.vec(x, piece) -> (value, derivative, aux) arrays shaped like x; f.scalar(x, i) the same
     for one point (fast path for refinement). ``aux`` feeds the curvature bound (the
@@ -35,6 +36,7 @@ class PieceFn(Protocol):
     def vec(self, x: np.ndarray, piece: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]: ...
 
     def scalar(self, x: float, piece: int) -> tuple[float, float, float]: ...
+
 
 CurvFn = Callable[[float], float]
 """curvature(aux_min) -> bound on |f''| over an interval whose aux values are >= aux_min."""
@@ -94,7 +96,7 @@ def first_nonnegative(
 Sample = tuple[float, float, float, float]  # x, f, f', aux
 
 
-def _first_in_pair(piece: int, s0: Sample, s1: Sample, ctx: tuple) -> float | None:  # type: ignore[type-arg]
+def _first_in_pair(piece: int, s0: Sample, s1: Sample, ctx: tuple) -> float | None:
     f, lip, curv, aux_slope, split, h_min, xtol = ctx
     stack = [(s0, s1)]
     while stack:
@@ -114,10 +116,7 @@ def _first_in_pair(piece: int, s0: Sample, s1: Sample, ctx: tuple) -> float | No
         else:
             if -(y0 + y1) > lip * w:
                 continue  # first-order certificate
-            if (
-                max(y0, y0 + d0 * hh + 0.5 * k2 * hh * hh) < 0.0
-                and max(y1, y1 - d1 * hh + 0.5 * k2 * hh * hh) < 0.0
-            ):
+            if max(y0, y0 + d0 * hh + 0.5 * k2 * hh * hh) < 0.0 and max(y1, y1 - d1 * hh + 0.5 * k2 * hh * hh) < 0.0:
                 continue  # second-order certificate
             if w <= h_min:
                 continue  # below resolution

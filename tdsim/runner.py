@@ -62,7 +62,7 @@ def chunk_size(plan: Plan, cell: Cell) -> int:
 
 
 def tasks(plan: Plan) -> list[Task]:
-    out = []
+    out: list[Task] = []
     n = plan.scenario.run.trials
     for cell in plan.cells:
         c = chunk_size(plan, cell)
@@ -75,7 +75,9 @@ def trial_rng(seed: int, trial: int) -> np.random.Generator:
     return np.random.default_rng(np.random.SeedSequence(seed, spawn_key=(trial,)))
 
 
-def run_chunk(task: Task, plan_name: str, seed: int, horizon: float, tables: tuple[str, ...], out: str, metadata: dict[str, str]) -> dict[str, list[Any]]:
+def run_chunk(
+    task: Task, plan_name: str, seed: int, horizon: float, tables: tuple[str, ...], out: str, metadata: dict[str, str]
+) -> dict[str, list[Any]]:
     """Run one task's trials and write its files; returns its ``trials`` columns."""
     cell = task.cell
     strategy = make_strategy(cell.strategy, cell.weight)
@@ -91,7 +93,7 @@ def run_chunk(task: Task, plan_name: str, seed: int, horizon: float, tables: tup
         }
         spec = TrialSpec(cell.params, cell.arrivals, strategy, horizon, cell.options, labels)
         res = run_trial(spec, trial_rng(seed, trial))
-        extra = {
+        extra: dict[str, list[Any]] = {
             "seed": [seed],
             "planner": [cell.options.planner],
             "arrivals": [cell.arrivals_label],
@@ -175,7 +177,9 @@ def make_executor(kind: str, workers: int | None, scheduler: str | None) -> tupl
             client = Client(address)
             cluster = None
         else:
-            cluster = LocalCluster(n_workers=workers or os.cpu_count() or 1, threads_per_worker=1, processes=True, dashboard_address=None)
+            cluster = LocalCluster(
+                n_workers=workers or os.cpu_count() or 1, threads_per_worker=1, processes=True, dashboard_address=None
+            )
             client = Client(cluster)
         ex = client.get_executor()
 
@@ -208,7 +212,15 @@ def execute(
     tables = tuple(sc.record)
     total = plan.n_trials
     t0 = time.perf_counter()
-    bar = tqdm(total=total, initial=done, unit="trial", disable=(None if progress is None else not progress), dynamic_ncols=True, desc=sc.name, file=sys.stderr)
+    bar = tqdm(
+        total=total,
+        initial=done,
+        unit="trial",
+        disable=(None if progress is None else not progress),
+        dynamic_ncols=True,
+        desc=sc.name,
+        file=sys.stderr,
+    )
     args = (sc.name, sc.run.seed, sc.run.horizon, tables, str(out), metadata)
     ran = 0
     try:
@@ -237,7 +249,9 @@ def load_table(out: Path, table: str) -> pd.DataFrame:
     """A result table as a DataFrame (all files of the run)."""
     path = out / table
     if not path.exists():
-        raise FileNotFoundError(f"{str(path)!r}: no such table in this run (recorded tables are set by the scenario's record:)")
+        raise FileNotFoundError(
+            f"{str(path)!r}: no such table in this run (recorded tables are set by the scenario's record:)"
+        )
     return pd.read_parquet(path)
 
 
@@ -277,5 +291,3 @@ def format_summary(df: pd.DataFrame) -> str:
             f"{r.escaped:>5d} {r.deviations:>4d} {r.events_per_s:>8.0f} {r.us_per_intruder:>8.1f}"
         )
     return "\n".join(lines)
-
-

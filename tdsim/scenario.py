@@ -243,7 +243,9 @@ def parse_scenario(text: str, source: str = "<string>", overrides: dict[str, Any
     except yaml.YAMLError as exc:
         raise ScenarioError(f"{source}: not valid YAML: {exc}") from exc
     if not isinstance(data, dict):
-        raise ScenarioError(f"{source}: a scenario is a mapping (name:, game:, arrivals:, ...), got {type(data).__name__}")
+        raise ScenarioError(
+            f"{source}: a scenario is a mapping (name:, game:, arrivals:, ...), got {type(data).__name__}"
+        )
     for dotted, value in (overrides or {}).items():
         if value is None:
             continue
@@ -278,8 +280,14 @@ def _expand(sc: Scenario, source: str) -> tuple[Cell, ...]:
     problems: list[str] = []
     cells: list[Cell] = []
     grid = itertools.product(
-        _as_list(g.target_radius), _as_list(g.sensing_radius), _as_list(g.tsr_width), _as_list(g.speed_ratio),
-        rates, strategies, weights, planners,
+        _as_list(g.target_radius),
+        _as_list(g.sensing_radius),
+        _as_list(g.tsr_width),
+        _as_list(g.speed_ratio),
+        rates,
+        strategies,
+        weights,
+        planners,
     )
     from tdsim.strategies import make_strategy
 
@@ -316,17 +324,24 @@ def _expand(sc: Scenario, source: str) -> tuple[Cell, ...]:
             planner_config=PlannerConfig(de.detour_sides, de.detour_margin),
         )
         desc = {
-            "game": params.as_dict(), "arrivals": label, "angles": ar.angles.model_dump(),
-            "strategy": strat, "weight": w, "planner": planner,
-            "first_intruder": de.first_intruder, "idle_stop": de.idle_stop,
+            "game": params.as_dict(),
+            "arrivals": label,
+            "angles": ar.angles.model_dump(),
+            "strategy": strat,
+            "weight": w,
+            "planner": planner,
+            "first_intruder": de.first_intruder,
+            "idle_stop": de.idle_stop,
             "non_target_escape": sc.intruders.non_target_escape,
             "detour": [de.detour_sides, de.detour_margin],
-            "horizon": sc.run.horizon, "seed": sc.run.seed,
+            "horizon": sc.run.horizon,
+            "seed": sc.run.seed,
         }
         key = hashlib.sha1(json.dumps(desc, sort_keys=True).encode()).hexdigest()[:12]
         cells.append(
-            Cell(len(cells), key, params, arrivals, label, float(period), strat,
-                 None if w is None else float(w), options)
+            Cell(
+                len(cells), key, params, arrivals, label, float(period), strat, None if w is None else float(w), options
+            )
         )
     if problems:
         raise ScenarioError(f"{source}: invalid scenario:\n" + "\n".join(dict.fromkeys(problems)))

@@ -75,7 +75,8 @@ class DecisionContext:
 
 @runtime_checkable
 class Strategy(Protocol):
-    name: str
+    @property
+    def name(self) -> str: ...
 
     def choose(self, ctx: DecisionContext) -> int | None: ...
 
@@ -189,7 +190,7 @@ def make_strategy(name: str, weight: float | None = None) -> Strategy:
         raise ValueError(f"strategy={name!r}: object has no choose(ctx) method")
     if not hasattr(strat, "name"):
         raise ValueError(f"strategy={name!r}: object has no name attribute")
-    return strat  # type: ignore[no-any-return]
+    return strat
 
 
 def strategy_weight(strat: Strategy) -> float:

@@ -305,9 +305,7 @@ def test_argmax_maximises_theta_max() -> None:
         phi = geo.surface_phi(P, r_a - P.speed_ratio * tau)
         assert float(b._reach_angle(P, r_d, r_a, np.array([phi]))[0]) == pytest.approx(tm, abs=1e-9)
     # saturated: the only point reaching the opposite spawn from the guaranteed radius is frontal
-    assert b.argmax_delay(P, P.guaranteed_radius, P.spawn_radius) == pytest.approx(
-        b.max_engagement_delay(P), abs=1e-6
-    )
+    assert b.argmax_delay(P, P.guaranteed_radius, P.spawn_radius) == pytest.approx(b.max_engagement_delay(P), abs=1e-6)
     assert b.argmax_delay(P, P.capture_radius, 4.0) is None
 
 
@@ -317,9 +315,7 @@ def test_first_intruder_times() -> None:
     assert e is not None and e.outcome == "capture"
     assert e.tau == pytest.approx(b.first_engagement_time(P), abs=1e-6)
     assert e.capture_time == pytest.approx(b.first_capture_time(P), abs=1e-6)
-    assert b.first_capture_time(P) == pytest.approx(
-        b.first_engagement_time(P) + b.capture_duration_max(P), rel=1e-14
-    )
+    assert b.first_capture_time(P) == pytest.approx(b.first_engagement_time(P) + b.capture_duration_max(P), rel=1e-14)
 
 
 def test_cli_bound_prints_the_table() -> None:

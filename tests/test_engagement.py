@@ -107,19 +107,20 @@ def infimum_ccw(q0: np.ndarray, psi: np.ndarray, p: GameParams) -> np.ndarray:
     u = pt + np.mod(psi - pt, TWO_PI)
     order = np.argsort(u)
     us = u[order]
-    first = quad(lambda x: a / float(slide_speed(np.array(x), nu)), pt, float(us[0]),
-                 epsabs=1e-14, epsrel=1e-13, limit=200)[0]
+    first = quad(
+        lambda x: a / float(slide_speed(np.array(x), nu)), pt, float(us[0]), epsabs=1e-14, epsrel=1e-13, limit=200
+    )[0]
     arc = np.full(u.shape, first)
     if us.size > 1:
         left, w = us[:-1], np.diff(us)
-        inc = quad_vec(lambda s: w * a / slide_speed(left + s * w, nu), 0.0, 1.0,
-                       epsabs=1e-14, epsrel=1e-13, norm="max")[0]
+        inc = quad_vec(
+            lambda s: w * a / slide_speed(left + s * w, nu), 0.0, 1.0, epsabs=1e-14, epsrel=1e-13, norm="max"
+        )[0]
         arc[order] = first + np.concatenate([[0.0], np.cumsum(inc)])
     return base + arc
 
 
-def polygon_ccw(q0: np.ndarray, psi: np.ndarray, p: GameParams,
-                cfg: eng.PlannerConfig) -> np.ndarray:
+def polygon_ccw(q0: np.ndarray, psi: np.ndarray, p: GameParams, cfg: eng.PlannerConfig) -> np.ndarray:
     """Time of the executed ccw polygon detour, rebuilt from the documented rule.
 
     Polygon: detour_sides vertices at angles k*step, radius rho_A (1 + margin) / cos(step/2)
@@ -154,8 +155,9 @@ def polygon_ccw(q0: np.ndarray, psi: np.ndarray, p: GameParams,
     return np.where(direct, from_q0, base + cum[kk - j] + along) + drop  # type: ignore[no-any-return]
 
 
-def reach_times(p: GameParams, q0: np.ndarray, psi: np.ndarray, kind: str,
-                cfg: eng.PlannerConfig = eng.DEFAULT_PLANNER) -> np.ndarray:
+def reach_times(
+    p: GameParams, q0: np.ndarray, psi: np.ndarray, kind: str, cfg: eng.PlannerConfig = eng.DEFAULT_PLANNER
+) -> np.ndarray:
     """Least reach time of the surface targets a u(psi): straight when visible, otherwise the
     faster of the two detours ('inf': tangent + arc infimum; 'poly': executed polygon)."""
     a, nu = p.sensing_radius, p.speed_ratio
@@ -168,8 +170,9 @@ def reach_times(p: GameParams, q0: np.ndarray, psi: np.ndarray, kind: str,
     return np.where(straight_visible(q0, psi, a), straight, np.minimum(ccw, cw))
 
 
-def brute_first(p: GameParams, xd: Point, xa: Point, phi: np.ndarray, kind: str,
-                slack: float = 0.0) -> tuple[float, float]:
+def brute_first(
+    p: GameParams, xd: Point, xa: Point, phi: np.ndarray, kind: str, slack: float = 0.0
+) -> tuple[float, float]:
     """(tau, signed phi) of the first grid point (over both branches) with reach <= tau - slack."""
     r_a, q0 = aligned(xd, xa)
     tau = tau_of_phi(p, r_a, phi)
@@ -204,8 +207,9 @@ def intruder_at(p: GameParams, xa: Point, t: np.ndarray | float) -> tuple[np.nda
     return xa[0] * f, xa[1] * f
 
 
-def replay(p: GameParams, xd: Point, xa: Point, e: eng.Engagement, samples: int = 200,
-           on_boundary: bool = True) -> float:
+def replay(
+    p: GameParams, xd: Point, xa: Point, e: eng.Engagement, samples: int = 200, on_boundary: bool = True
+) -> float:
     """Check the plan's kinematics and return its least distance to the intruder over [0, tau]
     (dense samples of t < tau and the exact minimum of each constant-velocity leg)."""
     nu, a = p.speed_ratio, p.sensing_radius
@@ -283,8 +287,9 @@ def check_surface_engagement(p: GameParams, xd: Point, xa: Point, e: eng.Engagem
 
 
 @st.composite
-def configurations(draw: st.DrawFn, params: st.SearchStrategy[GameParams] | None = None,
-                   defender: str | None = None) -> tuple[GameParams, Point, Point]:
+def configurations(
+    draw: st.DrawFn, params: st.SearchStrategy[GameParams] | None = None, defender: str | None = None
+) -> tuple[GameParams, Point, Point]:
     """(params, defender, intruder): intruder radius in [surface range low end, spawn radius],
     defender on the capture circle, at the centre or anywhere within 2 spawn radii; never
     within rho_A of the intruder."""
@@ -306,8 +311,7 @@ def configurations(draw: st.DrawFn, params: st.SearchStrategy[GameParams] | None
     return p, xd, xa
 
 
-def paper_capture_circle_configs(n: int, seed: int,
-                                 spawn: bool = True) -> list[tuple[Point, Point]]:
+def paper_capture_circle_configs(n: int, seed: int, spawn: bool = True) -> list[tuple[Point, Point]]:
     """n configurations on PAPER_PARAMS with an Eq. (8) engagement: defender on the capture
     circle (angle 0), intruder at a uniform angle on the spawn circle (or uniform radius)."""
     rng = np.random.default_rng(seed)
@@ -473,8 +477,7 @@ def test_eq8_flag_near_grazing_on_the_safe_side() -> None:
 # --------------------------------------------------------------------------------------
 
 
-def _check_against_grid(p: GameParams, xd: Point, xa: Point, tau_solver: float | None, kind: str,
-                        n: int) -> float:
+def _check_against_grid(p: GameParams, xd: Point, xa: Point, tau_solver: float | None, kind: str, n: int) -> float:
     """Solver never later than the first feasible grid point; agreement to grid resolution,
     refining locally once when the coarse grid skips a feasible sliver. Returns brute - solver."""
     r_a, _ = aligned(xd, xa)
@@ -497,8 +500,7 @@ def _check_against_grid(p: GameParams, xd: Point, xa: Point, tau_solver: float |
     res_f = float(np.max(np.diff(tau_of_phi(p, r_a, fine))))
     assert tau_solver <= bt_f + 1e-9
     assert bt_f - tau_solver <= res_f + 1e-9, (
-        f"solver tau {tau_solver!r} has no feasible grid point within resolution "
-        f"(coarse {bt!r}, fine {bt_f!r})"
+        f"solver tau {tau_solver!r} has no feasible grid point within resolution (coarse {bt!r}, fine {bt_f!r})"
     )
     return bt_f - tau_solver
 
@@ -552,8 +554,7 @@ def test_executed_plan_matches_brute_force(cfg: tuple[GameParams, Point, Point])
         assert e.method in ("straight", "detour-ccw", "detour-cw")
         kind = e.method
         pts = b.waypoints(abs(e.phi), kind)
-        t_way = sum(float(leg_time(q[0] - s[0], q[1] - s[1], p.speed_ratio))
-                    for s, q in itertools.pairwise(pts))
+        t_way = sum(float(leg_time(q[0] - s[0], q[1] - s[1], p.speed_ratio)) for s, q in itertools.pairwise(pts))
         assert t_way <= e.tau + 1e-9
 
 
@@ -592,8 +593,10 @@ def test_gap_to_infimum_statistics() -> None:
         assert e is not None
         gaps.append(e.tau - e.tau_infimum)
     g = np.array(gaps)
-    print(f"\n[gap] PAPER_PARAMS, {g.size} configs from the capture circle: tau - tau_infimum "
-          f"max {g.max():.3e} median {np.median(g):.3e} share>1e-9 {np.mean(g > 1e-9):.2f}")
+    print(
+        f"\n[gap] PAPER_PARAMS, {g.size} configs from the capture circle: tau - tau_infimum "
+        f"max {g.max():.3e} median {np.median(g):.3e} share>1e-9 {np.mean(g > 1e-9):.2f}"
+    )
     assert g.min() >= -1e-9
     assert g.max() < 0.05  # 256-gon; grows ~1/detour_sides (see report)
 
@@ -604,8 +607,10 @@ def test_eq8_unsafe_share_paper() -> None:
         cfgs = paper_capture_circle_configs(300, 7, spawn=spawn)
         unsafe = [not eng.eq8_engagement(P, xd, xa).sensing_safe for xd, xa in cfgs]  # type: ignore[union-attr]
         shares[spawn] = float(np.mean(unsafe))
-    print(f"\n[eq8] share of Eq. (8) plans that cross the sensing disc: intruders on the spawn "
-          f"circle {shares[True]:.3f}, at uniform radius {shares[False]:.3f}")
+    print(
+        f"\n[eq8] share of Eq. (8) plans that cross the sensing disc: intruders on the spawn "
+        f"circle {shares[True]:.3f}, at uniform radius {shares[False]:.3f}"
+    )
     assert 0.2 <= shares[True] <= 0.8
     assert 0.2 <= shares[False] <= 0.8
 

@@ -321,11 +321,7 @@ def check_path_sensing_safe(res: TrialResult, samples: int = 50) -> int:
         if b <= a:
             continue
         dt = leg.t_end - leg.t_start
-        vd = (
-            (0.0, 0.0)
-            if dt <= 0
-            else ((leg.x_end - leg.x_start) / dt, (leg.y_end - leg.y_start) / dt)
-        )
+        vd = (0.0, 0.0) if dt <= 0 else ((leg.x_end - leg.x_start) / dt, (leg.y_end - leg.y_start) / dt)
         # dense replay
         ts = np.linspace(a, b, samples)
         dx = leg.x_start + vd[0] * (ts - leg.t_start)
@@ -407,8 +403,7 @@ def test_eq8_planner_deviates_and_it_matters() -> None:
     off_circle = [
         k
         for k in dev
-        if it.loc[k].outcome == "captured"
-        and abs(math.hypot(it.loc[k].x_end, it.loc[k].y_end) - CAPTURE_RADIUS) > TOL
+        if it.loc[k].outcome == "captured" and abs(math.hypot(it.loc[k].x_end, it.loc[k].y_end) - CAPTURE_RADIUS) > TOL
     ]
     lost = [k for k in dev if it.loc[k].outcome in ("escaped", "breached")]
     assert off_circle or lost
@@ -455,9 +450,7 @@ def test_long_period_captures_everyone() -> None:
         (1.0, 1, "eq8", "earliest_breach", None),
     ],
 )
-def test_outcome_bookkeeping(
-    period: float, seed: int, planner: str, strategy: str, weight: float | None
-) -> None:
+def test_outcome_bookkeeping(period: float, seed: int, planner: str, strategy: str, weight: float | None) -> None:
     res = random_run(period, seed, planner, strategy, weight)
     s = res.summary
     it = intruders(res)
@@ -493,9 +486,7 @@ def test_outcome_bookkeeping(
     ],
     ids=["batch", "poisson", "first-by-strategy", "non-target-escape", "earliest-engagement"],
 )
-def test_invariants_under_other_arrivals_and_options(
-    arrivals: Any, strategy: str, options: dict[str, Any]
-) -> None:
+def test_invariants_under_other_arrivals_and_options(arrivals: Any, strategy: str, options: dict[str, Any]) -> None:
     horizon = 100.0
     res = play(
         arrivals,
@@ -607,9 +598,7 @@ def test_two_intruder_epoch_design() -> None:
         ("weighted_distance", 1.0, 2),
     ],
 )
-def test_earliest_breach_and_nearest_agent_pick_differently(
-    strategy: str, weight: float | None, chosen: int
-) -> None:
+def test_earliest_breach_and_nearest_agent_pick_differently(strategy: str, weight: float | None, chosen: int) -> None:
     v = _epoch_view()
     res = play(FixedArrivals(Arrival(0.0, 0.0), ARR_A, ARR_B), strategy, weight, horizon=20.0)
     t1, _ = _after_first_capture(res)
@@ -662,9 +651,7 @@ def test_idle_run_to_guaranteed_radius_and_unengaged_breach() -> None:
 
 def test_idle_run_to_centre() -> None:
     horizon = 30.0
-    res = play(
-        FixedArrivals(Arrival(0.0, 0.0), Arrival(9.0, math.pi)), horizon=horizon, idle_stop="center"
-    )
+    res = play(FixedArrivals(Arrival(0.0, 0.0), Arrival(9.0, math.pi)), horizon=horizon, idle_stop="center")
     t1, _ = _after_first_capture(res)
     pth = path(res)
     idle = pth[pth["mode"] == "idle"]

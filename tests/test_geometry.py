@@ -124,9 +124,7 @@ def eq4_sin2(p: GameParams, r_a: float, tau: float) -> float:
 
 @QUICK
 @given(admissible_params(), angles(), angles())
-def test_surface_engagement_is_tangent_and_captures(
-    p: GameParams, phi: float, theta_a: float
-) -> None:
+def test_surface_engagement_is_tangent_and_captures(p: GameParams, phi: float, theta_a: float) -> None:
     r_t, rho_a = p.target_radius, p.sensing_radius
     rp = float(g.surface_radius(p, phi))
     x_a = (rp * math.cos(theta_a), rp * math.sin(theta_a))
@@ -208,18 +206,14 @@ def test_surface_radius_monotone_and_ends(p: GameParams) -> None:
     # even in phi
     np.testing.assert_allclose(g.surface_radius(p, -phi), r, rtol=1e-15)
     # scalar calls agree with the array call
-    assert float(g.surface_radius(p, 1.0)) == pytest.approx(
-        float(g.surface_radius(p, np.array([1.0]))[0]), rel=1e-15
-    )
+    assert float(g.surface_radius(p, 1.0)) == pytest.approx(float(g.surface_radius(p, np.array([1.0]))[0]), rel=1e-15)
 
 
 def test_surface_radius_paper_ends() -> None:
     assert float(g.surface_radius(P, 0.0)) == pytest.approx(7.0, rel=1e-15)
     assert float(g.surface_radius(P, math.pi)) == pytest.approx(4.0 + 3.0 / 7.0, rel=1e-15)
     # phi = pi/2: r'^2 = (r_T + gamma rho_A)^2 - beta^2 rho_A^2 = (40/7)^2 - (9/7)^2
-    assert float(g.surface_radius(P, math.pi / 2)) == pytest.approx(
-        math.sqrt(40.0**2 - 9.0**2) / 7.0, rel=1e-14
-    )
+    assert float(g.surface_radius(P, math.pi / 2)) == pytest.approx(math.sqrt(40.0**2 - 9.0**2) / 7.0, rel=1e-14)
 
 
 @QUICK
@@ -236,9 +230,7 @@ def test_surface_radius_dphi_finite_difference(p: GameParams, phi: float) -> Non
 
 @QUICK
 @given(admissible_params(), angles(), angles(), unit_floats())
-def test_surface_point_at_tau_roundtrip(
-    p: GameParams, theta_a: float, phi: float, f: float
-) -> None:
+def test_surface_point_at_tau_roundtrip(p: GameParams, theta_a: float, phi: float, f: float) -> None:
     hi = p.surface_radial_range[1]
     r_a = lerp(hi, p.spawn_radius, f)
     x_a = (r_a * math.cos(theta_a), r_a * math.sin(theta_a))
@@ -263,9 +255,7 @@ def test_surface_point_at_tau_roundtrip(
 def paper_printed_duration(p: GameParams, theta_e: float, theta_c: float) -> float:
     """The expression as printed in the paper (section IV): '+ 2 nu cos'."""
     nu = p.speed_ratio
-    return (
-        p.alpha * p.sensing_radius * math.sqrt(1 + nu * nu + 2 * nu * math.cos(theta_e - theta_c))
-    )
+    return p.alpha * p.sensing_radius * math.sqrt(1 + nu * nu + 2 * nu * math.cos(theta_e - theta_c))
 
 
 @QUICK
@@ -299,9 +289,7 @@ def test_capture_point_apollonius_centre_at_origin() -> None:
 
 @QUICK
 @given(admissible_params(), angles(), angles(), unit_floats())
-def test_capture_duration_contact_at_sensing_distance(
-    p: GameParams, theta_a: float, theta_e: float, f: float
-) -> None:
+def test_capture_duration_contact_at_sensing_distance(p: GameParams, theta_a: float, theta_e: float, f: float) -> None:
     r_a = lerp(p.target_radius, p.spawn_radius, f)
     a = p.sensing_radius
     x_a = (r_a * math.cos(theta_a), r_a * math.sin(theta_a))
@@ -343,9 +331,7 @@ def test_paper_printed_duration_does_not_match() -> None:
         theta_c = math.atan2(cy, cx)
         true = g.capture_duration(P, x_a, x_d)
         printed = paper_printed_duration(P, float(theta_e), theta_c)
-        assert true == pytest.approx(
-            g.capture_duration_remark(P, float(theta_e), theta_c), rel=1e-12
-        )
+        assert true == pytest.approx(g.capture_duration_remark(P, float(theta_e), theta_c), rel=1e-12)
         if abs(math.cos(theta_e - theta_c)) > 0.05:
             assert abs(printed - true) > 0.01 * true
     # frontal: exactly rho_A / (1 - nu) = 4; behind: rho_A / (1 + nu) = 4/7
@@ -554,9 +540,7 @@ def relative_gap(dx: float, dy: float, nu: float, t: float) -> float:
 def test_relative_leg_time_exact() -> None:
     nu = 0.75
     assert g.relative_leg_time(0.0, 0.0, nu) == 0.0
-    assert g.relative_leg_time(1.0, 0.0, nu) == pytest.approx(
-        1.0 / 1.75
-    )  # towards the intruder's back
+    assert g.relative_leg_time(1.0, 0.0, nu) == pytest.approx(1.0 / 1.75)  # towards the intruder's back
     assert g.relative_leg_time(-1.0, 0.0, nu) == pytest.approx(1.0 / 0.25)  # ahead of it
     assert g.relative_leg_time(0.0, 1.0, nu) == pytest.approx(1.0 / math.sqrt(1 - nu * nu))
 
@@ -605,9 +589,7 @@ def test_relative_leg_time_array_matches_scalar(ds, nu) -> None:
 
 # segment parameters: uniform, plus a geometric cluster at the end point q1 where a
 # violation (a dip of the distance below the radius) starts
-S_GRID = np.unique(
-    np.concatenate([np.linspace(0.0, 1.0, 4001), 1.0 - np.geomspace(1e-10, 1.0, 4001)])
-)
+S_GRID = np.unique(np.concatenate([np.linspace(0.0, 1.0, 4001), 1.0 - np.geomspace(1e-10, 1.0, 4001)]))
 
 
 @QUICK
@@ -643,10 +625,7 @@ def arc_time_quad(nu: float, radius: float, psi_a: float, psi_b: float) -> float
 
     # pieces of at most a quarter turn keep quad well inside its comfort zone
     edges = np.linspace(psi_a, psi_b, max(2, math.ceil((psi_b - psi_a) / (math.pi / 2)) + 1))
-    return sum(
-        quad(inv_speed, lo, hi, limit=200, epsabs=0.0, epsrel=1e-11)[0]
-        for lo, hi in itertools.pairwise(edges)
-    )
+    return sum(quad(inv_speed, lo, hi, limit=200, epsabs=0.0, epsrel=1e-11)[0] for lo, hi in itertools.pairwise(edges))
 
 
 @QUICK
@@ -694,9 +673,7 @@ class Brute:
     ``margin`` bounds the grid error of that minimum.
     """
 
-    def __init__(
-        self, p: GameParams, r_d: float, r_i: float, deltas: np.ndarray, n_phi: int
-    ) -> None:
+    def __init__(self, p: GameParams, r_d: float, r_i: float, deltas: np.ndarray, n_phi: int) -> None:
         phi = np.linspace(-math.pi, math.pi, n_phi)
         lo, hi = p.surface_radial_range
         if lo <= r_i < hi:  # add the tau = 0 ends of the surface exactly

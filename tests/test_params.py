@@ -123,9 +123,7 @@ def make(**overrides: object) -> GameParams:
 
 
 @pytest.mark.parametrize("name", ["target_radius", "sensing_radius", "tsr_width"])
-@pytest.mark.parametrize(
-    ("value", "shown"), [(0.0, "0.0"), (0, "0.0"), (-1.5, "-1.5"), (-0.0, "-0.0")]
-)
+@pytest.mark.parametrize(("value", "shown"), [(0.0, "0.0"), (0, "0.0"), (-1.5, "-1.5"), (-0.0, "-0.0")])
 def test_nonpositive_radius(name: str, value: float, shown: str) -> None:
     with pytest.raises(ParameterError, match=rf"^{name}={re.escape(shown)}: must be > 0$"):
         make(**{name: value})
@@ -153,9 +151,7 @@ def test_speed_ratio_not_below_one(value: float, shown: str) -> None:
 
 
 @pytest.mark.parametrize("name", list(GOOD))
-@pytest.mark.parametrize(
-    ("value", "shown"), [(math.nan, "nan"), (math.inf, "inf"), (-math.inf, "-inf")]
-)
+@pytest.mark.parametrize(("value", "shown"), [(math.nan, "nan"), (math.inf, "inf"), (-math.inf, "-inf")])
 def test_non_finite(name: str, value: float, shown: str) -> None:
     with pytest.raises(ParameterError, match=rf"^{name}={shown}: must be finite$"):
         make(**{name: value})
@@ -164,9 +160,7 @@ def test_non_finite(name: str, value: float, shown: str) -> None:
 @pytest.mark.parametrize("name", list(GOOD))
 @pytest.mark.parametrize("value", ["4", None, [1.0], 1 + 0j])
 def test_non_numeric(name: str, value: object) -> None:
-    with pytest.raises(
-        ParameterError, match=rf"^{name}={re.escape(repr(value))}: must be a real number$"
-    ):
+    with pytest.raises(ParameterError, match=rf"^{name}={re.escape(repr(value))}: must be a real number$"):
         make(**{name: value})
 
 

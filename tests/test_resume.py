@@ -37,7 +37,10 @@ def _tables(out: Path) -> dict[str, pd.DataFrame]:
 def _run(scn: Path, out: Path, workers: int) -> subprocess.CompletedProcess[str]:
     return subprocess.run(
         [*TDSIM, "run", str(scn), "--out", str(out), "--workers", str(workers), "--no-progress"],
-        capture_output=True, text=True, timeout=600, check=False,
+        capture_output=True,
+        text=True,
+        timeout=600,
+        check=False,
     )
 
 
@@ -54,7 +57,9 @@ def test_kill_and_resume_gives_identical_tables(tmp_path: Path, sig: signal.Sign
     out = tmp_path / "killed"
     proc = subprocess.Popen(
         [*TDSIM, "run", str(scn), "--out", str(out), "--workers", "2", "--no-progress"],
-        stdout=subprocess.PIPE, stderr=subprocess.PIPE, start_new_session=True,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        start_new_session=True,
     )
     deadline = time.monotonic() + 120
     done = 0

@@ -113,9 +113,7 @@ def test_datasets_and_columns(base_run: tuple[Path, dict[str, object]]) -> None:
     assert list(trials.columns) == TRIALS_COLUMNS
     assert list(intr.columns) == INTRUDERS_COLUMNS
     assert len(trials) == 8
-    assert sorted(zip(trials.cell, trials.trial, strict=True)) == sorted(
-        (c.key, i) for c in p.cells for i in range(4)
-    )
+    assert sorted(zip(trials.cell, trials.trial, strict=True)) == sorted((c.key, i) for c in p.cells for i in range(4))
     assert set(trials.scenario) == {"tiny"} and set(trials.seed) == {7}
     assert set(trials.strategy) == {"nearest_agent", "earliest_breach"}
     assert dict(zip(trials.strategy, trials.weight, strict=True)) == {
@@ -180,10 +178,7 @@ def test_results_match_direct_trials_and_common_random_numbers(
             ):
                 assert row[k] == res.summary[k]
     # trial i's stream is the i-th child of SeedSequence(seed): the same arrivals in every cell
-    assert (
-        trial_rng(7, 2).random()
-        == np.random.default_rng(np.random.SeedSequence(7).spawn(4)[2]).random()
-    )
+    assert trial_rng(7, 2).random() == np.random.default_rng(np.random.SeedSequence(7).spawn(4)[2]).random()
     a, b = (intr[intr.cell == c.key].reset_index(drop=True) for c in p.cells)
     assert a.t_arrival.equals(b.t_arrival) and a.theta_arrival.equals(b.theta_arrival)
 
@@ -220,23 +215,17 @@ def test_deleting_a_trials_file_reruns_exactly_that_chunk(
         pd.testing.assert_frame_equal(read(out, table), read(base, table))
 
 
-def test_workers_one_and_two_agree(
-    base_run: tuple[Path, dict[str, object]], tmp_path: Path
-) -> None:
+def test_workers_one_and_two_agree(base_run: tuple[Path, dict[str, object]], tmp_path: Path) -> None:
     base = base_run[0]
     out2 = tmp_path / "w2"
     stats = execute(plan(), out2, workers=2, progress=False)
     assert stats["trials_run"] == 8
-    assert sorted(p.name for p in (out2 / "trials").iterdir()) == sorted(
-        p.name for p in (base / "trials").iterdir()
-    )
+    assert sorted(p.name for p in (out2 / "trials").iterdir()) == sorted(p.name for p in (base / "trials").iterdir())
     for table in ("trials", "intruders"):
         pd.testing.assert_frame_equal(read(out2, table), read(base, table))
 
 
-def test_different_scenario_into_the_same_folder(
-    base_run: tuple[Path, dict[str, object]], tmp_path: Path
-) -> None:
+def test_different_scenario_into_the_same_folder(base_run: tuple[Path, dict[str, object]], tmp_path: Path) -> None:
     out = copy_of(base_run[0], tmp_path)
     before = files(out)
     other = parse_scenario(SCENARIO.replace("seed: 7", "seed: 8"))

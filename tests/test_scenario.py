@@ -91,9 +91,7 @@ def test_record_tables_set_engine_options_and_trials_is_implied() -> None:
 
 
 def test_overrides() -> None:
-    plan = parse_scenario(
-        QUICKSTART.read_text(), overrides={"run.trials": 3, "run.horizon": 50.0, "run.seed": None}
-    )
+    plan = parse_scenario(QUICKSTART.read_text(), overrides={"run.trials": 3, "run.horizon": 50.0, "run.seed": None})
     assert (plan.scenario.run.trials, plan.scenario.run.horizon, plan.scenario.run.seed) == (
         3,
         50.0,
@@ -244,9 +242,7 @@ def test_errors_name_path_value_and_rule(text: str, patterns: list[str]) -> None
 def test_literal_union_error_path_is_clean() -> None:
     msg = error_of(BASE + "defender: {planner: eq9}\n")
     assert "literal[" not in msg
-    assert re.search(
-        r"^  defender\.planner: Input should be 'safe' or 'eq8' \(got 'eq9'\)$", msg, re.M
-    ), msg
+    assert re.search(r"^  defender\.planner: Input should be 'safe' or 'eq8' \(got 'eq9'\)$", msg, re.M), msg
 
 
 @pytest.mark.parametrize(
@@ -312,9 +308,7 @@ def test_dotted_path_to_non_callable_is_a_scenario_error() -> None:
 
 
 def tdsim(*args: str | Path) -> subprocess.CompletedProcess[str]:
-    return subprocess.run(
-        [str(TDSIM), *map(str, args)], capture_output=True, text=True, timeout=120, cwd=REPO
-    )
+    return subprocess.run([str(TDSIM), *map(str, args)], capture_output=True, text=True, timeout=120, cwd=REPO)
 
 
 BAD_FILES = {
@@ -329,10 +323,7 @@ def test_cli_validate_good_files() -> None:
         assert r.returncode == 0, r.stderr
         assert ": ok: scenario" in r.stdout
         if f == QUICKSTART:
-            assert (
-                "'quickstart', 1 cell(s) x 10 trial(s), horizon 1000, records trials, intruders"
-                in r.stdout
-            )
+            assert "'quickstart', 1 cell(s) x 10 trial(s), horizon 1000, records trials, intruders" in r.stdout
 
 
 def test_cli_validate_bad_files(tmp_path: Path) -> None:

@@ -82,9 +82,7 @@ C3 = [cand(0, 1.0, 10.0), cand(1, 10.0, 1.0), cand(2, 4.5, 4.5)]
 ALL = {0: 1.0, 1: 2.0, 2: 3.0}
 
 
-def choose(
-    strategy: Strategy, cands: list[Candidate], taus: dict[int, float]
-) -> tuple[int | None, list[int]]:
+def choose(strategy: Strategy, cands: list[Candidate], taus: dict[int, float]) -> tuple[int | None, list[int]]:
     c = Ctx(cands, taus)
     return strategy.choose(c.ctx), c.calls
 
@@ -182,9 +180,7 @@ def test_registry_names() -> None:
         ("earliest_engagement", None, math.nan, "earliest_engagement"),
     ],
 )
-def test_make_registered(
-    name: str, weight: float | None, expect_weight: float, expect_name: str
-) -> None:
+def test_make_registered(name: str, weight: float | None, expect_weight: float, expect_name: str) -> None:
     s = make_strategy(name, weight)
     assert isinstance(s, Strategy)
     assert s.name == expect_name
@@ -201,13 +197,9 @@ def test_bad_weights(w: float) -> None:
 
 
 def test_named_strategies_reject_other_weights() -> None:
-    with pytest.raises(
-        ValueError, match=r"weight=0\.5: nearest_agent is weighted_distance with weight 1"
-    ):
+    with pytest.raises(ValueError, match=r"weight=0\.5: nearest_agent is weighted_distance with weight 1"):
         make_strategy("nearest_agent", 0.5)
-    with pytest.raises(
-        ValueError, match=r"weight=1\.0: earliest_breach is weighted_distance with weight 0"
-    ):
+    with pytest.raises(ValueError, match=r"weight=1\.0: earliest_breach is weighted_distance with weight 0"):
         make_strategy("earliest_breach", 1.0)
 
 
