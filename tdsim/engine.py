@@ -278,8 +278,19 @@ class Game:
 
     def _lifecycle(self, it: _Intruder) -> Any:
         env = self.env
+        same_instant = 0
+        last_t = -1.0
         while it.state != DONE:
             t_next, kind = self._next_event(it)
+            if t_next == last_t:
+                same_instant += 1
+                if same_instant > 1000:
+                    raise RuntimeError(
+                        f"intruder {it.id}: more than 1000 events at t={t_next!r} ({kind}); "
+                        "this is a tdsim bug, please report the scenario and seed"
+                    )
+            else:
+                same_instant, last_t = 0, t_next
             it.wake_at = t_next
             try:
                 if t_next == math.inf:
@@ -349,8 +360,10 @@ class Game:
             # relative position and velocity of the defender seen from the intruder
             px = x0 + vx * (s0 - t0) - (ix0 + ivx * (s0 - it0))
             py = y0 + vy * (s0 - t0) - (iy0 + ivy * (s0 - it0))
-            t = geo.first_contact_time((px, py), (vx - ivx, vy - ivy), radius, (t1 if t1 < t_max else t_max) - s0)
-            if t is not None:
+            rvx, rvy = vx - ivx, vy - ivy
+            span = (t1 if t1 < t_max else t_max) - s0
+            t = geo.first_contact_time((px, py), (rvx, rvy), radius, span)
+            if t is not None and _penetrates(px, py, rvx, rvy, span, radius):
                 return s0 + t
         return math.inf
 
@@ -360,8 +373,8 @@ class Game:
                 break
             ix, iy = it.pos(s0)
             rel, relv = (x - ix, y - iy), (vx - it.vx, vy - it.vy)
-            if rel[0] ** 2 + rel[1] ** 2 - radius * radius > 1e-12 * radius * radius:
-                return s0  # already outside at this piece's start (beyond rounding)
+            if math.hypot(*rel) > radius + LENGTH_TOL:
+                return s0  # already outside at this piece's start (beyond the length tolerance)
             t = geo.exit_time(rel, relv, radius)
             if s0 + t < s1:
                 return s0 + t
@@ -629,6 +642,19 @@ class Game:
         if self.opt.record_events:
             tables["events"] = _with_labels(labels, self.events, len(self.events["t"]))
         return TrialResult(tables, trial)
+
+
+def _penetrates(px: float, py: float, vx: float, vy: float, span: float, radius: float) -> bool:
+    """Does the relative motion p + v t, 0 <= t <= span, come within radius - LENGTH_TOL?
+
+    Contacts shallower than the length tolerance (grazing touches) are not sensing events:
+    counting them would let rounding alternate entry and exit at one instant.
+    """
+    v2 = vx * vx + vy * vy
+    t = 0.0 if v2 == 0.0 else min(span, max(0.0, -(px * vx + py * vy) / v2))
+    if not math.isfinite(t):
+        t = 0.0
+    return math.hypot(px + vx * t, py + vy * t) < radius - LENGTH_TOL
 
 
 def _segments(legs: list[Leg]) -> list[tuple[float, float, float, float, float, float]]:

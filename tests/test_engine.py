@@ -687,3 +687,15 @@ def test_options_and_spec_validation() -> None:
     for h in (0.0, -1.0, math.inf, math.nan):
         with pytest.raises(ValueError, match=r"horizon=.*: must be a finite number > 0"):
             TrialSpec(P, PeriodicArrivals(2.0), strat, h)
+
+
+def test_grazing_contact_regression_does_not_loop() -> None:
+    """A non-target graze at 6.6e-13 outside the sensing circle once made entry and exit
+    alternate forever at one instant (T=2, w=0, seed 2023, trial 0, t = 4859.716)."""
+    from tdsim.runner import trial_rng
+
+    spec = TrialSpec(PAPER_PARAMS, PeriodicArrivals(2.0), make_strategy("weighted_distance", 0.0), 4900.0)
+    res = run_trial(spec, trial_rng(2023, 0))
+    s = res.summary
+    assert s["n_captured"] + s["n_breached"] + s["n_escaped"] + s["n_active"] == s["n_arrived"] == 2450
+    assert s["plan_deviations"] == 0
