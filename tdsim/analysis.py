@@ -1,0 +1,246 @@
+"""Result tables to tidy summaries (pandas only, no plotting).
+
+Every function takes a run's output folder (``OUT/trials``, ``OUT/intruders``, ...)
+and reads the Parquet tables written by `tdsim.runner.execute`. Frames keep the
+label columns (cell, strategy, weight, period, planner, trial) so they can be
+grouped and merged; ``cell`` identifies a grid point of the scenario uniquely, the
+other labels describe it.
+
+Definitions
+-----------
+Capture fraction over time (`capture_fraction_over_time`), per trial and time t:
+
+* ``arrived(t)``  = number of intruders with ``t_arrival <= t`` (an intruder that
+  arrives at t counts at t; with periodic arrivals at 0, T, 2T, ... this is
+  ``floor(t/T) + 1``, one more than the paper's denominator ``floor(t/T)``);
+* ``captured(t)`` = number of intruders with ``outcome == 'captured'`` and
+  ``t_end <= t`` (a capture counts from the instant it happens);
+* ``breached(t)`` = the same for ``outcome == 'breached'``;
+* ``capture_fraction(t) = captured(t) / arrived(t)``, NaN when nothing has arrived.
+
+At the horizon this is exactly the trials table's ``capture_fraction``
+(``n_captured / n_arrived``; intruders still active at the horizon count as
+arrived and not captured).
+
+Intervals over trials are normal 95% intervals: ``mean +- 1.96 sd / sqrt(n)`` with
+the sample standard deviation (``ddof=1``); with fewer than two trials sd and the
+interval are NaN.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from tdsim.records import TABLES
+
+Z95 = 1.96
+"""Normal quantile of the 95% intervals."""
+
+LABELS = ("scenario", "cell", "strategy", "weight", "period", "trial")
+"""Label columns carried by every table."""
+
+GAME_COLUMNS = ("target_radius", "sensing_radius", "tsr_width", "speed_ratio")
+"""The game parameters, stored per trial in the trials table."""
+
+CELL_COLUMNS = ("cell", "strategy", "weight", "period", "planner")
+"""Columns describing a cell in the summaries (``cell`` alone identifies it)."""
+
+OUTCOMES = ("captured", "breached", "escaped", "active")
+
+_STRING_COLUMNS = ("scenario", "cell", "strategy", "planner", "arrivals", "outcome", "mode", "kind")
+_FLOAT_COLUMNS = ("weight", "period")
+_INT_COLUMNS = ("trial", "intruder", "seg", "target")
+
+
+# --------------------------------------------------------------------------------------
+# loading
+# --------------------------------------------------------------------------------------
+
+
+def load(out: str | Path, table: str) -> pd.DataFrame:
+    """One result table of the run in ``out`` as a DataFrame (all its files).
+
+    Strings have pandas' string dtype, ``weight`` and ``period`` are float64 (weight
+    NaN for strategies without one), ``trial``/``intruder``/``seg``/``target`` int64.
+    Raises ValueError for an unknown table name and FileNotFoundError naming the
+    folder and table when the table was not recorded (or holds no file).
+    """
+    if table not in TABLES:
+        raise ValueError(f"table={table!r}: must be one of {', '.join(TABLES)}")
+    root = Path(out)
+    path = root / table
+    if not root.is_dir():
+        raise FileNotFoundError(f"results folder {str(root)!r} does not exist (looking for table {table!r})")
+    files = sorted(p for p in path.glob("*.parquet") if not p.name.startswith((".", "_"))) if path.is_dir() else []
+    if not files:
+        raise FileNotFoundError(
+            f"results folder {str(root)!r} has no {table!r} table (no {table}/*.parquet); "
+            "tables are recorded per the scenario's record: list"
+        )
+    df = pd.read_parquet(path)
+    return _fix_dtypes(df)
+
+
+def _fix_dtypes(df: pd.DataFrame) -> pd.DataFrame:
+    df = df.copy()
+    for c in _STRING_COLUMNS:
+        if c in df.columns:
+            df[c] = df[c].astype("str")
+    for c in _FLOAT_COLUMNS:
+        if c in df.columns:
+            df[c] = df[c].astype("float64")
+    for c in _INT_COLUMNS:
+        if c in df.columns and not df[c].isna().any():
+            df[c] = df[c].astype("int64")
+    return df.reset_index(drop=True)
+
+
+def _trials(out: str | Path) -> pd.DataFrame:
+    return load(out, "trials").sort_values(["cell", "trial"], kind="stable").reset_index(drop=True)
+
+
+def _ci(df: pd.DataFrame, mean: str, sd: str, n: str) -> pd.DataFrame:
+    sd_v = df[sd].where(df[n] >= 2)
+    df[sd] = sd_v
+    half = Z95 * sd_v / np.sqrt(df[n].where(df[n] > 0))
+    df["ci95"] = half
+    df["lo"] = df[mean] - half
+    df["hi"] = df[mean] + half
+    return df
+
+
+# --------------------------------------------------------------------------------------
+# capture fraction as a function of game duration (Fig. 4)
+# --------------------------------------------------------------------------------------
+
+
+def default_times(out: str | Path, n: int = 60) -> np.ndarray:
+    """~n log-spaced times from the smallest period to the horizon (both included)."""
+    tr = load(out, "trials")
+    horizon = float(tr["horizon"].max())
+    t0 = float(tr["period"].min())
+    if not np.isfinite(t0) or t0 <= 0.0 or t0 >= horizon:
+        t0 = horizon / 100.0
+    return np.unique(np.geomspace(t0, horizon, n))
+
+
+def capture_fraction_over_time(out: str | Path, times: Sequence[float] | np.ndarray | None = None) -> pd.DataFrame:
+    """Capture fraction up to each time t, per trial (see the module docstring).
+
+    Returns one row per (cell, trial, t) with columns cell, strategy, weight,
+    period, planner, trial, t, arrived, captured, breached, capture_fraction.
+    Trials without any intruder row (possible with Poisson arrivals) give
+    arrived = 0 and a NaN fraction. Default times: `default_times`.
+    """
+    ts = default_times(out) if times is None else np.sort(np.asarray(times, dtype=float))
+    if ts.ndim != 1 or ts.size == 0:
+        raise ValueError("times: give a non-empty 1-d sequence of times")
+    tr = _trials(out)
+    intr = load(out, "intruders")
+    groups = {k: g for k, g in intr.groupby(["cell", "trial"], sort=False)}
+    rows_keys = tr[[*CELL_COLUMNS, "trial"]]
+    nt = ts.size
+    arrived = np.zeros((len(rows_keys), nt), dtype=np.int64)
+    captured = np.zeros_like(arrived)
+    breached = np.zeros_like(arrived)
+    for i, (cell, trial) in enumerate(zip(rows_keys["cell"], rows_keys["trial"], strict=True)):
+        g = groups.get((cell, trial))
+        if g is None:
+            continue
+        ta = np.sort(g["t_arrival"].to_numpy(dtype=float))
+        arrived[i] = np.searchsorted(ta, ts, side="right")
+        out_v = g["outcome"].to_numpy()
+        te = g["t_end"].to_numpy(dtype=float)
+        captured[i] = np.searchsorted(np.sort(te[out_v == "captured"]), ts, side="right")
+        breached[i] = np.searchsorted(np.sort(te[out_v == "breached"]), ts, side="right")
+    res = rows_keys.loc[rows_keys.index.repeat(nt)].reset_index(drop=True)
+    res["t"] = np.tile(ts, len(rows_keys))
+    res["arrived"] = arrived.ravel()
+    res["captured"] = captured.ravel()
+    res["breached"] = breached.ravel()
+    res["capture_fraction"] = res["captured"] / res["arrived"].where(res["arrived"] > 0).astype(float)
+    return res
+
+
+def summarize_over_time(curves: pd.DataFrame | str | Path, times: Sequence[float] | None = None) -> pd.DataFrame:
+    """Per cell and time: mean capture fraction over trials with a 95% interval.
+
+    ``curves`` is a frame from `capture_fraction_over_time` or a results folder.
+    Columns: cell, strategy, weight, period, planner, t, n (trials with a defined
+    fraction), mean, sd, ci95 (half-width), lo, hi, arrived and captured (means
+    over trials).
+    """
+    df = curves if isinstance(curves, pd.DataFrame) else capture_fraction_over_time(curves, times)
+    keys = [*CELL_COLUMNS, "t"]
+    g = df.groupby(keys, dropna=False, sort=True)
+    res = g.agg(
+        n=("capture_fraction", "count"),
+        mean=("capture_fraction", "mean"),
+        sd=("capture_fraction", "std"),
+        arrived=("arrived", "mean"),
+        captured=("captured", "mean"),
+    ).reset_index()
+    return _ci(res, "mean", "sd", "n")
+
+
+# --------------------------------------------------------------------------------------
+# per-cell summaries (Fig. 5)
+# --------------------------------------------------------------------------------------
+
+
+def period_summary(out: str | Path) -> pd.DataFrame:
+    """Per cell (strategy, weight, period, planner): capture fraction at the horizon over trials.
+
+    Columns: cell, strategy, weight, period, planner, arrivals, the four game
+    parameters, horizon, n (trials), mean, sd, ci95, lo, hi (normal 95% interval
+    over trials of the per-trial capture fraction), arrivals_mean (mean intruders
+    arrived per trial), captured_mean. Sorted by strategy, weight, planner, period.
+    Grouping is by cell, so grids over game parameters are never pooled.
+    """
+    tr = _trials(out)
+    keys = [*CELL_COLUMNS, "arrivals", *GAME_COLUMNS, "horizon"]
+    g = tr.groupby(keys, dropna=False, sort=False)
+    res = g.agg(
+        n=("capture_fraction", "count"),
+        mean=("capture_fraction", "mean"),
+        sd=("capture_fraction", "std"),
+        arrivals_mean=("n_arrived", "mean"),
+        captured_mean=("n_captured", "mean"),
+    ).reset_index()
+    res = _ci(res, "mean", "sd", "n")
+    return res.sort_values(["strategy", "weight", "planner", "period", "cell"], kind="stable").reset_index(drop=True)
+
+
+def outcome_shares(out: str | Path) -> pd.DataFrame:
+    """Per cell: pooled counts and shares of captured / breached / escaped / active intruders.
+
+    Counts are summed over the cell's trials (from the trials table) and divided by
+    the summed arrivals, so the four shares add up to 1. Columns: cell, strategy,
+    weight, period, planner, trials, arrived, captured, breached, escaped, active,
+    share_captured, share_breached, share_escaped, share_active.
+    """
+    tr = _trials(out)
+    g = tr.groupby(list(CELL_COLUMNS), dropna=False, sort=False)
+    res = g.agg(
+        trials=("trial", "size"),
+        arrived=("n_arrived", "sum"),
+        captured=("n_captured", "sum"),
+        breached=("n_breached", "sum"),
+        escaped=("n_escaped", "sum"),
+        active=("n_active", "sum"),
+    ).reset_index()
+    denom = res["arrived"].where(res["arrived"] > 0).astype(float)
+    for o in OUTCOMES:
+        res[f"share_{o}"] = res[o] / denom
+    return res.sort_values(["strategy", "weight", "planner", "period", "cell"], kind="stable").reset_index(drop=True)
+
+
+def game_parameters(out: str | Path) -> list[dict[str, float]]:
+    """The distinct game parameter sets of the run (from the trials table)."""
+    tr = load(out, "trials")
+    uniq = tr[list(GAME_COLUMNS)].drop_duplicates()
+    return [{str(k): float(v) for k, v in row.items()} for row in uniq.to_dict("records")]
