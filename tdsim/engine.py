@@ -65,6 +65,10 @@ class EngineOptions:
         section IV, first capture at rho_T/nu + 2 gamma rho_A) or 'strategy'.
     idle_stop: where the idle radial run stops: 'guaranteed' (rho_T/nu - r_T, the
         radius Algorithm 2's text and Lemma 2 use) or 'center'.
+    replan: 'capture' (Algorithm 2: decide after each capture, at arrivals only while
+        idle, and when the target's fate changes) or 'arrival' (also re-decide at every
+        arrival while still approaching a target, before its full-information phase; an
+        explicit hypothesis for the strategy differences of the paper's Figs. 4-5).
     non_target_escape: what a non-target intruder does when its Apollonius circle
         leaves the TSR: 'resume' its radial run (paper: "a rational defender will
         not waste time engaging with an intruder that can escape", so it infers it
@@ -72,6 +76,7 @@ class EngineOptions:
     """
 
     planner: Literal["safe", "eq8"] = "safe"
+    replan: Literal["capture", "arrival"] = "capture"
     first_intruder: Literal["paper", "strategy"] = "paper"
     idle_stop: Literal["guaranteed", "center"] = "guaranteed"
     non_target_escape: Literal["resume", "escape"] = "resume"
@@ -82,6 +87,7 @@ class EngineOptions:
     def __post_init__(self) -> None:
         for name, allowed in (
             ("planner", ("safe", "eq8")),
+            ("replan", ("capture", "arrival")),
             ("first_intruder", ("paper", "strategy")),
             ("idle_stop", ("guaranteed", "center")),
             ("non_target_escape", ("resume", "escape")),
@@ -273,7 +279,7 @@ class Game:
             self.alive[idx] = it
             self._log("arrival", idx, (it.x0, it.y0))
             it.proc = env.process(self._lifecycle(it))
-            if self.d.mode == "idle":
+            if self.d.mode == "idle" or (self.d.mode == "engage" and self.opt.replan == "arrival"):
                 self._wake_defender(("arrival", self.d.version))
 
     def _lifecycle(self, it: _Intruder) -> Any:
@@ -321,7 +327,9 @@ class Game:
                     cause, version = cast(tuple[str, int], intr.cause)
                     if version != d.version:
                         continue  # stale
-                    if cause == "arrival" and d.mode != "idle":
+                    if cause == "arrival" and not (
+                        d.mode == "idle" or (d.mode == "engage" and self.opt.replan == "arrival")
+                    ):
                         continue
                     break
 

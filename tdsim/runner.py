@@ -134,7 +134,7 @@ def prepare_output(plan: Plan, out: Path, overwrite: bool = False) -> None:
             stale.unlink(missing_ok=True)
     if man_path.exists():
         have = json.loads(man_path.read_text())
-        if have.get("digest") != want["digest"]:
+        if have.get("digest") != want["digest"] or have.get("cells") != want["cells"]:
             raise RunError(
                 f"output folder {str(out)!r} holds results of a different scenario or settings "
                 f"({have.get('scenario')!r}); use another --out or pass --overwrite"

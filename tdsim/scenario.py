@@ -118,6 +118,7 @@ class DefenderSection(_Model):
     strategy: str | list[str] = "weighted_distance"
     weight: Annotated[float, Field(ge=0, le=1)] | list[Annotated[float, Field(ge=0, le=1)]] | None = None
     planner: Planner | list[Planner] = "safe"
+    replan: Literal["capture", "arrival"] | list[Literal["capture", "arrival"]] = "capture"
     first_intruder: Literal["paper", "strategy"] = "paper"
     idle_stop: Literal["guaranteed", "center"] = "guaranteed"
     detour_sides: Annotated[int, Field(ge=16, le=4096)] = 256
@@ -277,6 +278,7 @@ def _expand(sc: Scenario, source: str) -> tuple[Cell, ...]:
     strategies = _as_list(de.strategy)
     weights: list[float | None] = _as_list(de.weight) if de.weight is not None else [None]
     planners = _as_list(de.planner)
+    replans = _as_list(de.replan)
     problems: list[str] = []
     cells: list[Cell] = []
     grid = itertools.product(
@@ -292,7 +294,7 @@ def _expand(sc: Scenario, source: str) -> tuple[Cell, ...]:
     from tdsim.strategies import make_strategy
 
     seen_params: set[tuple[float, float, float, float]] = set()
-    for rt, ra, rho, nu, rate, strat, w, planner in grid:
+    for rt, ra, rho, nu, rate, strat, w, planner, replan in grid:
         try:
             params = GameParams(rt, ra, rho, nu, check_assumption=g.check_assumption)
         except ParameterError as exc:
@@ -316,6 +318,7 @@ def _expand(sc: Scenario, source: str) -> tuple[Cell, ...]:
             arrivals, label, period = PoissonArrivals(rate, angles), f"poisson(rate={rate:g})", 1.0 / rate
         options = EngineOptions(
             planner=planner,
+            replan=replan,
             first_intruder=de.first_intruder,
             idle_stop=de.idle_stop,
             non_target_escape=sc.intruders.non_target_escape,
@@ -337,6 +340,8 @@ def _expand(sc: Scenario, source: str) -> tuple[Cell, ...]:
             "horizon": sc.run.horizon,
             "seed": sc.run.seed,
         }
+        if replan != "capture":  # options added later enter the key only when set, so keys stay stable
+            desc["replan"] = replan
         key = hashlib.sha1(json.dumps(desc, sort_keys=True).encode()).hexdigest()[:12]
         cells.append(
             Cell(
