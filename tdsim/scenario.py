@@ -290,6 +290,7 @@ def _expand(sc: Scenario, source: str) -> tuple[Cell, ...]:
         strategies,
         weights,
         planners,
+        replans,
     )
     from tdsim.strategies import make_strategy
 
