@@ -20,12 +20,14 @@ FULL: dict[str, dict[str, float]] = {
     "paper-fig4": {},
     "paper-fig5": {},
     "paper-planner-ablation": {},
+    "paper-replan-hypothesis": {},
 }
 QUICK: dict[str, dict[str, float]] = {
     "paper-robot": {},
     "paper-fig4": {"run.trials": 10, "run.horizon": 5000.0},
     "paper-fig5": {"run.trials": 6, "run.horizon": 1500.0},
     "paper-planner-ablation": {"run.trials": 4, "run.horizon": 1000.0},
+    "paper-replan-hypothesis": {"run.trials": 3, "run.horizon": 1000.0},
 }
 
 
