@@ -22,7 +22,7 @@ class Fn:
         return self.f(x, pid), self.df(x, pid), np.full(x.shape, np.inf)
 
     def scalar(self, x: float, i: int) -> tuple[float, float, float]:
-        v, d, a = self.vec(np.array([x]), np.array([i]))
+        v, d, _a = self.vec(np.array([x]), np.array([i]))
         return float(v[0]), float(d[0]), math.inf
 
 
