@@ -27,6 +27,7 @@ lint: venv
 
 bench: venv
 	$(BIN)/python benchmarks/bench_solver.py
+	$(BIN)/python benchmarks/bench_engine.py
 
 paper: venv
 	$(BIN)/tdsim paper --out results/paper

@@ -1,0 +1,124 @@
+"""Engine benchmarks: the SimPy floor, the time-stepped reference, and the paper's sweep.
+
+Prints each figure as a ratio measured in this run, with its target:
+1. per-intruder cost of the engine on the paper's T=2 scenario against a bare SimPy model with
+   the same number of processes and timeouts and no geometry (target: within 4x);
+2. the engine against the time-stepped reference at dt = 0.01 on the same trials, with the
+   outcomes compared (target: at least 100x faster);
+3. the Fig. 5 sweep (T = 1..15, five weights): scaling from 1 to 2 workers on a reduced sweep,
+   and the full sweep's wall time read from results/paper if `make paper` has run there
+   (target: under 10 minutes).
+"""
+
+from __future__ import annotations
+
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import simpy
+
+from tdsim.arrivals import PeriodicArrivals
+from tdsim.engine import TrialSpec, run_trial
+from tdsim.params import PAPER_PARAMS
+from tdsim.reference import run_reference
+from tdsim.runner import execute, trial_rng
+from tdsim.scenario import parse_scenario
+from tdsim.strategies import make_strategy
+
+
+def floor_model(n_intruders: int, period: float, n_epochs: int, horizon: float) -> float:
+    """A bare SimPy run with one process and two timeouts per intruder and the defender's epochs."""
+    env = simpy.Environment()
+
+    def intruder(env: simpy.Environment) -> object:
+        yield env.timeout(0.5 * period)
+        yield env.timeout(0.5 * period)
+
+    def arrivals(env: simpy.Environment) -> object:
+        for _ in range(n_intruders):
+            env.process(intruder(env))
+            yield env.timeout(period)
+
+    def defender(env: simpy.Environment) -> object:
+        step = horizon / max(1, n_epochs)
+        for _ in range(n_epochs):
+            yield env.timeout(step)
+
+    t0 = time.perf_counter()
+    env.process(arrivals(env))
+    env.process(defender(env))
+    env.run(until=horizon + 1)
+    return time.perf_counter() - t0
+
+
+def verdict(ok: bool) -> str:
+    return "met" if ok else "NOT met"
+
+
+def main() -> None:
+    print("tdsim engine benchmarks (paper parameters r_T=4, rho_A=1, rho_T=5, nu=0.75)")
+    # 1. floor
+    horizon, period = 2000.0, 2.0
+    strat = make_strategy("earliest_breach")
+    spec = TrialSpec(PAPER_PARAMS, PeriodicArrivals(period), strat, horizon)
+    t0 = time.perf_counter()
+    res = run_trial(spec, trial_rng(1, 0))
+    t_engine = time.perf_counter() - t0
+    n, ep = res.summary["n_arrived"], res.summary["epochs"]
+    t_floor = min(floor_model(n, period, ep, horizon) for _ in range(3))
+    r1 = t_engine / t_floor
+    print(
+        f"1. engine {1e6 * t_engine / n:.1f} us/intruder, bare SimPy floor {1e6 * t_floor / n:.2f} us/intruder "
+        f"({n} intruders, {ep} epochs): ratio {r1:.0f}x, target <= 4x: {verdict(r1 <= 4)}"
+    )
+    # 2. reference
+    spec2 = TrialSpec(PAPER_PARAMS, PeriodicArrivals(period), strat, 200.0)
+    te = tr = 0.0
+    same = 0
+    trials = 3
+    for i in range(trials):
+        t0 = time.perf_counter()
+        a = run_trial(spec2, trial_rng(2, i))
+        te += time.perf_counter() - t0
+        t0 = time.perf_counter()
+        b = run_reference(spec2, trial_rng(2, i), 0.01)
+        tr += time.perf_counter() - t0
+        same += a.tables["intruders"]["outcome"] == b.tables["intruders"]["outcome"]
+    r2 = tr / te
+    print(
+        f"2. time-stepped reference at dt=0.01 vs engine, {trials} trials x 200: engine {te:.2f} s, reference "
+        f"{tr:.2f} s: ratio {r2:.1f}x, target >= 100x: {verdict(r2 >= 100)}; identical outcomes in {same}/{trials}"
+    )
+    # 3. sweep scaling on a reduced Fig. 5 sweep
+    text = """
+name: bench-sweep
+arrivals: {process: periodic, period: [1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15]}
+defender: {strategy: weighted_distance, weight: [0, 0.25, 0.5, 0.75, 1]}
+run: {horizon: 300, trials: 2, seed: 1, chunk: 1}
+"""
+    plan = parse_scenario(text)
+    walls = {}
+    with tempfile.TemporaryDirectory() as tmp:
+        for w in (1, 2):
+            t0 = time.perf_counter()
+            execute(plan, Path(tmp) / f"w{w}", workers=w, progress=False)
+            walls[w] = time.perf_counter() - t0
+    print(
+        f"3. reduced Fig. 5 sweep (75 cells x 2 trials x 300): 1 worker {walls[1]:.1f} s, 2 workers {walls[2]:.1f} s, "
+        f"speed-up {walls[1] / walls[2]:.2f}x"
+    )
+    wt = Path("results/paper/wall_times.txt")
+    if wt.exists():
+        line = [x for x in wt.read_text().splitlines() if x.startswith("paper-fig5")]
+        if line:
+            secs = float(line[0].split(":")[1].split()[0])
+            print(f"   full Fig. 5 sweep (make paper): {secs / 60:.1f} min, target < 10 min: {verdict(secs < 600)}")
+    else:
+        print("   full Fig. 5 sweep: run `make paper` first (results/paper/wall_times.txt)")
+    sys.stdout.flush()
+
+
+if __name__ == "__main__":
+    main()
