@@ -72,7 +72,13 @@ DEFAULT_PLANNER = PlannerConfig()
 
 @dataclass(frozen=True, slots=True)
 class Leg:
-    """Constant-velocity ground leg from (x0, y0) at time t0 to (x1, y1) at t1."""
+    """Constant-velocity ground leg from (x0, y0) at time t0 to (x1, y1) at t1.
+
+    ``vx, vy`` is the velocity actually flown when the planner knows it exactly (from the
+    leg's small relative displacement); otherwise (NaN) it is derived from the end points.
+    For legs far shorter than their coordinates the derived value carries a relative
+    rounding error of ulp(|x|) / length; the stored one does not.
+    """
 
     t0: float
     t1: float
@@ -80,9 +86,13 @@ class Leg:
     y0: float
     x1: float
     y1: float
+    vx: float = math.nan
+    vy: float = math.nan
 
     @property
     def velocity(self) -> Point:
+        if self.vx == self.vx:  # not NaN
+            return (self.vx, self.vy)
         dt = self.t1 - self.t0
         if dt <= 0.0:
             return (0.0, 0.0)
@@ -97,7 +107,7 @@ class Leg:
         return (self.x0 + s * (self.x1 - self.x0), self.y0 + s * (self.y1 - self.y0))
 
     def shifted(self, dt: float) -> Leg:
-        return Leg(self.t0 + dt, self.t1 + dt, self.x0, self.y0, self.x1, self.y1)
+        return Leg(self.t0 + dt, self.t1 + dt, self.x0, self.y0, self.x1, self.y1, self.vx, self.vy)
 
 
 @dataclass(frozen=True, slots=True)
@@ -189,13 +199,6 @@ class _Polygon:
         i = k % self.n
         return (float(self.vx[i]), float(self.vy[i]))
 
-    def cum(self, j: int, k: int) -> float:
-        """Time along the polygon edges from vertex j to vertex k >= j (ccw, unwrapped)."""
-        if k <= j:
-            return 0.0
-        b = j % self.n
-        return float(self.prefix[b + (k - j)] - self.prefix[b])
-
 
 @lru_cache(maxsize=64)
 def _polygon(a: float, nu: float, n: int, margin: float) -> _Polygon:
@@ -264,10 +267,12 @@ def _lipschitz(params: GameParams) -> float:
 
 @lru_cache(maxsize=256)
 def _tau_curvature(params: GameParams) -> float:
-    """A bound on |tau''(phi)| = |d^2 r'/d phi^2| / nu over [0, pi].
+    """|tau''(phi)| = |d^2 r'/d phi^2| / nu over [0, pi], estimated with a 25% margin.
 
-    Dense evaluation of the closed-form d r'/d phi, differenced, with a 25% margin:
-    the function is smooth and varies slowly on the scale of the sampling.
+    Not a proof: the closed-form d r'/d phi is differenced on 8001 points and the maximum
+    enlarged by 25%. The function is smooth and slowly varying on that scale (its third
+    derivative is bounded by the same constants), so the margin dwarfs the sampling error;
+    a closed-form bound would make the second-order certificate of the solver fully rigorous.
     """
     phi = np.linspace(0.0, math.pi, 8001)
     d1 = geo.surface_radius_dphi(params, phi)
@@ -525,22 +530,9 @@ class _Branch:
     def dtau(self, phi: np.ndarray) -> np.ndarray:
         return -geo.surface_radius_dphi(self.p, phi) / self.nu
 
-    def f_straight(self, x: np.ndarray, _pid: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        a = self.a
-        c, s_ = np.cos(x), np.sin(x)
-        dx, dy = a * c - self.q0[0], a * s_ - self.q0[1]
-        t, gx, gy = _leg_time_grad(dx, dy, self.nu)
-        der = self.dtau(x) - (gx * (-a * s_) + gy * (a * c))
-        return self.tau(x) - t, der, np.hypot(dx, dy)
-
     # tau(phi) and reach times ------------------------------------------------------------
     def tau(self, phi: np.ndarray) -> np.ndarray:
         return (self.r_a - geo.surface_radius(self.p, phi)) / self.nu
-
-    def t_straight(self, phi: np.ndarray) -> np.ndarray:
-        return geo.relative_leg_time_array(
-            self.a * np.cos(phi) - self.q0[0], self.a * np.sin(phi) - self.q0[1], self.nu
-        )
 
     def pieces(self, kind: str, lo: float, hi: float) -> tuple[np.ndarray, np.ndarray, PieceFn]:
         """Pieces of [lo, hi] on which reach kind ``kind`` applies, and tau - T on them."""
@@ -757,7 +749,6 @@ def _build(
     total = sum(times)
     scale = tau / total if total > 0.0 else 0.0
     legs: list[Leg] = []
-    t = 0.0
     # ground position at time t of relative waypoint q: x_A(t) + R(theta_A) q
     va = (-nu * fr.cos_t, -nu * fr.sin_t)
 
@@ -765,12 +756,38 @@ def _build(
         off = fr.to_ground_offset(q)
         return (fr.x_a[0] + va[0] * tt + off[0], fr.x_a[1] + va[1] * tt + off[1])
 
+    # leg times, then ground positions built backwards from the exact engagement point by
+    # each leg's own small displacement: rounding then lands on the first (long) leg, not on
+    # the short ones near the disc, where it would show as speeds above 1
+    # times backwards from tau, each boundary rounded down until the leg after it lasts at least
+    # its scaled minimum time: a short leg near the disc never gets a rounded-short duration
+    # (which would read as a speed above 1); the first leg, the longest, absorbs the rounding
+    n_legs = len(times)
+    ts = [0.0] * (n_legs + 1)
+    ts[n_legs] = tau
+    for i in range(n_legs - 1, 0, -1):
+        need = times[i] * scale
+        t_i = ts[i + 1] - need
+        while ts[i + 1] - t_i < need:
+            t_i = math.nextafter(t_i, -math.inf)
+        ts[i] = max(0.0, t_i)
+    ends = [ground(pts[-1], tau)]
+    for i in range(len(times) - 1, 0, -1):
+        off = fr.to_ground_offset((pts[i + 1][0] - pts[i][0], pts[i + 1][1] - pts[i][1]))
+        dt_i = ts[i + 1] - ts[i]
+        e = ends[-1]
+        ends.append((e[0] - off[0] - va[0] * dt_i, e[1] - off[1] - va[1] * dt_i))
+    ends.reverse()  # ends[i] is where leg i ends
     start = fr.x_d
-    for i, dt in enumerate(times):
-        t1 = tau if i == len(times) - 1 else t + dt * scale
-        end = ground(pts[i + 1], t1)
-        legs.append(Leg(t, t1, start[0], start[1], end[0], end[1]))
-        start, t = end, t1
+    for i in range(len(times)):
+        dt_i = ts[i + 1] - ts[i]
+        if dt_i > 0.0:
+            off = fr.to_ground_offset((pts[i + 1][0] - pts[i][0], pts[i + 1][1] - pts[i][1]))
+            vel = (off[0] / dt_i + va[0], off[1] / dt_i + va[1])
+        else:
+            vel = (0.0, 0.0)
+        legs.append(Leg(ts[i], ts[i + 1], start[0], start[1], ends[i][0], ends[i][1], vel[0], vel[1]))
+        start = ends[i]
     x_int = (fr.x_a[0] + va[0] * tau, fr.x_a[1] + va[1] * tau)
     out = geo.classify_contact(params, x_int, start)
     method = {"straight": "straight", "eq8": "straight", "detour-ccw": "detour-ccw", "detour-cw": "detour-cw"}[kind]
@@ -957,10 +974,11 @@ def min_total_time_engagement(
 ) -> Engagement | None:
     """The remark's variant: minimise tau + capture duration over safe surface points.
 
-    On the surface both tau and the capture duration depend on |phi| only, and
-    both are non-decreasing in |phi| whenever `total_time_is_monotone` holds (it
-    does on the whole admissible range we tested): then the minimiser is the
-    earliest engagement and this returns it, relabelled. Otherwise it raises.
+    On the surface tau and the capture duration depend on |phi| only, and tau is
+    strictly increasing in |phi|. Whenever their sum is non-decreasing in |phi|
+    (`total_time_is_monotone`, true on every admissible parameter set we tested),
+    the earliest feasible point also minimises the sum, so this returns the earliest
+    engagement, relabelled. Otherwise it raises.
     """
     if not total_time_is_monotone(params):
         raise NotImplementedError("tau + capture duration is not monotone in |phi| for these parameters")
@@ -970,10 +988,10 @@ def min_total_time_engagement(
 
 @lru_cache(maxsize=256)
 def total_time_is_monotone(params: GameParams, samples: int = 20001) -> bool:
-    """Is d/d|phi| [tau(phi) + t_cap(phi)] >= 0 on [0, pi]? (both terms depend on |phi| only)
+    """Is tau(phi) + t_cap(phi) non-decreasing in |phi| on [0, pi]? (both depend on |phi| only)
 
-    Checked on a dense sample of the derivative's two terms: tau' = -r''/nu and the
-    capture duration, whose increments are compared sample to sample.
+    Checked on a dense sample: the increments of tau = (r_A - r'(phi))/nu (r_A drops out)
+    plus the capture duration of the surface engagement, sample to sample.
     """
     phi = np.linspace(0.0, math.pi, samples)
     a, be, nu = params.sensing_radius, params.beta, params.speed_ratio

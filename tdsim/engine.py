@@ -169,7 +169,7 @@ class _Intruder:
         self.t_engaged = math.nan
         self.in_contact = False
         self.proc: Any = None
-        self.wake_at = math.nan
+        self.wake_at: tuple[float, str] = (math.nan, "")
 
     def pos(self, t: float) -> Point:
         dt = min(t, self.t_stop) - self.t0
@@ -206,21 +206,6 @@ class _Defender:
                 return leg.position(t)
         last = self.legs[-1]
         return (last.x1, last.y1)
-
-    def segments_from(self, t: float) -> list[tuple[float, float, float, float, float, float]]:
-        """(s0, s1, x, y, vx, vy) pieces of the motion from t on, ending with an endless hold."""
-        out = []
-        for leg in self.legs:
-            if leg.t1 <= t:
-                continue
-            s0 = max(t, leg.t0)
-            x, y = leg.position(s0)
-            vx, vy = leg.velocity
-            out.append((s0, leg.t1, x, y, vx, vy))
-        last = self.legs[-1]
-        s0 = max(t, last.t1)
-        out.append((s0, math.inf, last.x1, last.y1, 0.0, 0.0))
-        return out
 
 
 class Game:
@@ -297,7 +282,7 @@ class Game:
                     )
             else:
                 same_instant, last_t = 0, t_next
-            it.wake_at = t_next
+            it.wake_at = (t_next, kind)
             try:
                 if t_next == math.inf:
                     yield env.event()  # never fires: only an interrupt moves us on
@@ -317,7 +302,8 @@ class Game:
                     if d.mode == "engage" and math.isfinite(d.plan_t):
                         # watchdog: the planned contact must have happened by then
                         version = d.version
-                        yield env.timeout(max(0.0, d.plan_t - env.now) + 10 * TIME_TOL)
+                        slack = 10 * TIME_TOL + 8 * math.ulp(d.plan_t)  # absolute 1e-9 fails at huge t
+                        yield env.timeout(max(0.0, d.plan_t - env.now) + slack)
                         if d.version == version and d.mode == "engage":
                             self._plan_failed()
                             break
@@ -346,7 +332,7 @@ class Game:
         d = self.d
         a = it.p.sensing_radius
         if d.target == it.id and d.mode == "engage" and math.isfinite(d.plan_t):
-            t_early = self._entry(it, now, a - LENGTH_TOL, min(d.plan_t, t_b))
+            t_early = self._entry(it, now, a, min(d.plan_t, t_b))
             if t_early < d.plan_t - TIME_TOL:
                 return (t_early, "contact") if t_early < t_b else (t_b, "breach")
             return (d.plan_t, "planned") if d.plan_t < t_b else (t_b, "breach")
@@ -376,15 +362,18 @@ class Game:
         return math.inf
 
     def _exit(self, it: _Intruder, now: float, radius: float, t_max: float) -> float:
-        for s0, s1, x, y, vx, vy in self.d.segments_from(now):
+        for t0, t1, x0, y0, vx, vy in self.d.segs:
+            if t1 <= now:
+                continue
+            s0 = t0 if t0 > now else now
             if s0 >= t_max:
                 break
             ix, iy = it.pos(s0)
-            rel, relv = (x - ix, y - iy), (vx - it.vx, vy - it.vy)
+            rel, relv = (x0 + vx * (s0 - t0) - ix, y0 + vy * (s0 - t0) - iy), (vx - it.vx, vy - it.vy)
             if math.hypot(*rel) > radius + LENGTH_TOL:
                 return s0  # already outside at this piece's start (beyond the length tolerance)
             t = geo.exit_time(rel, relv, radius)
-            if s0 + t < s1:
+            if s0 + t < t1:
                 return s0 + t
         return math.inf
 
@@ -449,13 +438,13 @@ class Game:
             it.t_engaged = now
             it.run_to(now, out.point, nu, "captured")
             self._log("engaged", it.id, xd)
+            self.d.plan_t = math.nan
             self._set_legs(
                 [Leg(now, it.t_stop, xd[0], xd[1], out.point[0], out.point[1])],
                 [("chase", it.id)],
                 "chase",
                 it.id,
             )
-            self.d.plan_t = math.nan
         else:
             it.in_contact = True  # the defender is after someone else: resume the radial run
         self._reschedule(it)
@@ -463,8 +452,7 @@ class Game:
     def _reschedule(self, it: _Intruder) -> None:
         if it.proc is None or not it.proc.is_alive or it.proc is self.env.active_process:
             return  # the running lifecycle recomputes its next event itself
-        t_next, _ = self._next_event(it)
-        if t_next != it.wake_at:
+        if self._next_event(it) != it.wake_at:
             it.proc.interrupt("reschedule")
 
     # -- defender ------------------------------------------------------------------------------
@@ -477,7 +465,7 @@ class Game:
             if leg.t1 > leg.t0:
                 t1 = min(leg.t1, now)
                 x1, y1 = leg.position(t1)
-                d.flown.append((Leg(leg.t0, t1, leg.x0, leg.y0, x1, y1), m, tg))
+                d.flown.append((Leg(leg.t0, t1, leg.x0, leg.y0, x1, y1, leg.vx, leg.vy), m, tg))
         last = d.legs[-1]
         if now > last.t1:
             d.flown.append((Leg(last.t1, now, last.x1, last.y1, last.x1, last.y1), "hold", -1))
@@ -634,7 +622,20 @@ class Game:
         if self.opt.record_path:
             self._close_flown(h)
             path: dict[str, list[Any]] = {
-                k: [] for k in ("seg", "t_start", "t_end", "x_start", "y_start", "x_end", "y_end", "mode", "target")
+                k: []
+                for k in (
+                    "seg",
+                    "t_start",
+                    "t_end",
+                    "x_start",
+                    "y_start",
+                    "x_end",
+                    "y_end",
+                    "vx",
+                    "vy",
+                    "mode",
+                    "target",
+                )
             }
             for i, (leg, m, tg) in enumerate(self.d.flown):
                 path["seg"].append(i)
@@ -644,6 +645,9 @@ class Game:
                 path["y_start"].append(leg.y0)
                 path["x_end"].append(leg.x1)
                 path["y_end"].append(leg.y1)
+                vx, vy = leg.velocity
+                path["vx"].append(vx)
+                path["vy"].append(vy)
                 path["mode"].append(m)
                 path["target"].append(tg)
             tables["defender_path"] = _with_labels(labels, path, len(self.d.flown))

@@ -75,6 +75,8 @@ _COLUMNS: dict[str, list[tuple[str, pa.DataType]]] = {
         ("y_start", pa.float64()),
         ("x_end", pa.float64()),
         ("y_end", pa.float64()),
+        ("vx", pa.float64()),
+        ("vy", pa.float64()),
         ("mode", pa.string()),
         ("target", pa.int64()),
     ],

@@ -15,8 +15,8 @@ where f is smooth, with two certificates that need no sample to "decide":
 Intervals that neither certificate settles are subdivided. Resolution: an
 interval narrower than ``h_min`` that is still unsettled is skipped; there
 f < L h_min / 2, so what can be missed is a sliver where f exceeds 0 by less than
-that (about 1e-10 with the defaults: a plan that would be feasible by less than
-1e-10 time units).
+that (with the engagement solver's L, about 3e-10 time units on the paper's parameters,
+proportional to 1/(1-nu) in general).
 """
 
 from __future__ import annotations
@@ -116,8 +116,9 @@ def _first_in_pair(piece: int, s0: Sample, s1: Sample, ctx: tuple) -> float | No
         else:
             if -(y0 + y1) > lip * w:
                 continue  # first-order certificate
-            if max(y0, y0 + d0 * hh + 0.5 * k2 * hh * hh) < 0.0 and max(y1, y1 - d1 * hh + 0.5 * k2 * hh * hh) < 0.0:
-                continue  # second-order certificate
+            # written so that a NaN anywhere makes the comparison false: nothing is proved by accident
+            if y0 + d0 * hh + 0.5 * k2 * hh * hh < 0.0 and y1 - d1 * hh + 0.5 * k2 * hh * hh < 0.0:
+                continue  # second-order certificate (y0, y1 < 0 already)
             if w <= h_min:
                 continue  # below resolution
         pts = [p0]
@@ -147,6 +148,10 @@ def _polish(f: PieceFn, piece: int, x0: float, x1: float, xtol: float) -> float:
 
     if g(x0) >= 0.0:
         return x0
+    if g(x1) < 0.0:
+        # the vectorised and scalar evaluations disagree by rounding at the bracket's end:
+        # the sign change is there, to within one rounding step
+        return x1
     root = float(brentq(g, x0, x1, xtol=xtol, rtol=4 * float(np.finfo(float).eps)))
     # brentq's root may sit a rounding step left of the sign change; step right until
     # f >= 0 so the caller's feasibility promise holds (x1 itself always qualifies).

@@ -233,7 +233,14 @@ def replay(
             assert math.hypot(*disp) <= 1e-12
             continue
         v = (disp[0] / dt, disp[1] / dt)
-        assert math.hypot(*v) <= 1.0 + 1e-9, f"speed {math.hypot(*v)!r} > 1"
+        # the velocity flown (exact, from the leg's relative displacement) respects speed 1;
+        # the one derived from the end points differs from it only by the representation of
+        # the end points and times: a few ulp of the coordinates (and of t) over the duration
+        flown = leg.velocity
+        assert math.hypot(*flown) <= 1.0 + 1e-12, f"flown speed {math.hypot(*flown)!r} > 1"
+        scale = max(abs(leg.x0), abs(leg.y0), abs(leg.x1), abs(leg.y1), 1.0)
+        rep = 8 * (math.ulp(scale) + math.ulp(max(leg.t1, 1.0))) / dt
+        assert math.dist(v, flown) <= rep + 1e-12, (v, flown, rep)
         ts = np.linspace(leg.t0, leg.t1, samples)
         ts = ts[ts < e.tau]
         if ts.size:
