@@ -604,12 +604,7 @@ class Game:
         n = len(self.intruders)
         trial = {
             "horizon": h,
-            "n_arrived": n,
-            "n_captured": counts["captured"],
-            "n_breached": counts["breached"],
-            "n_escaped": counts["escaped"],
-            "n_active": counts["active"],
-            "capture_fraction": counts["captured"] / n if n else math.nan,
+            **outcome_counts(counts, n),
             "plan_deviations": self.plan_deviations,
             "events": self.n_events,
             "epochs": self.n_epochs,
@@ -679,6 +674,18 @@ def _segments(legs: list[Leg]) -> list[tuple[float, float, float, float, float, 
     last = legs[-1]
     out.append((last.t1, math.inf, last.x1, last.y1, 0.0, 0.0))
     return out
+
+
+def outcome_counts(counts: dict[str, int], n: int) -> dict[str, Any]:
+    """The trials-table counts of one trial: arrivals, each outcome, capture fraction."""
+    return {
+        "n_arrived": n,
+        "n_captured": counts["captured"],
+        "n_breached": counts["breached"],
+        "n_escaped": counts["escaped"],
+        "n_active": counts["active"],
+        "capture_fraction": counts["captured"] / n if n else math.nan,
+    }
 
 
 def _with_labels(labels: dict[str, Any], cols: dict[str, list[Any]], n: int) -> dict[str, list[Any]]:

@@ -21,7 +21,7 @@ import numpy as np
 from tdsim import engagement as eng
 from tdsim import geometry as geo
 from tdsim.engagement import Engagement, Leg
-from tdsim.engine import OUTCOMES, TrialResult, TrialSpec
+from tdsim.engine import OUTCOMES, TrialResult, TrialSpec, outcome_counts
 from tdsim.geometry import Point
 from tdsim.strategies import Candidate, DecisionContext
 
@@ -200,12 +200,7 @@ def run_reference(spec: TrialSpec, rng: np.random.Generator, dt: float) -> Trial
         intr["t_engaged"].append(b.t_engaged)
     n = len(bodies)
     summary = {
-        "n_arrived": n,
-        "n_captured": counts["captured"],
-        "n_breached": counts["breached"],
-        "n_escaped": counts["escaped"],
-        "n_active": counts["active"],
-        "capture_fraction": counts["captured"] / n if n else math.nan,
+        **outcome_counts(counts, n),
         "steps": n_steps,
         "wall_seconds": wall,
     }
