@@ -44,7 +44,7 @@ from scipy.special import ellipeinc
 from tdsim import geometry as geo
 from tdsim.geometry import Point
 from tdsim.params import GameParams
-from tdsim.rootfind import PieceFn, first_nonnegative
+from tdsim.rootfind import PieceFn, first_nonnegative, polish_first
 
 TWO_PI = 2.0 * math.pi
 
@@ -530,6 +530,14 @@ class _Branch:
     def dtau(self, phi: np.ndarray) -> np.ndarray:
         return -geo.surface_radius_dphi(self.p, phi) / self.nu
 
+    def eq8_margin(self, phi: float) -> float:
+        """tau(phi) minus the straight (Eq. 8) reach time to the surface point at offset phi."""
+        a, nu = self.a, self.nu
+        sx = math.sin(phi)
+        rp = self.ba * math.cos(phi) + math.sqrt(self.k2 - (self.ba * sx) ** 2)
+        leg = geo.relative_leg_time(a * math.cos(phi) - self.q0[0], a * sx - self.q0[1], nu)
+        return (self.r_a - rp) / nu - leg
+
     # tau(phi) and reach times ------------------------------------------------------------
     def tau(self, phi: np.ndarray) -> np.ndarray:
         return (self.r_a - geo.surface_radius(self.p, phi)) / self.nu
@@ -692,34 +700,146 @@ def reach_possible(params: GameParams, fr: _Frame) -> bool:
     return math.hypot(dx, fr.q0[1]) - params.sensing_radius <= (fr.r_a - lo) / params.speed_ratio + 1e-12
 
 
-def _solve(params: GameParams, fr: _Frame, kinds: tuple[str, ...], cfg: PlannerConfig) -> tuple[float, str, int] | None:
+_BREAK_IMAG = 1e-6
+"""Roots of the quartic with |Im z| <= this (relative) count as real: spurious near-real
+candidates only cost one evaluation each, while a real double root can come out of the
+eigenvalue solver as a complex pair of imaginary part ~sqrt(eps)."""
+
+
+def _eq8_breaks(params: GameParams, fr: _Frame) -> list[float] | None:
+    """Offsets |phi| in [0, pi] where the Eq. (8) reach margin of either branch can vanish.
+
+    From the real roots of `geometry.reach_quartic` (eigenvalues of the companion matrix,
+    each Newton-polished on the quartic). Between two consecutive offsets the margin of a
+    branch keeps its sign. None when the quartic is degenerate or a root that matters is too
+    ill-conditioned to place a break to `_PHI_RES` (a near-double root, as on the intruder's
+    line, or a root at an end of the surface): the caller then falls back to the certified search.
+    """
+    co = geo.reach_quartic(params, fr.r_a, fr.q0)
+    lead = co[0]
+    scale = max(abs(c) for c in co)
+    if not (math.isfinite(scale) and abs(lead) > 1e-12 * scale):
+        return None
+    comp = np.zeros((4, 4))
+    comp[0, :] = [-c / lead for c in co[1:]]
+    comp[_SUBDIAG] = 1.0
+    lo, hi = params.surface_radial_range
+    a, be = params.sensing_radius, params.beta
+    w = be * be * a * a - (params.target_radius + params.gamma * a) ** 2
+    tba = 2.0 * be * a
+    out: list[float] = []
+    for z in np.linalg.eigvals(comp).tolist():
+        r = z.real
+        if abs(z.imag) > _BREAK_IMAG * max(1.0, abs(r)):
+            continue
+        p = dp = d2p = 0.0
+        for _ in range(4):
+            p = dp = d2p = 0.0
+            for c in co:
+                d2p = d2p * r + dp
+                dp = dp * r + p
+                p = p * r + c
+            if dp == 0.0:
+                break
+            step = p / dp
+            r -= step
+            if abs(step) <= 1e-15 * abs(r):
+                break
+        if r <= 0.0:
+            continue
+        c = (r * r + w) / (tba * r)
+        if not (lo - 1e-6 <= r <= hi + 1e-6 and abs(c) <= 1.0 + 1e-6):
+            continue  # not a surface point, even allowing for the root's error
+        # how well the root fixes phi: |dr| solves |Q'| dr + |Q''| dr^2 = eps_q (d2p is Q''/2),
+        # and acos amplifies dc by 1/sin(phi), which grows like 1/sqrt(dc) near |c| = 1
+        eps_q = 1e-15 * sum(abs(cf) * abs(r) ** (4 - i) for i, cf in enumerate(co))
+        dr = min(eps_q / abs(dp) if dp else math.inf, math.sqrt(eps_q / abs(d2p)) if d2p else math.inf)
+        dc = abs(1.0 - w / (r * r)) / tba * dr
+        sin_phi = math.sqrt(max(0.0, 1.0 - c * c))
+        if z.imag != 0.0 or dc / max(sin_phi, math.sqrt(dc)) > _PHI_RES:
+            return None  # a (near-)double root or an end of the surface: too coarse a break
+        out.append(math.acos(max(-1.0, min(1.0, c))))
+    out.sort()
+    return out
+
+
+_PHI_RES = 1e-10
+"""A break must be known to this (the certified search's resolution, ``h_min``); otherwise the
+solver falls back to the certified search."""
+
+
+_SUBDIAG = (np.arange(1, 4), np.arange(3))
+
+
+def _eq8_first(b: _Branch, breaks: list[float], hi: float) -> float | None:
+    """Smallest phi in [phi_lo, hi] of branch b within straight reach (Eq. 8), or None.
+
+    The margin keeps its sign between consecutive break offsets, so one evaluation per
+    interval (and one at each break, which catches touching roots) decides where it first
+    becomes >= 0; Brent's method then polishes that sign change.
+    """
+    lo = b.phi_lo
+    if hi < lo:
+        return None
+    g = b.eq8_margin
+    if g(lo) >= 0.0:
+        return lo
+    left = prev = lo
+    for x in [x for x in breaks if lo < x < hi] + [hi]:
+        mid = 0.5 * (prev + x)
+        if mid > left:
+            if g(mid) >= 0.0:
+                return polish_first(g, left, mid)
+            left = mid
+        if g(x) >= 0.0:
+            return polish_first(g, left, x)
+        left = prev = x
+    return None
+
+
+def _solve(
+    params: GameParams, fr: _Frame, kinds: tuple[str, ...], cfg: PlannerConfig, eq8: str = "quartic"
+) -> tuple[float, str, int] | None:
     """Earliest (phi >= 0, kind, branch) over both branches.
 
     The unconstrained Eq. (8) optimum phi_8 of each branch is solved first: no
     sensing-safe reach is faster than free reach, so nothing before phi_8 is
     feasible, and a branch without an Eq. (8) solution has no safe one either.
+    ``eq8='quartic'`` finds phi_8 from the roots of `geometry.reach_quartic` (default);
+    ``'certified'`` uses the general certified search (the reference it is tested against).
     """
     if not reach_possible(params, fr):
         return None
-    best: tuple[float, str, int] | None = None
+    breaks = _eq8_breaks(params, fr) if eq8 == "quartic" else None
+    # each branch's Eq. (8) optimum first, then the safe search from the more promising one:
+    # the other branch is searched only if its phi_8 can still beat (or tie) the best
+    free: list[tuple[float, int, _Branch]] = []
     for branch in (1, -1):
         q0 = fr.q0 if branch > 0 else (fr.q0[0], -fr.q0[1])
         b = _Branch(params, fr.r_a, q0, cfg)
         if not b.exists:
             return None
+        if breaks is not None:
+            p8 = _eq8_first(b, breaks, math.pi)
+        else:
+            f8 = b.first(("eq8",))
+            p8 = None if f8 is None else f8[0]
+        if p8 is not None:
+            free.append((p8, branch, b))
+    free.sort(key=lambda e: (e[0], -e[1]))
+    best: tuple[float, str, int] | None = None
+    for phi8, branch, b in free:
         cap = math.pi if best is None else best[0]
-        free = b.first(("eq8",), hi=cap)
-        if free is None:
+        if phi8 > cap:
             continue
-        phi8 = free[0]
         if kinds == ("eq8",):
-            r: tuple[float, str] | None = free
+            r: tuple[float, str] | None = (phi8, "eq8")
         elif math.cos(phi8 - b.psi0) * b.rho0 >= b.a:
             # the Eq. (8) optimum is reached by a safe straight leg: nothing safe is earlier
             r = (phi8, "straight")
         else:
             r = b.first(kinds, lo=phi8, hi=cap)
-        if r is not None and (best is None or r[0] < best[0]):
+        if r is not None and (best is None or r[0] < best[0] or (r[0] == best[0] and branch > 0)):
             best = (r[0], r[1], branch)
     return best
 

@@ -347,6 +347,43 @@ def relative_leg_time_array(dx: np.ndarray, dy: np.ndarray, nu: float) -> np.nda
     return (np.sqrt(ndx * ndx + k * (dx * dx + dy * dy)) - ndx) / k
 
 
+def reach_quartic(params: GameParams, r_a: float, q0: Point) -> list[float]:
+    """Coefficients (highest degree first) of the quartic Q(r') whose real roots contain
+    every surface point exactly at straight-line reach (the boundary of Eq. 8's feasible set).
+
+    In intruder-aligned axes (x along u(theta_A)) let X = r_A + q0_x, Y = q0_y be the
+    defender's coordinates, a = rho_A, K = r_T + gamma a, w = beta^2 a^2 - K^2. The surface
+    point at offset phi has intruder radius r' with cos(phi) = (r'^2 + w) / (2 beta a r')
+    (Eq. 4), and the Eq. (8) equality |(r' + a cos phi - X, a sin phi - Y)| = (r_A - r')/nu
+    reads M(r') = 2 a Y r' sin(phi) with
+    M(r') = r' [(r' - X)^2 + a^2 + Y^2 - ((r_A - r')/nu)^2] + (r' - X)(r'^2 + w)/beta,
+    whose cubic term 1 - 1/nu^2 + 1/beta vanishes (beta = nu^2/(1 - nu^2)), leaving
+    M = m2 r'^2 + m1 r' + m0. Squaring with sin^2 = 1 - cos^2 gives
+    Q(r') = M(r')^2 - Y^2 [4 a^2 r'^2 - (r'^2 + w)^2 / beta^2] = 0.
+    Every zero of the reach margin on either branch (phi and -phi, i.e. Y and -Y) is a
+    root; squaring may add roots (the other branch's, or |cos| > 1), so callers check each.
+    Valid for every admissible game and r_A > 0.
+    """
+    a, be, nu = params.sensing_radius, params.beta, params.speed_ratio
+    k = params.target_radius + params.gamma * a
+    x, y = r_a + q0[0], q0[1]
+    w = be * be * a * a - k * k
+    inv_n2 = 1.0 / (nu * nu)
+    ib = 1.0 / be
+    # r (p1 r + p0) + (r - X)(r^2 + w)/beta with the r^3 terms cancelled
+    m2 = -2.0 * x + 2.0 * r_a * inv_n2 - x * ib
+    m1 = x * x + a * a + y * y - r_a * r_a * inv_n2 + w * ib
+    m0 = -x * w * ib
+    y2, ib2 = y * y, ib * ib
+    return [
+        m2 * m2 + y2 * ib2,
+        2.0 * m2 * m1,
+        m1 * m1 + 2.0 * m2 * m0 + y2 * (2.0 * w * ib2 - 4.0 * a * a),
+        2.0 * m1 * m0,
+        m0 * m0 + y2 * w * w * ib2,
+    ]
+
+
 def straight_is_safe(q0: Point, q1: Point, radius: float) -> bool:
     """Does the segment q0 -> q1 (q1 on the circle |q| = radius) stay outside the open disc?
 

@@ -63,6 +63,7 @@ def first_nonnegative(
     split: int = 6,
     h_min: float = 1e-10,
     xtol: float = 1e-14,
+    head: int = 2,
 ) -> tuple[float, int] | None:
     """Smallest x (and its piece) in the union of [lo[i], hi[i]] with f(x, i) >= 0, or None.
 
@@ -73,23 +74,42 @@ def first_nonnegative(
     n = len(lo)
     if n == 0:
         return None
+    ctx = (f, lipschitz, curvature, aux_slope, split, h_min, xtol)
+    # The first pieces are sampled point by point: the answer usually lies in them, and for a
+    # handful of points numpy's per-call overhead costs more than the evaluations.
+    n_head = min(n, head)
+    m = samples - 1
+    tl = _linspace01(samples).tolist()
+    for i in range(n_head):
+        a, w = float(lo[i]), float(hi[i] - lo[i])
+        hh = w / m
+        prev = (a, *f.scalar(a, i))
+        for k in range(1, samples):
+            x = a + w * tl[k]
+            cur = (x, *f.scalar(x, i))
+            if not (prev[1] < 0.0 and cur[1] < 0.0 and -(prev[1] + cur[1]) > lipschitz * hh):
+                r = _first_in_pair(i, prev, cur, ctx)
+                if r is not None:
+                    return r, i
+            prev = cur
+    if n_head == n:
+        return None
+    lo, hi = lo[n_head:], hi[n_head:]
     t = _linspace01(samples)
     xs = lo[:, None] + (hi - lo)[:, None] * t[None, :]
-    pid = np.broadcast_to(np.arange(n)[:, None], xs.shape)
+    pid = np.broadcast_to(np.arange(n_head, n)[:, None], xs.shape)
     ys, ds, aux = (v.reshape(xs.shape) for v in f.vec(xs.ravel(), pid.ravel()))
-    h = (hi - lo) / (samples - 1)
+    h = (hi - lo) / m
     y0, y1 = ys[:, :-1], ys[:, 1:]
     proved = (y0 < 0.0) & (y1 < 0.0) & (-(y0 + y1) > lipschitz * h[:, None])
     open_pairs = np.flatnonzero(~proved.ravel())
-    m = samples - 1
-    ctx = (f, lipschitz, curvature, aux_slope, split, h_min, xtol)
     for flat in open_pairs:
         i, k = divmod(int(flat), m)
         a0 = (float(xs[i, k]), float(ys[i, k]), float(ds[i, k]), float(aux[i, k]))
         a1 = (float(xs[i, k + 1]), float(ys[i, k + 1]), float(ds[i, k + 1]), float(aux[i, k + 1]))
-        r = _first_in_pair(i, a0, a1, ctx)
+        r = _first_in_pair(n_head + i, a0, a1, ctx)
         if r is not None:
-            return r, i
+            return r, n_head + i
     return None
 
 
@@ -143,9 +163,13 @@ def _frac(split: int) -> list[float]:
 
 
 def _polish(f: PieceFn, piece: int, x0: float, x1: float, xtol: float) -> float:
-    def g(x: float) -> float:
-        return f.scalar(x, piece)[0]
+    return polish_first(lambda x: f.scalar(x, piece)[0], x0, x1, xtol)
 
+
+def polish_first(g: Callable[[float], float], x0: float, x1: float, xtol: float = 1e-14) -> float:
+    """The sign change of g in a bracket [x0, x1] with g(x0) < 0 <= g(x1), returned as a point
+    where g >= 0 (Brent's method, then stepped right past rounding). The caller guarantees the
+    bracket holds exactly one sign change."""
     if g(x0) >= 0.0:
         return x0
     if g(x1) < 0.0:
@@ -154,7 +178,7 @@ def _polish(f: PieceFn, piece: int, x0: float, x1: float, xtol: float) -> float:
         return x1
     root = float(brentq(g, x0, x1, xtol=xtol, rtol=4 * float(np.finfo(float).eps)))
     # brentq's root may sit a rounding step left of the sign change; step right until
-    # f >= 0 so the caller's feasibility promise holds (x1 itself always qualifies).
+    # g >= 0 so the caller's feasibility promise holds (x1 itself always qualifies).
     for k in range(4):
         x = min(x1, root + k * xtol)
         if g(x) >= 0.0:

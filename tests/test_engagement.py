@@ -744,3 +744,49 @@ def test_min_total_time_is_earliest(cfg: tuple[GameParams, Point, Point]) -> Non
         if name != "rule":
             x, y = getattr(m, name), getattr(e, name)
             assert x == y or (isinstance(x, float) and math.isnan(x) and math.isnan(y)), name
+
+
+# --------------------------------------------------------------------------------------
+# the Eq. (8) optimum from the reach quartic against the certified search
+# --------------------------------------------------------------------------------------
+
+
+@given(configurations())
+@settings(max_examples=400, deadline=None)
+def test_quartic_eq8_matches_certified_search(cfg: tuple[GameParams, Point, Point]) -> None:
+    """The closed-form path (roots of the reach quartic, one sign test per interval) and the
+    general certified search find the same earliest point, kind and branch, for Eq. (8) and
+    for the sensing-safe problem."""
+    p, xd, xa = cfg
+    fr = eng._frame(xd, xa)
+    for kinds in (("eq8",), eng.KINDS_SAFE):
+        a = eng._solve(p, fr, kinds, eng.DEFAULT_PLANNER, eq8="quartic")
+        b = eng._solve(p, fr, kinds, eng.DEFAULT_PLANNER, eq8="certified")
+        event("none" if a is None else f"{kinds[0]}: {a[1]}")
+        assert (a is None) == (b is None), (kinds, a, b)
+        if a is not None and b is not None:
+            assert abs(a[0] - b[0]) <= 1e-12
+            # on the intruder's line the branches tie up to rounding (q0_y ~ 1e-16): either may win
+            assert a[1:] == b[1:] or abs(fr.q0[1]) <= 1e-12 * (1.0 + abs(fr.q0[0]))
+
+
+def test_quartic_eq8_matches_certified_search_paper() -> None:
+    """The same on 2000 games states of the paper's parameters drawn as the engine meets them
+    (defender anywhere within the TSR, intruder anywhere between the surface and the spawn circle)."""
+    rng = np.random.default_rng(7)
+    lo, _ = P.surface_radial_range
+    n_found = 0
+    for _ in range(2000):
+        r_a, th_a = rng.uniform(lo, P.spawn_radius), rng.uniform(0, 2 * math.pi)
+        r_d, th_d = P.spawn_radius * math.sqrt(rng.uniform()), rng.uniform(0, 2 * math.pi)
+        xa, xd = (r_a * math.cos(th_a), r_a * math.sin(th_a)), (r_d * math.cos(th_d), r_d * math.sin(th_d))
+        fr = eng._frame(xd, xa)
+        if math.hypot(*fr.q0) <= P.sensing_radius:
+            continue
+        a = eng._solve(P, fr, eng.KINDS_SAFE, eng.DEFAULT_PLANNER, eq8="quartic")
+        b = eng._solve(P, fr, eng.KINDS_SAFE, eng.DEFAULT_PLANNER, eq8="certified")
+        assert (a is None) == (b is None)
+        if a is not None and b is not None:
+            n_found += 1
+            assert a[1:] == b[1:] and abs(a[0] - b[0]) <= 1e-12
+    assert n_found > 200  # the sample exercises engagements, not only rejections

@@ -827,3 +827,85 @@ def test_max_angular_separation_pi_within_guaranteed_radius(p: GameParams, f) ->
     r_d = f * p.guaranteed_radius * (1 - 1e-6)
     tm = g.max_angular_separation(p, r_d, p.spawn_radius)
     assert tm == pytest.approx(math.pi, abs=1e-9)
+
+
+# --------------------------------------------------------------------------------------
+# the Eq. (8) reach quartic
+# --------------------------------------------------------------------------------------
+
+
+def _surface_reach_gap(p: GameParams, r_a: float, q0: tuple[float, float], phi: float) -> float:
+    """|p(phi) - x_D| - tau(phi) built from the surface point in the ground frame (the quartic's
+    independent check): x_A = (r_A, 0), x_D = x_A + q0."""
+    tau, _, xd_eng = g.surface_point(p, (r_a, 0.0), phi)
+    return dist(xd_eng, (r_a + q0[0], q0[1])) - tau
+
+
+@given(admissible_params(), unit_floats(), angles(), unit_floats())
+@settings(max_examples=300, deadline=None)
+def test_reach_quartic_vanishes_where_reach_is_exact(p: GameParams, fr: float, phi: float, fd: float) -> None:
+    """Build a defender exactly at straight-line reach of the surface point at offset phi
+    (distance tau in direction psi); the quartic vanishes at that point's r'."""
+    lo, _ = p.surface_radial_range
+    r_a = lerp(lo, p.spawn_radius, fr)
+    tau = float(g.surface_tau(p, r_a, phi))
+    assume(tau > 1e-6)
+    _, _, xd_eng = g.surface_point(p, (r_a, 0.0), phi)
+    psi = 2.0 * math.pi * fd
+    xd = (xd_eng[0] + tau * math.cos(psi), xd_eng[1] + tau * math.sin(psi))
+    q0 = (xd[0] - r_a, xd[1])
+    assert abs(_surface_reach_gap(p, r_a, q0, phi)) <= 1e-9 * (1.0 + tau)
+    co = g.reach_quartic(p, r_a, q0)
+    rp = float(g.surface_radius(p, phi))
+    scale = sum(abs(c) * rp ** (4 - i) for i, c in enumerate(co))
+    assert abs(np.polyval(co, rp)) <= 1e-11 * scale
+
+
+@given(admissible_params(), unit_floats(), coords(15.0), coords(15.0))
+@settings(max_examples=300, deadline=None)
+def test_reach_quartic_roots_are_reach_points(p: GameParams, fr: float, qx: float, qy: float) -> None:
+    """Every real root of the quartic with |cos(phi)| <= 1 is a surface point at exactly
+    straight-line reach, on one of the two branches (squaring adds no other roots)."""
+    lo, hi = p.surface_radial_range
+    r_a = lerp(lo, p.spawn_radius, fr)
+    co = g.reach_quartic(p, r_a, (qx, qy))
+    a, be = p.sensing_radius, p.beta
+    w = be * be * a * a - (p.target_radius + p.gamma * a) ** 2
+    for z in np.roots(co):
+        if abs(z.imag) > 1e-12 * max(1.0, abs(z)) or not lo + 1e-6 < z.real < hi - 1e-6:
+            continue
+        r = z.real
+        # Newton polish: the eigenvalue solver's roots are only backward-stable, and with
+        # q0_y = 0 every root is double (Q = M^2), where Newton converges linearly
+        for _ in range(80):
+            d = np.polyval(np.polyder(co), r)
+            if d == 0.0:
+                break
+            step = np.polyval(co, r) / d
+            r -= step
+            if abs(step) <= 1e-15 * abs(r):
+                break
+        c = (r * r + w) / (2.0 * be * a * r)
+        if abs(c) > 1.0 - 1e-6:
+            continue
+        phi = math.acos(c)
+        # the root is determined to eps_q / |Q'| (simple) or sqrt(2 eps_q / |Q''|) (double:
+        # q0_y = 0 makes every root double), eps_q the rounding level of Q's values
+        eps_q = 1e-15 * sum(abs(cf) * abs(r) ** (4 - i) for i, cf in enumerate(co))
+        d1 = abs(np.polyval(np.polyder(co), r))
+        d2 = abs(np.polyval(np.polyder(co, 2), r))
+        dr = min(eps_q / d1 if d1 > 0 else math.inf, math.sqrt(2.0 * eps_q / d2) if d2 > 0 else math.inf)
+        # the reach gap changes by at most (1/nu + 1 + a |d phi/d r'|) per unit of r'
+        dphi = 1.0 / max(1e-300, abs(math.sin(phi)) * 2.0 * be * a * r) * abs(2 * r - (r * r + w) / r)
+        slope = 1.0 / p.speed_ratio + 1.0 + a * dphi
+        # tau may be negative here (r' > r_A): the squared equation holds for |tau|
+        gaps = [abs(dist(g.surface_point(p, (r_a, 0.0), s * phi)[2], (r_a + qx, qy)) - abs((r_a - r) / p.speed_ratio))
+                for s in (1.0, -1.0)]
+        assert min(gaps) <= 1e-12 * (1.0 + abs(r_a - r)) + 10.0 * slope * dr
+
+
+def test_reach_quartic_cubic_term_cancels() -> None:
+    """The cubic M(r') of the derivation has leading coefficient 1 - 1/nu^2 + 1/beta = 0."""
+    for nu in (0.05, 0.3, 0.75, 0.95):
+        _, _, beta = coeffs(nu)
+        assert abs(1.0 - 1.0 / nu**2 + 1.0 / beta) <= 1e-12 / nu**2
