@@ -194,6 +194,8 @@ class _Polygon:
     edge_unit: np.ndarray  # time per unit length along edge k (V_k -> V_k+1)
     curv: float  # bound on |T''| of the edge-and-drop path on one edge (see _PolyFn)
     curv_direct: float  # |W'|^2 / k^1.5: the 1/|d| part for the first (direct) edge
+    prefix_l: list[float]  # prefix and edge_unit as Python floats, for the scalar paths
+    edge_unit_l: list[float]
 
     def vertex(self, k: int) -> Point:
         i = k % self.n
@@ -226,7 +228,9 @@ def _polygon(a: float, nu: float, n: int, margin: float) -> _Polygon:
     w2 = a_s * (sec**3 * (1.0 + tan * tan) + sec + 2.0 * sec * tan)
     t1_direct = w2 / (1.0 - nu)
     curv = t2 + max(t1_edge, t1_direct)
-    return _Polygon(n, step, a, a_s, rho_v, vx, vy, prefix, edge_unit, curv, w1 * w1 / k**1.5)
+    return _Polygon(
+        n, step, a, a_s, rho_v, vx, vy, prefix, edge_unit, curv, w1 * w1 / k**1.5, prefix.tolist(), edge_unit.tolist()
+    )
 
 
 def _segment_clearance(p: Point, q: Point) -> float:
@@ -323,25 +327,28 @@ class _LegFn:
     refinement and polishing, where numpy's per-call overhead would dominate.
     """
 
-    __slots__ = ("b", "cl", "const", "px", "pxl", "py", "pyl", "sign")
+    __slots__ = ("_arr", "b", "cl", "pxl", "pyl", "sign")
 
-    def __init__(self, b: _Branch, sign: float, px: np.ndarray, py: np.ndarray, const: np.ndarray):
+    def __init__(self, b: _Branch, sign: float, px: list[float], py: list[float], const: list[float]):
         self.b, self.sign = b, sign
-        self.px, self.py, self.const = px, py, const
-        self.pxl, self.pyl, self.cl = px.tolist(), py.tolist(), const.tolist()
+        self.pxl, self.pyl, self.cl = px, py, const
+        self._arr: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None
 
     def vec(self, x: np.ndarray, pid: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        if self._arr is None:
+            self._arr = (np.array(self.pxl), np.array(self.pyl), np.array(self.cl))
+        px, py, const = self._arr
         b, a, sg = self.b, self.b.a, self.sign
         psi = sg * x
         c, s_ = np.cos(psi), np.sin(psi)
-        dx, dy = a * c - self.px[pid], a * s_ - self.py[pid]
+        dx, dy = a * c - px[pid], a * s_ - py[pid]
         t, gx, gy = _leg_time_grad(dx, dy, b.nu)
         cx, sx = np.cos(x), np.sin(x)
         q = np.sqrt(b.k2 - (b.ba * sx) ** 2)
         rp = b.ba * cx + q
         drp = -b.ba * sx * (1.0 + b.ba * cx / q)
         der = -drp / b.nu - sg * (gx * (-a * s_) + gy * (a * c))
-        return (b.r_a - rp) / b.nu - (self.const[pid] + t), der, np.hypot(dx, dy)
+        return (b.r_a - rp) / b.nu - (const[pid] + t), der, np.hypot(dx, dy)
 
     def scalar(self, x: float, i: int) -> tuple[float, float, float]:
         b, a, sg, nu = self.b, self.b.a, self.sign, self.b.nu
@@ -375,23 +382,27 @@ class _PolyFn:
     continuous from edge to edge and exceeds the tangent-and-arc infimum by O(step^2 + margin).
     """
 
-    __slots__ = ("a_s", "b", "cl", "const", "direct", "dl", "m", "ml", "q0", "sign", "tan_h", "te", "tel")
+    __slots__ = ("_arr", "a_s", "b", "cl", "dl", "ml", "q0", "sign", "tan_h", "tel")
 
     def __init__(
-        self, b: _Branch, sign: float, poly: _Polygon, q0: Point, k: np.ndarray, const: np.ndarray, direct: np.ndarray
+        self, b: _Branch, sign: float, poly: _Polygon, q0: Point, k: list[int], const: list[float], direct: list[bool]
     ):
         self.b, self.sign, self.q0 = b, sign, q0
         self.a_s = poly.a_s
         self.tan_h = math.tan(poly.step / 2.0)
-        self.m = (k + 0.5) * poly.step
-        self.te = poly.edge_unit[np.mod(k, poly.n)]
-        self.const, self.direct = const, direct
-        self.ml, self.tel, self.cl, self.dl = self.m.tolist(), self.te.tolist(), const.tolist(), direct.tolist()
+        step, n, eu = poly.step, poly.n, poly.edge_unit_l
+        self.ml = [(kk + 0.5) * step for kk in k]
+        self.tel = [eu[kk % n] for kk in k]
+        self.cl, self.dl = const, direct
+        self._arr: tuple[np.ndarray, ...] | None = None
 
     def vec(self, x: np.ndarray, pid: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        if self._arr is None:
+            self._arr = (np.array(self.ml), np.array(self.tel), np.array(self.cl), np.array(self.dl, dtype=bool))
+        m_a, te_a, const_a, direct_a = self._arr
         b, a, sg, nu, kk, a_s = self.b, self.b.a, self.sign, self.b.nu, self.b.kk, self.a_s
         u = sg * x
-        xm = u - self.m[pid]
+        xm = u - m_a[pid]
         cm = np.cos(xm)
         tm = np.tan(xm)
         rho = a_s / cm
@@ -403,10 +414,10 @@ class _PolyFn:
         t2 = (rho - a) * g
         dt2 = drho * g + (rho - a) * dg
         # along the edge from V_k
-        t1 = self.te[pid] * a_s * (tm + self.tan_h)
-        dt1 = self.te[pid] * a_s / (cm * cm)
+        t1 = te_a[pid] * a_s * (tm + self.tan_h)
+        dt1 = te_a[pid] * a_s / (cm * cm)
         aux = np.full(x.shape, np.inf)
-        dr = self.direct[pid]
+        dr = direct_a[pid]
         if dr.any():
             wx, wy = rho * cu, rho * su
             dx, dy = wx - self.q0[0], wy - self.q0[1]
@@ -415,7 +426,7 @@ class _PolyFn:
             t1 = np.where(dr, tq, t1)
             dt1 = np.where(dr, gx * dwx + gy * dwy, dt1)
             aux = np.where(dr, np.hypot(dx, dy), aux)
-        val = b.tau(x) - (self.const[pid] + t1 + t2)
+        val = b.tau(x) - (const_a[pid] + t1 + t2)
         der = b.dtau(x) - sg * (dt1 + dt2)
         return val, der, aux
 
@@ -542,21 +553,20 @@ class _Branch:
     def tau(self, phi: np.ndarray) -> np.ndarray:
         return (self.r_a - geo.surface_radius(self.p, phi)) / self.nu
 
-    def pieces(self, kind: str, lo: float, hi: float) -> tuple[np.ndarray, np.ndarray, PieceFn]:
-        """Pieces of [lo, hi] on which reach kind ``kind`` applies, and tau - T on them."""
-        empty: tuple[np.ndarray, np.ndarray, PieceFn] = (np.empty(0), np.empty(0), _NEVER)
+    def pieces(self, kind: str, lo: float, hi: float) -> tuple[list[float], list[float], PieceFn]:
+        """Pieces of [lo, hi] on which reach kind ``kind`` applies (sorted), and tau - T on them."""
+        empty: tuple[list[float], list[float], PieceFn] = ([], [], _NEVER)
         if hi < lo:
             return empty
-        straight = _LegFn(self, 1.0, np.array([self.q0[0]]), np.array([self.q0[1]]), np.zeros(1))
         if kind == "eq8":
-            return np.array([lo]), np.array([hi]), straight
+            return [lo], [hi], _LegFn(self, 1.0, [self.q0[0]], [self.q0[1]], [0.0])
         vis, rest = _intervals_visible(self.psi0, self.omega, lo, hi)
         if kind == "straight":
             if not vis:
                 return empty
             n = len(vis)
-            st = _LegFn(self, 1.0, np.full(n, self.q0[0]), np.full(n, self.q0[1]), np.zeros(n))
-            return np.array([v[0] for v in vis]), np.array([v[1] for v in vis]), st
+            st = _LegFn(self, 1.0, [self.q0[0]] * n, [self.q0[1]] * n, [0.0] * n)
+            return [v[0] for v in vis], [v[1] for v in vis], st
         if not rest:
             return empty
         sign = 1.0 if kind.endswith("ccw") else -1.0
@@ -567,67 +577,54 @@ class _Branch:
             pt = psi0 + omega
             tp = (self.a * math.cos(pt), self.a * math.sin(pt))
             base = geo.relative_leg_time(tp[0] - q[0], tp[1] - q[1], self.nu)
-            return (
-                np.array([r[0] for r in rest]),
-                np.array([r[1] for r in rest]),
-                _InfFn(self, sign, psi0, pt, base),
-            )
+            return [r[0] for r in rest], [r[1] for r in rest], _InfFn(self, sign, psi0, pt, base)
         poly = _polygon(self.a, self.nu, self.cfg.detour_sides, self.cfg.detour_margin)
         j = _first_vertex(poly, q)
         if j is None:
             return empty
         vj = poly.vertex(j)
         base = geo.relative_leg_time(vj[0] - q[0], vj[1] - q[1], self.nu)
-        lo_parts: list[np.ndarray] = []
-        hi_parts: list[np.ndarray] = []
-        k_parts: list[np.ndarray] = []
-        d_parts: list[np.ndarray] = []
         step = poly.step
         psi_j = j * step
+        b0 = j % poly.n
+        prefix = poly.prefix_l
+        p_b0 = prefix[b0]
+        out: list[tuple[float, float, int, bool]] = []
         for a0, a1 in rest:
             # target angle psi = sign*phi in the detour frame, unwrapped past the detour's start
             pa, pb = (sign * a0, sign * a1) if sign > 0 else (sign * a1, sign * a0)
             ua = psi0 + (pa - psi0) % TWO_PI
             ub = ua + (pb - pa)  # no wrap inside an invisible interval
             off = ua - pa  # u = psi + off
-            u0s: list[np.ndarray] = []
-            u1s: list[np.ndarray] = []
+            segs: list[tuple[float, float, int, bool]] = []
             if ua < psi_j:  # first edge, flown straight from q0
-                u0s.append(np.array([ua]))
-                u1s.append(np.array([min(ub, psi_j)]))
-                k_parts.append(np.array([j - 1]))
-                d_parts.append(np.array([True]))
+                segs.append((ua, min(ub, psi_j), j - 1, True))
             if ub >= psi_j:
-                ks = np.arange(max(j, math.floor(ua / step)), max(j, math.floor(ub / step)) + 1)
-                u0 = np.maximum(ua, ks * step)
-                u1 = np.minimum(ub, (ks + 1) * step)
-                keep = u1 >= u0
-                u0s.append(u0[keep])
-                u1s.append(u1[keep])
-                k_parts.append(ks[keep])
-                d_parts.append(np.zeros(int(keep.sum()), dtype=bool))
-            u0c, u1c = np.concatenate(u0s), np.concatenate(u1s)
-            if sign > 0:
-                lo_parts.append(u0c - off)
-                hi_parts.append(u1c - off)
-            else:
-                lo_parts.append(-(u1c - off))
-                hi_parts.append(-(u0c - off))
-        lo_all = np.concatenate(lo_parts)
-        order = np.argsort(lo_all, kind="stable")
-        lo_a = lo_all[order]
-        hi_a = np.concatenate(hi_parts)[order]
-        k_a = np.concatenate(k_parts)[order]
-        d_a = np.concatenate(d_parts)[order]
-        b0 = j % poly.n
-        const = np.where(d_a, 0.0, base + (poly.prefix[b0 + np.maximum(k_a - j, 0)] - poly.prefix[b0]))
-        return lo_a, hi_a, _PolyFn(self, sign, poly, q, k_a, const, d_a)
+                for kk in range(max(j, math.floor(ua / step)), max(j, math.floor(ub / step)) + 1):
+                    u0, u1 = max(ua, kk * step), min(ub, (kk + 1) * step)
+                    if u1 >= u0:
+                        segs.append((u0, u1, kk, False))
+            for u0, u1, kk, direct in segs:
+                if sign > 0:
+                    out.append((u0 - off, u1 - off, kk, direct))
+                else:
+                    out.append((-(u1 - off), -(u0 - off), kk, direct))
+        out.sort(key=lambda e: e[0])  # stable: equal starts keep their order
+        ks = [e[2] for e in out]
+        dl = [e[3] for e in out]
+        const = [0.0 if d else base + (prefix[b0 + max(kk - j, 0)] - p_b0) for kk, d in zip(ks, dl, strict=True)]
+        return [e[0] for e in out], [e[1] for e in out], _PolyFn(self, sign, poly, q, ks, const, dl)
 
     def first(self, kinds: tuple[str, ...], lo: float | None = None, hi: float = math.pi) -> tuple[float, str] | None:
-        """Smallest feasible phi in [lo, hi] over the given reach kinds (first kind wins ties)."""
+        """Smallest feasible phi in [lo, hi] over the given reach kinds (earlier kind wins ties)."""
         best: tuple[float, str] | None = None
+        best_rank = 0
         start = self.phi_lo if lo is None else max(lo, self.phi_lo)
-        for kind in kinds:
+        # the detour around the nearer side first: its answer caps the other side's search
+        ccw_gap = (start - self.psi0) % TWO_PI
+        order = sorted(kinds, key=lambda k: (k.endswith("-cw") == (ccw_gap <= math.pi)) if "-" in k else -1)
+        for kind in order:
+            rank = kinds.index(kind)
             cap = hi if best is None else best[0]
             lo_a, hi_a, f = self.pieces(kind, start, cap)
             if kind.startswith("inf"):
@@ -646,8 +643,8 @@ class _Branch:
                 r = first_nonnegative(
                     lo_a, hi_a, f, self.lip, curv, 1.01 * poly.a_s / math.cos(poly.step / 2) ** 2, samples=4
                 )
-            if r is not None and (best is None or r[0] < best[0]):
-                best = (r[0], kind)
+            if r is not None and (best is None or r[0] < best[0] or (r[0] == best[0] and rank < best_rank)):
+                best, best_rank = (r[0], kind), rank
         return best
 
     # waypoints of the executed plan in this branch's frame -------------------------------

@@ -21,7 +21,7 @@ proportional to 1/(1-nu) in general).
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from typing import Protocol
 
 import numpy as np
@@ -52,8 +52,8 @@ def _linspace01(n: int) -> np.ndarray:
 
 
 def first_nonnegative(
-    lo: np.ndarray,
-    hi: np.ndarray,
+    lo: Sequence[float] | np.ndarray,
+    hi: Sequence[float] | np.ndarray,
     f: PieceFn,
     lipschitz: float,
     curvature: CurvFn,
@@ -94,7 +94,7 @@ def first_nonnegative(
             prev = cur
     if n_head == n:
         return None
-    lo, hi = lo[n_head:], hi[n_head:]
+    lo, hi = np.asarray(lo[n_head:], dtype=float), np.asarray(hi[n_head:], dtype=float)
     t = _linspace01(samples)
     xs = lo[:, None] + (hi - lo)[:, None] * t[None, :]
     pid = np.broadcast_to(np.arange(n_head, n)[:, None], xs.shape)
