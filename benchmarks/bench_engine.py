@@ -6,8 +6,9 @@ Prints each figure as a ratio measured in this run, with its target:
 2. the engine against the time-stepped reference at dt = 0.01 on the same trials, with the
    outcomes compared (target: at least 100x faster);
 3. the Fig. 5 sweep (T = 1..15, five weights): scaling from 1 to 2 workers on a reduced sweep,
-   and the full sweep's wall time read from results/paper if `make paper` has run there
-   (target: under 10 minutes).
+   and the full sweep's wall time and intruders per second read from results/paper if
+   `make paper` has run there (target: under 10 minutes);
+4. the peak resident memory of a sweep recording trials only, at 4 and 16 trials (flat).
 """
 
 from __future__ import annotations
@@ -28,29 +29,80 @@ from tdsim.scenario import parse_scenario
 from tdsim.strategies import make_strategy
 
 
-def floor_model(n_intruders: int, period: float, n_epochs: int, horizon: float) -> float:
-    """A bare SimPy run with one process and two timeouts per intruder and the defender's epochs."""
+def floor_model(n_intruders: int, period: float, n_steps: int, horizon: float) -> float:
+    """A bare SimPy run with one process per intruder and an arrivals process, scheduling as
+    many events in all as the engine's run (``n_steps``)."""
     env = simpy.Environment()
+    # each intruder process costs its start and its end event; the rest are its timeouts
+    per = max(1, round((n_steps - 3 * n_intruders) / max(1, n_intruders)))
 
     def intruder(env: simpy.Environment) -> object:
-        yield env.timeout(0.5 * period)
-        yield env.timeout(0.5 * period)
+        for _ in range(per):
+            yield env.timeout(period / per)
 
     def arrivals(env: simpy.Environment) -> object:
         for _ in range(n_intruders):
             env.process(intruder(env))
             yield env.timeout(period)
 
-    def defender(env: simpy.Environment) -> object:
-        step = horizon / max(1, n_epochs)
-        for _ in range(n_epochs):
-            yield env.timeout(step)
-
     t0 = time.perf_counter()
     env.process(arrivals(env))
-    env.process(defender(env))
     env.run(until=horizon + 1)
     return time.perf_counter() - t0
+
+
+def count_steps(spec: TrialSpec, seed: int) -> int:
+    """SimPy events the engine processes in one trial (counted in an untimed run)."""
+    n = 0
+    step = simpy.Environment.step
+
+    def counting(self: simpy.Environment) -> None:
+        nonlocal n
+        n += 1
+        step(self)
+
+    simpy.Environment.step = counting  # type: ignore[method-assign]
+    try:
+        run_trial(spec, trial_rng(seed, 0))
+    finally:
+        simpy.Environment.step = step  # type: ignore[method-assign]
+    return n
+
+
+MEMORY_PROBE = r"""
+import resource, sys, tempfile
+from pathlib import Path
+from tdsim.runner import execute
+from tdsim.scenario import parse_scenario
+text = "name: mem\narrivals: {process: periodic, period: 2}\n"
+text += "run: {horizon: 2000, trials: %s, seed: 1, chunk: 2}\nrecord: [trials]\n" % sys.argv[1]
+with tempfile.TemporaryDirectory() as tmp:
+    execute(parse_scenario(text), Path(tmp), workers=2, progress=False)
+r = resource.getrusage
+print(r(resource.RUSAGE_SELF).ru_maxrss, r(resource.RUSAGE_CHILDREN).ru_maxrss)
+"""
+
+
+def peak_rss_mb(trials: int) -> tuple[float, float]:
+    """Peak resident memory (MB) of the driver and of the largest worker of a fresh sweep."""
+    import subprocess
+
+    out = subprocess.run(
+        [sys.executable, "-c", MEMORY_PROBE, str(trials)], check=True, capture_output=True, text=True
+    ).stdout.split()
+    return int(out[-2]) / 1024.0, int(out[-1]) / 1024.0
+
+
+def fig5_intruders(folder: Path) -> int:
+    """Intruders that arrived in a finished Fig. 5 sweep (from its trials table), 0 if absent."""
+    if not folder.exists():
+        return 0
+    from tdsim.analysis import load
+
+    try:
+        return int(load(folder, "trials")["n_arrived"].sum())
+    except (FileNotFoundError, KeyError, ValueError):
+        return 0
 
 
 def verdict(ok: bool) -> str:
@@ -67,11 +119,12 @@ def main() -> None:
     res = run_trial(spec, trial_rng(1, 0))
     t_engine = time.perf_counter() - t0
     n, ep = res.summary["n_arrived"], res.summary["epochs"]
-    t_floor = min(floor_model(n, period, ep, horizon) for _ in range(3))
+    steps = count_steps(spec, 1)
+    t_floor = min(floor_model(n, period, steps, horizon) for _ in range(3))
     r1 = t_engine / t_floor
     print(
         f"1. engine {1e6 * t_engine / n:.1f} us/intruder, bare SimPy floor {1e6 * t_floor / n:.2f} us/intruder "
-        f"({n} intruders, {ep} epochs): ratio {r1:.0f}x, target <= 4x: {verdict(r1 <= 4)}"
+        f"({n} intruders, {ep} epochs, {steps} SimPy events): ratio {r1:.0f}x, target <= 4x: {verdict(r1 <= 4)}"
     )
     # 2. reference
     spec2 = TrialSpec(PAPER_PARAMS, PeriodicArrivals(period), strat, 200.0)
@@ -114,9 +167,20 @@ run: {horizon: 300, trials: 2, seed: 1, chunk: 1}
         line = [x for x in wt.read_text().splitlines() if x.startswith("paper-fig5")]
         if line:
             secs = float(line[0].split(":")[1].split()[0])
-            print(f"   full Fig. 5 sweep (make paper): {secs / 60:.1f} min, target < 10 min: {verdict(secs < 600)}")
+            n_intr = fig5_intruders(Path("results/paper/paper-fig5"))
+            rate = f", {n_intr / secs:,.0f} intruders/s ({n_intr:,} intruders)" if n_intr else ""
+            ok = verdict(secs < 600)
+            print(f"   full Fig. 5 sweep (make paper): {secs / 60:.1f} min{rate}, target < 10 min: {ok}")
     else:
         print("   full Fig. 5 sweep: run `make paper` first (results/paper/wall_times.txt)")
+    # 4. memory: a sweep recording trials only, at two sizes
+    (d4, w4), (d16, w16) = peak_rss_mb(4), peak_rss_mb(16)
+    flat = max(d16, w16) <= 1.1 * max(d4, w4)
+    print(
+        f"4. peak resident memory, 2-worker sweep recording trials (T=2, horizon 2000): 4 trials driver {d4:.0f} MB, "
+        f"largest worker {w4:.0f} MB; 16 trials {d16:.0f} MB, {w16:.0f} MB: "
+        f"{'flat' if flat else 'GROWS'} in the number of trials"
+    )
     sys.stdout.flush()
 
 

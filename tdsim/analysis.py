@@ -2,7 +2,7 @@
 
 Every function takes a run's output folder (``OUT/trials``, ``OUT/intruders``, ...)
 and reads the Parquet tables written by `tdsim.runner.execute`. Frames keep the
-label columns (cell, strategy, weight, period, planner, trial) so they can be
+label columns (cell, strategy, weight, period, planner, replan, trial) so they can be
 grouped and merged; ``cell`` identifies a grid point of the scenario uniquely, the
 other labels describe it.
 
@@ -46,12 +46,12 @@ LABELS = ("scenario", "cell", "strategy", "weight", "period", "trial")
 GAME_COLUMNS = ("target_radius", "sensing_radius", "tsr_width", "speed_ratio")
 """The game parameters, stored per trial in the trials table."""
 
-CELL_COLUMNS = ("cell", "strategy", "weight", "period", "planner")
+CELL_COLUMNS = ("cell", "strategy", "weight", "period", "planner", "replan")
 """Columns describing a cell in the summaries (``cell`` alone identifies it)."""
 
 OUTCOMES = ("captured", "breached", "escaped", "active")
 
-_STRING_COLUMNS = ("scenario", "cell", "strategy", "planner", "arrivals", "outcome", "mode", "kind")
+_STRING_COLUMNS = ("scenario", "cell", "strategy", "planner", "replan", "arrivals", "outcome", "mode", "kind")
 _FLOAT_COLUMNS = ("weight", "period")
 _INT_COLUMNS = ("trial", "intruder", "seg", "target")
 
@@ -82,6 +82,8 @@ def load(out: str | Path, table: str) -> pd.DataFrame:
             "tables are recorded per the scenario's record: list"
         )
     df = pd.read_parquet(path)
+    if table == "trials" and "replan" not in df.columns:
+        df["replan"] = "n/a"  # written before tdsim recorded the replan rule
     return _fix_dtypes(df)
 
 
@@ -132,7 +134,7 @@ def capture_fraction_over_time(out: str | Path, times: Sequence[float] | np.ndar
     """Capture fraction up to each time t, per trial (see the module docstring).
 
     Returns one row per (cell, trial, t) with columns cell, strategy, weight,
-    period, planner, trial, t, arrived, captured, breached, capture_fraction.
+    period, planner, replan, trial, t, arrived, captured, breached, capture_fraction.
     Trials without any intruder row (possible with Poisson arrivals) give
     arrived = 0 and a NaN fraction. Default times: `default_times`.
     """
@@ -170,7 +172,7 @@ def summarize_over_time(curves: pd.DataFrame | str | Path, times: Sequence[float
     """Per cell and time: mean capture fraction over trials with a 95% interval.
 
     ``curves`` is a frame from `capture_fraction_over_time` or a results folder.
-    Columns: cell, strategy, weight, period, planner, t, n (trials with a defined
+    Columns: cell, strategy, weight, period, planner, replan, t, n (trials with a defined
     fraction), mean, sd, ci95 (half-width), lo, hi, arrived and captured (means
     over trials).
     """
@@ -193,9 +195,9 @@ def summarize_over_time(curves: pd.DataFrame | str | Path, times: Sequence[float
 
 
 def period_summary(out: str | Path) -> pd.DataFrame:
-    """Per cell (strategy, weight, period, planner): capture fraction at the horizon over trials.
+    """Per cell (strategy, weight, period, planner, replan): capture fraction at the horizon over trials.
 
-    Columns: cell, strategy, weight, period, planner, arrivals, the four game
+    Columns: cell, strategy, weight, period, planner, replan, arrivals, the four game
     parameters, horizon, n (trials), mean, sd, ci95, lo, hi (normal 95% interval
     over trials of the per-trial capture fraction), arrivals_mean (mean intruders
     arrived per trial), captured_mean. Sorted by strategy, weight, planner, period.
@@ -215,12 +217,43 @@ def period_summary(out: str | Path) -> pd.DataFrame:
     return res.sort_values(["strategy", "weight", "planner", "period", "cell"], kind="stable").reset_index(drop=True)
 
 
+def cell_summary(trials: pd.DataFrame | str | Path) -> pd.DataFrame:
+    """Per cell: the run's summary (what `tdsim run` prints), from a trials frame or a folder.
+
+    Columns: the cell columns, trials, capture_fraction (mean over trials), ci95 (normal
+    95% half-width, NaN below two trials), arrived, captured, breached, escaped,
+    deviations (summed), events_per_s and us_per_intruder (engine speed over the cell's
+    trials). Sorted by strategy, weight, planner, replan, period.
+    """
+    tr = trials if isinstance(trials, pd.DataFrame) else _trials(trials)
+    if "replan" not in tr.columns:
+        tr = tr.assign(replan="n/a")
+    g = tr.groupby(list(CELL_COLUMNS), dropna=False, sort=False)
+    df = g.agg(
+        trials=("trial", "size"),
+        capture_fraction=("capture_fraction", "mean"),
+        sd=("capture_fraction", "std"),
+        arrived=("n_arrived", "sum"),
+        captured=("n_captured", "sum"),
+        breached=("n_breached", "sum"),
+        escaped=("n_escaped", "sum"),
+        deviations=("plan_deviations", "sum"),
+        events=("events", "sum"),
+        wall=("wall_seconds", "sum"),
+    ).reset_index()
+    df = _ci(df, "capture_fraction", "sd", "trials").drop(columns=["sd", "lo", "hi"])
+    df["events_per_s"] = df["events"] / df["wall"]
+    df["us_per_intruder"] = 1e6 * df["wall"] / df["arrived"]
+    order = ["strategy", "weight", "planner", "replan", "period", "cell"]
+    return df.sort_values(order, kind="stable").reset_index(drop=True)
+
+
 def outcome_shares(out: str | Path) -> pd.DataFrame:
     """Per cell: pooled counts and shares of captured / breached / escaped / active intruders.
 
     Counts are summed over the cell's trials (from the trials table) and divided by
     the summed arrivals, so the four shares add up to 1. Columns: cell, strategy,
-    weight, period, planner, trials, arrived, captured, breached, escaped, active,
+    weight, period, planner, replan, trials, arrived, captured, breached, escaped, active,
     share_captured, share_breached, share_escaped, share_active.
     """
     tr = _trials(out)

@@ -73,7 +73,7 @@ OUTCOME_MARKERS: dict[str, tuple[str, str]] = {
     "escaped": ("s", "escaped"),
     "active": ("^", "active at horizon"),
 }
-_SERIES_ATTRS = ("strategy", "weight", "planner", "arrivals", *analysis.GAME_COLUMNS)
+_SERIES_ATTRS = ("strategy", "weight", "planner", "replan", "arrivals", *analysis.GAME_COLUMNS)
 _GAME_SYMBOLS = {
     "target_radius": "r_T",
     "sensing_radius": "ρ_A",
@@ -155,11 +155,15 @@ class _Series:
     """The lines of a figure: cells grouped by everything but the period."""
 
     def __init__(self, attrs: pd.DataFrame) -> None:
-        self.vary = [c for c in ("planner", "arrivals", *analysis.GAME_COLUMNS) if attrs[c].nunique(dropna=False) > 1]
-        self.planners = sorted(attrs["planner"].unique())
+        dims = ("planner", "replan", "arrivals", *analysis.GAME_COLUMNS)
+        self.vary = [c for c in dims if attrs[c].nunique(dropna=False) > 1]
+        # line style and marker tell planners (and replan rules) apart
+        self.planners = sorted(set(zip(attrs["planner"], attrs["replan"], strict=True)))
         keys = attrs[list(_SERIES_ATTRS)].drop_duplicates()
         fam = keys["strategy"].map(_is_weighted)
-        keys = keys.assign(_fam=~fam).sort_values(["_fam", "weight", "strategy", "planner"], na_position="last")
+        keys = keys.assign(_fam=~fam).sort_values(
+            ["_fam", "weight", "strategy", "planner", "replan"], na_position="last"
+        )
         self.keys = [tuple(r) for r in keys[list(_SERIES_ATTRS)].itertuples(index=False)]
         others = [k for k in self.keys if not (_is_weighted(k[0]) and not math.isnan(k[1]))]
         self._other_index = {k[0]: i for i, k in enumerate(dict.fromkeys(k for k in others))}
@@ -169,8 +173,8 @@ class _Series:
         s = strategy_label(row["strategy"], row["weight"])
         extra = []
         for c in self.vary:
-            if c == "planner":
-                extra.append(f"planner {row[c]}")
+            if c in ("planner", "replan"):
+                extra.append(f"{c} {row[c]}")
             elif c == "arrivals":
                 extra.append(str(row[c]))
             else:
@@ -182,7 +186,7 @@ class _Series:
 
         Fig. 4 draws solid lines for the first planner, Fig. 5 dashed ones (as the paper).
         """
-        strategy, weight, planner = key[0], key[1], key[2]
+        strategy, weight, planner = key[0], key[1], (key[2], key[3])
         colour = weight_colour(strategy, weight, fig5=fig5, index=self._other_index.get(strategy, 0))
         styles = _PLANNER_STYLES[1:] + _PLANNER_STYLES[:1] if fig5 else _PLANNER_STYLES
         i = self.planners.index(planner) if planner in self.planners else 0
@@ -263,7 +267,7 @@ def fig_capture_vs_duration(
     """
     attrs = _cell_attrs(out)
     summ = analysis.summarize_over_time(analysis.capture_fraction_over_time(out, times))
-    summ = summ.merge(attrs.drop(columns=["strategy", "weight", "period", "planner"]), on="cell", how="left")
+    summ = summ.merge(attrs.drop(columns=["strategy", "weight", "period", "planner", "replan"]), on="cell", how="left")
     series = _Series(attrs)
     periods = sorted(summ["period"].unique())
     ncols = min(len(periods), 4)
@@ -703,6 +707,8 @@ def fig_trajectories(
             ttl = strategy_label(str(row["strategy"]), float(row["weight"]))
             if len(set(cells["planner"])) > 1:
                 ttl += f", planner {row['planner']}"
+            if len(set(cells["replan"])) > 1:
+                ttl += f", replan {row['replan']}"
             ax.set_title(
                 f"{ttl}\n{int(row['n_captured'])} captured, {int(row['n_breached'])} breached of "
                 f"{int(row['n_arrived'])} arrived (t ≤ {float(row['horizon']):g})",

@@ -38,6 +38,7 @@ _COLUMNS: dict[str, list[tuple[str, pa.DataType]]] = {
     "trials": [
         ("seed", pa.int64()),
         ("planner", pa.string()),
+        ("replan", pa.string()),
         ("arrivals", pa.string()),
         ("target_radius", pa.float64()),
         ("sensing_radius", pa.float64()),

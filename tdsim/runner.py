@@ -28,6 +28,7 @@ import numpy as np
 import pandas as pd
 
 from tdsim import __version__
+from tdsim.analysis import cell_summary
 from tdsim.engine import TrialSpec, run_trial
 from tdsim.records import merge_columns, run_metadata, to_arrow, write_atomic
 from tdsim.scenario import Cell, Plan
@@ -96,6 +97,7 @@ def run_chunk(
         extra: dict[str, list[Any]] = {
             "seed": [seed],
             "planner": [cell.options.planner],
+            "replan": [cell.options.replan],
             "arrivals": [cell.arrivals_label],
             **{k: [v] for k, v in cell.params.as_dict().items()},
         }
@@ -256,38 +258,26 @@ def load_table(out: Path, table: str) -> pd.DataFrame:
 
 
 def summarize(trials: pd.DataFrame) -> pd.DataFrame:
-    """Per cell: mean capture fraction with a 95% normal interval, counts and engine speed."""
-    keys = ["strategy", "weight", "period", "planner"]
-    g = trials.groupby(keys, dropna=False, sort=True)
-    df = g.agg(
-        trials=("trial", "size"),
-        capture_fraction=("capture_fraction", "mean"),
-        sd=("capture_fraction", "std"),
-        arrived=("n_arrived", "sum"),
-        captured=("n_captured", "sum"),
-        breached=("n_breached", "sum"),
-        escaped=("n_escaped", "sum"),
-        deviations=("plan_deviations", "sum"),
-        events=("events", "sum"),
-        wall=("wall_seconds", "sum"),
-    ).reset_index()
-    half = 1.96 * df["sd"].fillna(0.0) / np.sqrt(df["trials"])
-    df["ci95"] = half
-    df["events_per_s"] = df["events"] / df["wall"]
-    df["us_per_intruder"] = 1e6 * df["wall"] / df["arrived"]
-    return df.drop(columns=["sd"])
+    """Per cell: mean capture fraction with a 95% interval, counts and engine speed
+    (`analysis.cell_summary`)."""
+    return cell_summary(trials)
 
 
 def format_summary(df: pd.DataFrame) -> str:
+    """The summary table as text; a replan column appears when a cell re-decides at arrivals."""
+    show_replan = "replan" in df.columns and bool((df["replan"] != "capture").any())
+    rp_h = f" {'replan':>7}" if show_replan else ""
     lines = [
-        f"{'strategy':<18} {'w':>5} {'T':>6} {'planner':>7} {'trials':>6} {'capture fraction':>22} "
+        f"{'strategy':<18} {'w':>5} {'T':>6} {'planner':>7}{rp_h} {'trials':>6} {'capture fraction':>22} "
         f"{'arrived':>9} {'capt':>7} {'breach':>7} {'esc':>5} {'dev':>4} {'ev/s':>8} {'us/intr':>8}"
     ]
     for r in df.itertuples(index=False):
         w = "-" if pd.isna(r.weight) else f"{r.weight:g}"
+        rp = f" {r.replan:>7}" if show_replan else ""
+        ci = "n/a" if pd.isna(r.ci95) else f"{r.ci95:.4f}"
         lines.append(
-            f"{r.strategy:<18} {w:>5} {r.period:>6g} {r.planner:>7} {r.trials:>6d} "
-            f"{r.capture_fraction:>12.4f} ± {r.ci95:<7.4f} {r.arrived:>9d} {r.captured:>7d} {r.breached:>7d} "
+            f"{r.strategy:<18} {w:>5} {r.period:>6g} {r.planner:>7}{rp} {r.trials:>6d} "
+            f"{r.capture_fraction:>12.4f} ± {ci:<7} {r.arrived:>9d} {r.captured:>7d} {r.breached:>7d} "
             f"{r.escaped:>5d} {r.deviations:>4d} {r.events_per_s:>8.0f} {r.us_per_intruder:>8.1f}"
         )
     return "\n".join(lines)

@@ -185,7 +185,7 @@ def test_counts_over_time(run: Path) -> None:
     c = analysis.capture_fraction_over_time(run)
     assert c["t"].nunique() == 60
     assert c["t"].min() == pytest.approx(2.0) and c["t"].max() == pytest.approx(HORIZON)
-    assert list(c.columns[:6]) == ["cell", "strategy", "weight", "period", "planner", "trial"]
+    assert list(c.columns[:7]) == ["cell", "strategy", "weight", "period", "planner", "replan", "trial"]
     for _, g in c.groupby(["cell", "trial"]):
         g = g.sort_values("t")
         assert (np.diff(g["arrived"]) >= 0).all() and (np.diff(g["captured"]) >= 0).all()
@@ -231,3 +231,30 @@ def test_summaries(run: Path) -> None:
     at_h = s[s["t"] == HORIZON].set_index("cell")["mean"]
     np.testing.assert_allclose(at_h.loc[ps["cell"]].to_numpy(), ps["mean"].to_numpy())
     assert analysis.game_parameters(run) == [PAPER_PARAMS.as_dict()]
+
+
+def test_cell_summary_keeps_replan_cells_apart(tmp_path: Path) -> None:
+    """Cells that differ only in the replan rule are summarised apart (they used to be pooled),
+    and the printed summary shows the rule."""
+    from tdsim.runner import format_summary, summarize
+
+    text = """
+name: replan-pair
+arrivals: {process: periodic, period: 2}
+defender: {strategy: earliest_breach, replan: [capture, arrival]}
+run: {horizon: 60, trials: 3, seed: 5}
+"""
+    execute(parse_scenario(text), tmp_path, workers=1, progress=False)
+    tr = analysis.load(tmp_path, "trials")
+    assert set(tr["replan"]) == {"capture", "arrival"}
+    s = summarize(tr)
+    assert len(s) == 2 and set(s["replan"]) == {"capture", "arrival"}
+    assert (s["trials"] == 3).all()
+    for r in s.itertuples(index=False):
+        sub = tr[tr["replan"] == r.replan]["capture_fraction"]
+        assert r.capture_fraction == pytest.approx(sub.mean())
+        assert r.ci95 == pytest.approx(1.96 * sub.std(ddof=1) / math.sqrt(3))
+    text_out = format_summary(s)
+    assert "replan" in text_out.splitlines()[0] and "arrival" in text_out
+    single = summarize(tr[tr["replan"] == "capture"].head(1))
+    assert math.isnan(single["ci95"].iloc[0]) and "n/a" in format_summary(single)

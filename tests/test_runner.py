@@ -31,6 +31,7 @@ TRIALS_COLUMNS = [
     *LABELS,
     "seed",
     "planner",
+    "replan",
     "arrivals",
     "target_radius",
     "sensing_radius",
