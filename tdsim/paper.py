@@ -2,7 +2,8 @@
 
 Runs the shipped scenarios (Figs. 4-6 and the planner ablation) into
 ``OUT/<scenario>/``, writes the lower-bound table and draws every figure from
-the result tables into ``OUT/figures/``. ``quick=True`` cuts trials and horizons
+the result tables into ``OUT/figures/`` and the report's tables into ``OUT/tables.md``.
+``quick=True`` cuts trials and horizons
 for a check in minutes; the full run uses the papers' 100 trials x 1e4.
 Interrupted runs resume where they stopped.
 """
@@ -36,14 +37,23 @@ def _log(msg: str) -> None:
 
 
 def reproduce(
-    out: Path, quick: bool = False, workers: int | None = None, scenarios_dir: Path | None = None
+    out: Path,
+    quick: bool = False,
+    workers: int | None = None,
+    scenarios_dir: Path | None = None,
+    overrides: dict[str, dict[str, float]] | None = None,
 ) -> dict[str, float]:
-    """Run everything; returns the wall time of each step in seconds."""
+    """Run everything; returns the wall time of each step in seconds.
+
+    ``overrides`` replaces the scenario set (name -> dotted overrides, as `FULL`/`QUICK`).
+    Writes per scenario ``OUT/<name>/`` and its ``summary.txt``, then ``bound-*.csv``,
+    ``figures/``, ``tables.md`` (`tdsim.report`) and ``wall_times.txt``.
+    """
     from tdsim.runner import execute, format_summary, load_table, summarize
     from tdsim.scenario import load_scenario
 
     src = scenarios_dir or SCENARIOS
-    plan_set = QUICK if quick else FULL
+    plan_set = overrides if overrides is not None else (QUICK if quick else FULL)
     out.mkdir(parents=True, exist_ok=True)
     times: dict[str, float] = {}
     plans = {}
@@ -88,5 +98,9 @@ def reproduce(
     times["tables_and_figures"] = time.perf_counter() - t0
     times["total"] = time.perf_counter() - t_all
     (out / "wall_times.txt").write_text("".join(f"{k}: {v:.1f} s\n" for k, v in times.items()))
+    from tdsim.report import reproduction_tables
+
+    (out / "tables.md").write_text(reproduction_tables(out))
+    _log(f"tables {out / 'tables.md'}")
     _log("".join(f"{k}: {v:.1f} s\n" for k, v in times.items()))
     return times
