@@ -248,6 +248,39 @@ def cell_summary(trials: pd.DataFrame | str | Path) -> pd.DataFrame:
     return df.sort_values(order, kind="stable").reset_index(drop=True)
 
 
+def _is_reference(strategy: pd.Series, weight: pd.Series) -> pd.Series:
+    """Earliest Breach: the preset, or weighted_distance with w = 0."""
+    return (strategy == "earliest_breach") | ((strategy == "weighted_distance") & (weight == 0.0))
+
+
+def paired_differences(out: str | Path) -> pd.DataFrame:
+    """Per cell: capture fraction minus Earliest Breach's, paired by trial (same arrivals).
+
+    The reference is the Earliest Breach cell (``earliest_breach``, or
+    ``weighted_distance`` with w = 0) with the same period, planner, replan, arrivals,
+    game parameters and horizon. Trial i of both cells meets the same arrivals, so the
+    per-trial differences remove the arrival noise the two means share. Columns: the
+    cell columns, arrivals, the game parameters, horizon, ref_cell, n (paired trials),
+    mean, sd, ci95, lo, hi of the difference. Cells
+    without a reference (or the reference itself) are left out.
+    """
+    tr = _trials(out)
+    group = ["period", "planner", "replan", "arrivals", *GAME_COLUMNS, "horizon"]
+    is_ref = _is_reference(tr["strategy"], tr["weight"])
+    ref = tr[is_ref][[*group, "trial", "cell", "capture_fraction"]].rename(
+        columns={"cell": "ref_cell", "capture_fraction": "ref_cf"}
+    )
+    if ref.empty:
+        cols = [*CELL_COLUMNS, "arrivals", *GAME_COLUMNS, "horizon", "ref_cell", "n", "mean", "sd", "ci95", "lo", "hi"]
+        return pd.DataFrame(columns=cols)
+    m = tr[~is_ref].merge(ref, on=[*group, "trial"], how="inner")
+    m["diff"] = m["capture_fraction"] - m["ref_cf"]
+    g = m.groupby([*CELL_COLUMNS, "arrivals", *GAME_COLUMNS, "horizon", "ref_cell"], dropna=False, sort=False)
+    res = g.agg(n=("diff", "count"), mean=("diff", "mean"), sd=("diff", "std")).reset_index()
+    res = _ci(res, "mean", "sd", "n")
+    return res.sort_values(["strategy", "weight", "planner", "replan", "period"], kind="stable").reset_index(drop=True)
+
+
 def outcome_shares(out: str | Path) -> pd.DataFrame:
     """Per cell: pooled counts and shares of captured / breached / escaped / active intruders.
 

@@ -460,6 +460,56 @@ def fig_capture_vs_period(
     return _save(fig, dest, stem)
 
 
+def fig_differences_vs_period(out: str | Path, dest: str | Path, stem: str = "fig5_paired_differences") -> list[Path]:
+    """Capture fraction minus Earliest Breach's per period, paired by trial, with 95% error bars.
+
+    Fig. 5's curves lie within a few thousandths of each other; this panel shows whether
+    any strategy really beats Earliest Breach (`analysis.paired_differences`: same
+    arrivals, so the shared noise cancels). Returns [] when the run has no pair.
+    """
+    diff = analysis.paired_differences(out)
+    if diff.empty:
+        return []
+    diff["arrivals"] = diff["arrivals"].map(arrival_kind).astype("str")
+    attrs = _cell_attrs(out)
+    series = _Series(attrs)
+    periods = sorted(attrs["period"].unique())
+    fig = _new_figure(7.2, 4.4)
+    ax = fig.add_subplot()
+    ax.axhline(0.0, color="0.35", lw=1.0, label="Earliest Breach (reference)")
+    drawn = [k for k in series.keys if not series.select(diff, k).empty]
+    nser = len(drawn)
+    spacing = float(np.min(np.diff(periods))) if len(periods) > 1 else 1.0
+    dodge = 0.3 * spacing / max(1, nser - 1) if nser > 1 else 0.0
+    for i, key in enumerate(drawn):
+        s = series.select(diff, key).sort_values("period")
+        st = series.style(key, fig5=True)
+        x = s["period"].to_numpy(dtype=float) + (i - (nser - 1) / 2.0) * dodge
+        ax.errorbar(
+            x,
+            s["mean"],
+            yerr=s["ci95"].fillna(0.0).to_numpy(dtype=float),
+            color=st["color"],
+            linestyle=st["linestyle"],
+            marker=st["marker"],
+            ms=4,
+            lw=1.1,
+            capsize=2.5,
+            elinewidth=0.9,
+            label=series.label(key),
+        )
+    ax.set_xlabel("arrival period T")
+    ax.set_ylabel("capture fraction minus Earliest Breach's")
+    if len(periods) <= 20:
+        ax.set_xticks(periods)
+        ax.set_xticklabels([f"{p:g}" for p in periods])
+    ax.grid(True, alpha=0.35)
+    n = _ntrials_text(diff["n"])
+    ax.set_title(f"Paired differences against Earliest Breach\n({n}, same arrivals, mean ± 95% CI)", fontsize=10)
+    fig.legend(loc="outside lower center", ncols=2, fontsize=7.5)
+    return _save(fig, dest, stem)
+
+
 # --------------------------------------------------------------------------------------
 # arena drawing shared by Figs. 2, 3 and 6
 # --------------------------------------------------------------------------------------
@@ -1011,7 +1061,8 @@ def plot_run(out: str | Path, dest: str | Path, *, bound: bool = True, geometry:
     """Draw every figure the tables in ``out`` support into ``dest``; returns the written files.
 
     * intruders table: Fig. 4 (capture fraction vs duration);
-    * more than one arrival period: Fig. 5 (capture fraction vs period, with the bound);
+    * more than one arrival period: Fig. 5 (capture fraction vs period, with the bound) and,
+      when Earliest Breach is among the strategies, the paired differences against it;
     * defender_path table: Fig. 6 (trajectories of trial 0).
     ``geometry=True`` adds Figs. 2-3 for the run's game parameters (if it has one set)
     and its smallest period.
@@ -1025,6 +1076,7 @@ def plot_run(out: str | Path, dest: str | Path, *, bound: bool = True, geometry:
         written += fig_capture_vs_duration(root, dest)
     if tr["period"].nunique() > 1:
         written += fig_capture_vs_period(root, dest, bound=bound)
+        written += fig_differences_vs_period(root, dest)
     if _has(root, "defender_path") and _has(root, "intruders"):
         written += fig_trajectories(root, dest)
     if geometry:

@@ -258,3 +258,29 @@ run: {horizon: 60, trials: 3, seed: 5}
     assert "replan" in text_out.splitlines()[0] and "arrival" in text_out
     single = summarize(tr[tr["replan"] == "capture"].head(1))
     assert math.isnan(single["ci95"].iloc[0]) and "n/a" in format_summary(single)
+
+
+def test_paired_differences_against_earliest_breach(tmp_path: Path) -> None:
+    """Each cell's difference is the mean over trials of its capture fraction minus Earliest
+    Breach's on the same trial (same period and replan rule); the reference is left out."""
+    text = """
+name: pairs
+arrivals: {process: periodic, period: [1, 2]}
+defender: {strategy: weighted_distance, weight: [0, 1], replan: [capture, arrival]}
+run: {horizon: 80, trials: 4, seed: 11}
+"""
+    execute(parse_scenario(text), tmp_path, workers=1, progress=False)
+    d = analysis.paired_differences(tmp_path)
+    assert len(d) == 4 and set(d["weight"]) == {1.0} and (d["n"] == 4).all()
+    tr = analysis.load(tmp_path, "trials")
+    for r in d.itertuples(index=False):
+        mine = tr[(tr["weight"] == 1.0) & (tr["period"] == r.period) & (tr["replan"] == r.replan)]
+        ref = tr[(tr["weight"] == 0.0) & (tr["period"] == r.period) & (tr["replan"] == r.replan)]
+        assert r.ref_cell == ref["cell"].iloc[0]
+        per_trial = mine.set_index("trial")["capture_fraction"] - ref.set_index("trial")["capture_fraction"]
+        assert r.mean == pytest.approx(per_trial.mean(), abs=1e-15)
+        assert r.sd == pytest.approx(per_trial.std(ddof=1), abs=1e-15)
+    no_ref = tr[tr["weight"] == 1.0]
+    cols = {c: no_ref[c].tolist() for c in no_ref.columns}
+    write_atomic(to_arrow("trials", cols), tmp_path / "x" / "trials" / "a.parquet")
+    assert analysis.paired_differences(tmp_path / "x").empty

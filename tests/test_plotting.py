@@ -68,11 +68,17 @@ def test_plot_run_draws_what_the_tables_support(run: Path, tmp_path: Path) -> No
         {
             "fig4_capture_vs_duration",
             "fig5_capture_vs_period",
+            "fig5_paired_differences",
             "fig6_trajectories_T2",
             "fig6_trajectories_T4",
         },
     )
     _no_pyplot_figures()
+
+
+def test_paired_differences_figure_needs_a_reference(single: Path, tmp_path: Path) -> None:
+    """Without Earliest Breach among the strategies there is nothing to pair against."""
+    assert plotting.fig_differences_vs_period(single, tmp_path) == []
 
 
 def test_plot_run_single_period_no_path(single: Path, tmp_path: Path) -> None:
