@@ -21,9 +21,9 @@ from tdsim.bounds import capture_fraction_lower_bound
 from tdsim.params import GameParams
 
 
-def _fmt(mean: Any, ci: Any) -> str:
+def _fmt(mean: Any, ci: Any, digits: int = 4) -> str:
     m, c = float(mean), float(ci)
-    return f"{m:.4f} ± {c:.4f}" if math.isfinite(c) else f"{m:.4f}"
+    return f"{m:.{digits}f} ± {c:.{digits}f}" if math.isfinite(c) else f"{m:.{digits}f}"
 
 
 def _table(header: list[str], rows: list[list[str]]) -> str:
@@ -76,6 +76,34 @@ def fig5_table(out: Path) -> str:
         )
     header = ["T", *(f"w={w:g}" for w in weights), "spread", "trials", "bound (θmax/π)", "bound (φ/2π)"]
     return _table(header, rows)
+
+
+def differences_table(out: Path) -> str:
+    """Paired differences against Earliest Breach (same trials), per period, for each replan rule.
+
+    Only periods where some difference is non-zero get a row; the rest are counted.
+    """
+    d = analysis.paired_differences(out)
+    if d.empty:
+        return "(no Earliest Breach cell to pair against)"
+    parts = []
+    for rule, dr in d.groupby("replan", sort=True):
+        weights = sorted(dr["weight"].unique())
+        rows, same = [], []
+        for key, dp in dr.groupby("period", sort=True):
+            period = float(cast(Any, key))
+            if (dp["mean"] == 0.0).all() and (dp["sd"].fillna(0.0) == 0.0).all():
+                same.append(f"{period:g}")
+                continue
+            by_w = {r.weight: r for r in dp.itertuples(index=False)}
+            cells = [_fmt(by_w[w].mean, by_w[w].ci95, 5) if w in by_w else "-" for w in weights]
+            rows.append([f"{period:g}", *cells])
+        n = int(dr["n"].min())
+        head = f"replan = {rule}, {n} paired trials per cell: capture fraction minus Earliest Breach's (95% CI)"
+        body = _table(["T", *(f"w={w:g}" for w in weights)], rows) if rows else "(no difference at any period)"
+        tail = f"Identical to Earliest Breach in every trial at T = {', '.join(same)}." if same else ""
+        parts += [head, body] + ([tail] if tail else [])
+    return "\n\n".join(parts)
 
 
 def ablation_table(out: Path) -> str:
@@ -133,8 +161,10 @@ def replan_tables(out: Path) -> str:
 SECTIONS: tuple[tuple[str, str, Callable[[Path], str]], ...] = (
     ("paper-fig4", "Fig. 4: capture fraction vs game duration (T = 2)", fig4_tables),
     ("paper-fig5", "Fig. 5: capture fraction vs period, with the lower bound", fig5_table),
+    ("paper-fig5", "Fig. 5: paired differences against Earliest Breach", differences_table),
     ("paper-planner-ablation", "Sensing-safe planner vs Eq. (8) as written", ablation_table),
     ("paper-replan-hypothesis", "Replan hypothesis (re-decide at arrivals while approaching)", replan_tables),
+    ("paper-replan-hypothesis", "Replan hypothesis: paired differences against Earliest Breach", differences_table),
 )
 
 
