@@ -167,9 +167,10 @@ run: {horizon: 300, trials: 2, seed: 1, chunk: 1}
         line = [x for x in wt.read_text().splitlines() if x.startswith("paper-fig5")]
         if line:
             secs = float(line[0].split(":")[1].split()[0])
+            partial = "resumed)" in line[0] and not line[0].endswith(" 0 resumed)")
             n_intr = fig5_intruders(Path("results/paper/paper-fig5"))
             rate = f", {n_intr / secs:,.0f} intruders/s ({n_intr:,} intruders)" if n_intr else ""
-            ok = verdict(secs < 600)
+            ok = "not measured (the run resumed earlier work)" if partial else verdict(secs < 600)
             print(f"   full Fig. 5 sweep (make paper): {secs / 60:.1f} min{rate}, target < 10 min: {ok}")
     else:
         print("   full Fig. 5 sweep: run `make paper` first (results/paper/wall_times.txt)")

@@ -56,6 +56,7 @@ def reproduce(
     plan_set = overrides if overrides is not None else (QUICK if quick else FULL)
     out.mkdir(parents=True, exist_ok=True)
     times: dict[str, float] = {}
+    counts: dict[str, tuple[int, int]] = {}
     plans = {}
     # validate everything before running anything
     for name, over in plan_set.items():
@@ -68,8 +69,9 @@ def reproduce(
             f"== {name}: {len(plan.cells)} cell(s) x {plan.scenario.run.trials} trial(s), "
             f"horizon {plan.scenario.run.horizon:g}"
         )
-        execute(plan, out / name, workers=workers)
+        stats = execute(plan, out / name, workers=workers)
         times[name] = time.perf_counter() - t0
+        counts[name] = (int(stats["trials_run"]), int(stats["trials_skipped"]))
         summary = format_summary(summarize(load_table(out / name, "trials")))
         (out / name / "summary.txt").write_text(summary + "\n")
         _log(summary)
@@ -97,10 +99,37 @@ def reproduce(
         _log("tdsim.plotting not available: no figures")
     times["tables_and_figures"] = time.perf_counter() - t0
     times["total"] = time.perf_counter() - t_all
-    (out / "wall_times.txt").write_text("".join(f"{k}: {v:.1f} s\n" for k, v in times.items()))
+    record = _wall_times(out / "wall_times.txt", times, counts)
+    (out / "wall_times.txt").write_text(record)
     from tdsim.report import reproduction_tables
 
     (out / "tables.md").write_text(reproduction_tables(out))
     _log(f"tables {out / 'tables.md'}")
-    _log("".join(f"{k}: {v:.1f} s\n" for k, v in times.items()))
+    _log(record)
     return times
+
+
+def _wall_times(path: Path, times: dict[str, float], counts: dict[str, tuple[int, int]]) -> str:
+    """The wall-time record: one line per step, with the trials it ran and resumed.
+
+    A step that resumed everything keeps its earlier line (the time of the run that did the
+    work), so redrawing figures after a complete run does not erase what the run cost;
+    ``total`` is kept too when no step ran anything.
+    """
+    old: dict[str, str] = {}
+    if path.exists():
+        for line in path.read_text().splitlines():
+            if ":" in line:
+                old[line.split(":", 1)[0]] = line
+    lines = []
+    for name, secs in times.items():
+        ran, resumed = counts.get(name, (0, 0))
+        if name in counts and ran == 0 and name in old:
+            lines.append(old[name])
+        elif name in counts:
+            lines.append(f"{name}: {secs:.1f} s ({ran} trial(s) run, {resumed} resumed)")
+        elif name == "total" and not any(r for r, _ in counts.values()) and name in old:
+            lines.append(old[name])
+        else:
+            lines.append(f"{name}: {secs:.1f} s")
+    return "".join(line + "\n" for line in lines)

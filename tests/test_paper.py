@@ -27,9 +27,12 @@ def test_reproduce_writes_everything(tmp_path: Path) -> None:
         assert f"## {title}" in tables
     assert "not available" not in tables
     assert "replan = arrival" in tables and "replan = capture" in tables
-    assert "paper-fig5" in (tmp_path / "wall_times.txt").read_text()
+    record = (tmp_path / "wall_times.txt").read_text()
+    assert "paper-fig5: " in record and " 0 resumed)" in record
     # a rerun resumes: no result file is written again
     files = {p: p.stat().st_mtime_ns for p in tmp_path.glob("*/*/*.parquet")}
     assert files
     reproduce(tmp_path, workers=1, overrides=TINY)
     assert {p: p.stat().st_mtime_ns for p in tmp_path.glob("*/*/*.parquet")} == files
+    # and keeps the record of the run that did the work
+    assert (tmp_path / "wall_times.txt").read_text().splitlines()[:5] == record.splitlines()[:5]
