@@ -61,8 +61,10 @@ _INT_COLUMNS = ("trial", "intruder", "seg", "target")
 # --------------------------------------------------------------------------------------
 
 
-def load(out: str | Path, table: str) -> pd.DataFrame:
+def load(out: str | Path, table: str, columns: Sequence[str] | None = None) -> pd.DataFrame:
     """One result table of the run in ``out`` as a DataFrame (all its files).
+
+    ``columns`` reads only those columns (the intruders table of a long run is large).
 
     Strings have pandas' string dtype, ``weight`` and ``period`` are float64 (weight
     NaN for strategies without one), ``trial``/``intruder``/``seg``/``target`` int64.
@@ -81,8 +83,8 @@ def load(out: str | Path, table: str) -> pd.DataFrame:
             f"results folder {str(root)!r} has no {table!r} table (no {table}/*.parquet); "
             "tables are recorded per the scenario's record: list"
         )
-    df = pd.read_parquet(path)
-    if table == "trials" and "replan" not in df.columns:
+    df = pd.read_parquet(path, columns=None if columns is None else list(columns))
+    if table == "trials" and "replan" not in df.columns and columns is None:
         df["replan"] = "n/a"  # written before tdsim recorded the replan rule
     return _fix_dtypes(df)
 
@@ -142,7 +144,7 @@ def capture_fraction_over_time(out: str | Path, times: Sequence[float] | np.ndar
     if ts.ndim != 1 or ts.size == 0:
         raise ValueError("times: give a non-empty 1-d sequence of times")
     tr = _trials(out)
-    intr = load(out, "intruders")
+    intr = load(out, "intruders", columns=["cell", "trial", "t_arrival", "outcome", "t_end"])
     groups = {k: g for k, g in intr.groupby(["cell", "trial"], sort=False)}
     rows_keys = tr[[*CELL_COLUMNS, "trial"]]
     nt = ts.size
