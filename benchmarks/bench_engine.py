@@ -93,16 +93,18 @@ def peak_rss_mb(trials: int) -> tuple[float, float]:
     return int(out[-2]) / 1024.0, int(out[-1]) / 1024.0
 
 
-def fig5_intruders(folder: Path) -> int:
-    """Intruders that arrived in a finished Fig. 5 sweep (from its trials table), 0 if absent."""
+def fig5_intruders(folder: Path) -> tuple[int, float]:
+    """Intruders that arrived in a finished Fig. 5 sweep and the sum of its trials' engine
+    time in seconds (from its trials table); (0, 0.0) if absent."""
     if not folder.exists():
-        return 0
+        return 0, 0.0
     from tdsim.analysis import load
 
     try:
-        return int(load(folder, "trials")["n_arrived"].sum())
+        tr = load(folder, "trials")
     except (FileNotFoundError, KeyError, ValueError):
-        return 0
+        return 0, 0.0
+    return int(tr["n_arrived"].sum()), float(tr["wall_seconds"].sum())
 
 
 def verdict(ok: bool) -> str:
@@ -149,7 +151,7 @@ def main() -> None:
 name: bench-sweep
 arrivals: {process: periodic, period: [1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15]}
 defender: {strategy: weighted_distance, weight: [0, 0.25, 0.5, 0.75, 1]}
-run: {horizon: 300, trials: 2, seed: 1, chunk: 1}
+run: {horizon: 1500, trials: 2, seed: 1, chunk: 1}
 """
     plan = parse_scenario(text)
     walls = {}
@@ -159,7 +161,7 @@ run: {horizon: 300, trials: 2, seed: 1, chunk: 1}
             execute(plan, Path(tmp) / f"w{w}", workers=w, progress=False)
             walls[w] = time.perf_counter() - t0
     print(
-        f"3. reduced Fig. 5 sweep (75 cells x 2 trials x 300): 1 worker {walls[1]:.1f} s, 2 workers {walls[2]:.1f} s, "
+        f"3. reduced Fig. 5 sweep (75 cells x 2 trials x 1500): 1 worker {walls[1]:.1f} s, 2 workers {walls[2]:.1f} s, "
         f"speed-up {walls[1] / walls[2]:.2f}x"
     )
     wt = Path("results/paper/wall_times.txt")
@@ -168,10 +170,15 @@ run: {horizon: 300, trials: 2, seed: 1, chunk: 1}
         if line:
             secs = float(line[0].split(":")[1].split()[0])
             partial = "resumed)" in line[0] and not line[0].endswith(" 0 resumed)")
-            n_intr = fig5_intruders(Path("results/paper/paper-fig5"))
+            n_intr, busy = fig5_intruders(Path("results/paper/paper-fig5"))
             rate = f", {n_intr / secs:,.0f} intruders/s ({n_intr:,} intruders)" if n_intr else ""
             ok = "not measured (the run resumed earlier work)" if partial else verdict(secs < 600)
             print(f"   full Fig. 5 sweep (make paper): {secs / 60:.1f} min{rate}, target < 10 min: {ok}")
+            if busy and not partial:
+                print(
+                    f"   its trials' own engine time adds up to {busy / 60:.1f} min (one worker's share of the work): "
+                    f"{busy / secs:.2f}x from 2 workers on 2 cores"
+                )
     else:
         print("   full Fig. 5 sweep: run `make paper` first (results/paper/wall_times.txt)")
     # 4. memory: a sweep recording trials only, at two sizes
