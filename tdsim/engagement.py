@@ -725,10 +725,13 @@ def _eq8_breaks(params: GameParams, fr: _Frame) -> list[float] | None:
     w = be * be * a * a - (params.target_radius + params.gamma * a) ** 2
     tba = 2.0 * be * a
     out: list[float] = []
+    near_lo, near_hi = lo - 1e-4 * (1.0 + lo), hi + 1e-4 * (1.0 + hi)
     for z in np.linalg.eigvals(comp).tolist():
-        r = z.real
-        if abs(z.imag) > _BREAK_IMAG * max(1.0, abs(r)):
-            continue
+        r = r0 = z.real
+        if abs(z.imag) > _BREAK_IMAG * max(1.0, abs(r)) or not near_lo <= r <= near_hi:
+            continue  # complex, or far from every surface radius
+        if z.imag != 0.0:
+            return None  # a complex pair next to the real axis: a (near-)double root
         p = dp = d2p = 0.0
         for _ in range(4):
             p = dp = d2p = 0.0
@@ -742,8 +745,8 @@ def _eq8_breaks(params: GameParams, fr: _Frame) -> list[float] | None:
             r -= step
             if abs(step) <= 1e-15 * abs(r):
                 break
-        if r <= 0.0:
-            continue
+        if r <= 0.0 or abs(r - r0) > 1e-6 * (1.0 + abs(r0)):
+            return None  # Newton wandered: the root is too ill-conditioned to place a break
         c = (r * r + w) / (tba * r)
         if not (lo - 1e-6 <= r <= hi + 1e-6 and abs(c) <= 1.0 + 1e-6):
             continue  # not a surface point, even allowing for the root's error
@@ -753,7 +756,7 @@ def _eq8_breaks(params: GameParams, fr: _Frame) -> list[float] | None:
         dr = min(eps_q / abs(dp) if dp else math.inf, math.sqrt(eps_q / abs(d2p)) if d2p else math.inf)
         dc = abs(1.0 - w / (r * r)) / tba * dr
         sin_phi = math.sqrt(max(0.0, 1.0 - c * c))
-        if z.imag != 0.0 or dc / max(sin_phi, math.sqrt(dc)) > _PHI_RES:
+        if dc / max(sin_phi, math.sqrt(dc)) > _PHI_RES:
             return None  # a (near-)double root or an end of the surface: too coarse a break
         out.append(math.acos(max(-1.0, min(1.0, c))))
     out.sort()

@@ -11,7 +11,7 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import assume, given, settings
+from hypothesis import assume, example, given, settings
 from hypothesis import strategies as st
 from scipy.integrate import quad
 from strategies import admissible_params, angles, unit_floats
@@ -863,6 +863,11 @@ def test_reach_quartic_vanishes_where_reach_is_exact(p: GameParams, fr: float, p
 
 @given(admissible_params(), unit_floats(), coords(15.0), coords(15.0))
 @settings(max_examples=300, deadline=None)
+@example(
+    GameParams(target_radius=2.82510206433789, sensing_radius=0.45, tsr_width=5.126024971390102,
+               speed_ratio=0.8470537822275966),
+    0.7050943857075737, -5.631124114122597, 0.0,
+)  # q0_y = 0: a double root where Newton on Q alone stalls at the noise level (found by CI)
 def test_reach_quartic_roots_are_reach_points(p: GameParams, fr: float, qx: float, qy: float) -> None:
     """Every real root of the quartic with |cos(phi)| <= 1 is a surface point at exactly
     straight-line reach, on one of the two branches (squaring adds no other roots)."""
@@ -871,30 +876,48 @@ def test_reach_quartic_roots_are_reach_points(p: GameParams, fr: float, qx: floa
     co = g.reach_quartic(p, r_a, (qx, qy))
     a, be = p.sensing_radius, p.beta
     w = be * be * a * a - (p.target_radius + p.gamma * a) ** 2
-    for z in np.roots(co):
-        if abs(z.imag) > 1e-12 * max(1.0, abs(z)) or not lo + 1e-6 < z.real < hi - 1e-6:
-            continue
-        r = z.real
-        # Newton polish: the eigenvalue solver's roots are only backward-stable, and with
-        # q0_y = 0 every root is double (Q = M^2), where Newton converges linearly
-        for _ in range(80):
-            d = np.polyval(np.polyder(co), r)
+    def newton(f: np.ndarray, r: float) -> float:
+        df = np.polyder(f)
+        for _ in range(60):
+            d = np.polyval(df, r)
             if d == 0.0:
                 break
-            step = np.polyval(co, r) / d
+            step = np.polyval(f, r) / d
             r -= step
             if abs(step) <= 1e-15 * abs(r):
                 break
+        return r
+
+    def rounding(f: np.ndarray, r: float) -> float:
+        return 1e-15 * sum(abs(cf) * abs(r) ** (len(f) - 1 - i) for i, cf in enumerate(f))
+
+    d1c, d2c = np.polyder(co), np.polyder(co, 2)
+    zs = sorted(z.real for z in np.roots(co) if abs(z.imag) <= 1e-6 * max(1.0, abs(z)))
+    # A simple root is fixed to eps_q/|Q'| (Newton on Q). Two roots closer than the rounding
+    # noise sqrt(2 eps_q/|Q''|) are one (near-)double root, e.g. every root when q0_y = 0
+    # (Q = M^2): each alone is fixed only to that noise, their double point is the simple
+    # root of Q' near them (fixed to eps_q'/|Q''|), and the true roots lie within half
+    # their distance (plus the noise) of it.
+    cands: list[tuple[float, float]] = []
+    i = 0
+    while i < len(zs):
+        m = zs[i]
+        noise = math.sqrt(2.0 * rounding(co, m) / max(1e-300, abs(np.polyval(d2c, m))))
+        if i + 1 < len(zs) and zs[i + 1] - zs[i] <= 10.0 * noise:
+            r = newton(d1c, 0.5 * (zs[i] + zs[i + 1]))
+            cands.append((r, 0.5 * (zs[i + 1] - zs[i]) + 10.0 * noise))
+            i += 2
+        else:
+            r = newton(co, m)
+            cands.append((r, rounding(co, r) / max(1e-300, abs(np.polyval(d1c, r)))))
+            i += 1
+    for r, dr in cands:
+        if not lo + 1e-6 < r < hi - 1e-6:
+            continue
         c = (r * r + w) / (2.0 * be * a * r)
         if abs(c) > 1.0 - 1e-6:
             continue
         phi = math.acos(c)
-        # the root is determined to eps_q / |Q'| (simple) or sqrt(2 eps_q / |Q''|) (double:
-        # q0_y = 0 makes every root double), eps_q the rounding level of Q's values
-        eps_q = 1e-15 * sum(abs(cf) * abs(r) ** (4 - i) for i, cf in enumerate(co))
-        d1 = abs(np.polyval(np.polyder(co), r))
-        d2 = abs(np.polyval(np.polyder(co, 2), r))
-        dr = min(eps_q / d1 if d1 > 0 else math.inf, math.sqrt(2.0 * eps_q / d2) if d2 > 0 else math.inf)
         # the reach gap changes by at most (1/nu + 1 + a |d phi/d r'|) per unit of r'
         dphi = 1.0 / max(1e-300, abs(math.sin(phi)) * 2.0 * be * a * r) * abs(2 * r - (r * r + w) / r)
         slope = 1.0 / p.speed_ratio + 1.0 + a * dphi
