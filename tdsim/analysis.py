@@ -84,9 +84,14 @@ def load(out: str | Path, table: str, columns: Sequence[str] | None = None) -> p
             "tables are recorded per the scenario's record: list"
         )
     df = pd.read_parquet(path, columns=None if columns is None else list(columns))
-    if table == "trials" and "replan" not in df.columns and columns is None:
-        df["replan"] = "n/a"  # written before tdsim recorded the replan rule
+    if table == "trials" and columns is None:
+        df = _with_replan(df)
     return _fix_dtypes(df)
+
+
+def _with_replan(trials: pd.DataFrame) -> pd.DataFrame:
+    """Trials written before tdsim recorded the replan rule get replan = 'n/a'."""
+    return trials if "replan" in trials.columns else trials.assign(replan="n/a")
 
 
 def _fix_dtypes(df: pd.DataFrame) -> pd.DataFrame:
@@ -202,7 +207,7 @@ def period_summary(out: str | Path) -> pd.DataFrame:
     Columns: cell, strategy, weight, period, planner, replan, arrivals, the four game
     parameters, horizon, n (trials), mean, sd, ci95, lo, hi (normal 95% interval
     over trials of the per-trial capture fraction), arrivals_mean (mean intruders
-    arrived per trial), captured_mean. Sorted by strategy, weight, planner, period.
+    arrived per trial), captured_mean. Sorted by strategy, weight, planner, replan, period.
     Grouping is by cell, so grids over game parameters are never pooled.
     """
     tr = _trials(out)
@@ -216,7 +221,8 @@ def period_summary(out: str | Path) -> pd.DataFrame:
         captured_mean=("n_captured", "mean"),
     ).reset_index()
     res = _ci(res, "mean", "sd", "n")
-    return res.sort_values(["strategy", "weight", "planner", "period", "cell"], kind="stable").reset_index(drop=True)
+    order = ["strategy", "weight", "planner", "replan", "period", "cell"]
+    return res.sort_values(order, kind="stable").reset_index(drop=True)
 
 
 def cell_summary(trials: pd.DataFrame | str | Path) -> pd.DataFrame:
@@ -227,9 +233,7 @@ def cell_summary(trials: pd.DataFrame | str | Path) -> pd.DataFrame:
     deviations (summed), events_per_s and us_per_intruder (engine speed over the cell's
     trials). Sorted by strategy, weight, planner, replan, period.
     """
-    tr = trials if isinstance(trials, pd.DataFrame) else _trials(trials)
-    if "replan" not in tr.columns:
-        tr = tr.assign(replan="n/a")
+    tr = _with_replan(trials) if isinstance(trials, pd.DataFrame) else _trials(trials)
     g = tr.groupby(list(CELL_COLUMNS), dropna=False, sort=False)
     df = g.agg(
         trials=("trial", "size"),
@@ -304,7 +308,8 @@ def outcome_shares(out: str | Path) -> pd.DataFrame:
     denom = res["arrived"].where(res["arrived"] > 0).astype(float)
     for o in OUTCOMES:
         res[f"share_{o}"] = res[o] / denom
-    return res.sort_values(["strategy", "weight", "planner", "period", "cell"], kind="stable").reset_index(drop=True)
+    order = ["strategy", "weight", "planner", "replan", "period", "cell"]
+    return res.sort_values(order, kind="stable").reset_index(drop=True)
 
 
 def game_parameters(out: str | Path) -> list[dict[str, float]]:

@@ -52,7 +52,8 @@ def run(
     ] = None,
 ) -> None:
     """Run a scenario and print a per-strategy summary."""
-    from tdsim.runner import RunError, execute, format_summary, load_table, summarize
+    from tdsim.analysis import load
+    from tdsim.runner import RunError, execute, format_summary, summarize
 
     if workers is not None and workers < 1:
         _fail(f"--workers={workers}: must be >= 1")
@@ -67,7 +68,7 @@ def run(
         )
     except RunError as exc:
         _fail(str(exc))
-    trials_df = load_table(dest, "trials")
+    trials_df = load(dest, "trials")
     typer.echo(
         f"scenario {sc.name!r}: {len(plan.cells)} cell(s) x {sc.run.trials} trial(s), "
         f"horizon {sc.run.horizon:g}, seed {sc.run.seed}"

@@ -49,7 +49,8 @@ def reproduce(
     Writes per scenario ``OUT/<name>/`` and its ``summary.txt``, then ``bound-*.csv``,
     ``figures/``, ``tables.md`` (`tdsim.report`) and ``wall_times.txt``.
     """
-    from tdsim.runner import execute, format_summary, load_table, summarize
+    from tdsim.analysis import load
+    from tdsim.runner import execute, format_summary, summarize
     from tdsim.scenario import load_scenario
 
     src = scenarios_dir or SCENARIOS
@@ -72,7 +73,7 @@ def reproduce(
         stats = execute(plan, out / name, workers=workers)
         times[name] = time.perf_counter() - t0
         counts[name] = (int(stats["trials_run"]), int(stats["trials_skipped"]))
-        summary = format_summary(summarize(load_table(out / name, "trials")))
+        summary = format_summary(summarize(load(out / name, "trials")))
         (out / name / "summary.txt").write_text(summary + "\n")
         _log(summary)
     t0 = time.perf_counter()

@@ -247,16 +247,6 @@ def execute(
     return {"trials_run": ran, "trials_skipped": done, "wall_seconds": time.perf_counter() - t0, "tasks": len(todo)}
 
 
-def load_table(out: Path, table: str) -> pd.DataFrame:
-    """A result table as a DataFrame (all files of the run)."""
-    path = out / table
-    if not path.exists():
-        raise FileNotFoundError(
-            f"{str(path)!r}: no such table in this run (recorded tables are set by the scenario's record:)"
-        )
-    return pd.read_parquet(path)
-
-
 def summarize(trials: pd.DataFrame) -> pd.DataFrame:
     """Per cell: mean capture fraction with a 95% interval, counts and engine speed
     (`analysis.cell_summary`)."""
