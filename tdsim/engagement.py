@@ -46,6 +46,24 @@ from tdsim.geometry import Point
 from tdsim.params import GameParams
 from tdsim.rootfind import PieceFn, first_nonnegative, polish_first
 
+try:  # numpy's own eigenvalue kernel, without np.linalg.eigvals's 30 us of argument checks
+    from numpy.linalg import _umath_linalg
+
+    def _eigvals(m: np.ndarray) -> list[complex]:
+        """Eigenvalues of a finite real square matrix (NaN where LAPACK did not converge)."""
+        with np.errstate(invalid="ignore"):
+            return _umath_linalg.eigvals(m, signature="d->D").tolist()
+
+    _eigvals(np.eye(2))
+except Exception:  # pragma: no cover - a numpy without that private module
+
+    def _eigvals(m: np.ndarray) -> list[complex]:
+        try:
+            return [complex(z) for z in np.linalg.eigvals(m).tolist()]
+        except np.linalg.LinAlgError:
+            return [complex(math.nan, 0.0)] * m.shape[0]
+
+
 TWO_PI = 2.0 * math.pi
 
 
@@ -196,10 +214,10 @@ class _Polygon:
     curv_direct: float  # |W'|^2 / k^1.5: the 1/|d| part for the first (direct) edge
     prefix_l: list[float]  # prefix and edge_unit as Python floats, for the scalar paths
     edge_unit_l: list[float]
+    vertices: list[Point]  # (vx, vy) as Python floats
 
     def vertex(self, k: int) -> Point:
-        i = k % self.n
-        return (float(self.vx[i]), float(self.vy[i]))
+        return self.vertices[k % self.n]
 
 
 @lru_cache(maxsize=64)
@@ -229,7 +247,20 @@ def _polygon(a: float, nu: float, n: int, margin: float) -> _Polygon:
     t1_direct = w2 / (1.0 - nu)
     curv = t2 + max(t1_edge, t1_direct)
     return _Polygon(
-        n, step, a, a_s, rho_v, vx, vy, prefix, edge_unit, curv, w1 * w1 / k**1.5, prefix.tolist(), edge_unit.tolist()
+        n,
+        step,
+        a,
+        a_s,
+        rho_v,
+        vx,
+        vy,
+        prefix,
+        edge_unit,
+        curv,
+        w1 * w1 / k**1.5,
+        prefix.tolist(),
+        edge_unit.tolist(),
+        list(zip(vx.tolist(), vy.tolist(), strict=True)),
     )
 
 
@@ -666,7 +697,8 @@ class _Branch:
             k, pts = j - 1, [q]
         else:
             k = max(j, math.floor(u / step))
-            pts = [q] + [poly.vertex(i) for i in range(j, k + 1)]
+            n, vs = poly.n, poly.vertices
+            pts = [q] + [vs[i % n] for i in range(j, k + 1)]
         rho = poly.a_s / math.cos(u - (k + 0.5) * step)
         w = (rho * math.cos(psi), rho * math.sin(psi))
         if math.hypot(w[0] - pts[-1][0], w[1] - pts[-1][1]) > 1e-15:
@@ -717,16 +749,19 @@ def _eq8_breaks(params: GameParams, fr: _Frame) -> list[float] | None:
     scale = max(abs(c) for c in co)
     if not (math.isfinite(scale) and abs(lead) > 1e-12 * scale):
         return None
-    comp = np.zeros((4, 4))
-    comp[0, :] = [-c / lead for c in co[1:]]
-    comp[_SUBDIAG] = 1.0
+    comp = np.array(
+        [[-co[1] / lead, -co[2] / lead, -co[3] / lead, -co[4] / lead], [1.0, 0, 0, 0], [0, 1.0, 0, 0], [0, 0, 1.0, 0]]
+    )
     lo, hi = params.surface_radial_range
     a, be = params.sensing_radius, params.beta
     w = be * be * a * a - (params.target_radius + params.gamma * a) ** 2
     tba = 2.0 * be * a
     out: list[float] = []
     near_lo, near_hi = lo - 1e-4 * (1.0 + lo), hi + 1e-4 * (1.0 + hi)
-    for z in np.linalg.eigvals(comp).tolist():
+    roots = _eigvals(comp)
+    if any(z != z for z in roots):
+        return None  # LAPACK did not converge
+    for z in roots:
         r = r0 = z.real
         if abs(z.imag) > _BREAK_IMAG * max(1.0, abs(r)) or not near_lo <= r <= near_hi:
             continue  # complex, or far from every surface radius
@@ -766,9 +801,6 @@ def _eq8_breaks(params: GameParams, fr: _Frame) -> list[float] | None:
 _PHI_RES = 1e-10
 """A break must be known to this (the certified search's resolution, ``h_min``); otherwise the
 solver falls back to the certified search."""
-
-
-_SUBDIAG = (np.arange(1, 4), np.arange(3))
 
 
 def _eq8_first(b: _Branch, breaks: list[float], hi: float) -> float | None:
@@ -891,9 +923,14 @@ def _build(
         while ts[i + 1] - t_i < need:
             t_i = math.nextafter(t_i, -math.inf)
         ts[i] = max(0.0, t_i)
+    c, s = fr.cos_t, fr.sin_t
+    offs = []  # ground offset of each leg's relative displacement
+    for p, q in itertools.pairwise(pts):
+        dx, dy = q[0] - p[0], q[1] - p[1]
+        offs.append((c * dx - s * dy, s * dx + c * dy))
     ends = [ground(pts[-1], tau)]
     for i in range(len(times) - 1, 0, -1):
-        off = fr.to_ground_offset((pts[i + 1][0] - pts[i][0], pts[i + 1][1] - pts[i][1]))
+        off = offs[i]
         dt_i = ts[i + 1] - ts[i]
         e = ends[-1]
         ends.append((e[0] - off[0] - va[0] * dt_i, e[1] - off[1] - va[1] * dt_i))
@@ -902,7 +939,7 @@ def _build(
     for i in range(len(times)):
         dt_i = ts[i + 1] - ts[i]
         if dt_i > 0.0:
-            off = fr.to_ground_offset((pts[i + 1][0] - pts[i][0], pts[i + 1][1] - pts[i][1]))
+            off = offs[i]
             vel = (off[0] / dt_i + va[0], off[1] / dt_i + va[1])
         else:
             vel = (0.0, 0.0)

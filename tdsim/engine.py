@@ -32,6 +32,7 @@ from __future__ import annotations
 
 import math
 import time as _time
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field, replace
 from typing import Any, Literal, cast
 
@@ -53,6 +54,8 @@ LENGTH_TOL = 1e-9
 """Length tolerance: the target senses the defender early only if it comes within rho_A - LENGTH_TOL."""
 
 RADIAL, RUN, CHASE, DONE = 0, 1, 2, 3
+_PRUNE_MARGIN = 1e-6
+"""Slack of the contact prune's box test: far above the rounding of any leg position."""
 
 
 @dataclass(frozen=True, slots=True)
@@ -186,11 +189,12 @@ class _Intruder:
 
 
 class _Defender:
-    __slots__ = ("flown", "leg_modes", "legs", "mode", "plan", "plan_t", "proc", "segs", "target", "version")
+    __slots__ = ("box", "flown", "leg_modes", "legs", "mode", "plan", "plan_t", "proc", "segs", "target", "version")
 
     def __init__(self) -> None:
         self.legs: list[Leg] = [Leg(0.0, 0.0, 0.0, 0.0, 0.0, 0.0)]
         self.segs = _segments(self.legs)
+        self.box = _bounding_box(self.legs)
         self.leg_modes: list[tuple[str, int]] = [("hold", -1)]
         self.mode = "idle"
         self.target = -1
@@ -208,11 +212,29 @@ class _Defender:
         return (last.x1, last.y1)
 
 
-class Game:
-    """One trial of the game as a SimPy model. Use `run_trial`."""
+class Diverged(Exception):
+    """Lockstep members chose differently at an epoch: ``parts`` partitions their indices by choice."""
 
-    def __init__(self, spec: TrialSpec, rng: np.random.Generator):
+    def __init__(self, parts: list[list[int]], time: float):
+        super().__init__(parts, time)  # SimPy re-raises a process's exception as type(e)(*e.args)
+        self.parts = parts
+        self.time = time
+
+    def __str__(self) -> str:
+        return f"lockstep members diverged at t={self.time!r} into {self.parts}"
+
+
+class Game:
+    """One trial of the game as a SimPy model. Use `run_trial` (or `run_lockstep`).
+
+    ``members``: strategies played in lockstep on this one game (default: the spec's). All
+    must choose alike at every epoch, or the run stops with `Diverged`.
+    """
+
+    def __init__(self, spec: TrialSpec, rng: np.random.Generator, members: Sequence[Strategy] | None = None):
         self.spec = spec
+        self.members: list[Strategy] = [spec.strategy] if members is None else list(members)
+        self.member_solves = [0] * len(self.members)
         self.p = spec.params
         self.opt = spec.options
         self.env = simpy.Environment()
@@ -224,7 +246,7 @@ class Game:
         self.plan_deviations = 0
         self.n_events = 0
         self.n_epochs = 0
-        self.n_solves = 0
+        self.n_solves = 0  # solves outside the strategies (the first-intruder rule)
         self.events: dict[str, list[Any]] = {k: [] for k in ("t", "kind", "intruder", "x", "y")}
         r_stop = self.p.guaranteed_radius if self.opt.idle_stop == "guaranteed" else 0.0
         self.r_stop = max(0.0, r_stop)
@@ -343,6 +365,16 @@ class Game:
         return (t_c, "contact") if t_c < t_b else (t_b, "breach")
 
     def _entry(self, it: _Intruder, now: float, radius: float, t_max: float) -> float:
+        # exact prune: if the boxes around both paths over [now, t_max] are farther apart
+        # than the radius (with a margin far above rounding), no leg can bring a contact
+        ax, ay = it.pos(now)
+        bx, by = it.pos(t_max)
+        xlo, xhi, ylo, yhi = self.d.box
+        gx = max(0.0, min(ax, bx) - xhi, xlo - max(ax, bx))
+        gy = max(0.0, min(ay, by) - yhi, ylo - max(ay, by))
+        reach = radius + _PRUNE_MARGIN
+        if gx * gx + gy * gy > reach * reach:
+            return math.inf
         ivx, ivy = it.vx, it.vy
         ix0, iy0, it0 = it.x0, it.y0, it.t0
         for t0, t1, x0, y0, vx, vy in self.d.segs:
@@ -476,6 +508,7 @@ class Game:
             self._close_flown(self.env.now)
         d.legs = legs
         d.segs = _segments(legs)
+        d.box = _bounding_box(legs)
         d.leg_modes = modes
         d.mode = mode
         d.target = target
@@ -484,7 +517,6 @@ class Game:
                 self._reschedule(other)
 
     def _solve(self, it: _Intruder, xd: Point) -> Engagement | None:
-        self.n_solves += 1
         xa = it.pos(self.env.now)
         if self.opt.planner == "safe":
             return eng.earliest_engagement(it.p, xd, xa, config=self.opt.planner_config)
@@ -513,8 +545,7 @@ class Game:
                 x, y = it.pos(now)
                 dist = math.hypot(x - xd[0], y - xd[1])
                 views.append(Candidate(it.id, (x, y), math.hypot(x, y), dist, dist <= it.p.sensing_radius))
-            ctx = DecisionContext(now, xd, views, lambda i: self._solve(by_id[i], xd))
-            cid = self.spec.strategy.choose(ctx)
+            cid, ctx = self._choose(now, xd, views, by_id)
             if cid is not None:
                 plan = ctx.engagement(cid)
                 if plan is None:
@@ -540,6 +571,38 @@ class Game:
         self._set_legs(legs, modes, "engage", it.id)
         self._log("plan", it.id, plan.point)
 
+    def _choose(
+        self, now: float, xd: Point, views: list[Candidate], by_id: dict[int, _Intruder]
+    ) -> tuple[int | None, DecisionContext]:
+        """Every member's choice over one shared solve cache; each member counts its own solves."""
+        if len(self.members) == 1:
+            ctx = DecisionContext(now, xd, views, lambda i: self._solve(by_id[i], xd))
+            cid = self.members[0].choose(ctx)
+            if cid is not None:
+                ctx.engagement(cid)  # the plan (cached, unless the strategy chose without asking)
+            self.member_solves[0] += ctx.solves
+            return cid, ctx
+        shared: dict[int, Engagement | None] = {}
+
+        def solve(i: int) -> Engagement | None:
+            if i not in shared:
+                shared[i] = self._solve(by_id[i], xd)
+            return shared[i]
+
+        ctxs = [DecisionContext(now, xd, views, solve) for _ in self.members]
+        choices = [strat.choose(ctx) for strat, ctx in zip(self.members, ctxs, strict=True)]
+        if any(c != choices[0] for c in choices):
+            parts: dict[int | None, list[int]] = {}
+            for k, c in enumerate(choices):
+                parts.setdefault(c, []).append(k)
+            raise Diverged(list(parts.values()), now)
+        cid = choices[0]
+        for k, ctx in enumerate(ctxs):
+            if cid is not None:
+                ctx.engagement(cid)
+            self.member_solves[k] += ctx.solves
+        return cid, ctxs[0]
+
     def _go_idle(self, xd: Point) -> None:
         now = self.env.now
         r = math.hypot(*xd)
@@ -563,14 +626,19 @@ class Game:
 
     # -- results -----------------------------------------------------------------------------
     def run(self) -> TrialResult:
+        wall = self.play()
+        return self._results(wall, self.spec.labels, self.n_solves + self.member_solves[0])
+
+    def play(self) -> float:
+        """Play to the horizon (raises `Diverged`); returns the wall time spent."""
         t_start = _time.perf_counter()
         self.env.run(until=self.spec.horizon)
-        wall = _time.perf_counter() - t_start
-        return self._results(wall)
+        if self.opt.record_path:
+            self._close_flown(self.spec.horizon)
+        return _time.perf_counter() - t_start
 
-    def _results(self, wall: float) -> TrialResult:
+    def _results(self, wall: float, labels: dict[str, Any], solves: int) -> TrialResult:
         h = self.spec.horizon
-        labels = self.spec.labels
         counts = dict.fromkeys(OUTCOMES, 0)
         intr: dict[str, list[Any]] = {
             k: []
@@ -608,14 +676,13 @@ class Game:
             "plan_deviations": self.plan_deviations,
             "events": self.n_events,
             "epochs": self.n_epochs,
-            "solves": self.n_solves,
+            "solves": solves,
             "wall_seconds": wall,
         }
         tables: dict[str, dict[str, list[Any]]] = {}
         tables["trials"] = _with_labels(labels, {k: [v] for k, v in trial.items()}, 1)
         tables["intruders"] = _with_labels(labels, intr, n)
         if self.opt.record_path:
-            self._close_flown(h)
             path: dict[str, list[Any]] = {
                 k: []
                 for k in (
@@ -676,6 +743,13 @@ def _segments(legs: list[Leg]) -> list[tuple[float, float, float, float, float, 
     return out
 
 
+def _bounding_box(legs: list[Leg]) -> tuple[float, float, float, float]:
+    """(xmin, xmax, ymin, ymax) of every leg's end points: the defender's whole path, holds included."""
+    xs = [v for leg in legs for v in (leg.x0, leg.x1)]
+    ys = [v for leg in legs for v in (leg.y0, leg.y1)]
+    return min(xs), max(xs), min(ys), max(ys)
+
+
 def outcome_counts(counts: dict[str, int], n: int) -> dict[str, Any]:
     """The trials-table counts of one trial: arrivals, each outcome, capture fraction."""
     return {
@@ -697,6 +771,65 @@ def _with_labels(labels: dict[str, Any], cols: dict[str, list[Any]], n: int) -> 
 def run_trial(spec: TrialSpec, rng: np.random.Generator) -> TrialResult:
     """Play one trial to its horizon; the arrival schedule is drawn from ``rng`` up front."""
     return Game(spec, rng).run()
+
+
+def lockstep_compatible(a: TrialSpec, b: TrialSpec) -> bool:
+    """Can the two trials share one game until their strategies choose differently?
+
+    Yes when everything but the strategy and the labels is equal and both strategies
+    declare ``pure = True`` (the choice is a function of the decision context alone).
+    """
+    return (
+        bool(getattr(a.strategy, "pure", False) and getattr(b.strategy, "pure", False))
+        and a.params == b.params
+        and a.arrivals == b.arrivals
+        and a.horizon == b.horizon
+        and a.options == b.options
+    )
+
+
+def run_lockstep(specs: Sequence[TrialSpec], rng: Callable[[], np.random.Generator]) -> list[TrialResult]:
+    """Play trials that differ only in their strategies on one shared game (same arrivals).
+
+    The members share every event and every engagement solve for as long as they choose the
+    same intruder at every epoch; where they first choose differently, each group of members
+    that agrees is played again from the start (recursively, in lockstep), so every result is
+    exactly what `run_trial` gives the member alone (``wall_seconds`` aside: each member is
+    charged its share of the wall time of every game it took part in). ``rng()`` must return
+    a fresh generator with the trial's stream on every call. Incompatible specs
+    (`lockstep_compatible`) are simply played alone.
+    """
+    n = len(specs)
+    for i in range(1, n):
+        if not lockstep_compatible(specs[0], specs[i]):
+            return [run_trial(s, rng()) for s in specs]
+    out: list[TrialResult | None] = [None] * n
+    charged = [0.0] * n
+    groups = [list(range(n))]
+    while groups:
+        group = groups.pop()
+        if len(group) == 1:
+            res = run_trial(specs[group[0]], rng())
+            res.summary["wall_seconds"] += charged[group[0]]
+            res.tables["trials"]["wall_seconds"] = [res.summary["wall_seconds"]]
+            out[group[0]] = res
+            continue
+        game = Game(specs[group[0]], rng(), [specs[i].strategy for i in group])
+        t0 = _time.perf_counter()
+        try:
+            game.play()
+        except Diverged as d:
+            share = (_time.perf_counter() - t0) / len(group)
+            for i in group:
+                charged[i] += share
+            groups.extend([group[k] for k in part] for part in reversed(d.parts))
+            continue
+        wall = _time.perf_counter() - t0
+        for k, i in enumerate(group):
+            out[i] = game._results(
+                charged[i] + wall / len(group), specs[i].labels, game.n_solves + game.member_solves[k]
+            )
+    return [r for r in out if r is not None]
 
 
 def default_labels(strategy: Strategy, **extra: Any) -> dict[str, Any]:

@@ -1,6 +1,10 @@
 """Running a scenario: chunks of trials on an executor, atomic Parquet files, resume.
 
-Work is cut into tasks of ``chunk`` consecutive trials of one cell. A task
+Work is cut into tasks of ``chunk`` consecutive trials of one cell. Tasks over the
+same trials whose cells differ only in a pure strategy (the weights of one period,
+say) run together as a batch, in lockstep (`tdsim.engine.run_lockstep`): their
+games share every event and solve until their choices differ, and every record
+is what the task alone would give. A task
 writes one file per recorded table, named from (cell key, trial range) only,
 under a hidden name renamed into place; the ``trials`` file is written last, so
 its presence marks the task complete. Rerunning skips complete tasks and
@@ -11,6 +15,7 @@ gives the same files whatever the executor.
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import json
 import math
@@ -29,7 +34,7 @@ import pandas as pd
 
 from tdsim import __version__
 from tdsim.analysis import cell_summary
-from tdsim.engine import TrialSpec, run_trial
+from tdsim.engine import TrialResult, TrialSpec, run_lockstep, run_trial
 from tdsim.records import merge_columns, run_metadata, to_arrow, write_atomic
 from tdsim.scenario import Cell, Plan
 from tdsim.strategies import make_strategy, strategy_weight
@@ -51,6 +56,44 @@ class Task:
     @property
     def stem(self) -> str:
         return f"{self.cell.key}-t{self.start:07d}-{self.stop:07d}"
+
+
+@dataclass(frozen=True)
+class Batch:
+    """Tasks over the same trials that are run together (in lockstep when there are several)."""
+
+    tasks: tuple[Task, ...]
+
+    @property
+    def n_trials(self) -> int:
+        return sum(t.stop - t.start for t in self.tasks)
+
+
+def _cohort(cell: Cell) -> tuple[Any, ...] | None:
+    """What a cell shares with the cells it can run in lockstep with (None: runs alone)."""
+    if not getattr(make_strategy(cell.strategy, cell.weight), "pure", False):
+        return None
+    return (cell.params, cell.arrivals, cell.period, cell.options, repr(sorted(cell.labels.items())))
+
+
+def batches(todo: list[Task], lockstep: bool = True) -> list[Batch]:
+    """Group tasks into batches: with ``lockstep``, tasks of one trial range whose cells differ
+    only in a pure strategy form one batch; every other task is a batch of its own."""
+    if not lockstep:
+        return [Batch((t,)) for t in todo]
+    groups: dict[tuple[Any, ...], list[Task]] = {}
+    out: list[Batch | list[Task]] = []
+    for t in todo:
+        co = _cohort(t.cell)
+        if co is None:
+            out.append(Batch((t,)))
+            continue
+        key = (t.start, t.stop, *co)
+        if key not in groups:
+            groups[key] = []
+            out.append(groups[key])  # keep the order of first appearance
+        groups[key].append(t)
+    return [b if isinstance(b, Batch) else Batch(tuple(b)) for b in out]
 
 
 def chunk_size(plan: Plan, cell: Cell) -> int:
@@ -76,40 +119,62 @@ def trial_rng(seed: int, trial: int) -> np.random.Generator:
     return np.random.default_rng(np.random.SeedSequence(seed, spawn_key=(trial,)))
 
 
+def run_batch(
+    batch: Batch, plan_name: str, seed: int, horizon: float, tables: tuple[str, ...], out: str, metadata: dict[str, str]
+) -> list[dict[str, list[Any]]]:
+    """Run a batch's trials and write each task's files; returns each task's ``trials`` columns."""
+    members = batch.tasks
+    start, stop = members[0].start, members[0].stop
+    if any((t.start, t.stop) != (start, stop) for t in members):
+        raise ValueError("a batch's tasks must cover the same trials")
+    strategies = [make_strategy(t.cell.strategy, t.cell.weight) for t in members]
+    parts: list[dict[str, list[dict[str, list[Any]]]]] = [{t: [] for t in tables} for _ in members]
+    for trial in range(start, stop):
+        specs = []
+        for task, strategy in zip(members, strategies, strict=True):
+            cell = task.cell
+            labels = {
+                "scenario": plan_name,
+                "cell": cell.key,
+                "strategy": strategy.name,
+                "weight": strategy_weight(strategy),
+                "period": cell.period,
+                "trial": trial,
+            }
+            specs.append(TrialSpec(cell.params, cell.arrivals, strategy, horizon, cell.options, labels))
+        results: list[TrialResult]
+        if len(specs) == 1:
+            results = [run_trial(specs[0], trial_rng(seed, trial))]
+        else:
+            results = run_lockstep(specs, functools.partial(trial_rng, seed, trial))
+        for k, (task, res) in enumerate(zip(members, results, strict=True)):
+            cell = task.cell
+            extra: dict[str, list[Any]] = {
+                "seed": [seed],
+                "planner": [cell.options.planner],
+                "replan": [cell.options.replan],
+                "arrivals": [cell.arrivals_label],
+                **{name: [v] for name, v in cell.params.as_dict().items()},
+            }
+            res.tables["trials"].update(extra)
+            for t in tables:
+                parts[k][t].append(res.tables[t])
+    root = Path(out)
+    done = []
+    for task, part in zip(members, parts, strict=True):
+        merged = {t: merge_columns(part[t]) for t in tables}
+        # every other table first, trials last: its file marks the task complete
+        for t in [*(x for x in tables if x != "trials"), "trials"]:
+            write_atomic(to_arrow(t, merged[t], metadata), root / t / f"{task.stem}.parquet")
+        done.append(merged["trials"])
+    return done
+
+
 def run_chunk(
     task: Task, plan_name: str, seed: int, horizon: float, tables: tuple[str, ...], out: str, metadata: dict[str, str]
 ) -> dict[str, list[Any]]:
-    """Run one task's trials and write its files; returns its ``trials`` columns."""
-    cell = task.cell
-    strategy = make_strategy(cell.strategy, cell.weight)
-    parts: dict[str, list[dict[str, list[Any]]]] = {t: [] for t in tables}
-    for trial in range(task.start, task.stop):
-        labels = {
-            "scenario": plan_name,
-            "cell": cell.key,
-            "strategy": strategy.name,
-            "weight": strategy_weight(strategy),
-            "period": cell.period,
-            "trial": trial,
-        }
-        spec = TrialSpec(cell.params, cell.arrivals, strategy, horizon, cell.options, labels)
-        res = run_trial(spec, trial_rng(seed, trial))
-        extra: dict[str, list[Any]] = {
-            "seed": [seed],
-            "planner": [cell.options.planner],
-            "replan": [cell.options.replan],
-            "arrivals": [cell.arrivals_label],
-            **{k: [v] for k, v in cell.params.as_dict().items()},
-        }
-        res.tables["trials"].update(extra)
-        for t in tables:
-            parts[t].append(res.tables[t])
-    root = Path(out)
-    merged = {t: merge_columns(parts[t]) for t in tables}
-    # every other table first, trials last: its file marks the task complete
-    for t in [*(x for x in tables if x != "trials"), "trials"]:
-        write_atomic(to_arrow(t, merged[t], metadata), root / t / f"{task.stem}.parquet")
-    return merged["trials"]
+    """Run one task's trials alone and write its files; returns its ``trials`` columns."""
+    return run_batch(Batch((task,)), plan_name, seed, horizon, tables, out, metadata)[0]
 
 
 def _manifest(plan: Plan) -> dict[str, Any]:
@@ -203,13 +268,19 @@ def execute(
     scheduler: str | None = None,
     overwrite: bool = False,
     progress: bool | None = None,
+    lockstep: bool | None = None,
 ) -> dict[str, Any]:
-    """Run every pending task of the plan into ``out``; returns run statistics."""
+    """Run every pending task of the plan into ``out``; returns run statistics.
+
+    ``lockstep`` (default: the scenario's ``run.lockstep``) batches tasks that differ only in
+    a pure strategy (`batches`); results are the same either way, only the time differs.
+    """
     from tqdm import tqdm
 
     prepare_output(plan, out, overwrite)
     todo, done = pending(plan, out)
     sc = plan.scenario
+    work = batches(todo, sc.run.lockstep if lockstep is None else lockstep)
     metadata = run_metadata(plan.text, __version__)
     tables = tuple(sc.record)
     total = plan.n_trials
@@ -229,22 +300,28 @@ def execute(
         ex, close = make_executor(executor, workers, scheduler) if todo else (None, lambda: None)
         try:
             if ex is None:
-                for t in todo:
-                    run_chunk(t, *args)
-                    bar.update(t.stop - t.start)
-                    ran += t.stop - t.start
+                for b in work:
+                    run_batch(b, *args)
+                    bar.update(b.n_trials)
+                    ran += b.n_trials
             else:
-                futs: dict[Future[Any], Task] = {ex.submit(run_chunk, t, *args): t for t in todo}
+                futs: dict[Future[Any], Batch] = {ex.submit(run_batch, b, *args): b for b in work}
                 for f in as_completed(futs):
                     f.result()
-                    t = futs[f]
-                    bar.update(t.stop - t.start)
-                    ran += t.stop - t.start
+                    b = futs[f]
+                    bar.update(b.n_trials)
+                    ran += b.n_trials
         finally:
             close()
     finally:
         bar.close()
-    return {"trials_run": ran, "trials_skipped": done, "wall_seconds": time.perf_counter() - t0, "tasks": len(todo)}
+    return {
+        "trials_run": ran,
+        "trials_skipped": done,
+        "wall_seconds": time.perf_counter() - t0,
+        "tasks": len(todo),
+        "batches": len(work),
+    }
 
 
 def summarize(trials: pd.DataFrame) -> pd.DataFrame:

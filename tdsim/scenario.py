@@ -155,6 +155,8 @@ class RunSection(_Model):
     seed: Annotated[int, Field(ge=0)] = 2023
     chunk: Annotated[int, Field(ge=1)] | None = None
     """trials per task and per output file (default: adaptive)"""
+    lockstep: bool = True
+    """run cells that differ only in a pure strategy together on shared games (same results, less time)"""
 
 
 class Scenario(_Model):

@@ -16,6 +16,10 @@ w = 1 for Nearest Agent, while line 6 of Algorithm 2,
 target (Earliest Breach). tdsim follows the figures: the score is
 ``(1 - w) |x_A| + w |x_A - x_D|``, so a weight means what it means in the
 paper's plots.
+
+A strategy whose choice is a function of the decision context alone (no state, no
+randomness) may declare ``pure = True``: then trials that differ only in such strategies
+can share one game until their choices differ (`tdsim.engine.run_lockstep`).
 """
 
 from __future__ import annotations
@@ -25,7 +29,7 @@ import inspect
 import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
-from typing import Any, Protocol, runtime_checkable
+from typing import Any, ClassVar, Protocol, runtime_checkable
 
 from tdsim.engagement import Engagement
 from tdsim.geometry import Point
@@ -111,6 +115,7 @@ class WeightedDistance:
 
     weight: float = 0.5
     name: str = "weighted_distance"
+    pure: ClassVar[bool] = True
 
     def __post_init__(self) -> None:
         if not (isinstance(self.weight, (int, float)) and 0.0 <= self.weight <= 1.0):
@@ -148,6 +153,7 @@ class EarliestEngagement:
     """Pursue the capturable intruder whose engagement starts first (solves every candidate)."""
 
     name: str = "earliest_engagement"
+    pure: ClassVar[bool] = True
 
     def choose(self, ctx: DecisionContext) -> int | None:
         best: tuple[float, int] | None = None

@@ -13,7 +13,7 @@ import pytest
 
 from tdsim import __version__
 from tdsim.engine import TrialSpec, run_trial
-from tdsim.runner import RunError, execute, tasks, trial_rng
+from tdsim.runner import RunError, batches, execute, tasks, trial_rng
 from tdsim.scenario import Plan, parse_scenario
 from tdsim.strategies import make_strategy
 
@@ -176,6 +176,7 @@ def test_results_match_direct_trials_and_common_random_numbers(
                 "n_active",
                 "events",
                 "epochs",
+                "solves",
             ):
                 assert row[k] == res.summary[k]
     # trial i's stream is the i-th child of SeedSequence(seed): the same arrivals in every cell
@@ -244,3 +245,60 @@ def test_different_scenario_into_the_same_folder(base_run: tuple[Path, dict[str,
     stats = execute(other, out, workers=1, progress=False, overwrite=True)
     assert stats["trials_run"] == 8
     assert set(pd.read_parquet(out / "trials").seed) == {8}
+
+
+# --------------------------------------------------------------------------------------
+# lockstep batches
+# --------------------------------------------------------------------------------------
+
+LOCKSTEP = """\
+name: lockstep
+game: {target_radius: 4, sensing_radius: 1, tsr_width: 5, speed_ratio: 0.75}
+arrivals: {process: periodic, period: [1, 3]}
+defender: {strategy: weighted_distance, weight: [0, 0.5, 1]}
+run: {horizon: 120, trials: 3, seed: 5, chunk: 2}
+record: [trials, intruders, events, defender_path]
+"""
+
+
+def test_batches_group_the_weights_of_one_period_and_trial_range() -> None:
+    p = parse_scenario(LOCKSTEP)
+    b = batches(tasks(p))
+    # 2 periods x 2 trial ranges, each batch holding the three weights
+    assert len(b) == 4
+    for batch in b:
+        cells = [t.cell for t in batch.tasks]
+        assert sorted(c.weight for c in cells) == [0.0, 0.5, 1.0]  # type: ignore[type-var]
+        assert len({(c.period, t.start, t.stop) for c, t in zip(cells, batch.tasks, strict=True)}) == 1
+    assert sum(x.n_trials for x in b) == p.n_trials
+    assert [len(x.tasks) for x in batches(tasks(p), lockstep=False)] == [1] * 12
+
+
+def test_impure_strategies_get_batches_of_their_own() -> None:
+    # a user strategy that does not declare itself pure runs alone; the built-in weights still pair up
+    text = LOCKSTEP.replace(
+        "strategy: weighted_distance", "strategy: [weighted_distance, tests.strategy_plugin:Weighted]"
+    )
+    p = parse_scenario(text.replace("weight: [0, 0.5, 1]", "weight: [0, 1]"))
+    sizes = sorted(len(b.tasks) for b in batches(tasks(p)))
+    assert sizes == [1] * 8 + [2] * 4
+
+
+def test_lockstep_sweep_equals_separate_sweep(tmp_path: Path) -> None:
+    p = parse_scenario(LOCKSTEP)
+    a = execute(p, tmp_path / "a", workers=1, progress=False)
+    b = execute(p, tmp_path / "b", workers=1, progress=False, lockstep=False)
+    assert (a["batches"], b["batches"], a["trials_run"], b["trials_run"]) == (4, 12, 18, 18)
+    keys = {**KEYS, "events": ["cell", "trial", "t", "kind", "intruder"], "defender_path": ["cell", "trial", "seg"]}
+    for table in ("trials", "intruders", "events", "defender_path"):
+        da, db = (
+            pd.read_parquet(root / table).drop(columns=["wall_seconds"], errors="ignore").sort_values(keys[table])
+            for root in (tmp_path / "a", tmp_path / "b")
+        )
+        pd.testing.assert_frame_equal(da.reset_index(drop=True), db.reset_index(drop=True))
+    # a batch whose members are partly done resumes with the missing member only
+    victim = sorted((tmp_path / "a" / "trials").glob("*.parquet"))[0]
+    victim.unlink()
+    again = execute(p, tmp_path / "a", workers=1, progress=False)
+    assert (again["trials_run"], again["batches"]) == (2, 1)
+    pd.testing.assert_frame_equal(read(tmp_path / "a", "trials"), read(tmp_path / "b", "trials"))
