@@ -107,6 +107,16 @@ def fig5_intruders(folder: Path) -> tuple[int, float]:
     return int(tr["n_arrived"].sum()), float(tr["wall_seconds"].sum())
 
 
+def _same_trials(a: Path, b: Path) -> bool:
+    from tdsim.analysis import load
+
+    ta, tb = (
+        load(x, "trials").drop(columns=["wall_seconds"]).sort_values(["cell", "trial"]).reset_index(drop=True)
+        for x in (a, b)
+    )
+    return bool(ta.equals(tb))
+
+
 def verdict(ok: bool) -> str:
     return "met" if ok else "NOT met"
 
@@ -156,13 +166,18 @@ run: {horizon: 1500, trials: 2, seed: 1, chunk: 1}
     plan = parse_scenario(text)
     walls = {}
     with tempfile.TemporaryDirectory() as tmp:
-        for w in (1, 2):
+        for w, lock in ((1, False), (2, False), (2, True)):
             t0 = time.perf_counter()
-            execute(plan, Path(tmp) / f"w{w}", workers=w, progress=False)
-            walls[w] = time.perf_counter() - t0
+            execute(plan, Path(tmp) / f"w{w}{lock}", workers=w, progress=False, lockstep=lock)
+            walls[w, lock] = time.perf_counter() - t0
+        same = _same_trials(Path(tmp) / "w2False", Path(tmp) / "w2True")
     print(
-        f"3. reduced Fig. 5 sweep (75 cells x 2 trials x 1500): 1 worker {walls[1]:.1f} s, 2 workers {walls[2]:.1f} s, "
-        f"speed-up {walls[1] / walls[2]:.2f}x"
+        f"3. reduced Fig. 5 sweep (75 cells x 2 trials x 1500), each cell alone: 1 worker {walls[1, False]:.1f} s, "
+        f"2 workers {walls[2, False]:.1f} s, speed-up {walls[1, False] / walls[2, False]:.2f}x"
+    )
+    print(
+        f"   the five weights in lockstep, 2 workers: {walls[2, True]:.1f} s, {walls[2, False] / walls[2, True]:.2f}x "
+        f"faster than each cell alone; trials tables identical (wall time aside): {same}"
     )
     wt = Path("results/paper/wall_times.txt")
     if wt.exists():

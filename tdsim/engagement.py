@@ -544,23 +544,14 @@ class _Branch:
         self.r_a = r_a
         self.q0 = q0
         self.cfg = cfg
-        self.a = params.sensing_radius
-        self.nu = params.speed_ratio
-        lo, hi = params.surface_radial_range
+        lo, hi, self.a, self.nu, self.lip, self.kk, self.ba, self.k2, self.c_tau, self.c_leg, self.c_lin, self.c_inf = (
+            _branch_constants(params)
+        )
         self.exists = r_a >= lo
         self.phi_lo = 0.0 if r_a >= hi else (geo.surface_phi(params, r_a) if self.exists else math.pi)
         self.rho0 = math.hypot(*q0)
         self.psi0 = math.atan2(q0[1], q0[0])
         self.omega = math.acos(min(1.0, self.a / self.rho0))
-        self.lip = _lipschitz(params)
-        k = 1.0 - self.nu * self.nu
-        self.kk = k
-        self.ba = params.beta * self.a
-        self.k2 = (params.target_radius + params.gamma * self.a) ** 2
-        self.c_tau = _tau_curvature(params)
-        self.c_leg = self.a * self.a / k**1.5
-        self.c_lin = self.a / (1.0 - self.nu)
-        self.c_inf = self.c_tau + self.a * (self.nu * self.nu / math.sqrt(k) + self.nu) / k
 
     def curv_leg(self, dmin: float) -> float:
         """|F''| bound for tau minus a leg time to the moving point a u(+-phi), |d| >= dmin."""
@@ -713,6 +704,34 @@ KINDS_SAFE = ("straight", "detour-ccw", "detour-cw")
 KINDS_INF = ("straight", "inf-ccw", "inf-cw")
 
 
+@lru_cache(maxsize=256)
+def _radial_range(params: GameParams) -> tuple[float, float]:
+    return params.surface_radial_range
+
+
+@lru_cache(maxsize=256)
+def _branch_constants(params: GameParams) -> tuple[float, ...]:
+    """What every `_Branch` of one game needs, computed once per game (parameters are frozen)."""
+    lo, hi = params.surface_radial_range
+    a, nu = params.sensing_radius, params.speed_ratio
+    k = 1.0 - nu * nu
+    c_tau = _tau_curvature(params)
+    return (
+        lo,
+        hi,
+        a,
+        nu,
+        _lipschitz(params),
+        k,
+        params.beta * a,
+        (params.target_radius + params.gamma * a) ** 2,
+        c_tau,
+        a * a / k**1.5,
+        a / (1.0 - nu),
+        c_tau + a * (nu * nu / math.sqrt(k) + nu) / k,
+    )
+
+
 def reach_possible(params: GameParams, fr: _Frame) -> bool:
     """Cheap necessary condition for any surface engagement (straight reach or safe).
 
@@ -721,7 +740,7 @@ def reach_possible(params: GameParams, fr: _Frame) -> bool:
     for some r' in [r_low, min(r_A, r_high)]. g is increasing in r' (its derivative is
     cos(angle) + 1/nu > 0), so the test is g(r_low) <= 0.
     """
-    lo, _ = params.surface_radial_range
+    lo, _ = _radial_range(params)
     if fr.r_a < lo:
         return False
     # q0 is x_D - x_A in intruder-aligned axes; x_D - r_lo u = q0 + (r_A - r_lo, 0)
@@ -752,7 +771,7 @@ def _eq8_breaks(params: GameParams, fr: _Frame) -> list[float] | None:
     comp = np.array(
         [[-co[1] / lead, -co[2] / lead, -co[3] / lead, -co[4] / lead], [1.0, 0, 0, 0], [0, 1.0, 0, 0], [0, 0, 1.0, 0]]
     )
-    lo, hi = params.surface_radial_range
+    lo, hi = _radial_range(params)
     a, be = params.sensing_radius, params.beta
     w = be * be * a * a - (params.target_radius + params.gamma * a) ** 2
     tba = 2.0 * be * a

@@ -367,16 +367,22 @@ class Game:
     def _entry(self, it: _Intruder, now: float, radius: float, t_max: float) -> float:
         # exact prune: if the boxes around both paths over [now, t_max] are farther apart
         # than the radius (with a margin far above rounding), no leg can bring a contact
-        ax, ay = it.pos(now)
-        bx, by = it.pos(t_max)
+        ivx, ivy = it.vx, it.vy
+        ix0, iy0, it0 = it.x0, it.y0, it.t0
+        ts = it.t_stop
+        da, db = (now if now < ts else ts) - it0, (t_max if t_max < ts else ts) - it0
+        ax, bx = ix0 + ivx * da, ix0 + ivx * db
+        ay, by = iy0 + ivy * da, iy0 + ivy * db
+        if ax > bx:
+            ax, bx = bx, ax
+        if ay > by:
+            ay, by = by, ay
         xlo, xhi, ylo, yhi = self.d.box
-        gx = max(0.0, min(ax, bx) - xhi, xlo - max(ax, bx))
-        gy = max(0.0, min(ay, by) - yhi, ylo - max(ay, by))
+        gx = ax - xhi if ax > xhi else (xlo - bx if xlo > bx else 0.0)
+        gy = ay - yhi if ay > yhi else (ylo - by if ylo > by else 0.0)
         reach = radius + _PRUNE_MARGIN
         if gx * gx + gy * gy > reach * reach:
             return math.inf
-        ivx, ivy = it.vx, it.vy
-        ix0, iy0, it0 = it.x0, it.y0, it.t0
         for t0, t1, x0, y0, vx, vy in self.d.segs:
             if t1 <= now:
                 continue

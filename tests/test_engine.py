@@ -9,6 +9,7 @@ rebuilt from the intruders table alone: (r_T + rho_T) u(theta) at t_arrival, spe
 
 from __future__ import annotations
 
+import itertools
 import math
 from functools import cache
 from typing import Any
@@ -16,9 +17,13 @@ from typing import Any
 import numpy as np
 import pandas as pd
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from tdsim import engagement as eng
+from tdsim import engine as engine_mod
 from tdsim.arrivals import Arrival, BatchArrivals, PeriodicArrivals, PoissonArrivals
+from tdsim.engagement import Leg
 from tdsim.engine import OUTCOMES, EngineOptions, TrialResult, TrialSpec, run_trial
 from tdsim.params import PAPER_PARAMS
 from tdsim.strategies import make_strategy
@@ -699,3 +704,38 @@ def test_grazing_contact_regression_does_not_loop() -> None:
     s = res.summary
     assert s["n_captured"] + s["n_breached"] + s["n_escaped"] + s["n_active"] == s["n_arrived"] == 2450
     assert s["plan_deviations"] == 0
+
+
+# --------------------------------------------------------------------------------------
+# contact scheduling: the box prune never hides a contact
+# --------------------------------------------------------------------------------------
+
+
+@settings(max_examples=300, deadline=None)
+@given(
+    theta=st.floats(0.0, 2 * math.pi),
+    t_now=st.floats(0.0, 5.0),
+    # leg corners around the intruder's radial line: (radius along it, offset across it)
+    pts=st.lists(st.tuples(st.floats(2.0, 9.5), st.floats(-2.5, 2.5)), min_size=2, max_size=5),
+    speeds=st.lists(st.floats(0.05, 1.0), min_size=4, max_size=4),
+)
+def test_contact_prune_agrees_with_the_full_leg_scan(
+    theta: float, t_now: float, pts: list[tuple[float, float]], speeds: list[float]
+) -> None:
+    """_entry with the box prune gives exactly the first contact of the unpruned scan."""
+    game = engine_mod.Game(
+        TrialSpec(P, PeriodicArrivals(2.0), make_strategy("earliest_breach"), 100.0), np.random.default_rng(0)
+    )
+    it = engine_mod._Intruder(0, Arrival(0.0, theta), P)
+    c, s = math.cos(theta), math.sin(theta)
+    pts = [(r * c - o * s, r * s + o * c) for r, o in pts]
+    legs, t = [], 0.0
+    for k, (p0, p1) in enumerate(itertools.pairwise(pts)):
+        dur = math.hypot(p1[0] - p0[0], p1[1] - p0[1]) / speeds[k % 4]
+        legs.append(Leg(t, t + dur, p0[0], p0[1], p1[0], p1[1]))
+        t += dur
+    game.d.segs = engine_mod._segments(legs)
+    game.d.box = engine_mod._bounding_box(legs)
+    pruned = game._entry(it, t_now, P.sensing_radius, it.t_breach)
+    game.d.box = (-math.inf, math.inf, -math.inf, math.inf)  # the prune never fires
+    assert pruned == game._entry(it, t_now, P.sensing_radius, it.t_breach)
