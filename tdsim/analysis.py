@@ -230,8 +230,9 @@ def cell_summary(trials: pd.DataFrame | str | Path) -> pd.DataFrame:
 
     Columns: the cell columns, trials, capture_fraction (mean over trials), ci95 (normal
     95% half-width, NaN below two trials), arrived, captured, breached, escaped,
-    deviations (summed), events_per_s and us_per_intruder (engine speed over the cell's
-    trials). Sorted by strategy, weight, planner, replan, period.
+    deviations (summed), events_per_s and us_per_intruder (over the cell's trials'
+    ``wall_seconds``: the engine's speed, or, for cells run in lockstep, what the cell cost
+    as its share of the shared games). Sorted by strategy, weight, planner, replan, period.
     """
     tr = _with_replan(trials) if isinstance(trials, pd.DataFrame) else _trials(trials)
     g = tr.groupby(list(CELL_COLUMNS), dropna=False, sort=False)
