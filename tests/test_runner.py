@@ -12,7 +12,7 @@ import pyarrow.parquet as pq
 import pytest
 
 from tdsim import __version__
-from tdsim.engine import TrialSpec, run_trial
+from tdsim.engine import Diverged, Game, TrialSpec, run_trial
 from tdsim.runner import RunError, batches, execute, tasks, trial_rng
 from tdsim.scenario import Plan, parse_scenario
 from tdsim.strategies import make_strategy
@@ -286,6 +286,19 @@ def test_impure_strategies_get_batches_of_their_own() -> None:
 
 def test_lockstep_sweep_equals_separate_sweep(tmp_path: Path) -> None:
     p = parse_scenario(LOCKSTEP)
+    # the sweep holds both kinds of batch: trial 0 at T = 1 splits, T = 3 agrees throughout
+    for period, splits in ((1.0, True), (3.0, False)):
+        specs = [
+            TrialSpec(c.params, c.arrivals, make_strategy(c.strategy, c.weight), 120.0, c.options)
+            for c in p.cells
+            if c.period == period
+        ]
+        game = Game(specs[0], trial_rng(5, 0), [s.strategy for s in specs])
+        if splits:
+            with pytest.raises(Diverged):
+                game.play()
+        else:
+            game.play()
     a = execute(p, tmp_path / "a", workers=1, progress=False)
     b = execute(p, tmp_path / "b", workers=1, progress=False, lockstep=False)
     assert (a["batches"], b["batches"], a["trials_run"], b["trials_run"]) == (4, 12, 18, 18)
