@@ -5,9 +5,10 @@ Prints each figure as a ratio measured in this run, with its target:
    the same number of processes and timeouts and no geometry (target: within 4x);
 2. the engine against the time-stepped reference at dt = 0.01 on the same trials, with the
    outcomes compared (target: at least 100x faster);
-3. the Fig. 5 sweep (T = 1..15, five weights): scaling from 1 to 2 workers on a reduced sweep,
-   and the full sweep's wall time and intruders per second read from results/paper if
-   `make paper` has run there (target: under 10 minutes);
+3. the Fig. 5 sweep (T = 1..15, five weights): scaling from 1 to 2 workers on a reduced sweep
+   with every cell alone, the same sweep in lockstep (its trials tables compared), and the full
+   sweep's wall time and intruders per second read from results/paper if `make paper` has run
+   there (target: under 10 minutes);
 4. the peak resident memory of a sweep recording trials only, at 4 and 16 trials (flat).
 """
 
