@@ -575,6 +575,11 @@ class _Branch:
     def tau(self, phi: np.ndarray) -> np.ndarray:
         return (self.r_a - geo.surface_radius(self.p, phi)) / self.nu
 
+    def tau_scalar(self, phi: float) -> float:
+        """tau at one offset (Python floats; for bounds, not for the answer)."""
+        rp = self.ba * math.cos(phi) + math.sqrt(self.k2 - (self.ba * math.sin(phi)) ** 2)
+        return (self.r_a - rp) / self.nu
+
     def pieces(self, kind: str, lo: float, hi: float) -> tuple[list[float], list[float], PieceFn]:
         """Pieces of [lo, hi] on which reach kind ``kind`` applies (sorted), and tau - T on them."""
         empty: tuple[list[float], list[float], PieceFn] = ([], [], _NEVER)
@@ -631,6 +636,12 @@ class _Branch:
                     out.append((u0 - off, u1 - off, kk, direct))
                 else:
                     out.append((-(u1 - off), -(u0 - off), kk, direct))
+        if out and not any(e[3] for e in out):
+            # every path first flies to a vertex at least min_k away, and tau(phi) <= tau(hi) (tau
+            # grows with phi): when even that cannot be met, no piece can be (the far side, mostly)
+            min_const = base + (prefix[b0 + max(min(e[2] for e in out) - j, 0)] - p_b0)
+            if min_const > self.tau_scalar(hi) + _HOPELESS_MARGIN:
+                return empty
         out.sort(key=lambda e: e[0])  # stable: equal starts keep their order
         ks = [e[2] for e in out]
         dl = [e[3] for e in out]
@@ -699,6 +710,10 @@ class _Branch:
             pts = [(x, -y) for x, y in pts]
         return pts
 
+
+_HOPELESS_MARGIN = 1e-9
+"""A detour side is skipped only if its fastest vertex time beats tau by this much: far above
+rounding, so the search it saves could not have found a point either."""
 
 KINDS_SAFE = ("straight", "detour-ccw", "detour-cw")
 KINDS_INF = ("straight", "inf-ccw", "inf-cw")
