@@ -565,6 +565,44 @@ def test_executed_plan_matches_brute_force(cfg: tuple[GameParams, Point, Point])
         assert t_way <= e.tau + 1e-9
 
 
+@given(configurations())
+@settings(max_examples=200, deadline=None)
+def test_hopeless_detour_sides_are_skipped_without_changing_the_answer(cfg: tuple[GameParams, Point, Point]) -> None:
+    """The skip of a detour side whose vertex times already exceed tau is exact: the plan is
+    the same, to the last bit, as the one the full search of that side gives."""
+    p, xd, xa = cfg
+    with_skip = eng.earliest_engagement(p, xd, xa)
+    margin = eng._HOPELESS_MARGIN
+    try:
+        eng._HOPELESS_MARGIN = math.inf  # never skip
+        without = eng.earliest_engagement(p, xd, xa)
+    finally:
+        eng._HOPELESS_MARGIN = margin
+    event("none" if with_skip is None else with_skip.method)
+    assert repr(with_skip) == repr(without)
+
+
+def test_hopeless_detour_sides_occur_in_the_game(monkeypatch: pytest.MonkeyPatch) -> None:
+    """The skip is not vacuous: from the capture circle it fires in a good share of the detour searches."""
+    fired = searched = 0
+    pieces = eng._Branch.pieces
+
+    def counting(self: eng._Branch, kind: str, lo: float, hi: float) -> tuple[list[float], list[float], object]:
+        nonlocal fired, searched
+        out = pieces(self, kind, lo, hi)
+        if kind.startswith("detour"):
+            searched += 1
+            with monkeypatch.context() as m:
+                m.setattr(eng, "_HOPELESS_MARGIN", math.inf)
+                fired += bool(pieces(self, kind, lo, hi)[0]) and not out[0]
+        return out
+
+    monkeypatch.setattr(eng._Branch, "pieces", counting)
+    for xd, xa in paper_capture_circle_configs(60, 5, spawn=False):
+        eng.earliest_engagement(P, xd, xa)
+    assert searched >= 20 and fired >= searched // 4, (fired, searched)
+
+
 @pytest.mark.parametrize("sides", [16, 64])
 def test_executed_plan_brute_force_coarse_polygons(sides: int) -> None:
     """Coarse polygons make the executed plan visibly slower than the infimum; the solver
