@@ -565,18 +565,16 @@ class _Branch:
 
     def eq8_margin(self, phi: float) -> float:
         """tau(phi) minus the straight (Eq. 8) reach time to the surface point at offset phi."""
-        a, nu = self.a, self.nu
-        sx = math.sin(phi)
-        rp = self.ba * math.cos(phi) + math.sqrt(self.k2 - (self.ba * sx) ** 2)
-        leg = geo.relative_leg_time(a * math.cos(phi) - self.q0[0], a * sx - self.q0[1], nu)
-        return (self.r_a - rp) / nu - leg
+        a = self.a
+        leg = geo.relative_leg_time(a * math.cos(phi) - self.q0[0], a * math.sin(phi) - self.q0[1], self.nu)
+        return self.tau_scalar(phi) - leg
 
     # tau(phi) and reach times ------------------------------------------------------------
     def tau(self, phi: np.ndarray) -> np.ndarray:
         return (self.r_a - geo.surface_radius(self.p, phi)) / self.nu
 
     def tau_scalar(self, phi: float) -> float:
-        """tau at one offset (Python floats; for bounds, not for the answer)."""
+        """tau at one offset, on Python floats (the scalar twin of `tau`)."""
         rp = self.ba * math.cos(phi) + math.sqrt(self.k2 - (self.ba * math.sin(phi)) ** 2)
         return (self.r_a - rp) / self.nu
 
@@ -727,7 +725,7 @@ def _radial_range(params: GameParams) -> tuple[float, float]:
 @lru_cache(maxsize=256)
 def _branch_constants(params: GameParams) -> tuple[float, ...]:
     """What every `_Branch` of one game needs, computed once per game (parameters are frozen)."""
-    lo, hi = params.surface_radial_range
+    lo, hi = _radial_range(params)
     a, nu = params.sensing_radius, params.speed_ratio
     k = 1.0 - nu * nu
     c_tau = _tau_curvature(params)

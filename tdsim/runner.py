@@ -34,7 +34,7 @@ import pandas as pd
 
 from tdsim import __version__
 from tdsim.analysis import cell_summary
-from tdsim.engine import TrialResult, TrialSpec, run_lockstep, run_trial
+from tdsim.engine import TrialSpec, run_lockstep
 from tdsim.records import merge_columns, run_metadata, to_arrow, write_atomic
 from tdsim.scenario import Cell, Plan
 from tdsim.strategies import make_strategy, strategy_weight
@@ -142,11 +142,8 @@ def run_batch(
                 "trial": trial,
             }
             specs.append(TrialSpec(cell.params, cell.arrivals, strategy, horizon, cell.options, labels))
-        results: list[TrialResult]
-        if len(specs) == 1:
-            results = [run_trial(specs[0], trial_rng(seed, trial))]
-        else:
-            results = run_lockstep(specs, functools.partial(trial_rng, seed, trial))
+        # one spec: run_lockstep plays it alone, exactly as run_trial does
+        results = run_lockstep(specs, functools.partial(trial_rng, seed, trial))
         for k, (task, res) in enumerate(zip(members, results, strict=True)):
             cell = task.cell
             extra: dict[str, list[Any]] = {
@@ -168,13 +165,6 @@ def run_batch(
             write_atomic(to_arrow(t, merged[t], metadata), root / t / f"{task.stem}.parquet")
         done.append(merged["trials"])
     return done
-
-
-def run_chunk(
-    task: Task, plan_name: str, seed: int, horizon: float, tables: tuple[str, ...], out: str, metadata: dict[str, str]
-) -> dict[str, list[Any]]:
-    """Run one task's trials alone and write its files; returns its ``trials`` columns."""
-    return run_batch(Batch((task,)), plan_name, seed, horizon, tables, out, metadata)[0]
 
 
 def _manifest(plan: Plan) -> dict[str, Any]:
