@@ -84,6 +84,29 @@ _GAME_SYMBOLS = {
 DPI = 150
 
 
+def _dodge_step(periods: list[float], n_series: int, share: float) -> float:
+    """Horizontal offset between neighbouring series at one period: ``share`` of the period spacing."""
+    spacing = float(np.min(np.diff(periods))) if len(periods) > 1 else 1.0
+    return share * spacing / max(1, n_series - 1) if n_series > 1 else 0.0
+
+
+def _errorbar_by_period(ax: Axes, s: pd.DataFrame, shift: float, style: dict[str, Any], label: str, lw: float) -> None:
+    """One series of means with their 95% bars against the period, shifted by ``shift``."""
+    ax.errorbar(
+        s["period"].to_numpy(dtype=float) + shift,
+        s["mean"],
+        yerr=s["ci95"].fillna(0.0).to_numpy(dtype=float),
+        color=style["color"],
+        linestyle=style["linestyle"],
+        marker=style["marker"],
+        ms=4,
+        lw=lw,
+        capsize=2.5,
+        elinewidth=0.9,
+        label=label,
+    )
+
+
 def _new_figure(width: float, height: float) -> Figure:
     fig = Figure(figsize=(width, height), layout="constrained")
     FigureCanvasAgg(fig)
@@ -383,9 +406,8 @@ def fig_capture_vs_period(
     attrs = _cell_attrs(out)
     series = _Series(attrs)
     periods = sorted(ps["period"].unique())
-    spacing = float(np.min(np.diff(periods))) if len(periods) > 1 else 1.0
     nser = len(series.keys)
-    dodge = 0.12 * spacing / max(1, nser - 1) if nser > 1 else 0.0
+    dodge = _dodge_step(periods, nser, 0.12)
     fig = _new_figure(7.2, 4.8)
     ax = fig.add_subplot()
     means: list[np.ndarray] = []
@@ -394,22 +416,7 @@ def fig_capture_vs_period(
         if s.empty:
             continue
         means.append(s[["period", "mean"]].to_numpy(dtype=float))
-        st = series.style(key, fig5=True)
-        x = s["period"].to_numpy(dtype=float) + (i - (nser - 1) / 2.0) * dodge
-        yerr = s["ci95"].fillna(0.0).to_numpy(dtype=float)
-        ax.errorbar(
-            x,
-            s["mean"],
-            yerr=yerr,
-            color=st["color"],
-            linestyle=st["linestyle"],
-            marker=st["marker"],
-            ms=4,
-            lw=1.3,
-            capsize=2.5,
-            elinewidth=0.9,
-            label=series.label(key),
-        )
+        _errorbar_by_period(ax, s, (i - (nser - 1) / 2.0) * dodge, series.style(key, fig5=True), series.label(key), 1.3)
     if bound:
         params = analysis.game_parameters(out)
         kinds = set(attrs["arrivals"])
@@ -479,25 +486,10 @@ def fig_differences_vs_period(out: str | Path, dest: str | Path, stem: str = "fi
     ax.axhline(0.0, color="0.35", lw=1.0, label="Earliest Breach (reference)")
     drawn = [k for k in series.keys if not series.select(diff, k).empty]
     nser = len(drawn)
-    spacing = float(np.min(np.diff(periods))) if len(periods) > 1 else 1.0
-    dodge = 0.3 * spacing / max(1, nser - 1) if nser > 1 else 0.0
+    dodge = _dodge_step(periods, nser, 0.3)
     for i, key in enumerate(drawn):
         s = series.select(diff, key).sort_values("period")
-        st = series.style(key, fig5=True)
-        x = s["period"].to_numpy(dtype=float) + (i - (nser - 1) / 2.0) * dodge
-        ax.errorbar(
-            x,
-            s["mean"],
-            yerr=s["ci95"].fillna(0.0).to_numpy(dtype=float),
-            color=st["color"],
-            linestyle=st["linestyle"],
-            marker=st["marker"],
-            ms=4,
-            lw=1.1,
-            capsize=2.5,
-            elinewidth=0.9,
-            label=series.label(key),
-        )
+        _errorbar_by_period(ax, s, (i - (nser - 1) / 2.0) * dodge, series.style(key, fig5=True), series.label(key), 1.1)
     ax.set_xlabel("arrival period T")
     ax.set_ylabel("capture fraction minus Earliest Breach's")
     if len(periods) <= 20:
