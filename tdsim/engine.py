@@ -581,13 +581,6 @@ class Game:
         self, now: float, xd: Point, views: list[Candidate], by_id: dict[int, _Intruder]
     ) -> tuple[int | None, DecisionContext]:
         """Every member's choice over one shared solve cache; each member counts its own solves."""
-        if len(self.members) == 1:
-            ctx = DecisionContext(now, xd, views, lambda i: self._solve(by_id[i], xd))
-            cid = self.members[0].choose(ctx)
-            if cid is not None:
-                ctx.engagement(cid)  # the plan (cached, unless the strategy chose without asking)
-            self.member_solves[0] += ctx.solves
-            return cid, ctx
         shared: dict[int, Engagement | None] = {}
 
         def solve(i: int) -> Engagement | None:
@@ -605,7 +598,7 @@ class Game:
         cid = choices[0]
         for k, ctx in enumerate(ctxs):
             if cid is not None:
-                ctx.engagement(cid)
+                ctx.engagement(cid)  # the plan (cached, unless the strategy chose without asking)
             self.member_solves[k] += ctx.solves
         return cid, ctxs[0]
 
