@@ -21,12 +21,12 @@ from pathlib import Path
 
 import simpy
 
-from tdsim.arrivals import PeriodicArrivals
 from tdsim.engine import TrialSpec, run_trial
-from tdsim.params import PAPER_PARAMS
+from tdsim.io.runner import execute, trial_rng
+from tdsim.io.scenario import parse_scenario
+from tdsim.model.arrivals import PeriodicArrivals
+from tdsim.model.params import PAPER_PARAMS
 from tdsim.reference import run_reference
-from tdsim.runner import execute, trial_rng
-from tdsim.scenario import parse_scenario
 from tdsim.strategies import make_strategy
 
 
@@ -73,8 +73,8 @@ def count_steps(spec: TrialSpec, seed: int) -> int:
 MEMORY_PROBE = r"""
 import resource, sys, tempfile
 from pathlib import Path
-from tdsim.runner import execute
-from tdsim.scenario import parse_scenario
+from tdsim.io.runner import execute
+from tdsim.io.scenario import parse_scenario
 text = "name: mem\narrivals: {process: periodic, period: 2}\n"
 text += "run: {horizon: 2000, trials: %s, seed: 1, chunk: 2}\nrecord: [trials]\n" % sys.argv[1]
 with tempfile.TemporaryDirectory() as tmp:

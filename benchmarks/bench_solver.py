@@ -25,8 +25,8 @@ from collections.abc import Callable
 
 import numpy as np
 
-from tdsim import engagement as eng
-from tdsim.params import PAPER_PARAMS, GameParams
+from tdsim.model import engagement as eng
+from tdsim.model.params import PAPER_PARAMS, GameParams
 
 P = PAPER_PARAMS
 N_CONFIGS = 200

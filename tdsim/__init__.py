@@ -5,7 +5,7 @@ Intruders": one defender (speed 1) guards a circular target against intruders
 that arrive periodically on the TSR boundary and run radially inward.
 """
 
-from tdsim.params import PAPER_PARAMS, GameParams, ParameterError
+from tdsim.model.params import PAPER_PARAMS, GameParams, ParameterError
 
 __version__ = "0.1.0"
 

@@ -17,7 +17,7 @@ def _fail(msg: str, code: int = 2) -> None:
 
 
 def _load(path: Path, trials: int | None = None, horizon: float | None = None, seed: int | None = None):  # type: ignore[no-untyped-def]
-    from tdsim.scenario import ScenarioError, load_scenario
+    from tdsim.io.scenario import ScenarioError, load_scenario
 
     try:
         return load_scenario(path, {"run.trials": trials, "run.horizon": horizon, "run.seed": seed})
@@ -52,8 +52,8 @@ def run(
     ] = None,
 ) -> None:
     """Run a scenario and print a per-strategy summary."""
-    from tdsim.analysis import load
-    from tdsim.runner import RunError, execute, format_summary, summarize
+    from tdsim.analysis.summaries import cell_summary, format_summary, load
+    from tdsim.io.runner import RunError, execute
 
     if workers is not None and workers < 1:
         _fail(f"--workers={workers}: must be >= 1")
@@ -77,7 +77,7 @@ def run(
         f"ran {stats['trials_run']} trial(s) in {stats['wall_seconds']:.2f} s "
         f"({stats['trials_skipped']} already complete); results in {dest}/"
     )
-    typer.echo(format_summary(summarize(trials_df)))
+    typer.echo(format_summary(cell_summary(trials_df)))
 
 
 @app.command()
@@ -92,8 +92,8 @@ def bound(
     ] = "full",
 ) -> None:
     """Lemma 1/2 lower bound on the Earliest Breach capture fraction, per period."""
-    from tdsim.bounds import bound_table
-    from tdsim.params import GameParams, ParameterError
+    from tdsim.model.bounds import bound_table
+    from tdsim.model.params import GameParams, ParameterError
 
     try:
         params = GameParams(target_radius, sensing_radius, tsr_width, speed_ratio)
@@ -120,7 +120,7 @@ def plot(
     out: Annotated[Path | None, typer.Option(help="figure folder (default <results>/figures)")] = None,
 ) -> None:
     """Draw the figures a run's tables support (PNG and PDF)."""
-    from tdsim.plotting import plot_run
+    from tdsim.viz.figures import plot_run
 
     if not (results / "trials").exists():
         _fail(f"{str(results)!r}: not a tdsim results folder (no trials table)")
@@ -136,7 +136,7 @@ def paper(
     workers: Annotated[int | None, typer.Option(help="worker processes")] = None,
 ) -> None:
     """Regenerate every table and figure of the paper's section VI."""
-    from tdsim.paper import reproduce
+    from tdsim.studies.paper import reproduce
 
     reproduce(out, quick=quick, workers=workers)
 

@@ -18,11 +18,11 @@ from typing import Any
 
 import numpy as np
 
-from tdsim import engagement as eng
-from tdsim import geometry as geo
-from tdsim.engagement import Engagement, Leg
 from tdsim.engine import OUTCOMES, TrialResult, TrialSpec, outcome_counts
-from tdsim.geometry import Point
+from tdsim.model import engagement as eng
+from tdsim.model import geometry as geo
+from tdsim.model.engagement import Engagement, Leg
+from tdsim.model.geometry import Point
 from tdsim.strategies import Candidate, DecisionContext
 
 

@@ -10,7 +10,7 @@ import math
 
 from hypothesis import strategies as st
 
-from tdsim.params import GameParams
+from tdsim.model.params import GameParams
 
 R_T_RANGE = (0.5, 10.0)
 NU_RANGE = (0.05, 0.95)

@@ -10,10 +10,10 @@ import pandas as pd
 import pytest
 
 from tdsim import analysis
-from tdsim.params import PAPER_PARAMS
-from tdsim.records import to_arrow, write_atomic
-from tdsim.runner import execute
-from tdsim.scenario import parse_scenario
+from tdsim.io.records import to_arrow, write_atomic
+from tdsim.io.runner import execute
+from tdsim.io.scenario import parse_scenario
+from tdsim.model.params import PAPER_PARAMS
 
 HORIZON = 40.0
 
@@ -236,7 +236,8 @@ def test_summaries(run: Path) -> None:
 def test_cell_summary_keeps_replan_cells_apart(tmp_path: Path) -> None:
     """Cells that differ only in the replan rule are summarised apart (they used to be pooled),
     and the printed summary shows the rule."""
-    from tdsim.runner import format_summary, summarize
+    from tdsim.analysis import cell_summary as summarize
+    from tdsim.analysis import format_summary
 
     text = """
 name: replan-pair

@@ -15,10 +15,10 @@ from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 from strategies import admissible_params
 
-from tdsim import bounds as b
-from tdsim import engagement as eng
-from tdsim import geometry as geo
-from tdsim.params import PAPER_PARAMS, GameParams
+from tdsim.model import bounds as b
+from tdsim.model import engagement as eng
+from tdsim.model import geometry as geo
+from tdsim.model.params import PAPER_PARAMS, GameParams
 
 P = PAPER_PARAMS
 PERIODS = [float(t) for t in range(1, 16)]

@@ -12,11 +12,11 @@ import math
 import numpy as np
 import pytest
 
-from tdsim.arrivals import PeriodicArrivals
-from tdsim.bounds import capture_fraction_lower_bound
 from tdsim.engine import TrialSpec, run_trial
-from tdsim.params import PAPER_PARAMS
-from tdsim.runner import trial_rng
+from tdsim.io.runner import trial_rng
+from tdsim.model.arrivals import PeriodicArrivals
+from tdsim.model.bounds import capture_fraction_lower_bound
+from tdsim.model.params import PAPER_PARAMS
 from tdsim.strategies import make_strategy
 
 HORIZON = 3000.0

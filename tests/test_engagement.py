@@ -21,9 +21,9 @@ from hypothesis import strategies as st
 from scipy.integrate import quad, quad_vec
 from strategies import admissible_params, angles, unit_floats
 
-from tdsim import engagement as eng
-from tdsim import geometry as geo
-from tdsim.params import PAPER_PARAMS, GameParams
+from tdsim.model import engagement as eng
+from tdsim.model import geometry as geo
+from tdsim.model.params import PAPER_PARAMS, GameParams
 
 P = PAPER_PARAMS
 TWO_PI = 2.0 * math.pi
@@ -794,10 +794,25 @@ def test_min_total_time_is_earliest(cfg: tuple[GameParams, Point, Point]) -> Non
 # the defender at the centre, the intruder on the x axis (q0_y = 0: every root double) and
 # reachable only in a sliver next to phi = pi, where acos amplifies a root's error (found
 # with --hypothesis-seed=24; the quartic path must fall back to the certified search here)
-@example((GameParams(target_radius=3.4255474956012186, sensing_radius=0.1, tsr_width=1.110185148973937,
-                     speed_ratio=0.32408984268924523), (0.0, 0.0), (4.535732644575155, 0.0)))
-@example((GameParams(target_radius=3.0, sensing_radius=0.125, tsr_width=0.9375, speed_ratio=0.3125),
-          (0.0, 0.0), (3.9375, 0.0)))
+@example(
+    (
+        GameParams(
+            target_radius=3.4255474956012186,
+            sensing_radius=0.1,
+            tsr_width=1.110185148973937,
+            speed_ratio=0.32408984268924523,
+        ),
+        (0.0, 0.0),
+        (4.535732644575155, 0.0),
+    )
+)
+@example(
+    (
+        GameParams(target_radius=3.0, sensing_radius=0.125, tsr_width=0.9375, speed_ratio=0.3125),
+        (0.0, 0.0),
+        (3.9375, 0.0),
+    )
+)
 def test_quartic_eq8_matches_certified_search(cfg: tuple[GameParams, Point, Point]) -> None:
     """The closed-form path (roots of the reach quartic, one sign test per interval) and the
     general certified search find the same earliest point, kind and branch, for Eq. (8) and

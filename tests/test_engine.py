@@ -20,12 +20,12 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from tdsim import engagement as eng
-from tdsim import engine as engine_mod
-from tdsim.arrivals import Arrival, BatchArrivals, PeriodicArrivals, PoissonArrivals
-from tdsim.engagement import Leg
 from tdsim.engine import OUTCOMES, EngineOptions, TrialResult, TrialSpec, run_trial
-from tdsim.params import PAPER_PARAMS
+from tdsim.engine import game as engine_mod
+from tdsim.model import engagement as eng
+from tdsim.model.arrivals import Arrival, BatchArrivals, PeriodicArrivals, PoissonArrivals
+from tdsim.model.engagement import Leg
+from tdsim.model.params import PAPER_PARAMS
 from tdsim.strategies import make_strategy
 
 P = PAPER_PARAMS
@@ -697,7 +697,7 @@ def test_options_and_spec_validation() -> None:
 def test_grazing_contact_regression_does_not_loop() -> None:
     """A non-target graze at 6.6e-13 outside the sensing circle once made entry and exit
     alternate forever at one instant (T=2, w=0, seed 2023, trial 0, t = 4859.716)."""
-    from tdsim.runner import trial_rng
+    from tdsim.io.runner import trial_rng
 
     spec = TrialSpec(PAPER_PARAMS, PeriodicArrivals(2.0), make_strategy("weighted_distance", 0.0), 4900.0)
     res = run_trial(spec, trial_rng(2023, 0))

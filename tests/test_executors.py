@@ -7,8 +7,8 @@ from pathlib import Path
 import pandas as pd
 import pytest
 
-from tdsim.runner import execute
-from tdsim.scenario import parse_scenario
+from tdsim.io.runner import execute
+from tdsim.io.scenario import parse_scenario
 
 pytest.importorskip("dask.distributed")
 

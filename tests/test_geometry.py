@@ -16,8 +16,8 @@ from hypothesis import strategies as st
 from scipy.integrate import quad
 from strategies import admissible_params, angles, unit_floats
 
-from tdsim import geometry as g
-from tdsim.params import PAPER_PARAMS, GameParams
+from tdsim.model import geometry as g
+from tdsim.model.params import PAPER_PARAMS, GameParams
 
 P = PAPER_PARAMS
 EPS = 2.0**-52
@@ -864,9 +864,12 @@ def test_reach_quartic_vanishes_where_reach_is_exact(p: GameParams, fr: float, p
 @given(admissible_params(), unit_floats(), coords(15.0), coords(15.0))
 @settings(max_examples=300, deadline=None)
 @example(
-    GameParams(target_radius=2.82510206433789, sensing_radius=0.45, tsr_width=5.126024971390102,
-               speed_ratio=0.8470537822275966),
-    0.7050943857075737, -5.631124114122597, 0.0,
+    GameParams(
+        target_radius=2.82510206433789, sensing_radius=0.45, tsr_width=5.126024971390102, speed_ratio=0.8470537822275966
+    ),
+    0.7050943857075737,
+    -5.631124114122597,
+    0.0,
 )  # q0_y = 0: a double root where Newton on Q alone stalls at the noise level (found by CI)
 def test_reach_quartic_roots_are_reach_points(p: GameParams, fr: float, qx: float, qy: float) -> None:
     """Every real root of the quartic with |cos(phi)| <= 1 is a surface point at exactly
@@ -876,6 +879,7 @@ def test_reach_quartic_roots_are_reach_points(p: GameParams, fr: float, qx: floa
     co = g.reach_quartic(p, r_a, (qx, qy))
     a, be = p.sensing_radius, p.beta
     w = be * be * a * a - (p.target_radius + p.gamma * a) ** 2
+
     def newton(f: np.ndarray, r: float) -> float:
         df = np.polyder(f)
         for _ in range(60):
@@ -922,8 +926,10 @@ def test_reach_quartic_roots_are_reach_points(p: GameParams, fr: float, qx: floa
         dphi = 1.0 / max(1e-300, abs(math.sin(phi)) * 2.0 * be * a * r) * abs(2 * r - (r * r + w) / r)
         slope = 1.0 / p.speed_ratio + 1.0 + a * dphi
         # tau may be negative here (r' > r_A): the squared equation holds for |tau|
-        gaps = [abs(dist(g.surface_point(p, (r_a, 0.0), s * phi)[2], (r_a + qx, qy)) - abs((r_a - r) / p.speed_ratio))
-                for s in (1.0, -1.0)]
+        gaps = [
+            abs(dist(g.surface_point(p, (r_a, 0.0), s * phi)[2], (r_a + qx, qy)) - abs((r_a - r) / p.speed_ratio))
+            for s in (1.0, -1.0)
+        ]
         assert min(gaps) <= 1e-12 * (1.0 + abs(r_a - r)) + 10.0 * slope * dr
 
 

@@ -8,10 +8,10 @@ from __future__ import annotations
 
 import pytest
 
-from tdsim.arrivals import PeriodicArrivals
 from tdsim.engine import Diverged, EngineOptions, Game, TrialResult, TrialSpec, run_lockstep, run_trial
-from tdsim.params import PAPER_PARAMS
-from tdsim.runner import trial_rng
+from tdsim.io.runner import trial_rng
+from tdsim.model.arrivals import PeriodicArrivals
+from tdsim.model.params import PAPER_PARAMS
 from tdsim.strategies import Candidate, DecisionContext, make_strategy
 
 WEIGHTS = (0.0, 0.25, 0.5, 0.75, 1.0)

@@ -4,8 +4,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from tdsim.paper import FULL, reproduce
-from tdsim.report import SECTIONS
+from tdsim.analysis.report import SECTIONS
+from tdsim.studies.paper import FULL, reproduce
 
 TINY = {name: {"run.trials": 2, "run.horizon": 40.0} for name in FULL if name != "paper-robot"}
 TINY["paper-robot"] = {}

@@ -10,7 +10,7 @@ import pytest
 from hypothesis import given, settings
 from strategies import admissible_params
 
-from tdsim.params import PAPER_PARAMS, GameParams, ParameterError
+from tdsim.model.params import PAPER_PARAMS, GameParams, ParameterError
 
 # rounding tolerance for "exact" values: a few ulps
 EXACT = 4 * 2.0**-52

@@ -7,10 +7,10 @@ from pathlib import Path
 
 import pytest
 
-from tdsim import plotting
-from tdsim.params import PAPER_PARAMS
-from tdsim.runner import execute
-from tdsim.scenario import parse_scenario
+from tdsim.io.runner import execute
+from tdsim.io.scenario import parse_scenario
+from tdsim.model.params import PAPER_PARAMS
+from tdsim.viz import figures as plotting
 
 SCENARIO = """
 name: test-plotting

@@ -5,11 +5,11 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from tdsim.arrivals import PeriodicArrivals
 from tdsim.engine import TrialSpec, run_trial
-from tdsim.params import PAPER_PARAMS
+from tdsim.io.runner import trial_rng
+from tdsim.model.arrivals import PeriodicArrivals
+from tdsim.model.params import PAPER_PARAMS
 from tdsim.reference import run_reference
-from tdsim.runner import trial_rng
 from tdsim.strategies import make_strategy
 
 

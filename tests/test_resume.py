@@ -12,7 +12,7 @@ from pathlib import Path
 import pandas as pd
 import pytest
 
-TDSIM = [sys.executable, "-m", "tdsim.cli"]
+TDSIM = [sys.executable, "-m", "tdsim"]
 
 SCENARIO = """
 name: resume-check

@@ -9,7 +9,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from tdsim.rootfind import first_nonnegative
+from tdsim.model.rootfind import first_nonnegative
 
 
 class Fn:

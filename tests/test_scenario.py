@@ -7,17 +7,18 @@ from __future__ import annotations
 import itertools
 import re
 import subprocess
+import sys
 from pathlib import Path
 
 import pytest
 
-from tdsim.arrivals import BatchArrivals, PeriodicArrivals, PoissonArrivals, VonMisesAngles
-from tdsim.params import PAPER_PARAMS
-from tdsim.scenario import ScenarioError, load_scenario, parse_scenario
+from tdsim.io.scenario import ScenarioError, load_scenario, parse_scenario
+from tdsim.model.arrivals import BatchArrivals, PeriodicArrivals, PoissonArrivals, VonMisesAngles
+from tdsim.model.params import PAPER_PARAMS
 
 REPO = Path(__file__).resolve().parents[1]
 QUICKSTART = REPO / "scenarios" / "quickstart.yaml"
-TDSIM = REPO / ".venv" / "bin" / "tdsim"
+TDSIM = [sys.executable, "-m", "tdsim"]  # the environment running the tests, wherever it lives
 BASE = "name: t\narrivals: {process: periodic, period: 2}\n"
 
 
@@ -308,7 +309,7 @@ def test_dotted_path_to_non_callable_is_a_scenario_error() -> None:
 
 
 def tdsim(*args: str | Path) -> subprocess.CompletedProcess[str]:
-    return subprocess.run([str(TDSIM), *map(str, args)], capture_output=True, text=True, timeout=120, cwd=REPO)
+    return subprocess.run([*TDSIM, *map(str, args)], capture_output=True, text=True, timeout=120, cwd=REPO)
 
 
 BAD_FILES = {

@@ -16,11 +16,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from tdsim import strategies as st
-from tdsim.arrivals import PeriodicArrivals
-from tdsim.engagement import Engagement
 from tdsim.engine import EngineOptions, TrialSpec, run_trial
-from tdsim.params import PAPER_PARAMS
+from tdsim.model.arrivals import PeriodicArrivals
+from tdsim.model.engagement import Engagement
+from tdsim.model.params import PAPER_PARAMS
 from tdsim.strategies import (
     Candidate,
     DecisionContext,
@@ -32,6 +31,7 @@ from tdsim.strategies import (
     registered,
     strategy_weight,
 )
+from tdsim.strategies import registry as registry_mod
 
 REPO = Path(__file__).resolve().parents[1]
 REGISTERED = ["earliest_breach", "earliest_engagement", "nearest_agent", "weighted_distance"]
@@ -221,7 +221,7 @@ def test_register_rejects_duplicates_and_adds_names() -> None:
         assert name in registered()
         assert make_strategy(name).name == name
     finally:
-        st._REGISTRY.pop(name, None)
+        registry_mod._REGISTRY.pop(name, None)
     assert name not in registered()
 
 

@@ -39,13 +39,13 @@ from typing import Any, Literal, cast
 import numpy as np
 import simpy
 
-from tdsim import engagement as eng
-from tdsim import geometry as geo
-from tdsim.arrivals import Arrival, ArrivalProcess
-from tdsim.engagement import Engagement, Leg, PlannerConfig
-from tdsim.geometry import Point
-from tdsim.params import GameParams
-from tdsim.strategies import Candidate, DecisionContext, Strategy, strategy_weight
+from tdsim.engine.decisions import Candidate, DecisionContext, Strategy
+from tdsim.model import engagement as eng
+from tdsim.model import geometry as geo
+from tdsim.model.arrivals import Arrival, ArrivalProcess
+from tdsim.model.engagement import Engagement, Leg, PlannerConfig
+from tdsim.model.geometry import Point
+from tdsim.model.params import GameParams
 
 OUTCOMES = ("captured", "breached", "escaped", "active")
 TIME_TOL = 1e-9
@@ -829,7 +829,3 @@ def run_lockstep(specs: Sequence[TrialSpec], rng: Callable[[], np.random.Generat
                 charged[i] + wall / len(group), specs[i].labels, game.n_solves + game.member_solves[k]
             )
     return [r for r in out if r is not None]
-
-
-def default_labels(strategy: Strategy, **extra: Any) -> dict[str, Any]:
-    return {"strategy": strategy.name, "weight": strategy_weight(strategy), **extra}

@@ -35,7 +35,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from tdsim.records import TABLES
+from tdsim.io.records import TABLES
 
 Z95 = 1.96
 """Normal quantile of the 95% intervals."""
@@ -318,3 +318,23 @@ def game_parameters(out: str | Path) -> list[dict[str, float]]:
     tr = load(out, "trials")
     uniq = tr[list(GAME_COLUMNS)].drop_duplicates()
     return [{str(k): float(v) for k, v in row.items()} for row in uniq.to_dict("records")]
+
+
+def format_summary(df: pd.DataFrame) -> str:
+    """The summary table as text; a replan column appears when a cell re-decides at arrivals."""
+    show_replan = "replan" in df.columns and bool((df["replan"] != "capture").any())
+    rp_h = f" {'replan':>7}" if show_replan else ""
+    lines = [
+        f"{'strategy':<18} {'w':>5} {'T':>6} {'planner':>7}{rp_h} {'trials':>6} {'capture fraction':>22} "
+        f"{'arrived':>9} {'capt':>7} {'breach':>7} {'esc':>5} {'dev':>4} {'ev/s':>8} {'us/intr':>8}"
+    ]
+    for r in df.itertuples(index=False):
+        w = "-" if pd.isna(r.weight) else f"{r.weight:g}"
+        rp = f" {r.replan:>7}" if show_replan else ""
+        ci = "n/a" if pd.isna(r.ci95) else f"{r.ci95:.4f}"
+        lines.append(
+            f"{r.strategy:<18} {w:>5} {r.period:>6g} {r.planner:>7}{rp} {r.trials:>6d} "
+            f"{r.capture_fraction:>12.4f} ± {ci:<7} {r.arrived:>9d} {r.captured:>7d} {r.breached:>7d} "
+            f"{r.escaped:>5d} {r.deviations:>4d} {r.events_per_s:>8.0f} {r.us_per_intruder:>8.1f}"
+        )
+    return "\n".join(lines)

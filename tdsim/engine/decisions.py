@@ -1,0 +1,66 @@
+"""Decision epochs as the game shows them to a decider: candidates and a lazy engagement oracle.
+
+A decider (a built-in strategy, a plug-in, or an outside agent) sees a `DecisionContext`:
+the intruders in their radial run inside the TSR (`Candidate`) and ``engagement(id)``, the
+planner's cached engagement (None: not capturable), so a ranking strategy pays only for the
+solves it asks for. A `Strategy` is any object with a ``name`` and ``choose(ctx) -> id | None``.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from typing import Protocol, runtime_checkable
+
+from tdsim.model.engagement import Engagement
+from tdsim.model.geometry import Point
+
+
+@dataclass(frozen=True, slots=True)
+class Candidate:
+    """An intruder the defender may pursue, as the defender sees it at the epoch."""
+
+    id: int
+    position: Point
+    radius: float
+    distance: float
+    """distance to the defender"""
+    in_contact: bool
+
+
+class DecisionContext:
+    """What a strategy sees at a decision epoch."""
+
+    def __init__(
+        self,
+        time: float,
+        defender: Point,
+        candidates: Sequence[Candidate],
+        solve: Callable[[int], Engagement | None],
+    ) -> None:
+        self.time = time
+        self.defender = defender
+        self.candidates = list(candidates)
+        self._solve = solve
+        self._cache: dict[int, Engagement | None] = {}
+
+    def engagement(self, intruder_id: int) -> Engagement | None:
+        """The planner's engagement for this intruder (None: not capturable). Cached."""
+        if intruder_id not in self._cache:
+            self._cache[intruder_id] = self._solve(intruder_id)
+        return self._cache[intruder_id]
+
+    def capturable(self, intruder_id: int) -> bool:
+        return self.engagement(intruder_id) is not None
+
+    @property
+    def solves(self) -> int:
+        return len(self._cache)
+
+
+@runtime_checkable
+class Strategy(Protocol):
+    @property
+    def name(self) -> str: ...
+
+    def choose(self, ctx: DecisionContext) -> int | None: ...

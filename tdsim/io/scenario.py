@@ -1,0 +1,363 @@
+"""Scenario files: YAML validated by pydantic, expanded to a grid of cells.
+
+A scenario names one experiment. Any of the values marked "list ok" may be a
+list; the scenario then expands to the cartesian product of cells, each run
+for ``run.trials`` trials. Trial i of every cell uses the random stream
+``SeedSequence(run.seed).spawn(run.trials)[i]``: a number depends only on
+(seed, cell, trial), and cells that share the arrival process see the same
+arrivals in the same trial (common random numbers across strategies).
+
+Errors name the dotted path, the value and the rule; nothing is run or
+written before the whole file validates.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import itertools
+import json
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Annotated, Any, Literal
+
+import yaml
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
+
+from tdsim.engine import EngineOptions
+from tdsim.io.records import TABLES
+from tdsim.model.arrivals import (
+    AngleDistribution,
+    ArrivalProcess,
+    BatchArrivals,
+    PeriodicArrivals,
+    PoissonArrivals,
+    UniformAngles,
+    VonMisesAngles,
+)
+from tdsim.model.engagement import PlannerConfig
+from tdsim.model.params import GameParams, ParameterError
+
+
+class ScenarioError(ValueError):
+    """A scenario file is invalid; the message lists every problem with its dotted path."""
+
+
+PosFloat = Annotated[float, Field(gt=0, allow_inf_nan=False)]
+
+
+def _as_list(v: Any) -> list[Any]:
+    return list(v) if isinstance(v, (list, tuple)) else [v]
+
+
+class _Model(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+
+class GameSection(_Model):
+    """game: the four parameters (each: number or list of numbers)."""
+
+    target_radius: PosFloat | list[PosFloat] = 4.0
+    sensing_radius: PosFloat | list[PosFloat] = 1.0
+    tsr_width: PosFloat | list[PosFloat] = 5.0
+    speed_ratio: float | list[float] = 0.75
+    check_assumption: bool = True
+
+    @field_validator("speed_ratio")
+    @classmethod
+    def _nu(cls, v: float | list[float]) -> float | list[float]:
+        for x in _as_list(v):
+            if not (isinstance(x, (int, float)) and 0.0 < x < 1.0):
+                raise ValueError(f"value {x!r}: must satisfy 0 < speed_ratio < 1")
+        return v
+
+    @field_validator("target_radius", "sensing_radius", "tsr_width", "speed_ratio")
+    @classmethod
+    def _nonempty(cls, v: Any) -> Any:
+        if isinstance(v, list) and not v:
+            raise ValueError("empty list: give at least one value")
+        return v
+
+
+class AnglesSection(_Model):
+    distribution: Literal["uniform", "von_mises"] = "uniform"
+    mu: float = 0.0
+    kappa: Annotated[float, Field(ge=0, allow_inf_nan=False)] = 1.0
+
+
+class ArrivalsSection(_Model):
+    """arrivals: process periodic (period), poisson (rate) or batch (period, size)."""
+
+    process: Literal["periodic", "poisson", "batch"] = "periodic"
+    period: PosFloat | list[PosFloat] | None = None
+    rate: PosFloat | list[PosFloat] | None = None
+    size: Annotated[int, Field(ge=1)] = 2
+    angles: AnglesSection = AnglesSection()
+
+    @model_validator(mode="after")
+    def _needs(self) -> ArrivalsSection:
+        if self.process in ("periodic", "batch") and self.period is None:
+            raise ValueError(f"process {self.process!r} needs 'period' (a number > 0 or a list)")
+        if self.process == "poisson" and self.rate is None:
+            raise ValueError("process 'poisson' needs 'rate' (a number > 0 or a list)")
+        if self.process == "poisson" and self.period is not None:
+            raise ValueError("process 'poisson' takes 'rate', not 'period'")
+        if self.process != "poisson" and self.rate is not None:
+            raise ValueError(f"process {self.process!r} takes 'period', not 'rate'")
+        if isinstance(self.period, list) and not self.period:
+            raise ValueError("period: empty list")
+        return self
+
+
+Planner = Literal["safe", "eq8"]
+
+
+class DefenderSection(_Model):
+    """defender: strategy (list ok), weight (list ok), planner (list ok) and modelling options."""
+
+    strategy: str | list[str] = "weighted_distance"
+    weight: Annotated[float, Field(ge=0, le=1)] | list[Annotated[float, Field(ge=0, le=1)]] | None = None
+    planner: Planner | list[Planner] = "safe"
+    replan: Literal["capture", "arrival"] | list[Literal["capture", "arrival"]] = "capture"
+    first_intruder: Literal["paper", "strategy"] = "paper"
+    idle_stop: Literal["guaranteed", "center"] = "guaranteed"
+    detour_sides: Annotated[int, Field(ge=16, le=4096)] = 256
+    detour_margin: Annotated[float, Field(gt=0, lt=1e-2)] = 1e-6
+
+    @field_validator("strategy")
+    @classmethod
+    def _known(cls, v: str | list[str]) -> str | list[str]:
+        from tdsim.strategies import registered
+
+        for s in _as_list(v):
+            if ":" not in s and s not in registered():
+                raise ValueError(
+                    f"value {s!r}: unknown strategy; registered: {', '.join(registered())} "
+                    "(or a dotted path package.module:Class)"
+                )
+        return v
+
+    @field_validator("detour_sides")
+    @classmethod
+    def _even(cls, v: int) -> int:
+        if v % 2:
+            raise ValueError(f"value {v!r}: must be even")
+        return v
+
+
+class IntrudersSection(_Model):
+    non_target_escape: Literal["resume", "escape"] = "resume"
+
+
+class RunSection(_Model):
+    horizon: PosFloat = 1000.0
+    trials: Annotated[int, Field(ge=1, le=10_000_000)] = 10
+    seed: Annotated[int, Field(ge=0)] = 2023
+    chunk: Annotated[int, Field(ge=1)] | None = None
+    """trials per task and per output file (default: adaptive)"""
+    lockstep: bool = True
+    """run cells that differ only in a pure strategy together on shared games (same results, less time)"""
+
+
+class Scenario(_Model):
+    """A whole scenario file."""
+
+    name: Annotated[str, Field(min_length=1, max_length=100, pattern=r"^[A-Za-z0-9_.-]+$")]
+    description: str = ""
+    game: GameSection = GameSection()
+    arrivals: ArrivalsSection
+    defender: DefenderSection = DefenderSection()
+    intruders: IntrudersSection = IntrudersSection()
+    run: RunSection = RunSection()
+    record: list[str] = Field(default_factory=lambda: ["trials", "intruders"])
+
+    @field_validator("record")
+    @classmethod
+    def _tables(cls, v: list[str]) -> list[str]:
+        for t in v:
+            if t not in TABLES:
+                raise ValueError(f"value {t!r}: unknown table; choose from {', '.join(TABLES)}")
+        if "trials" not in v:
+            v = ["trials", *v]
+        return list(dict.fromkeys(v))
+
+
+@dataclass(frozen=True)
+class Cell:
+    """One point of the scenario's grid."""
+
+    index: int
+    key: str
+    params: GameParams
+    arrivals: ArrivalProcess
+    arrivals_label: str
+    period: float
+    strategy: str
+    weight: float | None
+    options: EngineOptions
+    labels: dict[str, Any] = field(default_factory=dict)
+
+
+@dataclass(frozen=True)
+class Plan:
+    """A validated scenario and its cells."""
+
+    scenario: Scenario
+    text: str
+    cells: tuple[Cell, ...]
+
+    @property
+    def n_trials(self) -> int:
+        return len(self.cells) * self.scenario.run.trials
+
+
+def _fmt_errors(exc: ValidationError) -> str:
+    """One line per problem: dotted path, rule, value (pydantic's union-branch tags dropped)."""
+    rows: list[tuple[str, str, Any]] = []
+    for e in exc.errors():
+        parts = [str(p) for p in e["loc"]]
+        # drop union-branch tags such as 'float', 'list[...]', 'literal[...]', 'function-after[...]'
+        parts = [p for p in parts if not ("[" in p or p in ("float", "int", "str", "bool", "constrained-float"))]
+        rows.append((".".join(parts) or "<root>", e["msg"].removeprefix("Value error, "), e.get("input")))
+    # a value that fails every branch of 'number or list' also fails 'list': keep the real rule
+    paths_with_rule = {r[0] for r in rows if not r[1].startswith("Input should be a valid list")}
+    lines = []
+    for path, msg, val in rows:
+        if msg.startswith("Input should be a valid list") and path in paths_with_rule:
+            continue
+        shown = "{...}" if isinstance(val, dict) else repr(val)
+        lines.append(f"  {path}: {msg} (got {shown})")
+    return "\n".join(dict.fromkeys(lines))
+
+
+def load_scenario(path: str | Path, overrides: dict[str, Any] | None = None) -> Plan:
+    """Read, validate and expand a scenario file. Raises ScenarioError with every problem."""
+    p = Path(path)
+    if not p.is_file():
+        raise ScenarioError(f"scenario file {str(p)!r} does not exist")
+    text = p.read_text()
+    return parse_scenario(text, source=str(p), overrides=overrides)
+
+
+def parse_scenario(text: str, source: str = "<string>", overrides: dict[str, Any] | None = None) -> Plan:
+    """Validate and expand scenario YAML text; ``overrides`` maps 'run.trials' etc. to values."""
+    try:
+        data = yaml.safe_load(text)
+    except yaml.YAMLError as exc:
+        raise ScenarioError(f"{source}: not valid YAML: {exc}") from exc
+    if not isinstance(data, dict):
+        raise ScenarioError(
+            f"{source}: a scenario is a mapping (name:, game:, arrivals:, ...), got {type(data).__name__}"
+        )
+    for dotted, value in (overrides or {}).items():
+        if value is None:
+            continue
+        node = data
+        *head, last = dotted.split(".")
+        for h in head:
+            node = node.setdefault(h, {})
+            if not isinstance(node, dict):
+                raise ScenarioError(f"{source}: {h} must be a mapping to override {dotted}")
+        node[last] = value
+    try:
+        sc = Scenario.model_validate(data)
+    except ValidationError as exc:
+        raise ScenarioError(f"{source}: invalid scenario:\n{_fmt_errors(exc)}") from None
+    cells = _expand(sc, source)
+    canon = yaml.safe_dump(data, sort_keys=False)
+    return Plan(sc, canon, cells)
+
+
+def _angles(a: AnglesSection) -> AngleDistribution:
+    if a.distribution == "uniform":
+        return UniformAngles()
+    return VonMisesAngles(a.mu, a.kappa)
+
+
+def _expand(sc: Scenario, source: str) -> tuple[Cell, ...]:
+    g, ar, de = sc.game, sc.arrivals, sc.defender
+    rates = _as_list(ar.rate) if ar.process == "poisson" else _as_list(ar.period)
+    strategies = _as_list(de.strategy)
+    weights: list[float | None] = _as_list(de.weight) if de.weight is not None else [None]
+    planners = _as_list(de.planner)
+    replans = _as_list(de.replan)
+    problems: list[str] = []
+    cells: list[Cell] = []
+    grid = itertools.product(
+        _as_list(g.target_radius),
+        _as_list(g.sensing_radius),
+        _as_list(g.tsr_width),
+        _as_list(g.speed_ratio),
+        rates,
+        strategies,
+        weights,
+        planners,
+        replans,
+    )
+    from tdsim.strategies import make_strategy
+
+    seen_params: set[tuple[float, float, float, float]] = set()
+    for rt, ra, rho, nu, rate, strat, w, planner, replan in grid:
+        try:
+            params = GameParams(rt, ra, rho, nu, check_assumption=g.check_assumption)
+        except ParameterError as exc:
+            pkey = (rt, ra, rho, nu)
+            if pkey not in seen_params:
+                problems.append(f"  game: {exc}")
+                seen_params.add(pkey)
+            continue
+        try:
+            make_strategy(strat, w)
+        except (ValueError, TypeError) as exc:
+            problems.append(f"  defender: {exc}")
+            continue
+        angles = _angles(ar.angles)
+        arrivals: ArrivalProcess
+        if ar.process == "periodic":
+            arrivals, label, period = PeriodicArrivals(rate, angles), f"periodic(T={rate:g})", rate
+        elif ar.process == "batch":
+            arrivals, label, period = BatchArrivals(rate, ar.size, angles), f"batch(T={rate:g},n={ar.size})", rate
+        else:
+            arrivals, label, period = PoissonArrivals(rate, angles), f"poisson(rate={rate:g})", 1.0 / rate
+        options = EngineOptions(
+            planner=planner,
+            replan=replan,
+            first_intruder=de.first_intruder,
+            idle_stop=de.idle_stop,
+            non_target_escape=sc.intruders.non_target_escape,
+            record_path="defender_path" in sc.record,
+            record_events="events" in sc.record,
+            planner_config=PlannerConfig(de.detour_sides, de.detour_margin),
+        )
+        desc = {
+            "game": params.as_dict(),
+            "arrivals": label,
+            "angles": ar.angles.model_dump(),
+            "strategy": strat,
+            "weight": w,
+            "planner": planner,
+            "first_intruder": de.first_intruder,
+            "idle_stop": de.idle_stop,
+            "non_target_escape": sc.intruders.non_target_escape,
+            "detour": [de.detour_sides, de.detour_margin],
+            "horizon": sc.run.horizon,
+            "seed": sc.run.seed,
+        }
+        if replan != "capture":  # options added later enter the key only when set, so keys stay stable
+            desc["replan"] = replan
+        key = hashlib.sha1(json.dumps(desc, sort_keys=True).encode()).hexdigest()[:12]
+        cells.append(
+            Cell(
+                len(cells), key, params, arrivals, label, float(period), strat, None if w is None else float(w), options
+            )
+        )
+    if problems:
+        raise ScenarioError(f"{source}: invalid scenario:\n" + "\n".join(dict.fromkeys(problems)))
+    keys = [c.key for c in cells]
+    if len(set(keys)) != len(keys):
+        raise ScenarioError(f"{source}: invalid scenario:\n  the grid repeats a cell (duplicate list values)")
+    return tuple(cells)
+
+
+def weight_or_nan(w: float | None) -> float:
+    return math.nan if w is None else w

@@ -1,0 +1,130 @@
+"""Arrival processes: when and where intruders appear on the spawn circle.
+
+An arrival process turns a horizon and a `numpy.random.Generator` into a
+finite, time-ordered schedule, drawn up front. Periodic arrivals (Algorithm 1)
+are the paper's; Poisson and batch arrivals and non-uniform angles are the
+extensions its conclusion names. Every arrival may carry its own speed ratio
+and sensing radius (heterogeneous intruders); None means the game's.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Protocol, runtime_checkable
+
+import numpy as np
+
+
+@dataclass(frozen=True, slots=True)
+class Arrival:
+    """One intruder's arrival: time, angle on the spawn circle, optional own capabilities."""
+
+    t: float
+    theta: float
+    speed_ratio: float | None = None
+    sensing_radius: float | None = None
+
+
+@runtime_checkable
+class AngleDistribution(Protocol):
+    def sample(self, rng: np.random.Generator, n: int) -> np.ndarray: ...
+
+
+@dataclass(frozen=True, slots=True)
+class UniformAngles:
+    """theta ~ U(-pi, pi), independent of earlier arrivals (the paper's)."""
+
+    def sample(self, rng: np.random.Generator, n: int) -> np.ndarray:
+        return rng.uniform(-math.pi, math.pi, size=n)
+
+
+@dataclass(frozen=True, slots=True)
+class VonMisesAngles:
+    """theta ~ von Mises(mu, kappa): arrivals concentrated around a direction."""
+
+    mu: float = 0.0
+    kappa: float = 1.0
+
+    def __post_init__(self) -> None:
+        if not self.kappa >= 0.0:
+            raise ValueError(f"kappa={self.kappa!r}: must be >= 0")
+
+    def sample(self, rng: np.random.Generator, n: int) -> np.ndarray:
+        return rng.vonmises(self.mu, self.kappa, size=n)
+
+
+@runtime_checkable
+class ArrivalProcess(Protocol):
+    """Produces the arrival schedule of one trial: all arrivals with t < horizon, sorted."""
+
+    def schedule(self, horizon: float, rng: np.random.Generator) -> list[Arrival]: ...
+
+
+def _check_positive(name: str, value: float) -> None:
+    if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
+        raise ValueError(f"{name}={value!r}: must be a finite number > 0")
+
+
+@dataclass(frozen=True, slots=True)
+class PeriodicArrivals:
+    """Intruder n appears at t = n * period, n = 0, 1, ... (Algorithm 1)."""
+
+    period: float
+    angles: AngleDistribution = UniformAngles()
+
+    def __post_init__(self) -> None:
+        _check_positive("period", self.period)
+
+    def schedule(self, horizon: float, rng: np.random.Generator) -> list[Arrival]:
+        n = max(0, math.ceil(horizon / self.period - 1e-12))
+        times = np.arange(n) * self.period
+        theta = self.angles.sample(rng, n)
+        return [Arrival(float(t), float(th)) for t, th in zip(times, theta, strict=True) if t < horizon]
+
+
+@dataclass(frozen=True, slots=True)
+class PoissonArrivals:
+    """Arrivals of a Poisson process of the given rate, the first one at t = 0."""
+
+    rate: float
+    angles: AngleDistribution = UniformAngles()
+
+    def __post_init__(self) -> None:
+        _check_positive("rate", self.rate)
+
+    def schedule(self, horizon: float, rng: np.random.Generator) -> list[Arrival]:
+        times = [0.0]
+        while True:
+            t = times[-1] + float(rng.exponential(1.0 / self.rate))
+            if t >= horizon:
+                break
+            times.append(t)
+        theta = self.angles.sample(rng, len(times))
+        return [Arrival(t, float(th)) for t, th in zip(times, theta, strict=True) if t < horizon]
+
+
+@dataclass(frozen=True, slots=True)
+class BatchArrivals:
+    """`size` intruders at once every `period` (multiple simultaneous arrivals)."""
+
+    period: float
+    size: int = 2
+    angles: AngleDistribution = UniformAngles()
+
+    def __post_init__(self) -> None:
+        _check_positive("period", self.period)
+        if not (isinstance(self.size, int) and self.size >= 1):
+            raise ValueError(f"size={self.size!r}: must be an integer >= 1")
+
+    def schedule(self, horizon: float, rng: np.random.Generator) -> list[Arrival]:
+        n = max(0, math.ceil(horizon / self.period - 1e-12))
+        theta = self.angles.sample(rng, n * self.size)
+        out = []
+        for i in range(n):
+            t = i * self.period
+            if t >= horizon:
+                break
+            for k in range(self.size):
+                out.append(Arrival(t, float(theta[i * self.size + k])))
+        return out

@@ -1,0 +1,128 @@
+"""Game parameters: the four numbers that fix the geometry of the game.
+
+`GameParams` is a frozen dataclass validated on construction; every derived
+quantity is a property computed from the four fields, never a stored copy.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+
+class ParameterError(ValueError):
+    """Raised for inadmissible game parameters; the message names field, value and rule."""
+
+
+@dataclass(frozen=True, slots=True)
+class GameParams:
+    """Parameters of the paper's game (section II).
+
+    target_radius   r_T   > 0   radius of the target disc
+    sensing_radius  rho_A > 0   the intruders' sensing radius
+    tsr_width       rho_T > 0   width of the Target Sensing Region annulus
+    speed_ratio     nu in (0,1) intruder speed (the defender's speed is 1)
+
+    Assumption (2) of the paper, ``(1 + 2 nu / (1 - nu^2)) rho_A <= rho_T`` and
+    ``nu r_T <= rho_T``, is checked unless ``check_assumption=False``.
+    """
+
+    target_radius: float
+    sensing_radius: float
+    tsr_width: float
+    speed_ratio: float
+    check_assumption: bool = field(default=True, compare=False, repr=False)
+
+    def __post_init__(self) -> None:
+        for name in ("target_radius", "sensing_radius", "tsr_width", "speed_ratio"):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, (int, float)):
+                raise ParameterError(f"{name}={value!r}: must be a real number")
+            if not math.isfinite(value):
+                raise ParameterError(f"{name}={value!r}: must be finite")
+            object.__setattr__(self, name, float(value))
+        for name in ("target_radius", "sensing_radius", "tsr_width"):
+            value = getattr(self, name)
+            if value <= 0.0:
+                raise ParameterError(f"{name}={value!r}: must be > 0")
+        nu = self.speed_ratio
+        if not 0.0 < nu < 1.0:
+            raise ParameterError(f"speed_ratio={nu!r}: must satisfy 0 < speed_ratio < 1 (the defender is faster)")
+        if self.check_assumption:
+            need = (1.0 + 2.0 * nu / (1.0 - nu * nu)) * self.sensing_radius
+            if need > self.tsr_width * (1.0 + 1e-12):
+                raise ParameterError(
+                    f"tsr_width={self.tsr_width!r}: Assumption (2a) of the paper requires "
+                    f"(1 + 2*nu/(1-nu^2)) * sensing_radius <= tsr_width, i.e. tsr_width >= "
+                    f"{need:.6g} for sensing_radius={self.sensing_radius!r}, speed_ratio={nu!r} "
+                    "(pass check_assumption=False to waive)"
+                )
+            if nu * self.target_radius > self.tsr_width * (1.0 + 1e-12):
+                raise ParameterError(
+                    f"tsr_width={self.tsr_width!r}: Assumption (2b) of the paper requires "
+                    f"speed_ratio * target_radius <= tsr_width, i.e. tsr_width >= "
+                    f"{nu * self.target_radius:.6g} for target_radius={self.target_radius!r}, "
+                    f"speed_ratio={nu!r} (pass check_assumption=False to waive)"
+                )
+
+    # --- Apollonius coefficients (Eq. 3) -------------------------------------------------
+    @property
+    def alpha(self) -> float:
+        """alpha = 1 / (1 - nu^2)."""
+        return 1.0 / (1.0 - self.speed_ratio**2)
+
+    @property
+    def gamma(self) -> float:
+        """gamma = nu * alpha (Apollonius radius per unit separation)."""
+        return self.speed_ratio * self.alpha
+
+    @property
+    def beta(self) -> float:
+        """beta = nu * gamma = nu^2 / (1 - nu^2)."""
+        return self.speed_ratio * self.gamma
+
+    # --- radii ---------------------------------------------------------------------------
+    @property
+    def spawn_radius(self) -> float:
+        """r_T + rho_T: intruders appear on this circle (the TSR boundary)."""
+        return self.target_radius + self.tsr_width
+
+    @property
+    def capture_radius(self) -> float:
+        """r_T + 2 gamma rho_A: the capture circle of every surface engagement."""
+        return self.target_radius + 2.0 * self.gamma * self.sensing_radius
+
+    @property
+    def guaranteed_radius(self) -> float:
+        """rho_T / nu - r_T: the paper's Lemma-2 radius (may be <= 0: then only the centre)."""
+        return self.tsr_width / self.speed_ratio - self.target_radius
+
+    @property
+    def surface_radial_range(self) -> tuple[float, float]:
+        """Intruder radii at which an engagement-surface point exists (Eq. 4 with 0<=sin^2<=1).
+
+        [r_T + (gamma - beta) rho_A, r_T + (gamma + beta) rho_A]
+        """
+        a = self.sensing_radius
+        return (
+            self.target_radius + (self.gamma - self.beta) * a,
+            self.target_radius + (self.gamma + self.beta) * a,
+        )
+
+    @property
+    def breach_time(self) -> float:
+        """rho_T / nu: time an unengaged intruder needs from the spawn circle to the target."""
+        return self.tsr_width / self.speed_ratio
+
+    def as_dict(self) -> dict[str, float]:
+        """The four defining fields (for records and metadata)."""
+        return {
+            "target_radius": self.target_radius,
+            "sensing_radius": self.sensing_radius,
+            "tsr_width": self.tsr_width,
+            "speed_ratio": self.speed_ratio,
+        }
+
+
+PAPER_PARAMS = GameParams(target_radius=4.0, sensing_radius=1.0, tsr_width=5.0, speed_ratio=0.75)
+"""The parameters of the paper's section VI."""

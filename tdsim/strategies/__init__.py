@@ -1,0 +1,19 @@
+"""Defender strategies: which capturable intruder to pursue (Algorithm 2), by name or dotted path."""
+
+from tdsim.engine.decisions import Candidate, DecisionContext, Strategy
+from tdsim.strategies.builtin import EarliestEngagement, WeightedDistance, earliest_breach, nearest_agent
+from tdsim.strategies.registry import make_strategy, register, registered, strategy_weight
+
+__all__ = [
+    "Candidate",
+    "DecisionContext",
+    "EarliestEngagement",
+    "Strategy",
+    "WeightedDistance",
+    "earliest_breach",
+    "make_strategy",
+    "nearest_agent",
+    "register",
+    "registered",
+    "strategy_weight",
+]

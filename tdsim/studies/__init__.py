@@ -1,0 +1,1 @@
+"""Whole studies built from runs, tables and figures (`make paper`)."""

@@ -1,0 +1,136 @@
+"""Regenerate the paper's numerical section (``tdsim paper``, ``make paper``).
+
+Runs the shipped scenarios (Figs. 4-6 and the planner ablation) into
+``OUT/<scenario>/``, writes the lower-bound table and draws every figure from
+the result tables into ``OUT/figures/`` and the report's tables into ``OUT/tables.md``.
+``quick=True`` cuts trials and horizons
+for a check in minutes; the full run uses the papers' 100 trials x 1e4.
+Interrupted runs resume where they stopped.
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+from pathlib import Path
+
+SCENARIOS = Path(__file__).resolve().parents[2] / "scenarios"
+
+FULL: dict[str, dict[str, float]] = {
+    "paper-robot": {},
+    "paper-fig4": {},
+    "paper-fig5": {},
+    "paper-planner-ablation": {},
+    "paper-replan-hypothesis": {},
+}
+QUICK: dict[str, dict[str, float]] = {
+    "paper-robot": {},
+    "paper-fig4": {"run.trials": 10, "run.horizon": 5000.0},
+    "paper-fig5": {"run.trials": 6, "run.horizon": 1500.0},
+    "paper-planner-ablation": {"run.trials": 4, "run.horizon": 1000.0},
+    "paper-replan-hypothesis": {"run.trials": 3, "run.horizon": 1000.0},
+}
+
+
+def _log(msg: str) -> None:
+    print(msg, file=sys.stderr, flush=True)
+
+
+def reproduce(
+    out: Path,
+    quick: bool = False,
+    workers: int | None = None,
+    scenarios_dir: Path | None = None,
+    overrides: dict[str, dict[str, float]] | None = None,
+) -> dict[str, float]:
+    """Run everything; returns the wall time of each step in seconds.
+
+    ``overrides`` replaces the scenario set (name -> dotted overrides, as `FULL`/`QUICK`).
+    Writes per scenario ``OUT/<name>/`` and its ``summary.txt``, then ``bound-*.csv``,
+    ``figures/``, ``tables.md`` (`tdsim.report`) and ``wall_times.txt``.
+    """
+    from tdsim.analysis.summaries import cell_summary, format_summary, load
+    from tdsim.io.runner import execute
+    from tdsim.io.scenario import load_scenario
+
+    src = scenarios_dir or SCENARIOS
+    plan_set = overrides if overrides is not None else (QUICK if quick else FULL)
+    out.mkdir(parents=True, exist_ok=True)
+    times: dict[str, float] = {}
+    counts: dict[str, tuple[int, int]] = {}
+    plans = {}
+    # validate everything before running anything
+    for name, over in plan_set.items():
+        path = src / f"{name}.yaml"
+        plans[name] = load_scenario(path, over)
+    t_all = time.perf_counter()
+    for name, plan in plans.items():
+        t0 = time.perf_counter()
+        _log(
+            f"== {name}: {len(plan.cells)} cell(s) x {plan.scenario.run.trials} trial(s), "
+            f"horizon {plan.scenario.run.horizon:g}"
+        )
+        stats = execute(plan, out / name, workers=workers)
+        times[name] = time.perf_counter() - t0
+        counts[name] = (int(stats["trials_run"]), int(stats["trials_skipped"]))
+        summary = format_summary(cell_summary(load(out / name, "trials")))
+        (out / name / "summary.txt").write_text(summary + "\n")
+        _log(summary)
+    t0 = time.perf_counter()
+    try:
+        from tdsim.model.bounds import bound_table
+        from tdsim.model.params import PAPER_PARAMS
+
+        periods = [float(t) for t in range(1, 16)]
+        for reading in ("full", "literal"):
+            bound_table(PAPER_PARAMS, periods, reading=reading).to_csv(out / f"bound-{reading}.csv", index=False)
+    except ImportError:  # pragma: no cover - bounds are part of the package
+        _log("tdsim.bounds not available: no bound table")
+    try:
+        from tdsim.model.params import PAPER_PARAMS
+        from tdsim.viz.figures import fig_geometry, plot_run
+
+        figs = out / "figures"
+        for name in plans:
+            for f in plot_run(out / name, figs / name):
+                _log(f"figure {f}")
+        for f in fig_geometry(PAPER_PARAMS, figs / "geometry"):
+            _log(f"figure {f}")
+    except ImportError:  # pragma: no cover
+        _log("tdsim.plotting not available: no figures")
+    times["tables_and_figures"] = time.perf_counter() - t0
+    times["total"] = time.perf_counter() - t_all
+    record = _wall_times(out / "wall_times.txt", times, counts)
+    (out / "wall_times.txt").write_text(record)
+    from tdsim.analysis.report import reproduction_tables
+
+    (out / "tables.md").write_text(reproduction_tables(out))
+    _log(f"tables {out / 'tables.md'}")
+    _log(record)
+    return times
+
+
+def _wall_times(path: Path, times: dict[str, float], counts: dict[str, tuple[int, int]]) -> str:
+    """The wall-time record: one line per step, with the trials it ran and resumed.
+
+    A step that resumed everything keeps its earlier line (the time of the run that did the
+    work), so redrawing figures after a complete run does not erase what the run cost;
+    ``total`` is kept too when no step ran anything.
+    """
+    old: dict[str, str] = {}
+    if path.exists():
+        for line in path.read_text().splitlines():
+            if ":" in line:
+                old[line.split(":", 1)[0]] = line
+    lines = []
+    for name, secs in times.items():
+        ran, resumed = counts.get(name, (0, 0))
+        if name in counts and ran == 0 and name in old:
+            lines.append(old[name])
+        elif name in counts:
+            lines.append(f"{name}: {secs:.1f} s ({ran} trial(s) run, {resumed} resumed)")
+        elif name == "total" and not any(r for r, _ in counts.values()) and name in old:
+            lines.append(old[name])
+        else:
+            lines.append(f"{name}: {secs:.1f} s")
+    return "".join(line + "\n" for line in lines)
