@@ -61,6 +61,7 @@ INTRUDERS_COLUMNS = [
     "y_end",
     "t_sensed",
     "t_engaged",
+    "captured_by",
 ]
 KEYS = {"trials": ["cell", "trial"], "intruders": ["cell", "trial", "intruder"]}
 

@@ -1,12 +1,7 @@
 """Columnar records to Arrow and Parquet: the one place where result rows become tables.
 
 Tables (one sub-folder each under a run's output folder; read with
-``pandas.read_parquet(out / "<table>")``):
-
-* ``trials``: one row per trial.
-* ``intruders``: one row per intruder.
-* ``defender_path``: the defender's flown constant-velocity legs.
-* ``events``: the engine's event log.
+``pandas.read_parquet(out / "<table>")``); their columns are `tdsim.engine.schema`'s.
 
 Files are written under a hidden temporary name and renamed into place, so a
 file that exists is complete; dataset readers ignore names starting with '.'.
@@ -23,83 +18,19 @@ from typing import Any
 import pyarrow as pa
 import pyarrow.parquet as pq
 
-TABLES = ("trials", "intruders", "defender_path", "events")
+from tdsim.engine.schema import COLUMNS, LABELS, TABLES
 
-_LABELS = [
-    ("scenario", pa.string()),
-    ("cell", pa.string()),
-    ("strategy", pa.string()),
-    ("weight", pa.float64()),
-    ("period", pa.float64()),
-    ("trial", pa.int64()),
-]
+__all__ = ["TABLES", "merge_columns", "run_metadata", "schema", "to_arrow", "write_atomic"]
 
-_COLUMNS: dict[str, list[tuple[str, pa.DataType]]] = {
-    "trials": [
-        ("seed", pa.int64()),
-        ("planner", pa.string()),
-        ("replan", pa.string()),
-        ("arrivals", pa.string()),
-        ("target_radius", pa.float64()),
-        ("sensing_radius", pa.float64()),
-        ("tsr_width", pa.float64()),
-        ("speed_ratio", pa.float64()),
-        ("horizon", pa.float64()),
-        ("n_arrived", pa.int64()),
-        ("n_captured", pa.int64()),
-        ("n_breached", pa.int64()),
-        ("n_escaped", pa.int64()),
-        ("n_active", pa.int64()),
-        ("capture_fraction", pa.float64()),
-        ("plan_deviations", pa.int64()),
-        ("events", pa.int64()),
-        ("epochs", pa.int64()),
-        ("solves", pa.int64()),
-        ("wall_seconds", pa.float64()),
-    ],
-    "intruders": [
-        ("intruder", pa.int64()),
-        ("t_arrival", pa.float64()),
-        ("theta_arrival", pa.float64()),
-        ("outcome", pa.string()),
-        ("t_end", pa.float64()),
-        ("x_end", pa.float64()),
-        ("y_end", pa.float64()),
-        ("t_sensed", pa.float64()),
-        ("t_engaged", pa.float64()),
-    ],
-    "defender_path": [
-        ("seg", pa.int64()),
-        ("t_start", pa.float64()),
-        ("t_end", pa.float64()),
-        ("x_start", pa.float64()),
-        ("y_start", pa.float64()),
-        ("x_end", pa.float64()),
-        ("y_end", pa.float64()),
-        ("vx", pa.float64()),
-        ("vy", pa.float64()),
-        ("mode", pa.string()),
-        ("target", pa.int64()),
-    ],
-    "events": [
-        ("t", pa.float64()),
-        ("kind", pa.string()),
-        ("intruder", pa.int64()),
-        ("x", pa.float64()),
-        ("y", pa.float64()),
-    ],
-}
+_ARROW = {"str": pa.string(), "float": pa.float64(), "int": pa.int64()}
 
 
 def schema(table: str, metadata: Mapping[str, str] | None = None) -> pa.Schema:
     """The Arrow schema of a result table (labels first)."""
-    if table not in _COLUMNS:
+    if table not in COLUMNS:
         raise ValueError(f"table={table!r}: must be one of {', '.join(TABLES)}")
-    fields = list(_LABELS)
-    if table != "trials":
-        fields = [f for f in fields]
-    fields += _COLUMNS[table]
-    return pa.schema([pa.field(n, t) for n, t in fields], metadata=dict(metadata or {}))
+    fields = [*LABELS, *COLUMNS[table]]
+    return pa.schema([pa.field(n, _ARROW[t]) for n, t in fields], metadata=dict(metadata or {}))
 
 
 def merge_columns(parts: Iterable[Mapping[str, Sequence[Any]]]) -> dict[str, list[Any]]:

@@ -33,7 +33,7 @@ import numpy as np
 
 from tdsim import __version__
 from tdsim.engine import TrialSpec, run_lockstep
-from tdsim.io.records import merge_columns, run_metadata, to_arrow, write_atomic
+from tdsim.io.records import TABLES, merge_columns, run_metadata, to_arrow, write_atomic
 from tdsim.io.scenario import Cell, Plan
 from tdsim.strategies import make_strategy, strategy_weight
 
@@ -180,10 +180,10 @@ def prepare_output(plan: Plan, out: Path, overwrite: bool = False) -> None:
     man_path = out / MANIFEST
     want = _manifest(plan)
     if overwrite and out.exists():
-        for t in ("trials", "intruders", "defender_path", "events"):
+        for t in TABLES:
             shutil.rmtree(out / t, ignore_errors=True)
         man_path.unlink(missing_ok=True)
-    for t in ("trials", "intruders", "defender_path", "events"):
+    for t in TABLES:
         # leftovers of writes that a kill interrupted (hidden, so no reader ever saw them)
         for stale in (out / t).glob(".*.tmp") if (out / t).exists() else ():
             stale.unlink(missing_ok=True)
@@ -195,7 +195,7 @@ def prepare_output(plan: Plan, out: Path, overwrite: bool = False) -> None:
                 f"({have.get('scenario')!r}); use another --out or pass --overwrite"
             )
         return
-    if out.exists() and any((out / t).exists() for t in ("trials", "intruders", "defender_path", "events")):
+    if out.exists() and any((out / t).exists() for t in TABLES):
         raise RunError(f"output folder {str(out)!r} holds results without a manifest; use another --out or --overwrite")
     out.mkdir(parents=True, exist_ok=True)
     tmp = out / f".{MANIFEST}.tmp"
