@@ -215,7 +215,7 @@ def test_overrides() -> None:
             BASE + "record: [trials, bogus]\n",
             [
                 r"record: value 'bogus': unknown table; "
-                r"choose from trials, intruders, defender_path, events"
+                r"choose from trials, intruders, defender_path, intruder_path, events"
             ],
         ),
         # run
