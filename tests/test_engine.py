@@ -21,7 +21,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from tdsim.engine import OUTCOMES, EngineOptions, TrialResult, TrialSpec, run_trial
-from tdsim.engine import game as engine_mod
+from tdsim.engine.bodies import Defender, Intruder, bounding_box, segments
+from tdsim.engine.contacts import first_entry
 from tdsim.model import engagement as eng
 from tdsim.model.arrivals import Arrival, BatchArrivals, PeriodicArrivals, PoissonArrivals
 from tdsim.model.engagement import Leg
@@ -722,11 +723,8 @@ def test_grazing_contact_regression_does_not_loop() -> None:
 def test_contact_prune_agrees_with_the_full_leg_scan(
     theta: float, t_now: float, pts: list[tuple[float, float]], speeds: list[float]
 ) -> None:
-    """_entry with the box prune gives exactly the first contact of the unpruned scan."""
-    game = engine_mod.Game(
-        TrialSpec(P, PeriodicArrivals(2.0), make_strategy("earliest_breach"), 100.0), np.random.default_rng(0)
-    )
-    it = engine_mod._Intruder(0, Arrival(0.0, theta), P)
+    """first_entry with the box prune gives exactly the first contact of the unpruned scan."""
+    it = Intruder(0, Arrival(0.0, theta), P)
     c, s = math.cos(theta), math.sin(theta)
     pts = [(r * c - o * s, r * s + o * c) for r, o in pts]
     legs, t = [], 0.0
@@ -734,8 +732,9 @@ def test_contact_prune_agrees_with_the_full_leg_scan(
         dur = math.hypot(p1[0] - p0[0], p1[1] - p0[1]) / speeds[k % 4]
         legs.append(Leg(t, t + dur, p0[0], p0[1], p1[0], p1[1]))
         t += dur
-    game.d.segs = engine_mod._segments(legs)
-    game.d.box = engine_mod._bounding_box(legs)
-    pruned = game._entry(it, t_now, P.sensing_radius, it.t_breach)
-    game.d.box = (-math.inf, math.inf, -math.inf, math.inf)  # the prune never fires
-    assert pruned == game._entry(it, t_now, P.sensing_radius, it.t_breach)
+    d = Defender(0)
+    d.segs = segments(legs)
+    d.box = bounding_box(legs)
+    pruned = first_entry(it, d, t_now, P.sensing_radius, it.t_breach)
+    d.box = (-math.inf, math.inf, -math.inf, math.inf)  # the prune never fires
+    assert pruned == first_entry(it, d, t_now, P.sensing_radius, it.t_breach)

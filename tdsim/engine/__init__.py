@@ -1,3 +1,44 @@
-"""The event-driven game (SimPy): one trial, alone or in lockstep."""
+"""The event-driven game (SimPy): one trial alone, in lockstep, or driven from outside.
 
-from tdsim.engine.game import *  # noqa: F403  (reshaped into role modules below)
+Modules by role: `specification` (options, trial spec, result), `bodies` (intruder and
+defender state), `contacts` (next-contact kernels), `rules` (what a contact means),
+`decisions` (what a decider sees; pending decisions), `recorder` (rows from `schema`),
+`game` (SimPy wiring), `lockstep`, `driver` (decisions answered from outside).
+"""
+
+from tdsim.engine.bodies import Defender, Intruder
+from tdsim.engine.decisions import Candidate, DecisionContext, PendingDecision, Strategy
+from tdsim.engine.driver import Driver
+from tdsim.engine.game import Diverged, Game, run_trial
+from tdsim.engine.lockstep import lockstep_compatible, run_lockstep
+from tdsim.engine.specification import (
+    LENGTH_TOL,
+    OUTCOMES,
+    TIME_TOL,
+    EngineOptions,
+    TrialResult,
+    TrialSpec,
+    outcome_counts,
+)
+
+__all__ = [
+    "LENGTH_TOL",
+    "OUTCOMES",
+    "TIME_TOL",
+    "Candidate",
+    "DecisionContext",
+    "Defender",
+    "Diverged",
+    "Driver",
+    "EngineOptions",
+    "Game",
+    "Intruder",
+    "PendingDecision",
+    "Strategy",
+    "TrialResult",
+    "TrialSpec",
+    "lockstep_compatible",
+    "outcome_counts",
+    "run_lockstep",
+    "run_trial",
+]

@@ -64,3 +64,40 @@ class Strategy(Protocol):
     def name(self) -> str: ...
 
     def choose(self, ctx: DecisionContext) -> int | None: ...
+
+
+class PendingDecision:
+    """A decision epoch waiting for an outside decider (`tdsim.engine.driver`).
+
+    ``context`` is what a strategy would see (candidates, cached engagements); answer with
+    an intruder id among the capturable candidates, or None (the default idle run).
+    """
+
+    __slots__ = ("_apply", "answered", "context", "defender", "time")
+
+    def __init__(
+        self, defender: int, context: DecisionContext, apply: Callable[[int | None], None], answered: object
+    ) -> None:
+        self.defender = defender
+        self.time = context.time
+        self.context = context
+        self._apply = apply
+        self.answered = answered
+        """The SimPy event the defender's process waits on; it fires once the answer is applied."""
+
+    @property
+    def candidates(self) -> list[Candidate]:
+        return self.context.candidates
+
+    def capturable(self) -> list[int]:
+        """Ids of the candidates the planner can capture (solves each one, cached)."""
+        return [c.id for c in self.context.candidates if self.context.capturable(c.id)]
+
+    def answer(self, choice: int | None) -> None:
+        if choice is not None:
+            ids = {c.id for c in self.context.candidates}
+            if choice not in ids:
+                raise ValueError(f"choice={choice!r}: not a candidate at t={self.time!r} (candidates: {sorted(ids)})")
+            if not self.context.capturable(choice):
+                raise ValueError(f"choice={choice!r}: intruder {choice} is not capturable at t={self.time!r}")
+        self._apply(choice)

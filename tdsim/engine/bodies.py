@@ -1,0 +1,193 @@
+"""The moving bodies of one game and their state: intruders and defenders.
+
+An intruder moves on one constant-velocity segment at a time: its radial run from the spawn
+circle, or, after a full-information contact, a run toward its capture, breach or escape point.
+A defender flies a list of constant-velocity ground legs (`Leg`); ``segments`` holds them as
+plain tuples (the contact kernels' input), with an endless hold at the last point.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+from tdsim.model.arrivals import Arrival
+from tdsim.model.engagement import Engagement, Leg
+from tdsim.model.geometry import Point
+from tdsim.model.params import GameParams
+
+# an intruder's phase; plain ints because the game loop compares them millions of times
+RADIAL, RUN, CHASE, DONE = 0, 1, 2, 3
+"""RADIAL: running inward (first or resumed run); RUN: full-information run to a breach or escape
+point; CHASE: full-information run to its capture point, the defender chasing; DONE: ended."""
+
+Segment = tuple[float, float, float, float, float, float]
+"""(t0, t1, x0, y0, vx, vy) of a constant-velocity leg; t1 may be inf (a hold)."""
+
+END_KIND_MODE = {"breached": "breach_run", "escaped": "escape_run", "captured": "capture_run"}
+"""The intruder_path mode of a full-information run, by the outcome it runs to."""
+
+
+class Intruder:
+    """One intruder: its arrival, its current segment and its record."""
+
+    __slots__ = (
+        "captured_by",
+        "end_kind",
+        "id",
+        "in_contact",
+        "outcome",
+        "p",
+        "pair_next",
+        "path",
+        "proc",
+        "reacts_to",
+        "state",
+        "t0",
+        "t_arrival",
+        "t_breach",
+        "t_end",
+        "t_engaged",
+        "t_sensed",
+        "t_stop",
+        "theta",
+        "vx",
+        "vy",
+        "wake_at",
+        "x0",
+        "x_end",
+        "y0",
+        "y_end",
+    )
+
+    def __init__(self, idx: int, arr: Arrival, p: GameParams):
+        self.id = idx
+        self.t_arrival = arr.t
+        self.theta = arr.theta
+        self.p = p
+        self.state = RADIAL
+        rs = p.spawn_radius
+        c, s = math.cos(arr.theta), math.sin(arr.theta)
+        self.t0, self.x0, self.y0 = arr.t, rs * c, rs * s
+        self.vx, self.vy = -p.speed_ratio * c, -p.speed_ratio * s
+        self.t_breach = arr.t + p.tsr_width / p.speed_ratio
+        self.t_stop = self.t_breach
+        self.end_kind = "breached"
+        self.outcome = "active"
+        self.t_end = math.nan
+        self.x_end = math.nan
+        self.y_end = math.nan
+        self.t_sensed = math.nan
+        self.t_engaged = math.nan
+        self.captured_by = -1
+        self.in_contact: set[int] = set()
+        """Defenders inside this intruder's sensing disc that are not after it (it resumed its run)."""
+        self.reacts_to = -1
+        """The defender whose contact started the current full-information run (-1: radial run)."""
+        self.pair_next: list[tuple[float, str, int] | None] = []
+        """Per defender: the pair's next event, None when it must be recomputed."""
+        self.proc: Any = None
+        self.wake_at: tuple[float, str, int] = (math.nan, "", -1)
+        self.path: list[tuple[float, float, float, float, float, float, float, float, str, int]] | None = None
+        """Flown segments (t0, t1, x0, y0, x1, y1, vx, vy, mode, defender), when recorded."""
+
+    def pos(self, t: float) -> Point:
+        dt = min(t, self.t_stop) - self.t0
+        return (self.x0 + self.vx * dt, self.y0 + self.vy * dt)
+
+    def segment_to(self, t: float) -> tuple[float, float, float, float, float, float, float, float, str, int]:
+        """The current segment as flown up to ``t``: (t0, t1, x0, y0, x1, y1, vx, vy, mode, defender)."""
+        x1, y1 = self.pos(t)
+        mode = "radial" if self.reacts_to < 0 else END_KIND_MODE[self.end_kind]
+        return (self.t0, t, self.x0, self.y0, x1, y1, self.vx, self.vy, mode, self.reacts_to)
+
+    def close_segment(self, t: float) -> None:
+        """Record the current segment as flown up to ``t`` (when the path is recorded)."""
+        if self.path is not None:
+            self.path.append(self.segment_to(t))
+
+    def run_to(self, t: float, target: Point, speed: float, kind: str, defender: int) -> None:
+        """Leave the radial run at ``t``: run straight to ``target`` at ``speed``, ending as ``kind``."""
+        self.close_segment(t)
+        x, y = self.pos(t)
+        d = math.hypot(target[0] - x, target[1] - y)
+        dur = d / speed
+        self.t0, self.x0, self.y0 = t, x, y
+        self.vx, self.vy = ((target[0] - x) / dur, (target[1] - y) / dur) if dur > 0 else (0.0, 0.0)
+        self.t_stop = t + dur
+        self.end_kind = kind
+        self.reacts_to = defender
+
+
+class Defender:
+    """One defender: its legs, what it is doing, and its flown path.
+
+    ``mode``: 'idle' (radial run toward its stop radius, or holding), 'engage' (flying a plan
+    toward a planned engagement), 'chase' (the full-information phase of its target), 'replan'
+    (a plan failed: holding until the next epoch).
+    """
+
+    __slots__ = (
+        "box",
+        "deciding",
+        "flown",
+        "id",
+        "leg_modes",
+        "legs",
+        "mode",
+        "plan",
+        "plan_t",
+        "proc",
+        "segs",
+        "speed",
+        "target",
+        "version",
+    )
+
+    def __init__(self, idx: int, start: Point = (0.0, 0.0), speed: float = 1.0) -> None:
+        self.id = idx
+        self.speed = speed
+        self.legs: list[Leg] = [Leg(0.0, 0.0, start[0], start[1], start[0], start[1])]
+        self.segs = segments(self.legs)
+        self.box = bounding_box(self.legs)
+        self.leg_modes: list[tuple[str, int]] = [("hold", -1)]
+        self.mode = "idle"
+        self.target = -1
+        self.plan: Engagement | None = None
+        self.plan_t = math.nan  # absolute time of the planned engagement
+        self.version = 0
+        """Bumped at every epoch: a wake-up carrying an older version is stale."""
+        self.proc: Any = None
+        self.deciding = False
+        """True while an outside decider's answer is applied (the defender acts, as if running)."""
+        self.flown: list[tuple[Leg, str, int]] = []
+
+    def pos(self, t: float) -> Point:
+        for leg in self.legs:
+            if t <= leg.t1:
+                return leg.position(t)
+        last = self.legs[-1]
+        return (last.x1, last.y1)
+
+    def engaging(self, intruder: int) -> bool:
+        """Is this defender flying a plan toward ``intruder``'s engagement?"""
+        return self.target == intruder and self.mode == "engage"
+
+
+def segments(legs: list[Leg]) -> list[Segment]:
+    """(t0, t1, x0, y0, vx, vy) of each leg with positive duration, then an endless hold."""
+    out = []
+    for leg in legs:
+        if leg.t1 > leg.t0:
+            vx, vy = leg.velocity
+            out.append((leg.t0, leg.t1, leg.x0, leg.y0, vx, vy))
+    last = legs[-1]
+    out.append((last.t1, math.inf, last.x1, last.y1, 0.0, 0.0))
+    return out
+
+
+def bounding_box(legs: list[Leg]) -> tuple[float, float, float, float]:
+    """(xmin, xmax, ymin, ymax) of every leg's end points: the defender's whole path, holds included."""
+    xs = [v for leg in legs for v in (leg.x0, leg.x1)]
+    ys = [v for leg in legs for v in (leg.y0, leg.y1)]
+    return min(xs), max(xs), min(ys), max(ys)

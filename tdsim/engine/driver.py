@@ -1,0 +1,72 @@
+"""Decisions from outside: step a game to each pending decision, answer it, step on.
+
+Inversion of control for learning environments and external planners. The game publishes a
+`PendingDecision` at every epoch that needs a decider (the first-intruder rule of the paper and
+epochs without candidates are played by the engine itself)::
+
+    driver = Driver(spec, rng)
+    while (decision := driver.next_decision()) is not None:
+        decision.answer(my_agent(decision.context))   # an intruder id, or None for the idle run
+    result = driver.result()
+
+With a built-in strategy as the agent (``decision.answer(strategy.choose(decision.context))``)
+the tables equal `run_trial`'s to the last bit (tests/test_driver.py, over the golden set).
+"""
+
+from __future__ import annotations
+
+import time as _time
+
+import numpy as np
+
+from tdsim.engine.decisions import PendingDecision
+from tdsim.engine.game import Game
+from tdsim.engine.specification import TrialResult, TrialSpec
+
+
+class Driver:
+    """One trial played step by step; the spec's strategy is not consulted."""
+
+    def __init__(self, spec: TrialSpec, rng: np.random.Generator) -> None:
+        self.spec = spec
+        self.game = Game(spec, rng, outside=True)
+        self._wall = 0.0
+        self._closed = False
+
+    @property
+    def now(self) -> float:
+        return float(self.game.env.now)
+
+    @property
+    def done(self) -> bool:
+        return self._closed
+
+    def next_decision(self) -> PendingDecision | None:
+        """Run the game until a decision is pending (returned) or the horizon (None).
+
+        Events strictly before the horizon are played, as in `run_trial`.
+        """
+        if self._closed:
+            return None
+        game = self.game
+        if game.pending is not None:
+            return game.pending
+        env = game.env
+        horizon = self.spec.horizon
+        t0 = _time.perf_counter()
+        try:
+            while env.peek() < horizon:
+                env.step()
+                if game.pending is not None:
+                    return game.pending
+            game.close()
+            self._closed = True
+            return None
+        finally:
+            self._wall += _time.perf_counter() - t0
+
+    def result(self) -> TrialResult:
+        """The trial's tables; plays the rest with the spec's strategy answering if needed."""
+        while (decision := self.next_decision()) is not None:
+            decision.answer(self.spec.strategy.choose(decision.context))
+        return self.game.result(self._wall, self.spec.labels, self.game.n_solves + self.game.member_solves[0])
