@@ -21,9 +21,7 @@ class Recorder:
     __slots__ = ("events", "n_events", "record_intruder_path", "record_path")
 
     def __init__(self, record_events: bool, record_path: bool, record_intruder_path: bool) -> None:
-        self.events: dict[str, list[Any]] | None = (
-            {k: [] for k in column_names("events")} if record_events else None
-        )
+        self.events: dict[str, list[Any]] | None = {k: [] for k in column_names("events")} if record_events else None
         self.n_events = 0
         self.record_path = record_path
         self.record_intruder_path = record_intruder_path
@@ -128,4 +126,3 @@ def _with_labels(labels: dict[str, Any], cols: dict[str, list[Any]], n: int) -> 
     out = {k: [v] * n for k, v in labels.items()}
     out.update(cols)
     return out
-

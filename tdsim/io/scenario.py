@@ -327,6 +327,7 @@ def _expand(sc: Scenario, source: str) -> tuple[Cell, ...]:
             non_target_escape=sc.intruders.non_target_escape,
             record_path="defender_path" in sc.record,
             record_events="events" in sc.record,
+            record_intruder_path="intruder_path" in sc.record,
             planner_config=PlannerConfig(de.detour_sides, de.detour_margin),
         )
         desc = {
