@@ -27,7 +27,7 @@ from tdsim.runner import trial_rng
 from tdsim.strategies import make_strategy
 
 STORE = Path(__file__).with_name("fingerprints.json")
-RECORD = {"record_path": True, "record_events": True}
+RECORD = {"record_path": True, "record_events": True, "record_intruder_path": True}
 WEIGHTS = (0.0, 0.25, 0.5, 0.75, 1.0)
 UNSTABLE = {"wall_seconds"}
 """Columns that measure the machine, not the game."""
