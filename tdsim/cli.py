@@ -120,7 +120,7 @@ def plot(
     out: Annotated[Path | None, typer.Option(help="figure folder (default <results>/figures)")] = None,
 ) -> None:
     """Draw the figures a run's tables support (PNG and PDF)."""
-    from tdsim.viz.figures import plot_run
+    from tdsim.viz import plot_run
 
     if not (results / "trials").exists():
         _fail(f"{str(results)!r}: not a tdsim results folder (no trials table)")

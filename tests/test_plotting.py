@@ -1,4 +1,4 @@
-"""tdsim.plotting: every figure is written (PNG and PDF, non-empty) from a tiny run."""
+"""tdsim.viz: every figure is written (PNG and PDF, non-empty) from a tiny run."""
 
 from __future__ import annotations
 
@@ -7,10 +7,12 @@ from pathlib import Path
 
 import pytest
 
+from tdsim import viz as plotting
 from tdsim.io.runner import execute
 from tdsim.io.scenario import parse_scenario
 from tdsim.model.params import PAPER_PARAMS
-from tdsim.viz import figures as plotting
+from tdsim.viz.geometry import _capturable_polygons
+from tdsim.viz.periods import _bound_curves
 
 SCENARIO = """
 name: test-plotting
@@ -97,7 +99,7 @@ def test_fig_capture_vs_period_without_bound(run: Path, tmp_path: Path) -> None:
 
 def test_bound_curves_both_readings(run: Path) -> None:
     bounds = pytest.importorskip("tdsim.bounds")
-    curves = plotting._bound_curves(PAPER_PARAMS.as_dict(), [2.0, 4.0])
+    curves = _bound_curves(PAPER_PARAMS.as_dict(), [2.0, 4.0])
     assert [c[0] for c in curves] == ["full", "literal"]
     for reading, ts, vals, _ in curves:
         assert list(ts) == [2.0, 4.0]
@@ -121,7 +123,7 @@ def test_capturable_polygons_split_on_gaps() -> None:
 
     r = np.linspace(1.0, 2.0, 6)
     tm = np.array([np.nan, 0.2, 0.3, np.nan, 0.4, 0.5])
-    polys = plotting._capturable_polygons(r, tm, n_arc=5)
+    polys = _capturable_polygons(r, tm, n_arc=5)
     assert len(polys) == 2
     assert all(p.shape[1] == 2 for p in polys)
 

@@ -88,7 +88,7 @@ def reproduce(
         _log("tdsim.bounds not available: no bound table")
     try:
         from tdsim.model.params import PAPER_PARAMS
-        from tdsim.viz.figures import fig_geometry, plot_run
+        from tdsim.viz import fig_geometry, plot_run
 
         figs = out / "figures"
         for name in plans:
@@ -97,7 +97,7 @@ def reproduce(
         for f in fig_geometry(PAPER_PARAMS, figs / "geometry"):
             _log(f"figure {f}")
     except ImportError:  # pragma: no cover
-        _log("tdsim.plotting not available: no figures")
+        _log("tdsim.viz not available: no figures")
     times["tables_and_figures"] = time.perf_counter() - t0
     times["total"] = time.perf_counter() - t_all
     record = _wall_times(out / "wall_times.txt", times, counts)

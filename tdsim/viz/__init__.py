@@ -1,1 +1,61 @@
-"""Views: figures drawn from result tables (and the model's closed forms), never from a live game."""
+"""Views: the figures of the paper's section VI, from result tables (and the model's closed forms), never a live game.
+
+Every ``fig_*`` function writes ``DEST/<stem>.png`` and ``DEST/<stem>.pdf`` and returns the
+written paths. One module per figure family:
+
+* `tdsim.viz.durations`: `fig_capture_vs_duration` (paper Fig. 4), capture fraction up to
+  time t against t;
+* `tdsim.viz.periods`: `fig_capture_vs_period` (Fig. 5, with the Lemma 1/2 lower bound) and
+  `fig_differences_vs_period` (each strategy minus Earliest Breach, paired by trial);
+* `tdsim.viz.trajectories`: `fig_trajectories` (Fig. 6), one trial's paths;
+* `tdsim.viz.geometry`: `fig_geometry` (Figs. 2 and 3), the engagement surface and Omega_cap;
+* `tdsim.viz.run`: `plot_run`, whatever the tables of a run folder support (``tdsim plot OUT``).
+
+Shared helpers: `tdsim.viz.style` (colours, labels, figure creation and saving, axes),
+`tdsim.viz.series` (the lines of a result figure), `tdsim.viz.arena` (target, TSR, capture circle).
+"""
+
+from tdsim.viz.durations import fig_capture_vs_duration
+from tdsim.viz.geometry import fig_geometry, theta_max_profile
+from tdsim.viz.periods import fig_capture_vs_period, fig_differences_vs_period
+from tdsim.viz.run import plot_run
+from tdsim.viz.style import (
+    BOUND_COLOUR,
+    CAPTURE_CIRCLE_COLOUR,
+    DEFENDER_COLOUR,
+    DPI,
+    FIG5_W1_COLOUR,
+    TARGET_FACE,
+    TSR_EDGE,
+    TSR_FACE,
+    WEIGHT_COLOURS,
+    WEIGHTED_FAMILY,
+    arrival_kind,
+    strategy_label,
+    weight_colour,
+)
+from tdsim.viz.trajectories import OUTCOME_MARKERS, fig_trajectories
+
+__all__ = [
+    "BOUND_COLOUR",
+    "CAPTURE_CIRCLE_COLOUR",
+    "DEFENDER_COLOUR",
+    "DPI",
+    "FIG5_W1_COLOUR",
+    "OUTCOME_MARKERS",
+    "TARGET_FACE",
+    "TSR_EDGE",
+    "TSR_FACE",
+    "WEIGHTED_FAMILY",
+    "WEIGHT_COLOURS",
+    "arrival_kind",
+    "fig_capture_vs_duration",
+    "fig_capture_vs_period",
+    "fig_differences_vs_period",
+    "fig_geometry",
+    "fig_trajectories",
+    "plot_run",
+    "strategy_label",
+    "theta_max_profile",
+    "weight_colour",
+]
