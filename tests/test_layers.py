@@ -110,6 +110,7 @@ OLD_PATHS = {
     "tdsim.report": "reproduction_tables",
     "tdsim.paper": "reproduce",
     "tdsim.plotting": "plot_run",
+    "tdsim.viz.figures": "plot_run",
     "tdsim.engine": "run_trial",
     "tdsim.strategies": "register",
 }
