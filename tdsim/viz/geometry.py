@@ -72,12 +72,12 @@ def fig_geometry(
     """Fig. 2 (engagement surface) and Fig. 3 (Omega_cap with the orbits' capturable arcs).
 
     Fig. 2: the engagement surface of an intruder that just arrived on the TSR
-    boundary at ``intruder_angle`` (both branches, `geometry.surface_point` over
+    boundary at ``intruder_angle`` (both branches, `tdsim.model.geometry.surface_point` over
     phi), with one example engagement at offset ``example_phi``: the intruder's
     sensing circle, the defender's engagement point, the Apollonius circle tangent to
     the target and the capture point on the capture circle.
     Fig. 3: Omega_cap for a defender on the capture circle at angle 0
-    (`geometry.max_angular_separation`, the paper's straight-reach Eq. 6-8) over
+    (`tdsim.model.geometry.max_angular_separation`, the paper's straight-reach Eq. 6-8) over
     ``n_radii`` intruder radii, and the capturable arcs of the orbits
     r_T + rho_T - i T nu, i = 0..k-1, for arrival period ``period``.
     """

@@ -31,7 +31,7 @@ from tdsim.viz.style import (
 
 
 def _bound_curves(params: dict[str, float], periods: Sequence[float]) -> list[tuple[str, np.ndarray, np.ndarray, str]]:
-    """(reading, periods, bound, linestyle) for every reading tdsim.bounds offers."""
+    """(reading, periods, bound, linestyle) for every reading tdsim.model.bounds offers."""
     try:
         from tdsim.model import bounds
     except ImportError:
@@ -64,7 +64,7 @@ def fig_capture_vs_period(
     """Mean capture fraction at the horizon vs arrival period, per weight, with 95% error bars.
 
     With ``bound=True`` and a single game-parameter set, the Earliest Breach lower
-    bound of `tdsim.bounds` (Lemmas 1-2) is drawn in blue for each reading it
+    bound of `tdsim.model.bounds` (Lemmas 1-2) is drawn in blue for each reading it
     supports ('full' dashed, 'literal' dotted), if that module is importable.
     """
     ps = analysis.period_summary(out)
