@@ -27,7 +27,7 @@ def test_capturable_polygons_split_on_gaps() -> None:
     # upper curve, outer arc, lower curve, inner arc: 2 + 5 + 2 + 5 points each
     assert [p.shape for p in polys] == [(14, 2), (14, 2)]
     radii = np.hypot(polys[1][:, 0], polys[1][:, 1])
-    assert radii.min() == np.float64(r[4]) or math.isclose(radii.min(), r[4])
+    assert math.isclose(radii.min(), r[4])
     assert math.isclose(radii.max(), r[5])
 
 
