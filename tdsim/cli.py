@@ -1,7 +1,13 @@
-"""Command line: ``tdsim run | validate | bound | plot | paper``."""
+"""Command line: ``tdsim run | validate | verify | bound | plot | paper``.
+
+Every failure ends with one ``error:`` line on stderr saying what failed and what to do, and
+a non-zero exit: 2 for bad input, 1 for a failed run or check, 130 (SIGINT) or 143 (SIGTERM)
+when interrupted, with how to resume.
+"""
 
 from __future__ import annotations
 
+import math
 import sys
 from pathlib import Path
 from typing import Annotated
@@ -16,24 +22,80 @@ def _fail(msg: str, code: int = 2) -> None:
     raise typer.Exit(code)
 
 
-def _load(path: Path, trials: int | None = None, horizon: float | None = None, seed: int | None = None):  # type: ignore[no-untyped-def]
+def _load(  # type: ignore[no-untyped-def]
+    path: Path,
+    trials: int | None = None,
+    horizon: float | None = None,
+    seed: int | None = None,
+    trust_code: bool = True,
+):
     from tdsim.io.scenario import ScenarioError, load_scenario
 
     try:
-        return load_scenario(path, {"run.trials": trials, "run.horizon": horizon, "run.seed": seed})
+        return load_scenario(
+            path, {"run.trials": trials, "run.horizon": horizon, "run.seed": seed}, trust_code=trust_code
+        )
     except ScenarioError as exc:
         _fail(str(exc))
 
 
 @app.command()
-def validate(scenario: Annotated[Path, typer.Argument(help="scenario YAML file")]) -> None:
-    """Check a scenario file without running it."""
-    plan = _load(scenario)
+def validate(
+    scenario: Annotated[Path, typer.Argument(help="scenario YAML file")],
+    trust_code: Annotated[
+        bool, typer.Option("--trust-code", help="import dotted-path plug-in strategies to check them (runs their code)")
+    ] = False,
+) -> None:
+    """Check a scenario file without running it (plug-in strategies are listed, not imported,
+    unless --trust-code)."""
+    plan = _load(scenario, trust_code=trust_code)
     sc = plan.scenario
     typer.echo(
         f"{scenario}: ok: scenario {sc.name!r}, {len(plan.cells)} cell(s) x {sc.run.trials} trial(s), "
         f"horizon {sc.run.horizon:g}, records {', '.join(sc.record)}"
     )
+    if plan.plugins:
+        how = (
+            "imported and checked"
+            if trust_code
+            else "NOT imported (their code runs at `tdsim run`: read them first, or pass --trust-code to check them)"
+        )
+        typer.echo(f"plug-in strategies {how}: {', '.join(plan.plugins)}")
+
+
+@app.command()
+def verify(
+    out: Annotated[Path, typer.Argument(help="a run's output folder")],
+) -> None:
+    """Check a results folder against its manifest and chunk hashes, without running anything."""
+    import time
+
+    from tdsim.io.integrity import IntegrityError, verify_folder
+
+    t0 = time.perf_counter()
+    try:
+        res = verify_folder(out)
+    except IntegrityError as exc:
+        _fail(f"{exc}; nothing to verify", 1)
+    except OSError as exc:
+        _fail(f"{str(out)!r}: cannot be read ({exc})", 1)
+    seconds = time.perf_counter() - t0
+    for note in res.notes:
+        typer.echo(f"note: {note}")
+    for p in res.problems:
+        typer.echo(f"problem: {p}")
+    typer.echo(
+        f"{out}: {res.complete} of {res.tasks} task(s) complete and intact, {len(res.incomplete)} not yet run, "
+        f"{len(res.problems)} problem(s); {res.bytes_hashed / 1e6:.1f} MB hashed in {seconds:.2f} s"
+    )
+    if res.problems:
+        _fail(
+            f"{out}: {len(res.problems)} file(s) disagree with the manifest; "
+            "rerun the same `tdsim run` to re-run the damaged tasks",
+            1,
+        )
+    if res.incomplete:
+        typer.echo("incomplete: rerun the same `tdsim run` to finish it")
 
 
 @app.command()
@@ -46,14 +108,20 @@ def run(
     workers: Annotated[int | None, typer.Option(help="worker processes (default: all cores)")] = None,
     executor: Annotated[str, typer.Option(help="'process' (local pool) or 'dask'")] = "process",
     scheduler: Annotated[str | None, typer.Option(help="Dask scheduler address (or DASK_SCHEDULER_ADDRESS)")] = None,
-    overwrite: Annotated[bool, typer.Option(help="discard results already in the output folder")] = False,
+    overwrite: Annotated[
+        bool, typer.Option(help="discard the results tdsim recorded in the output folder (nothing else)")
+    ] = False,
+    allow_code_change: Annotated[
+        bool, typer.Option("--allow-code-change", help="resume a folder written by other code (other tdsim or plug-in)")
+    ] = False,
     progress: Annotated[
         bool | None, typer.Option("--progress/--no-progress", help="progress bar (default: on a terminal)")
     ] = None,
 ) -> None:
     """Run a scenario and print a per-strategy summary."""
     from tdsim.analysis.summaries import cell_summary, format_summary, load
-    from tdsim.io.runner import RunError, execute
+    from tdsim.io.integrity import IntegrityError
+    from tdsim.io.runner import RunError, RunInterrupted, execute
 
     if workers is not None and workers < 1:
         _fail(f"--workers={workers}: must be >= 1")
@@ -62,13 +130,27 @@ def run(
     plan = _load(scenario, trials, horizon, seed)
     sc = plan.scenario
     dest = out if out is not None else Path("results") / sc.name
+    resume = f"completed chunks in {dest}/ are kept: rerun the same command to resume"
     try:
         stats = execute(
-            plan, dest, workers=workers, executor=executor, scheduler=scheduler, overwrite=overwrite, progress=progress
+            plan,
+            dest,
+            workers=workers,
+            executor=executor,
+            scheduler=scheduler,
+            overwrite=overwrite,
+            progress=progress,
+            allow_code_change=allow_code_change,
         )
-    except RunError as exc:
-        _fail(str(exc))
-    trials_df = load(dest, "trials")
+        trials_df = load(dest, "trials")
+    except RunInterrupted as exc:
+        _fail(f"interrupted by {exc}; {resume}", 128 + exc.signum)
+    except KeyboardInterrupt:
+        _fail(f"interrupted; {resume}", 130)
+    except (RunError, IntegrityError) as exc:
+        _fail(str(exc), 1)
+    except OSError as exc:
+        _fail(f"{exc}; {resume} once the cause is fixed", 1)
     typer.echo(
         f"scenario {sc.name!r}: {len(plan.cells)} cell(s) x {sc.run.trials} trial(s), "
         f"horizon {sc.run.horizon:g}, seed {sc.run.seed}"
@@ -78,6 +160,37 @@ def run(
         f"({stats['trials_skipped']} already complete); results in {dest}/"
     )
     typer.echo(format_summary(cell_summary(trials_df)))
+
+
+MIN_BOUND_PERIOD = 0.01
+"""Smallest period `tdsim bound` evaluates: the bound's sums grow as 1/T (T = 0.01 takes ~1 s)."""
+
+MAX_BOUND_PERIODS = 1000
+
+
+def _periods(text: str) -> list[float]:
+    """``--periods``: a comma list of numbers, or a range a:b of integers a <= b."""
+    how = "give a comma list of numbers (1,2.5,5) or a range of integers (1:15)"
+    try:
+        if ":" in text:
+            a, b = (float(x) for x in text.split(":"))
+            if not (a.is_integer() and b.is_integer()) or a > b:
+                _fail(f"--periods={text!r}: a range a:b needs integers a <= b; {how}")
+            if b - a + 1 > MAX_BOUND_PERIODS:
+                _fail(f"--periods={text!r}: more than {MAX_BOUND_PERIODS} periods")
+            ts = [float(t) for t in range(int(a), int(b) + 1)]
+        else:
+            ts = [float(x) for x in text.split(",") if x.strip()]
+    except ValueError:
+        _fail(f"--periods={text!r}: {how}")
+    if not ts:
+        _fail(f"--periods={text!r}: no period given; {how}")
+    if len(ts) > MAX_BOUND_PERIODS:
+        _fail(f"--periods={text!r}: more than {MAX_BOUND_PERIODS} periods")
+    for t in ts:
+        if not math.isfinite(t) or t < MIN_BOUND_PERIOD:
+            _fail(f"--periods={text!r}: period {t!r}: every period must be a finite number >= {MIN_BOUND_PERIOD}")
+    return ts
 
 
 @app.command()
@@ -95,20 +208,19 @@ def bound(
     from tdsim.model.bounds import bound_table
     from tdsim.model.params import GameParams, ParameterError
 
+    for flag, v in (
+        ("--target-radius", target_radius),
+        ("--sensing-radius", sensing_radius),
+        ("--tsr-width", tsr_width),
+        ("--speed-ratio", speed_ratio),
+    ):
+        if not math.isfinite(v):
+            _fail(f"{flag}={v!r}: must be a finite number")
     try:
         params = GameParams(target_radius, sensing_radius, tsr_width, speed_ratio)
     except ParameterError as exc:
         _fail(str(exc))
-    try:
-        if ":" in periods:
-            a, b = (float(x) for x in periods.split(":"))
-            ts = [float(t) for t in range(int(a), int(b) + 1)]
-        else:
-            ts = [float(x) for x in periods.split(",") if x.strip()]
-    except ValueError:
-        _fail(f"--periods={periods!r}: give a comma list (1,2,5) or an integer range (1:15)")
-    if any(t <= 0 for t in ts):
-        _fail(f"--periods={periods!r}: every period must be > 0")
+    ts = _periods(periods)
     if reading not in ("full", "literal"):
         _fail(f"--reading={reading!r}: must be 'full' or 'literal'")
     typer.echo(bound_table(params, ts, reading="full" if reading == "full" else "literal").to_string(index=False))
@@ -143,9 +255,9 @@ def paper(
 
 def main() -> None:
     try:
-        app()
-    except KeyboardInterrupt:  # pragma: no cover
-        typer.echo("interrupted: completed chunks are kept; rerun the same command to resume", err=True)
+        app(standalone_mode=True)
+    except KeyboardInterrupt:  # pragma: no cover - outside a run (a run reports it itself)
+        typer.echo("error: interrupted; completed chunks are kept: rerun the same command to resume", err=True)
         sys.exit(130)
 
 

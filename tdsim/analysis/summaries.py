@@ -34,7 +34,10 @@ from pathlib import Path
 
 import numpy as np
 import pandas as pd
+import pyarrow.parquet as pq
 
+from tdsim.engine.schema import FILL_FOR_OLDER_TABLES
+from tdsim.io.integrity import checked_files
 from tdsim.io.records import TABLES
 
 Z95 = 1.96
@@ -53,7 +56,7 @@ OUTCOMES = ("captured", "breached", "escaped", "active")
 
 _STRING_COLUMNS = ("scenario", "cell", "strategy", "planner", "replan", "arrivals", "outcome", "mode", "kind")
 _FLOAT_COLUMNS = ("weight", "period")
-_INT_COLUMNS = ("trial", "intruder", "seg", "target")
+_INT_COLUMNS = ("trial", "intruder", "seg", "target", "captured_by", "defender")
 
 
 # --------------------------------------------------------------------------------------
@@ -68,8 +71,15 @@ def load(out: str | Path, table: str, columns: Sequence[str] | None = None) -> p
 
     Strings have pandas' string dtype, ``weight`` and ``period`` are float64 (weight
     NaN for strategies without one), ``trial``/``intruder``/``seg``/``target`` int64.
-    Raises ValueError for an unknown table name and FileNotFoundError naming the
-    folder and table when the table was not recorded (or holds no file).
+    Columns added after a table was first written (`tdsim.engine.schema.FILL_FOR_OLDER_TABLES`:
+    ``intruders.captured_by``, ``defender_path.defender``, ``events.defender``) are filled with
+    the value older tables mean, so analysis code can rely on them.
+
+    A folder with a tdsim manifest is checked first: every file of the table must be listed
+    in a chunk record with the same size and sha256, and every listed file must exist.
+    Raises `tdsim.io.integrity.IntegrityError` naming the files that disagree, ValueError for
+    an unknown table name and FileNotFoundError naming the folder and table when the table
+    was not recorded (or holds no file).
     """
     if table not in TABLES:
         raise ValueError(f"table={table!r}: must be one of {', '.join(TABLES)}")
@@ -77,13 +87,33 @@ def load(out: str | Path, table: str, columns: Sequence[str] | None = None) -> p
     path = root / table
     if not root.is_dir():
         raise FileNotFoundError(f"results folder {str(root)!r} does not exist (looking for table {table!r})")
-    files = sorted(p for p in path.glob("*.parquet") if not p.name.startswith((".", "_"))) if path.is_dir() else []
+    files = checked_files(root, table)
+    if files is None:  # no manifest to check against: every visible file
+        files = sorted(p for p in path.glob("*.parquet") if not p.name.startswith((".", "_"))) if path.is_dir() else []
     if not files:
         raise FileNotFoundError(
             f"results folder {str(root)!r} has no {table!r} table (no {table}/*.parquet); "
             "tables are recorded per the scenario's record: list"
         )
-    df = pd.read_parquet(path, columns=None if columns is None else list(columns))
+    fill = FILL_FOR_OLDER_TABLES.get(table, {})
+    parts = []
+    for f in files:
+        have = pq.read_schema(f).names
+        want = have if columns is None else [c for c in columns if c in have]
+        missing = [c for c in (fill if columns is None else [c for c in columns if c in fill]) if c not in have]
+        part = pq.read_table(f, columns=want).to_pandas()
+        for c in missing:
+            part[c] = fill[c]
+        parts.append(part)
+    df = pd.concat(parts, ignore_index=True) if len(parts) > 1 else parts[0]
+    unknown = [c for c in (columns or []) if c not in df.columns]
+    if unknown:
+        raise ValueError(f"columns={unknown!r}: not in the {table} table of {str(root)!r}")
+    if columns is not None:
+        df = df[list(columns)]
+    for c, v in fill.items():
+        if c in df.columns and df[c].isna().any():  # written as nulls before the engine filled it
+            df[c] = df[c].fillna(v)
     if table == "trials" and columns is None:
         df = _with_replan(df)
     return _fix_dtypes(df)

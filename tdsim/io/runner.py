@@ -6,43 +6,69 @@ say) run together as a batch, in lockstep (`tdsim.engine.run_lockstep`): their
 games share every event and solve until their choices differ, and every record
 is what the task alone would give. A task
 writes one file per recorded table, named from (cell key, trial range) only,
-under a hidden name renamed into place; the ``trials`` file is written last, so
-its presence marks the task complete. Rerunning skips complete tasks and
-rewrites incomplete ones (a rename replaces, never duplicates). Chunk sizes
+under a hidden name renamed into place, then its chunk record (`tdsim.io.integrity`:
+each file's sha256, bytes and rows), whose presence marks the task complete.
+Rerunning verifies every complete task's files against its record and re-runs the
+tasks whose files are missing, truncated or corrupted, saying so; it skips intact
+tasks and rewrites incomplete ones (a rename replaces, never duplicates). Chunk sizes
 depend on the scenario only, never on the number of workers, so the same seed
 gives the same files whatever the executor.
+
+A run holds the folder's lock (`integrity.FolderLock`) from start to end, resolves the
+output path to an absolute one before any task leaves the driver, refuses to resume a
+folder written by other code unless ``allow_code_change``, and ends its worker processes
+when it dies (each worker asks the kernel for SIGKILL on its parent's death).
 """
 
 from __future__ import annotations
 
+import ctypes
 import functools
 import hashlib
 import json
 import math
 import os
-import shutil
+import re
+import signal
 import sys
+import threading
 import time
-from collections.abc import Callable
-from concurrent.futures import Executor, Future, ProcessPoolExecutor, as_completed
-from dataclasses import dataclass
+from collections.abc import Callable, Iterator
+from concurrent.futures import FIRST_COMPLETED, Executor, Future, ProcessPoolExecutor, ThreadPoolExecutor, wait
+from concurrent.futures.process import BrokenProcessPool
+from contextlib import contextmanager
+from dataclasses import dataclass, field
 from pathlib import Path
+from types import FrameType
 from typing import Any
 
 import numpy as np
 
 from tdsim import __version__
 from tdsim.engine import TrialSpec, run_lockstep
+from tdsim.io import integrity
+from tdsim.io.integrity import CHUNKS, FORMAT, LOCK, MANIFEST, FolderBusy, FolderLock
 from tdsim.io.records import TABLES, merge_columns, run_metadata, to_arrow, write_atomic
 from tdsim.io.scenario import Cell, Plan
 from tdsim.strategies import make_strategy, strategy_weight
 
-MANIFEST = "_tdsim_run.json"
 TARGET_ARRIVALS_PER_CHUNK = 50_000
+NO_WORKER_SECONDS = 60.0
+"""A Dask run fails when the cluster has had no worker for this long."""
+
+__all__ = ["LOCK", "MANIFEST", "RunError", "RunInterrupted", "execute", "pending", "prepare_output", "tasks"]
 
 
 class RunError(RuntimeError):
-    """A run cannot start (e.g. its output folder holds a different run)."""
+    """A run cannot start or cannot go on; the message says what failed and what to do."""
+
+
+class RunInterrupted(KeyboardInterrupt):
+    """The driver got SIGINT or SIGTERM; completed chunks are kept."""
+
+    def __init__(self, signum: int) -> None:
+        super().__init__(signal.Signals(signum).name)
+        self.signum = signum
 
 
 @dataclass(frozen=True)
@@ -155,96 +181,314 @@ def run_batch(
             for t in tables:
                 parts[k][t].append(res.tables[t])
     root = Path(out)
+    if not root.is_absolute():  # a worker's working directory is not the driver's
+        raise ValueError(f"out={out!r}: run_batch needs an absolute path")
     done = []
     for task, part in zip(members, parts, strict=True):
         merged = {t: merge_columns(part[t]) for t in tables}
-        # every other table first, trials last: its file marks the task complete
-        for t in [*(x for x in tables if x != "trials"), "trials"]:
-            write_atomic(to_arrow(t, merged[t], metadata), root / t / f"{task.stem}.parquet")
+        entries = {}
+        for t in tables:
+            tab = to_arrow(t, merged[t], metadata)
+            path = root / t / f"{task.stem}.parquet"
+            write_atomic(tab, path)
+            entries[t] = integrity.file_entry(root, path, tab.num_rows)
+        # the record is written last: its presence marks the task complete
+        integrity.write_record(root, task.stem, entries)
         done.append(merged["trials"])
     return done
 
 
-def _manifest(plan: Plan) -> dict[str, Any]:
+def _manifest(plan: Plan, code: dict[str, Any]) -> dict[str, Any]:
     return {
+        "format": FORMAT,
         "scenario": plan.scenario.name,
         "digest": hashlib.sha1(plan.text.encode()).hexdigest(),
         "tdsim": __version__,
+        "code": code,
         "cells": [c.key for c in plan.cells],
         "trials": plan.scenario.run.trials,
+        "tables": list(plan.scenario.record),
+        "tasks": [t.stem for t in tasks(plan)],
     }
 
 
-def prepare_output(plan: Plan, out: Path, overwrite: bool = False) -> None:
-    """Create (or check) the output folder. Refuses to mix two different runs."""
-    man_path = out / MANIFEST
-    want = _manifest(plan)
-    if overwrite and out.exists():
-        for t in TABLES:
-            shutil.rmtree(out / t, ignore_errors=True)
-        man_path.unlink(missing_ok=True)
+_CHUNK_NAME = re.compile(r"^(?P<cell>[0-9a-f]{12})-t\d{7}-\d{7}\.parquet$")
+
+
+def _read_manifest(out: Path) -> dict[str, Any] | None:
+    """The folder's manifest; None when there is none; RunError when it does not parse."""
+    path = out / MANIFEST
+    if not path.exists():
+        return None
+    try:
+        man = json.loads(path.read_text())
+    except (OSError, ValueError) as exc:
+        raise RunError(
+            f"{path}: the manifest cannot be read ({exc}); the folder cannot be checked: "
+            "use another --out, or pass --overwrite to discard the results recorded in it"
+        ) from None
+    if not isinstance(man, dict):
+        raise RunError(f"{path}: the manifest is not a JSON object; use another --out or pass --overwrite")
+    return man
+
+
+def _written_by_tdsim(out: Path, man: dict[str, Any] | None, cells: list[str]) -> list[Path]:
+    """The files tdsim recorded writing into ``out``: chunk records, the files they list, and
+    chunk-named files of the manifest's cells (tasks a kill interrupted before their record)."""
+    found: list[Path] = []
+    real = out.resolve()
+    chunks = out / CHUNKS
+    if chunks.is_dir():
+        for rec_path in chunks.glob("*.json"):
+            rec = integrity.read_record(out, rec_path.stem)
+            for entry in (rec or {}).get("files", {}).values():
+                p = (out / str(entry.get("path", ""))).resolve()
+                if p.parent.parent == real and p.parent.name in TABLES:  # never outside the table folders
+                    found.append(p)
+            found.append(rec_path)
+    keys = set(cells) | set((man or {}).get("cells", []))
     for t in TABLES:
-        # leftovers of writes that a kill interrupted (hidden, so no reader ever saw them)
-        for stale in (out / t).glob(".*.tmp") if (out / t).exists() else ():
-            stale.unlink(missing_ok=True)
-    if man_path.exists():
-        have = json.loads(man_path.read_text())
+        folder = out / t
+        if folder.is_dir():
+            for p in folder.iterdir():
+                m = _CHUNK_NAME.match(p.name) or _CHUNK_NAME.match(p.name.lstrip(".").split(".parquet")[0] + ".parquet")
+                if m and m["cell"] in keys:
+                    found.append(p)
+    return found
+
+
+def _remove_run(out: Path, plan: Plan) -> None:
+    """``--overwrite``: remove only what tdsim's manifest and chunk records say it wrote."""
+    try:
+        man = _read_manifest(out)
+    except RunError:
+        man = None  # unreadable: fall back to the chunk records and this scenario's cells
+    for p in _written_by_tdsim(out, man, [c.key for c in plan.cells]):
+        p.unlink(missing_ok=True)
+    for folder in [*(out / t for t in TABLES), out / CHUNKS]:
+        if folder.is_dir() and not any(folder.iterdir()):
+            folder.rmdir()
+    (out / MANIFEST).unlink(missing_ok=True)
+
+
+def _foreign_files(out: Path, plan: Plan) -> list[str]:
+    """Visible files in the table folders that this run would not write."""
+    stems = {t.stem for t in tasks(plan)}
+    odd = []
+    for t in TABLES:
+        folder = out / t
+        if folder.is_dir():
+            for p in sorted(folder.iterdir()):
+                if p.name.startswith((".", "_")):
+                    continue
+                if p.suffix != ".parquet" or p.stem not in stems or t not in plan.scenario.record:
+                    odd.append(f"{t}/{p.name}")
+    return odd
+
+
+def _remove_stale_temporaries(out: Path) -> None:
+    # leftovers of writes that a kill interrupted (hidden, so no reader ever saw them); only
+    # called with the lock held, so no live run of this folder is writing them
+    for folder in [*(out / t for t in TABLES), out / CHUNKS, out]:
+        if folder.is_dir():
+            for stale in folder.glob(".*.tmp"):
+                stale.unlink(missing_ok=True)
+
+
+def prepare_output(plan: Plan, out: Path, overwrite: bool = False, allow_code_change: bool = False) -> None:
+    """Check (or create) the output folder; the caller holds its lock. Refuses to mix two runs,
+    or the results of two versions of the code unless ``allow_code_change``."""
+    have = None
+    if overwrite:
+        if (out / MANIFEST).exists() or (out / CHUNKS).exists():
+            _remove_run(out, plan)
+    else:
+        have = _read_manifest(out)
+    _remove_stale_temporaries(out)
+    code = integrity.code_fingerprint(__version__, plan.plugins)
+    want = _manifest(plan, code)
+    if have is not None:
+        if have.get("format") != FORMAT:
+            raise RunError(
+                f"output folder {str(out)!r} was written by tdsim {have.get('tdsim')} without chunk hashes, "
+                "so its files cannot be checked; use another --out, or pass --overwrite to discard them"
+            )
         if have.get("digest") != want["digest"] or have.get("cells") != want["cells"]:
             raise RunError(
                 f"output folder {str(out)!r} holds results of a different scenario or settings "
                 f"({have.get('scenario')!r}); use another --out or pass --overwrite"
             )
+        changes = integrity.code_changes(have.get("code"), code)
+        if changes:
+            if not allow_code_change:
+                raise RunError(
+                    f"output folder {str(out)!r} was written by other code ({'; '.join(changes)}); resuming would "
+                    "mix results of both versions: use another --out, pass --overwrite to start again, or "
+                    "pass --allow-code-change to resume anyway"
+                )
+            want["code_history"] = [*have.get("code_history", []), have.get("code")]
+            integrity.write_text_atomic(out / MANIFEST, json.dumps(want))
+        foreign = _foreign_files(out, plan)
+        if foreign:
+            raise RunError(
+                f"output folder {str(out)!r} holds files this run did not write: {', '.join(foreign[:5])}"
+                f"{' ...' if len(foreign) > 5 else ''}; move them away (or use another --out)"
+            )
         return
-    if out.exists() and any((out / t).exists() for t in TABLES):
-        raise RunError(f"output folder {str(out)!r} holds results without a manifest; use another --out or --overwrite")
-    out.mkdir(parents=True, exist_ok=True)
-    tmp = out / f".{MANIFEST}.tmp"
-    tmp.write_text(json.dumps(want, indent=1))
-    os.replace(tmp, man_path)
+    if any((out / t).is_dir() and any((out / t).iterdir()) for t in TABLES) or (out / CHUNKS).exists():
+        raise RunError(
+            f"output folder {str(out)!r} holds results without a manifest; tdsim removes only what it "
+            "recorded writing, so nothing was removed: use another --out, or move those folders away"
+        )
+    integrity.write_text_atomic(out / MANIFEST, json.dumps(want))
 
 
-def pending(plan: Plan, out: Path) -> tuple[list[Task], int]:
-    """Tasks whose trials file is missing, and the number of trials already complete."""
-    todo, done = [], 0
-    for t in tasks(plan):
-        if (out / "trials" / f"{t.stem}.parquet").exists():
+def _check_task(out: Path, task: Task, tables: tuple[str, ...]) -> list[str] | None:
+    """None: the task has no record (not done); []: done and intact; else what is wrong."""
+    rec = integrity.read_record(out, task.stem)
+    if rec is None:
+        if integrity.record_path(out, task.stem).exists():
+            return [f"{CHUNKS}/{task.stem}.json: chunk record does not parse"]
+        return None
+    problems = integrity.check_record(out, rec, tables)
+    rows = rec["files"].get("trials", {}).get("rows")
+    if not problems and rows != task.stop - task.start:
+        problems.append(f"trials/{task.stem}.parquet: {rows} rows recorded, the task has {task.stop - task.start}")
+    return problems
+
+
+def pending(plan: Plan, out: Path) -> tuple[list[Task], int, list[str]]:
+    """Tasks to run, the number of trials already complete and intact, and the problems found
+    with tasks that were recorded complete (those tasks are among the ones to run)."""
+    out = Path(out)
+    tables = tuple(plan.scenario.record)
+    all_tasks = tasks(plan)
+    # hashing is I/O and C code that releases the GIL: a few threads overlap it
+    with ThreadPoolExecutor(max_workers=4) as pool:
+        checks = list(pool.map(lambda t: _check_task(out, t, tables), all_tasks))
+    todo, done, problems = [], 0, []
+    for t, check in zip(all_tasks, checks, strict=True):
+        if check == []:
             done += t.stop - t.start
-        else:
-            todo.append(t)
-    return todo, done
+            continue
+        todo.append(t)
+        if check:
+            problems.extend(check)
+            integrity.record_path(out, t.stem).unlink(missing_ok=True)
+    return todo, done, problems
 
 
-def make_executor(kind: str, workers: int | None, scheduler: str | None) -> tuple[Executor | None, Callable[[], None]]:
-    """An executor (None means: run in this process) and its shutdown function."""
+def _die_with_parent(parent: int) -> None:
+    """Pool worker initializer: end this worker when the driver dies, however it dies."""
+    if sys.platform.startswith("linux"):
+        try:
+            libc = ctypes.CDLL(None, use_errno=True)
+            pr_set_pdeathsig = 1
+            libc.prctl(pr_set_pdeathsig, signal.SIGKILL, 0, 0, 0)
+        except (OSError, AttributeError):  # pragma: no cover - no prctl: the watcher thread remains
+            pass
+    if os.getppid() != parent:  # the driver died before prctl took effect
+        os._exit(1)
+
+    def watch() -> None:  # the portable fallback
+        while True:
+            time.sleep(1.0)
+            if os.getppid() != parent:
+                os._exit(1)
+
+    threading.Thread(target=watch, name="tdsim-parent-watch", daemon=True).start()
+
+
+@dataclass
+class _Pool:
+    """An executor (None: run in this process), how to end it, and how many workers it has now."""
+
+    executor: Executor | None
+    close: Callable[[bool], None] = field(default=lambda abort: None)
+    workers_alive: Callable[[], int | None] = field(default=lambda: None)
+
+
+def make_executor(kind: str, workers: int | None, scheduler: str | None, n_batches: int | None = None) -> _Pool:
+    """The executor of a run, with at most one worker per batch of work."""
     if kind == "process":
         n = workers or os.cpu_count() or 1
+        if n_batches is not None:
+            n = min(n, n_batches)
         if n <= 1:
-            return None, lambda: None
-        ex = ProcessPoolExecutor(max_workers=n)
-        return ex, lambda: ex.shutdown(wait=True, cancel_futures=True)
+            return _Pool(None)
+        ex = ProcessPoolExecutor(max_workers=n, initializer=_die_with_parent, initargs=(os.getpid(),))
+
+        def close(abort: bool) -> None:
+            if abort:  # do not wait for running chunks: they are re-run on resume
+                for proc in list(getattr(ex, "_processes", {}).values()):
+                    proc.kill()
+            ex.shutdown(wait=not abort, cancel_futures=True)
+
+        return _Pool(ex, close)
     if kind == "dask":
         try:
             from dask.distributed import Client, LocalCluster
         except ImportError as exc:  # pragma: no cover - depends on the extra
             raise RunError("--executor dask needs the optional extra: pip install 'tdsim[dask]'") from exc
         address = scheduler or os.environ.get("DASK_SCHEDULER_ADDRESS")
-        if address:
-            client = Client(address)
-            cluster = None
-        else:
-            cluster = LocalCluster(
-                n_workers=workers or os.cpu_count() or 1, threads_per_worker=1, processes=True, dashboard_address=None
-            )
-            client = Client(cluster)
+        cluster = None
+        try:
+            if address:
+                client = Client(address, timeout="10s")
+            else:
+                n = workers or os.cpu_count() or 1
+                cluster = LocalCluster(
+                    n_workers=min(n, n_batches or n),
+                    threads_per_worker=1,
+                    processes=True,
+                    dashboard_address=None,
+                    host="127.0.0.1",
+                )
+                client = Client(cluster)
+        except (OSError, TimeoutError) as exc:
+            if cluster is not None:
+                cluster.close()
+            raise RunError(
+                f"cannot reach the Dask scheduler at {address!r} ({type(exc).__name__}: {exc}); "
+                "check --scheduler / DASK_SCHEDULER_ADDRESS and that `dask scheduler` is running"
+            ) from None
         ex = client.get_executor()
 
-        def close() -> None:
+        def close_dask(abort: bool) -> None:
             client.close()
             if cluster is not None:
                 cluster.close()
 
-        return ex, close
+        return _Pool(ex, close_dask, lambda: len(client.nthreads()))
     raise RunError(f"executor={kind!r}: must be 'process' or 'dask'")
+
+
+@contextmanager
+def _signals_interrupt() -> Iterator[None]:
+    """SIGTERM (and SIGINT) raise RunInterrupted in the driver, so that it ends its workers."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+
+    def handler(signum: int, frame: FrameType | None) -> None:
+        raise RunInterrupted(signum)
+
+    old = {s: signal.signal(s, handler) for s in (signal.SIGTERM, signal.SIGINT)}
+    try:
+        yield
+    finally:
+        for s, h in old.items():
+            signal.signal(s, h)
+
+
+def _unwritable(out: Path, exc: OSError) -> RunError:
+    return RunError(f"cannot write to output folder {str(out)!r} ({exc.strerror or exc}); pass another --out")
+
+
+def _failed(b: Batch, exc: BaseException) -> RunError:
+    stems = ", ".join(t.stem for t in b.tasks[:3])
+    what = "a worker process died" if isinstance(exc, BrokenProcessPool) else f"{type(exc).__name__}: {exc}"
+    return RunError(f"task {stems} failed ({what}); completed chunks are kept: fix the cause and rerun to resume")
 
 
 def execute(
@@ -257,16 +501,65 @@ def execute(
     overwrite: bool = False,
     progress: bool | None = None,
     lockstep: bool | None = None,
+    allow_code_change: bool = False,
+    no_worker_seconds: float = NO_WORKER_SECONDS,
+    report: Callable[[str], None] | None = None,
 ) -> dict[str, Any]:
     """Run every pending task of the plan into ``out``; returns run statistics.
 
     ``lockstep`` (default: the scenario's ``run.lockstep``) batches tasks that differ only in
     a pure strategy (`batches`); results are the same either way, only the time differs.
+    ``report`` receives messages about tasks found damaged and re-run (default: stderr).
+    Raises RunError (with what failed and what to do) and RunInterrupted on SIGINT/SIGTERM.
     """
     from tqdm import tqdm
 
-    prepare_output(plan, out, overwrite)
-    todo, done = pending(plan, out)
+    say = report or (lambda msg: print(f"tdsim: {msg}", file=sys.stderr))
+    out = Path(os.path.abspath(out))  # before any task is sent: workers have their own working directory
+    if out.exists() and not out.is_dir():
+        raise RunError(f"output folder {str(out)!r} is a file, not a folder; pass another --out")
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+        lock = FolderLock(out)
+        lock.acquire()
+    except FolderBusy as exc:
+        raise RunError(str(exc)) from None
+    except OSError as exc:
+        raise _unwritable(out, exc) from None
+    try:
+        with _signals_interrupt():
+            return _execute_locked(
+                plan, out, workers, executor, scheduler, overwrite, progress, lockstep, allow_code_change,
+                no_worker_seconds, say, tqdm,
+            )  # fmt: skip
+    finally:
+        lock.release()
+
+
+def _execute_locked(
+    plan: Plan,
+    out: Path,
+    workers: int | None,
+    executor: str,
+    scheduler: str | None,
+    overwrite: bool,
+    progress: bool | None,
+    lockstep: bool | None,
+    allow_code_change: bool,
+    no_worker_seconds: float,
+    say: Callable[[str], None],
+    tqdm: Any,
+) -> dict[str, Any]:
+    try:
+        prepare_output(plan, out, overwrite, allow_code_change)
+    except OSError as exc:
+        raise _unwritable(out, exc) from None
+    todo, done, problems = pending(plan, out)
+    if problems:
+        say(
+            f"re-running {len({p.split(':')[0] for p in problems})} damaged file(s) of completed tasks "
+            "(missing, truncated or corrupted):\n  " + "\n  ".join(problems)
+        )
     sc = plan.scenario
     work = batches(todo, sc.run.lockstep if lockstep is None else lockstep)
     metadata = run_metadata(plan.text, __version__)
@@ -284,24 +577,46 @@ def execute(
     )
     args = (sc.name, sc.run.seed, sc.run.horizon, tables, str(out), metadata)
     ran = 0
+    pool = make_executor(executor, workers, scheduler, len(work)) if work else _Pool(None)
+    aborted = True
     try:
-        ex, close = make_executor(executor, workers, scheduler) if todo else (None, lambda: None)
-        try:
-            if ex is None:
-                for b in work:
+        if pool.executor is None:
+            for b in work:
+                try:
                     run_batch(b, *args)
-                    bar.update(b.n_trials)
-                    ran += b.n_trials
-            else:
-                futs: dict[Future[Any], Batch] = {ex.submit(run_batch, b, *args): b for b in work}
-                for f in as_completed(futs):
-                    f.result()
+                except (KeyboardInterrupt, RunError):
+                    raise
+                except Exception as exc:
+                    raise _failed(b, exc) from exc
+                bar.update(b.n_trials)
+                ran += b.n_trials
+        else:
+            futs: dict[Future[Any], Batch] = {pool.executor.submit(run_batch, b, *args): b for b in work}
+            waiting = set(futs)
+            no_workers_since: float | None = None
+            while waiting:
+                finished, waiting = wait(waiting, timeout=2.0, return_when=FIRST_COMPLETED)
+                for f in finished:
                     b = futs[f]
+                    try:
+                        f.result()
+                    except Exception as exc:
+                        raise _failed(b, exc) from exc
                     bar.update(b.n_trials)
                     ran += b.n_trials
-        finally:
-            close()
+                alive = pool.workers_alive() if not finished else None
+                if alive == 0:
+                    no_workers_since = no_workers_since or time.monotonic()
+                    if time.monotonic() - no_workers_since > no_worker_seconds:
+                        raise RunError(
+                            f"the Dask cluster has had no worker for {no_worker_seconds:g} s; "
+                            "start workers (`dask worker ADDRESS`) and rerun to resume"
+                        )
+                elif alive:
+                    no_workers_since = None
+        aborted = False
     finally:
+        pool.close(aborted)
         bar.close()
     return {
         "trials_run": ran,
@@ -309,4 +624,6 @@ def execute(
         "wall_seconds": time.perf_counter() - t0,
         "tasks": len(todo),
         "batches": len(work),
+        "repaired": problems,
+        "out": str(out),
     }

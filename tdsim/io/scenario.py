@@ -8,7 +8,15 @@ for ``run.trials`` trials. Trial i of every cell uses the random stream
 arrivals in the same trial (common random numbers across strategies).
 
 Errors name the dotted path, the value and the rule; nothing is run or
-written before the whole file validates.
+written before the whole file validates. Types are strict (a YAML boolean is not a
+number, a string is not a number), the YAML reader refuses files whose aliases expand
+past `MAX_YAML_NODES` nodes, and a scenario is capped at ``run.max_cells`` cells and
+``run.max_arrivals_per_trial`` arrivals per trial (both overridable in the file).
+
+A scenario naming a strategy by dotted path (``package.module:Class``) runs that code when
+it is validated or run, like any Python import: read scenario files from others first.
+``parse_scenario(..., trust_code=False)`` does not import such plug-ins; it lists them in
+`Plan.plugins`.
 """
 
 from __future__ import annotations
@@ -17,6 +25,7 @@ import hashlib
 import itertools
 import json
 import math
+import re
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Annotated, Any, Literal
@@ -43,6 +52,22 @@ class ScenarioError(ValueError):
     """A scenario file is invalid; the message lists every problem with its dotted path."""
 
 
+MAX_SCENARIO_BYTES = 1_000_000
+"""Largest scenario file read (a scenario is a few hundred bytes)."""
+
+MAX_YAML_NODES = 100_000
+"""Largest number of YAML nodes a scenario may expand to, aliases counted at every use
+(a few hundred bytes of nested aliases can otherwise expand to gigabytes)."""
+
+MAX_SEED = 2**63
+"""Seeds are in [0, 2^63): they are stored in an int64 column."""
+
+DEFAULT_MAX_CELLS = 10_000
+DEFAULT_MAX_ARRIVALS_PER_TRIAL = 1_000_000
+
+_DOTTED_PATH = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*(\.[A-Za-z_][A-Za-z0-9_]*)*:[A-Za-z_][A-Za-z0-9_]*$")
+
+
 PosFloat = Annotated[float, Field(gt=0, allow_inf_nan=False)]
 
 
@@ -50,8 +75,15 @@ def _as_list(v: Any) -> list[Any]:
     return list(v) if isinstance(v, (list, tuple)) else [v]
 
 
+def _nonempty_list(v: Any) -> Any:
+    if isinstance(v, list) and not v:
+        raise ValueError("empty list: give at least one value")
+    return v
+
+
 class _Model(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True)
+    # strict: YAML's yes/on/true are booleans, never numbers; "4" is a string, never a number
+    model_config = ConfigDict(extra="forbid", frozen=True, strict=True)
 
 
 class GameSection(_Model):
@@ -74,14 +106,12 @@ class GameSection(_Model):
     @field_validator("target_radius", "sensing_radius", "tsr_width", "speed_ratio")
     @classmethod
     def _nonempty(cls, v: Any) -> Any:
-        if isinstance(v, list) and not v:
-            raise ValueError("empty list: give at least one value")
-        return v
+        return _nonempty_list(v)
 
 
 class AnglesSection(_Model):
     distribution: Literal["uniform", "von_mises"] = "uniform"
-    mu: float = 0.0
+    mu: Annotated[float, Field(allow_inf_nan=False)] = 0.0
     kappa: Annotated[float, Field(ge=0, allow_inf_nan=False)] = 1.0
 
 
@@ -93,6 +123,11 @@ class ArrivalsSection(_Model):
     rate: PosFloat | list[PosFloat] | None = None
     size: Annotated[int, Field(ge=1)] = 2
     angles: AnglesSection = AnglesSection()
+
+    @field_validator("period", "rate")
+    @classmethod
+    def _nonempty(cls, v: Any) -> Any:
+        return _nonempty_list(v)
 
     @model_validator(mode="after")
     def _needs(self) -> ArrivalsSection:
@@ -130,12 +165,19 @@ class DefenderSection(_Model):
         from tdsim.strategies import registered
 
         for s in _as_list(v):
+            if ":" in s and not _DOTTED_PATH.match(s):
+                raise ValueError(f"value {s!r}: a dotted path must look like package.module:Class")
             if ":" not in s and s not in registered():
                 raise ValueError(
                     f"value {s!r}: unknown strategy; registered: {', '.join(registered())} "
                     "(or a dotted path package.module:Class)"
                 )
         return v
+
+    @field_validator("strategy", "weight", "planner", "replan")
+    @classmethod
+    def _nonempty(cls, v: Any) -> Any:
+        return _nonempty_list(v)
 
     @field_validator("detour_sides")
     @classmethod
@@ -152,11 +194,15 @@ class IntrudersSection(_Model):
 class RunSection(_Model):
     horizon: PosFloat = 1000.0
     trials: Annotated[int, Field(ge=1, le=10_000_000)] = 10
-    seed: Annotated[int, Field(ge=0)] = 2023
+    seed: Annotated[int, Field(ge=0, lt=MAX_SEED)] = 2023
     chunk: Annotated[int, Field(ge=1)] | None = None
     """trials per task and per output file (default: adaptive)"""
     lockstep: bool = True
     """run cells that differ only in a pure strategy together on shared games (same results, less time)"""
+    max_cells: Annotated[int, Field(ge=1)] = DEFAULT_MAX_CELLS
+    """refuse a grid of more cells (a typo in a list can otherwise ask for years of work)"""
+    max_arrivals_per_trial: Annotated[int, Field(ge=1)] = DEFAULT_MAX_ARRIVALS_PER_TRIAL
+    """refuse a horizon and arrival rate that ask for more arrivals per trial (expected, for Poisson)"""
 
 
 class Scenario(_Model):
@@ -170,6 +216,46 @@ class Scenario(_Model):
     intruders: IntrudersSection = IntrudersSection()
     run: RunSection = RunSection()
     record: list[str] = Field(default_factory=lambda: ["trials", "intruders"])
+
+    @field_validator("name")
+    @classmethod
+    def _not_a_relative_folder(cls, v: str) -> str:
+        if v in (".", ".."):
+            raise ValueError(f"value {v!r}: a name may not be '.' or '..' (it names the output folder)")
+        return v
+
+    @model_validator(mode="after")
+    def _caps(self) -> Scenario:
+        g, ar, de = self.game, self.arrivals, self.defender
+        n_cells = math.prod(
+            len(_as_list(x))
+            for x in (
+                g.target_radius,
+                g.sensing_radius,
+                g.tsr_width,
+                g.speed_ratio,
+                ar.rate if ar.process == "poisson" else ar.period,
+                de.strategy,
+                [None] if de.weight is None else de.weight,
+                de.planner,
+                de.replan,
+            )
+        )
+        if n_cells > self.run.max_cells:
+            raise ValueError(
+                f"the grid has {n_cells} cells, more than run.max_cells={self.run.max_cells}; "
+                "shorten a list or raise run.max_cells"
+            )
+        if ar.process == "poisson":
+            per_trial = self.run.horizon * max(_as_list(ar.rate))
+        else:
+            per_trial = (self.run.horizon / min(_as_list(ar.period)) + 1) * (ar.size if ar.process == "batch" else 1)
+        if per_trial > self.run.max_arrivals_per_trial:
+            raise ValueError(
+                f"a trial would have about {per_trial:.3g} arrivals (run.horizon={self.run.horizon:g}), more than "
+                f"run.max_arrivals_per_trial={self.run.max_arrivals_per_trial}; shorten the horizon or raise the cap"
+            )
+        return self
 
     @field_validator("record")
     @classmethod
@@ -205,6 +291,8 @@ class Plan:
     scenario: Scenario
     text: str
     cells: tuple[Cell, ...]
+    plugins: tuple[str, ...] = ()
+    """the dotted-path strategies the scenario names (imported only when the code is trusted)"""
 
     @property
     def n_trials(self) -> int:
@@ -230,21 +318,71 @@ def _fmt_errors(exc: ValidationError) -> str:
     return "\n".join(dict.fromkeys(lines))
 
 
-def load_scenario(path: str | Path, overrides: dict[str, Any] | None = None) -> Plan:
+def load_scenario(path: str | Path, overrides: dict[str, Any] | None = None, *, trust_code: bool = True) -> Plan:
     """Read, validate and expand a scenario file. Raises ScenarioError with every problem."""
     p = Path(path)
     if not p.is_file():
-        raise ScenarioError(f"scenario file {str(p)!r} does not exist")
-    text = p.read_text()
-    return parse_scenario(text, source=str(p), overrides=overrides)
-
-
-def parse_scenario(text: str, source: str = "<string>", overrides: dict[str, Any] | None = None) -> Plan:
-    """Validate and expand scenario YAML text; ``overrides`` maps 'run.trials' etc. to values."""
+        raise ScenarioError(f"scenario file {str(p)!r} does not exist (or is not a file)")
     try:
-        data = yaml.safe_load(text)
+        if p.stat().st_size > MAX_SCENARIO_BYTES:
+            raise ScenarioError(f"{p}: {p.stat().st_size} bytes, more than a scenario may have ({MAX_SCENARIO_BYTES})")
+        text = p.read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as exc:
+        raise ScenarioError(f"scenario file {str(p)!r} cannot be read: {exc}") from exc
+    return parse_scenario(text, source=str(p), overrides=overrides, trust_code=trust_code)
+
+
+def _expanded_size(node: yaml.Node, memo: dict[int, int], active: set[int]) -> int:
+    """Nodes the document has once every alias is replaced by a copy of its anchor."""
+    key = id(node)
+    if key in memo:
+        return memo[key]
+    if key in active:
+        raise ScenarioError("an alias refers to a node that contains it (a recursive document)")
+    active.add(key)
+    size = 1
+    if isinstance(node, yaml.SequenceNode):
+        size += sum(_expanded_size(child, memo, active) for child in node.value)
+    elif isinstance(node, yaml.MappingNode):
+        size += sum(_expanded_size(k, memo, active) + _expanded_size(v, memo, active) for k, v in node.value)
+    active.discard(key)
+    memo[key] = size
+    if size > MAX_YAML_NODES:
+        raise ScenarioError(f"the document expands to more than {MAX_YAML_NODES} YAML nodes (aliases of aliases?)")
+    return size
+
+
+def read_yaml(text: str, source: str = "<string>") -> Any:
+    """``yaml.safe_load``, refusing documents whose aliases expand past `MAX_YAML_NODES` nodes."""
+    if len(text) > MAX_SCENARIO_BYTES:
+        raise ScenarioError(f"{source}: {len(text)} characters, more than a scenario may have ({MAX_SCENARIO_BYTES})")
+    loader = yaml.SafeLoader(text)
+    try:
+        node = loader.get_single_node()
+        if node is None:
+            return None
+        try:
+            _expanded_size(node, {}, set())
+        except ScenarioError as exc:
+            raise ScenarioError(f"{source}: refused: {exc}") from None
+        except RecursionError:
+            raise ScenarioError(f"{source}: refused: the document nests too deeply") from None
+        return loader.construct_document(node)
     except yaml.YAMLError as exc:
         raise ScenarioError(f"{source}: not valid YAML: {exc}") from exc
+    finally:
+        loader.dispose()
+
+
+def parse_scenario(
+    text: str, source: str = "<string>", overrides: dict[str, Any] | None = None, *, trust_code: bool = True
+) -> Plan:
+    """Validate and expand scenario YAML text; ``overrides`` maps 'run.trials' etc. to values.
+
+    With ``trust_code=False`` dotted-path strategies are not imported (nothing of theirs runs);
+    they are listed in `Plan.plugins` and checked when the plan is run.
+    """
+    data = read_yaml(text, source)
     if not isinstance(data, dict):
         raise ScenarioError(
             f"{source}: a scenario is a mapping (name:, game:, arrivals:, ...), got {type(data).__name__}"
@@ -263,9 +401,10 @@ def parse_scenario(text: str, source: str = "<string>", overrides: dict[str, Any
         sc = Scenario.model_validate(data)
     except ValidationError as exc:
         raise ScenarioError(f"{source}: invalid scenario:\n{_fmt_errors(exc)}") from None
-    cells = _expand(sc, source)
+    cells = _expand(sc, source, trust_code)
     canon = yaml.safe_dump(data, sort_keys=False)
-    return Plan(sc, canon, cells)
+    plugins = tuple(dict.fromkeys(s for s in _as_list(sc.defender.strategy) if ":" in s))
+    return Plan(sc, canon, cells, plugins)
 
 
 def _angles(a: AnglesSection) -> AngleDistribution:
@@ -274,7 +413,7 @@ def _angles(a: AnglesSection) -> AngleDistribution:
     return VonMisesAngles(a.mu, a.kappa)
 
 
-def _expand(sc: Scenario, source: str) -> tuple[Cell, ...]:
+def _expand(sc: Scenario, source: str, trust_code: bool = True) -> tuple[Cell, ...]:
     g, ar, de = sc.game, sc.arrivals, sc.defender
     rates = _as_list(ar.rate) if ar.process == "poisson" else _as_list(ar.period)
     strategies = _as_list(de.strategy)
@@ -307,7 +446,8 @@ def _expand(sc: Scenario, source: str) -> tuple[Cell, ...]:
                 seen_params.add(pkey)
             continue
         try:
-            make_strategy(strat, w)
+            if trust_code or ":" not in strat:
+                make_strategy(strat, w)
         except (ValueError, TypeError) as exc:
             problems.append(f"  defender: {exc}")
             continue
