@@ -29,6 +29,8 @@ from typing import IO, Any
 
 import pyarrow.parquet as pq
 
+from tdsim.engine.schema import TABLES
+
 MANIFEST = "_tdsim_run.json"
 LOCK = "_tdsim.lock"
 CHUNKS = "_tdsim_chunks"
@@ -274,8 +276,6 @@ def verify_folder(folder: Path, *, hashes: bool = True, tables: Iterable[str] | 
     parse, a visible file in a table folder that no record lists. ``tables`` limits the check
     to those tables (default: every table the manifest says the run records).
     """
-    from tdsim.engine.schema import TABLES
-
     folder = Path(folder)
     man = read_manifest(folder)
     recorded = list(man.get("tables", []))

@@ -404,6 +404,7 @@ class _Pool:
     """An executor (None: run in this process), how to end it, and how many workers it has now."""
 
     executor: Executor | None
+    workers: int = 1
     close: Callable[[bool], None] = field(default=lambda abort: None)
     workers_alive: Callable[[], int | None] = field(default=lambda: None)
 
@@ -424,7 +425,7 @@ def make_executor(kind: str, workers: int | None, scheduler: str | None, n_batch
                     proc.kill()
             ex.shutdown(wait=not abort, cancel_futures=True)
 
-        return _Pool(ex, close)
+        return _Pool(ex, n, close)
     if kind == "dask":
         try:
             from dask.distributed import Client, LocalCluster
@@ -434,7 +435,7 @@ def make_executor(kind: str, workers: int | None, scheduler: str | None, n_batch
         cluster = None
         try:
             if address:
-                client = Client(address, timeout="10s")
+                client = Client(address, timeout="5s")
             else:
                 n = workers or os.cpu_count() or 1
                 cluster = LocalCluster(
@@ -459,7 +460,7 @@ def make_executor(kind: str, workers: int | None, scheduler: str | None, n_batch
             if cluster is not None:
                 cluster.close()
 
-        return _Pool(ex, close_dask, lambda: len(client.nthreads()))
+        return _Pool(ex, len(client.nthreads()), close_dask, lambda: len(client.nthreads()))
     raise RunError(f"executor={kind!r}: must be 'process' or 'dask'")
 
 
@@ -624,6 +625,7 @@ def _execute_locked(
         "wall_seconds": time.perf_counter() - t0,
         "tasks": len(todo),
         "batches": len(work),
+        "workers": pool.workers,
         "repaired": problems,
         "out": str(out),
     }
