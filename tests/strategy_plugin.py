@@ -43,3 +43,13 @@ class NoName:
 
 
 NOT_A_STRATEGY = 42
+
+
+CALLS: list[str] = []
+"""Names of the functions below that were called (a refused plug-in must not be)."""
+
+
+def unannotated_factory():  # type: ignore[no-untyped-def]
+    """A factory without a return annotation: refused before it is called."""
+    CALLS.append("unannotated_factory")
+    return LowestId()
