@@ -1,4 +1,7 @@
-"""Kill a real sweep part-way with a real signal, resume it, and get the same tables."""
+"""Kill a real sweep part-way with a real signal, resume it, and get the same tables.
+
+The kill comes at a deterministic point: as soon as the first ``trials`` chunk file exists
+(not after a time, nor after a number of chunks that a loaded machine may not reach)."""
 
 from __future__ import annotations
 
@@ -62,20 +65,22 @@ def test_kill_and_resume_gives_identical_tables(tmp_path: Path, sig: signal.Sign
         start_new_session=True,
     )
     deadline = time.monotonic() + 120
-    done = 0
-    while time.monotonic() < deadline:
-        done = len(list((out / "trials").glob("*.parquet"))) if (out / "trials").exists() else 0
-        if done >= 6:
+    while time.monotonic() < deadline and proc.poll() is None:
+        if (out / "trials").is_dir() and any((out / "trials").glob("*.parquet")):
             break
-        time.sleep(0.02)
+        time.sleep(0.005)
+    assert proc.poll() is None, "the run ended before its first chunk was seen"
     os.killpg(proc.pid, sig)  # the whole process group: driver and workers
-    proc.wait(timeout=60)
-    partial = len(list((out / "trials").glob("*.parquet")))
-    assert 0 < partial < 48, f"kill came too late or too early ({partial} chunks)"
+    _, err = proc.communicate(timeout=60)
+    if sig == signal.SIGINT:
+        assert proc.returncode == 130
+        assert b"rerun the same command to resume" in err
+    complete = len(list((out / "_tdsim_chunks").glob("*.json")))
+    assert complete < 48, "the kill came after the run had finished"
 
     r = _run(scn, out, 1)  # resume with another worker count
     assert r.returncode == 0, r.stderr
-    assert f"{48 - partial} trial(s)" in r.stdout or "ran" in r.stdout
+    assert f"ran {48 - complete} trial(s)" in r.stdout, r.stdout
     got = _tables(out)
     for t in want:
         pd.testing.assert_frame_equal(got[t], want[t])

@@ -27,10 +27,6 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import IO, Any
 
-import pyarrow.parquet as pq
-
-from tdsim.engine.schema import TABLES
-
 MANIFEST = "_tdsim_run.json"
 LOCK = "_tdsim.lock"
 CHUNKS = "_tdsim_chunks"
@@ -112,10 +108,6 @@ def check_record(out: Path, rec: Mapping[str, Any], tables: Iterable[str], *, ha
         elif hashes and sha256_file(p) != entry.get("sha256"):
             problems.append(f"{entry['path']}: content does not match its recorded sha256 (corrupted)")
     return problems
-
-
-def parquet_rows(path: Path) -> int:
-    return int(pq.ParquetFile(path).metadata.num_rows)
 
 
 # --------------------------------------------------------------------------------------
@@ -301,7 +293,7 @@ def verify_folder(folder: Path, *, hashes: bool = True, tables: Iterable[str] | 
         res.problems.extend(problems)
         if not problems:
             res.complete += 1
-    for t in TABLES if tables is None else check:
+    for t in check:  # only recorded tables: other folders (figures/, a user's) are not tdsim's
         for name in _table_files(folder, t):
             if name not in listed:
                 stem = Path(name).stem
