@@ -44,3 +44,39 @@ def test_process_pool_and_dask_give_identical_tables(tmp_path: Path) -> None:
         pd.testing.assert_frame_equal(a[t], b[t])
         pd.testing.assert_frame_equal(a[t], c[t])
     assert len(a["trials"]) == 4 * 3
+
+
+def test_dask_workers_write_under_the_drivers_relative_out(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """A relative --out means the driver's folder, not one under each worker's working directory."""
+    from dask.distributed import LocalCluster
+
+    elsewhere = tmp_path / "workers-cwd"
+    elsewhere.mkdir()
+    monkeypatch.chdir(elsewhere)  # the workers start here ...
+    with LocalCluster(n_workers=1, processes=True, host="127.0.0.1", dashboard_address=None) as cluster:
+        here = tmp_path / "driver-cwd"
+        here.mkdir()
+        monkeypatch.chdir(here)  # ... and the driver then runs from here
+        stats = execute(
+            parse_scenario(SCENARIO), Path("rel"), executor="dask", scheduler=cluster.scheduler_address, progress=False
+        )
+    assert stats["trials_run"] == 12
+    assert not (elsewhere / "rel").exists()
+    assert len(list((here / "rel" / "trials").glob("*.parquet"))) == 8
+
+
+def test_a_dask_cluster_without_workers_is_an_error_not_a_hang(tmp_path: Path) -> None:
+    from dask.distributed import LocalCluster
+
+    from tdsim.io.runner import RunError
+
+    with LocalCluster(n_workers=0, processes=True, host="127.0.0.1", dashboard_address=None) as cluster:
+        with pytest.raises(RunError, match=r"no worker for 3 s"):
+            execute(
+                parse_scenario(SCENARIO),
+                tmp_path / "out",
+                executor="dask",
+                scheduler=cluster.scheduler_address,
+                progress=False,
+                no_worker_seconds=3,
+            )
