@@ -70,13 +70,13 @@ def test_a_dask_cluster_without_workers_is_an_error_not_a_hang(tmp_path: Path) -
 
     from tdsim.io.runner import RunError
 
-    with LocalCluster(n_workers=0, processes=True, host="127.0.0.1", dashboard_address=None) as cluster:
-        with pytest.raises(RunError, match=r"no worker for 3 s"):
-            execute(
-                parse_scenario(SCENARIO),
-                tmp_path / "out",
-                executor="dask",
-                scheduler=cluster.scheduler_address,
-                progress=False,
-                no_worker_seconds=3,
-            )
+    cluster = LocalCluster(n_workers=0, processes=True, host="127.0.0.1", dashboard_address=None)
+    with cluster, pytest.raises(RunError, match=r"no worker for 3 s"):
+        execute(
+            parse_scenario(SCENARIO),
+            tmp_path / "out",
+            executor="dask",
+            scheduler=cluster.scheduler_address,
+            progress=False,
+            no_worker_seconds=3,
+        )
