@@ -246,11 +246,14 @@ def paper(
     out: Annotated[Path, typer.Option(help="output folder")] = Path("results/paper"),
     quick: Annotated[bool, typer.Option(help="reduced trials and horizon for a check in minutes")] = False,
     workers: Annotated[int | None, typer.Option(help="worker processes")] = None,
+    allow_code_change: Annotated[
+        bool, typer.Option("--allow-code-change", help="resume folders written by other code (other tdsim or plug-in)")
+    ] = False,
 ) -> None:
-    """Regenerate every table and figure of the paper's section VI."""
+    """Regenerate every table and figure of the paper's section VI (resumes an interrupted run)."""
     from tdsim.studies.paper import reproduce
 
-    reproduce(out, quick=quick, workers=workers)
+    reproduce(out, quick=quick, workers=workers, allow_code_change=allow_code_change)
 
 
 def main() -> None:

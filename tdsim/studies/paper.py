@@ -42,6 +42,7 @@ def reproduce(
     workers: int | None = None,
     scenarios_dir: Path | None = None,
     overrides: dict[str, dict[str, float]] | None = None,
+    allow_code_change: bool = False,
 ) -> dict[str, float]:
     """Run everything; returns the wall time of each step in seconds.
 
@@ -70,7 +71,7 @@ def reproduce(
             f"== {name}: {len(plan.cells)} cell(s) x {plan.scenario.run.trials} trial(s), "
             f"horizon {plan.scenario.run.horizon:g}"
         )
-        stats = execute(plan, out / name, workers=workers)
+        stats = execute(plan, out / name, workers=workers, allow_code_change=allow_code_change)
         times[name] = time.perf_counter() - t0
         counts[name] = (int(stats["trials_run"]), int(stats["trials_skipped"]))
         summary = format_summary(cell_summary(load(out / name, "trials")))
