@@ -187,7 +187,10 @@ def test_properties_over_admissible_parameters(params: GameParams, period: float
     assert full["remainder"] == 0.0
     # the closed form pi at the stop radius agrees with geometry's sampled maximum
     tm = geo.max_angular_separation(params, full["stop_radius"], params.spawn_radius)
-    assume(params.tsr_width > params.speed_ratio * params.target_radius * (1 + 1e-9))
+    # From radius r the reach angle is arccos of a quantity whose rounding error (eps * R) is divided
+    # by r, and arccos near -1 turns an error d into sqrt(2 d): about sqrt(2 eps R / r) in the angle
+    # (test_reach_angle_conditioning_near_the_centre). Below r = 1e-3 that exceeds 1e-6.
+    assume(full["stop_radius"] >= 1e-3)
     assert tm is not None and tm == pytest.approx(math.pi, abs=1e-6)
     assert lit["tau_avg"] >= full["tau_avg"] - 1e-9
     cf = b.capture_fraction_lower_bound(params, period)
@@ -197,6 +200,19 @@ def test_properties_over_admissible_parameters(params: GameParams, period: float
         params.tsr_width / params.speed_ratio - params.sensing_radius / (1 + params.speed_ratio),
         rel=1e-12,
     )
+
+
+def test_reach_angle_conditioning_near_the_centre() -> None:
+    """At a guaranteed radius of 4e-6 (rho_T only 1e-6 above nu r_T; Hypothesis found it) theta_max
+    misses pi by 1.9e-5, and the miss shrinks as the radius grows, within sqrt(2 eps R / r) times a
+    small factor: the angle is ill-conditioned at tiny radii, not wrong."""
+    eps = np.finfo(float).eps
+    for slack in (2e-6, 2e-4, 2e-2):
+        p = GameParams(4.0, 0.25, 2.0 + slack, 0.5)
+        r = b.lemma2_terms(p, 1.0)["stop_radius"]
+        tm = geo.max_angular_separation(p, r, p.spawn_radius)
+        assert tm is not None
+        assert math.pi - tm <= 4 * math.sqrt(2 * eps * p.spawn_radius / r)
 
 
 # --------------------------------------------------------------------------------------

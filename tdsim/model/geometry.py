@@ -461,6 +461,9 @@ def max_angular_separation(
     Returns None where no angular separation allows a surface engagement.
     The maximum over the surface is located on a dense sample and refined by a
     bounded scalar search on the neighbouring bracket.
+    Conditioning: for a defender at a tiny radius r the arccos argument carries a rounding
+    error of about eps R / r near -1, so the angle is good to about sqrt(2 eps R / r)
+    (1.9e-5 at r = 4e-6, R = 6), not to 1e-9.
     """
     from scipy.optimize import minimize_scalar
 
