@@ -1,4 +1,4 @@
-"""Command line: ``tdsim run | validate | bound | plot | paper``."""
+"""Command line: ``tdsim run | validate | bound | plot | paper | replay | animate``."""
 
 from __future__ import annotations
 
@@ -139,6 +139,27 @@ def paper(
     from tdsim.studies.paper import reproduce
 
     reproduce(out, quick=quick, workers=workers)
+
+
+# -- see a game: the replay page and the animation (issue 13) --------------------------------------------
+
+
+@app.command()
+def replay(
+    results: Annotated[Path, typer.Argument(help="a run's output folder (with defender_path and intruder_path)")],
+    cell: Annotated[str | None, typer.Option(help="cell key or a unique prefix (default: the first cell)")] = None,
+    trial: Annotated[int | None, typer.Option(help="trial number (default: the lowest recorded)")] = None,
+    output: Annotated[Path, typer.Option("-o", "--output", help="HTML file to write")] = Path("replay.html"),
+) -> None:
+    """Write one trial as a self-contained HTML page that replays it exactly in the browser."""
+    from tdsim.analysis.positions import PathsError
+    from tdsim.viz.replay import write_replay
+
+    try:
+        dest = write_replay(results, output, cell, trial)
+    except PathsError as exc:
+        _fail(str(exc))
+    typer.echo(f"replay written to {dest} (open {dest.resolve().as_uri()}; #t=12.5 opens it at t = 12.5)")
 
 
 def main() -> None:
