@@ -162,6 +162,38 @@ def replay(
     typer.echo(f"replay written to {dest} (open {dest.resolve().as_uri()}; #t=12.5 opens it at t = 12.5)")
 
 
+@app.command()
+def animate(
+    results: Annotated[Path, typer.Argument(help="a run's output folder (with defender_path and intruder_path)")],
+    cell: Annotated[str | None, typer.Option(help="cell key or a unique prefix (default: the first cell)")] = None,
+    trial: Annotated[int | None, typer.Option(help="trial number (default: the lowest recorded)")] = None,
+    start: Annotated[float, typer.Option(help="game time of the first frame")] = 0.0,
+    end: Annotated[
+        float | None, typer.Option(help="game time of the last frame (default: start + 60 or the horizon)")
+    ] = None,
+    fps: Annotated[float, typer.Option(help="frames per second of video")] = 10.0,
+    speed: Annotated[float, typer.Option(help="game time units per second of video")] = 2.0,
+    output: Annotated[
+        Path, typer.Option("-o", "--output", help="animation file: .gif (Pillow) or .mp4 (ffmpeg)")
+    ] = Path("game.gif"),
+    progress: Annotated[
+        bool | None, typer.Option("--progress/--no-progress", help="progress bar (default: on a terminal)")
+    ] = None,
+) -> None:
+    """Write an animation of one trial, each frame drawn at its exact instant."""
+    from tdsim.analysis.positions import PathsError
+    from tdsim.viz.animate import AnimateError
+    from tdsim.viz.animate import animate as write_animation
+
+    try:
+        res = write_animation(
+            results, output, cell=cell, trial=trial, start=start, end=end, fps=fps, speed=speed, progress=progress
+        )
+    except (PathsError, AnimateError) as exc:
+        _fail(str(exc))
+    typer.echo(f"{res['frames']} frames, t = {res['t_first']:g} .. {res['t_last']:g}, written to {res['file']}")
+
+
 def main() -> None:
     try:
         app()
