@@ -2,7 +2,7 @@
 
 Checked against an independent interpolation of the tables (between the segments' recorded end
 points, not along their velocities) at random times, and against the events table's positions
-at every event time, on a hand-made game and on a real run.
+at every event time, on a hand-made game and on a real run (the engine's recorded table).
 """
 
 from __future__ import annotations
@@ -29,7 +29,7 @@ game: {target_radius: 4, sensing_radius: 1, tsr_width: 5, speed_ratio: 0.75}
 arrivals: {process: periodic, period: [2, 8]}
 defender: {strategy: weighted_distance, weight: 0.25}
 run: {horizon: 60, trials: 2, seed: 7}
-record: [trials, intruders, defender_path, events]
+record: [trials, intruders, defender_path, intruder_path, events]
 """
 
 
@@ -42,8 +42,6 @@ def synthetic(tmp_path_factory: pytest.TempPathFactory) -> Path:
 def real(tmp_path_factory: pytest.TempPathFactory) -> Path:
     out = tmp_path_factory.mktemp("positions") / "real"
     execute(parse_scenario(REAL), out, workers=1, progress=False)
-    if not (out / "intruder_path").exists():  # until the engine records it
-        sg.derive_intruder_path(out)
     return out
 
 

@@ -30,7 +30,7 @@ game: {target_radius: 4, sensing_radius: 1, tsr_width: 5, speed_ratio: 0.75}
 arrivals: {process: periodic, period: 2}
 defender: {strategy: weighted_distance, weight: 0.25}
 run: {horizon: 120, trials: 1, seed: 3}
-record: [trials, intruders, defender_path, events]
+record: [trials, intruders, defender_path, intruder_path, events]
 """
 
 browser = pytest.mark.skipif(
@@ -48,8 +48,6 @@ def synthetic(tmp_path_factory: pytest.TempPathFactory) -> Path:
 def real(tmp_path_factory: pytest.TempPathFactory) -> Path:
     out = tmp_path_factory.mktemp("replay") / "real"
     execute(parse_scenario(REAL), out, workers=1, progress=False)
-    if not (out / "intruder_path").exists():  # until the engine records it
-        sg.derive_intruder_path(out)
     return out
 
 

@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from itertools import pairwise
 from pathlib import Path
 from typing import Any
 
@@ -61,6 +62,9 @@ class Positions:
         }
 
 
+_FLOAT_COLUMNS = ("t_start", "t_end", "x_start", "y_start", "x_end", "y_end", "vx", "vy")
+
+
 @dataclass(frozen=True)
 class _Segments:
     """One body's segments as arrays, in ``seg`` order."""
@@ -76,10 +80,18 @@ class _Segments:
     mode: list[str]
 
     @classmethod
-    def of(cls, df: pd.DataFrame) -> _Segments:
-        df = df.sort_values("seg", kind="stable")
-        cols = {c: df[c].to_numpy(dtype=float) for c in ("t_start", "t_end", "x_start", "y_start", "x_end", "y_end")}
-        return cls(**cols, vx=df["vx"].to_numpy(dtype=float), vy=df["vy"].to_numpy(dtype=float), mode=list(df["mode"]))
+    def split(cls, df: pd.DataFrame, body: str) -> dict[int, _Segments]:
+        """Each body's segments (``body``: the column naming the body), in one pass over the table."""
+        df = df.sort_values([body, "seg"], kind="stable")
+        ids = df[body].to_numpy(dtype=np.int64)
+        cols = {c: df[c].to_numpy(dtype=float) for c in _FLOAT_COLUMNS}
+        modes = df["mode"].astype(str).tolist()
+        cuts = [0, *(np.flatnonzero(np.diff(ids)) + 1).tolist(), len(ids)]
+        return {
+            int(ids[a]): cls(**{c: v[a:b] for c, v in cols.items()}, mode=modes[a:b])
+            for a, b in pairwise(cuts)
+            if b > a
+        }
 
     def index(self, t: float) -> int:
         """The segment that holds t (the last with t_start <= t; the first before it)."""
@@ -239,9 +251,9 @@ def load_paths(out: str | Path, cell: str | None = None, trial: int | None = Non
         events: pd.DataFrame | None = ev[(ev["cell"] == c) & (ev["trial"] == trial)].reset_index(drop=True)
     except FileNotFoundError:
         events = None
-    by_defender = {int(g["defender"].iloc[0]): _Segments.of(g) for _, g in dp.groupby("defender")}
+    by_defender = _Segments.split(dp, "defender")
     defenders = [by_defender[k] for k in sorted(by_defender)]
-    segs = {int(g["intruder"].iloc[0]): _Segments.of(g) for _, g in ip.groupby("intruder")}
+    segs = _Segments.split(ip, "intruder")
     return Paths(
         root,
         c,

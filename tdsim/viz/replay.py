@@ -74,8 +74,8 @@ def replay_payload(paths: Paths) -> dict[str, Any]:
     imodes = {m: i for i, m in enumerate(INTRUDER_MODE_CODES)}
     segs: dict[str, list[Any]] = {k: [] for k in ("t0", "t1", "x0", "y0", "vx", "vy", "mode")}
     first, last = [], []
-    facts = paths.intruders.set_index("intruder")
     ids = sorted(paths.intruder_segments)
+    facts = paths.intruders.set_index("intruder").reindex(ids)
     for i in ids:
         cols = _columns(paths.intruder_segments[i], imodes)
         first.append(len(segs["t0"]))
@@ -84,7 +84,9 @@ def replay_payload(paths: Paths) -> dict[str, Any]:
         last.append(len(segs["t0"]) - 1)
 
     def fact(name: str) -> list[Any]:
-        return [_num(facts.loc[i, name]) if name in facts.columns else None for i in ids]
+        if name not in facts.columns:
+            return [None] * len(ids)
+        return [_num(v) for v in facts[name].to_numpy(dtype=float)]
 
     intruders = {
         "id": ids,
@@ -95,7 +97,7 @@ def replay_payload(paths: Paths) -> dict[str, Any]:
         "t_sensed": fact("t_sensed"),
         "t_engaged": fact("t_engaged"),
         "captured_by": fact("captured_by"),
-        "outcome": [str(facts.loc[i, "outcome"]) for i in ids],
+        "outcome": [str(v) for v in facts["outcome"].tolist()],
     }
     weight = _num(row["weight"])
     return {
