@@ -17,6 +17,7 @@ $(STAMP): pyproject.toml
 
 demo: venv
 	$(BIN)/tdsim run scenarios/quickstart.yaml
+	$(BIN)/tdsim replay results/quickstart --trial 0 -o results/quickstart/replay.html
 
 test: venv
 	$(BIN)/python -m pytest -q
@@ -28,6 +29,7 @@ lint: venv
 bench: venv
 	$(BIN)/python benchmarks/bench_solver.py
 	$(BIN)/python benchmarks/bench_engine.py
+	$(BIN)/python benchmarks/bench_replay.py
 
 paper: venv
 	$(BIN)/tdsim paper --out results/paper

@@ -8,6 +8,7 @@ with the reason when no Chromium is installed, `.ci/run` installs it): no consol
 from __future__ import annotations
 
 import json
+import os
 import re
 import subprocess
 import sys
@@ -34,7 +35,7 @@ record: [trials, intruders, defender_path, intruder_path, events]
 """
 
 browser = pytest.mark.skipif(
-    headless.chromium() is None,
+    headless.chromium() is None and not os.environ.get("TDSIM_REQUIRE_BROWSER"),  # CI sets it: fail, never skip
     reason="no Chromium installed (apt-get install chromium, or set TDSIM_CHROMIUM); .ci/run installs it",
 )
 

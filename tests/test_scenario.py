@@ -39,14 +39,14 @@ def test_quickstart_is_one_cell() -> None:
     sc = plan.scenario
     assert sc.name == "quickstart"
     assert (sc.run.horizon, sc.run.trials, sc.run.seed) == (1000.0, 10, 2023)
-    assert sc.record == ["trials", "intruders"]
+    assert sc.record == ["trials", "intruders", "defender_path", "intruder_path"]  # make demo writes a replay
     assert plan.n_trials == 10
     c = plan.cells[0]
     assert c.params == PAPER_PARAMS
     assert isinstance(c.arrivals, PeriodicArrivals) and c.arrivals.period == 2.0
     assert (c.period, c.strategy, c.weight) == (2.0, "weighted_distance", 0.25)
     assert c.options.planner == "safe" and c.options.first_intruder == "paper"
-    assert not c.options.record_path and not c.options.record_events
+    assert c.options.record_path and c.options.record_intruder_path and not c.options.record_events
     assert load_scenario(QUICKSTART).cells[0].key == c.key
 
 
