@@ -152,5 +152,4 @@ def test_older_defender_path_without_defender_column_means_defender_0(tmp_path: 
     tables = sg.game()
     del tables["defender_path"]["defender"]  # written as nulls, as by the one-defender engine
     out = sg.write(tmp_path / "old", tables)
-    assert analysis.load(out, "defender_path")["defender"].isna().all()
     assert load_paths(out).at(6.0).defenders == [(4.5, 1.0)]

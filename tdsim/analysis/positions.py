@@ -29,7 +29,6 @@ import numpy as np
 import pandas as pd
 
 from tdsim.analysis.summaries import GAME_COLUMNS, load
-from tdsim.engine.schema import FILL_FOR_OLDER_TABLES
 from tdsim.model.params import GameParams
 
 __all__ = ["Paths", "PathsError", "Positions", "load_paths", "positions"]
@@ -201,12 +200,7 @@ def _load_path_table(out: Path, table: str) -> pd.DataFrame:
         if not out.is_dir():
             raise PathsError(str(exc)) from None
         raise _missing(out, table) from None
-    for col, fill in FILL_FOR_OLDER_TABLES.get(table, {}).items():
-        if col not in df.columns:
-            df[col] = fill
-        else:
-            df[col] = df[col].fillna(fill).astype("int64")
-    return df
+    return df  # load fills the columns older tables lack (defender_path.defender: 0)
 
 
 def choose_cell(trials: pd.DataFrame, cell: str | None, have: set[str], out: Path) -> str:

@@ -42,6 +42,7 @@ def reproduce(
     workers: int | None = None,
     scenarios_dir: Path | None = None,
     overrides: dict[str, dict[str, float]] | None = None,
+    allow_code_change: bool = False,
 ) -> dict[str, float]:
     """Run everything; returns the wall time of each step in seconds.
 
@@ -70,7 +71,7 @@ def reproduce(
             f"== {name}: {len(plan.cells)} cell(s) x {plan.scenario.run.trials} trial(s), "
             f"horizon {plan.scenario.run.horizon:g}"
         )
-        stats = execute(plan, out / name, workers=workers)
+        stats = execute(plan, out / name, workers=workers, allow_code_change=allow_code_change)
         times[name] = time.perf_counter() - t0
         counts[name] = (int(stats["trials_run"]), int(stats["trials_skipped"]))
         summary = format_summary(cell_summary(load(out / name, "trials")))
@@ -88,7 +89,7 @@ def reproduce(
         _log("tdsim.bounds not available: no bound table")
     try:
         from tdsim.model.params import PAPER_PARAMS
-        from tdsim.viz.figures import fig_geometry, plot_run
+        from tdsim.viz import fig_geometry, plot_run
 
         figs = out / "figures"
         for name in plans:
@@ -97,7 +98,7 @@ def reproduce(
         for f in fig_geometry(PAPER_PARAMS, figs / "geometry"):
             _log(f"figure {f}")
     except ImportError:  # pragma: no cover
-        _log("tdsim.plotting not available: no figures")
+        _log("tdsim.viz not available: no figures")
     times["tables_and_figures"] = time.perf_counter() - t0
     times["total"] = time.perf_counter() - t_all
     record = _wall_times(out / "wall_times.txt", times, counts)

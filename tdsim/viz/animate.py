@@ -24,17 +24,14 @@ import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.collections import LineCollection
 from matplotlib.figure import Figure
-from matplotlib.patches import Circle, Wedge
+from matplotlib.patches import Circle
 
 from tdsim.analysis.positions import Paths, load_paths
+from tdsim.viz.arena import _draw_arena
+from tdsim.viz.style import DEFENDER_COLOUR
 
 __all__ = ["AnimateError", "Scene", "animate", "find_ffmpeg", "frame_times", "snapshot"]
 
-DEFENDER_COLOUR = "#1f5fd0"
-TARGET_FACE = "#9ed99e"
-TSR_FACE = "#e8d6bf"
-TSR_EDGE = "#8c6a3f"
-CAPTURE_CIRCLE_COLOUR = "0.55"
 INTRUDER_COLOURS = (
     "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b", "#e377c2", "#bcbd22", "#17becf", "#000000", "#7f7f00",
 )  # fmt: skip
@@ -81,12 +78,8 @@ class Scene:
 
     def _static(self) -> None:
         ax, p, row = self.ax, self.paths.params, self.paths.trial_row
-        rt, rs = p.target_radius, p.spawn_radius
-        ax.add_patch(Wedge((0, 0), rs, 0, 360, width=rs - rt, facecolor=TSR_FACE, edgecolor="none", alpha=0.45))
-        ax.add_patch(Circle((0, 0), rt, facecolor=TARGET_FACE, edgecolor="#3d8b3d", lw=1.0, alpha=0.8))
-        ax.add_patch(Circle((0, 0), rs, facecolor="none", edgecolor=TSR_EDGE, lw=1.4))
-        ax.add_patch(Circle((0, 0), p.capture_radius, facecolor="none", edgecolor=CAPTURE_CIRCLE_COLOUR, lw=2.0))
-        lim = 1.06 * rs
+        _draw_arena(ax, p)  # the trajectory figure's target, TSR and capture circle
+        lim = 1.06 * p.spawn_radius
         ax.set_xlim(-lim, lim)
         ax.set_ylim(-lim, lim)
         ax.set_aspect("equal")
