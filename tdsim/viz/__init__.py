@@ -11,6 +11,9 @@ written paths. One module per figure family:
 * `tdsim.viz.geometry`: `fig_geometry` (Figs. 2 and 3), the engagement surface and Omega_cap;
 * `tdsim.viz.run`: `plot_run`, whatever the tables of a run folder support (``tdsim plot OUT``).
 
+Seeing one game from its recorded paths: `tdsim.viz.animate` (``tdsim animate``: GIF or MP4, each
+frame at its exact instant) and `tdsim.viz.replay` (``tdsim replay``: the self-contained HTML page).
+
 Shared helpers: `tdsim.viz.style` (colours, labels, figure creation and saving, axes),
 `tdsim.viz.series` (the lines of a result figure), `tdsim.viz.arena` (target, TSR, capture circle).
 """
