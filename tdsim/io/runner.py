@@ -32,7 +32,7 @@ from typing import Any
 import numpy as np
 
 from tdsim import __version__
-from tdsim.engine import TrialSpec, run_lockstep
+from tdsim.engine import Strategy, TrialSpec, run_lockstep
 from tdsim.io.records import TABLES, merge_columns, run_metadata, to_arrow, write_atomic
 from tdsim.io.scenario import Cell, Plan
 from tdsim.strategies import make_strategy, strategy_weight
@@ -117,6 +117,35 @@ def trial_rng(seed: int, trial: int) -> np.random.Generator:
     return np.random.default_rng(np.random.SeedSequence(seed, spawn_key=(trial,)))
 
 
+def cell_spec(cell: Cell, plan_name: str, trial: int, horizon: float, strategy: Strategy | None = None) -> TrialSpec:
+    """Trial ``trial`` of a cell as `tdsim run` plays it (play it with ``trial_rng(seed, trial)``).
+
+    ``strategy``: the decider (default: the cell's strategy); the labels name it.
+    """
+    if strategy is None:
+        strategy = make_strategy(cell.strategy, cell.weight)
+    labels = {
+        "scenario": plan_name,
+        "cell": cell.key,
+        "strategy": strategy.name,
+        "weight": strategy_weight(strategy),
+        "period": cell.period,
+        "trial": trial,
+    }
+    return TrialSpec(cell.params, cell.arrivals, strategy, horizon, cell.options, labels)
+
+
+def trial_columns(cell: Cell, seed: int) -> dict[str, list[Any]]:
+    """The columns `tdsim run` adds to a trial's ``trials`` row: seed, planner, replan, arrivals, game."""
+    return {
+        "seed": [seed],
+        "planner": [cell.options.planner],
+        "replan": [cell.options.replan],
+        "arrivals": [cell.arrivals_label],
+        **{name: [v] for name, v in cell.params.as_dict().items()},
+    }
+
+
 def run_batch(
     batch: Batch, plan_name: str, seed: int, horizon: float, tables: tuple[str, ...], out: str, metadata: dict[str, str]
 ) -> list[dict[str, list[Any]]]:
@@ -128,30 +157,14 @@ def run_batch(
     strategies = [make_strategy(t.cell.strategy, t.cell.weight) for t in members]
     parts: list[dict[str, list[dict[str, list[Any]]]]] = [{t: [] for t in tables} for _ in members]
     for trial in range(start, stop):
-        specs = []
-        for task, strategy in zip(members, strategies, strict=True):
-            cell = task.cell
-            labels = {
-                "scenario": plan_name,
-                "cell": cell.key,
-                "strategy": strategy.name,
-                "weight": strategy_weight(strategy),
-                "period": cell.period,
-                "trial": trial,
-            }
-            specs.append(TrialSpec(cell.params, cell.arrivals, strategy, horizon, cell.options, labels))
+        specs = [
+            cell_spec(task.cell, plan_name, trial, horizon, strategy)
+            for task, strategy in zip(members, strategies, strict=True)
+        ]
         # one spec: run_lockstep plays it alone, exactly as run_trial does
         results = run_lockstep(specs, functools.partial(trial_rng, seed, trial))
         for k, (task, res) in enumerate(zip(members, results, strict=True)):
-            cell = task.cell
-            extra: dict[str, list[Any]] = {
-                "seed": [seed],
-                "planner": [cell.options.planner],
-                "replan": [cell.options.replan],
-                "arrivals": [cell.arrivals_label],
-                **{name: [v] for name, v in cell.params.as_dict().items()},
-            }
-            res.tables["trials"].update(extra)
+            res.tables["trials"].update(trial_columns(task.cell, seed))
             for t in tables:
                 parts[k][t].append(res.tables[t])
     root = Path(out)
