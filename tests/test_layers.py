@@ -2,7 +2,7 @@
 
     model (params, geometry, rootfind, engagement, arrivals, bounds: pure, no SimPy, no files)
       <- engine (the SimPy game) <- strategies, reference (deciders and the validation simulator)
-      <- io (scenario, records, runner) <- analysis (tables) <- viz (figures) <- studies <- cli
+      <- io (scenario, records, runner) <- envs (learning environments) <- analysis (tables) <- viz (figures) <- studies <- cli
 
 Old import paths (tdsim/geometry.py, ...) are aliases for users and scenario files; tdsim's own
 modules never import them. Nothing imports the CLI.
@@ -17,7 +17,7 @@ from pathlib import Path
 import pytest
 
 ROOT = Path(__file__).resolve().parents[1] / "tdsim"
-LAYERS = ["model", "engine", "strategies", "io", "analysis", "viz", "studies", "cli"]
+LAYERS = ["model", "engine", "strategies", "io", "envs", "analysis", "viz", "studies", "cli"]
 PLACE = {"reference": "strategies", "__main__": "cli", "cli": "cli"}
 FORBIDDEN_THIRD_PARTY = {
     "model": {"simpy", "pyarrow", "yaml", "pydantic", "matplotlib", "typer", "tqdm", "dask"},

@@ -1,0 +1,198 @@
+"""One episode of a learning environment: a scenario cell's trial played by the `Driver`.
+
+Shared by the single-defender Gymnasium environment and the PettingZoo team environment:
+building the trial from a scenario exactly as `tdsim run` does (`tdsim.io.runner.cell_spec`,
+`trial_rng`), stepping to the next decision worth showing, and counting what happened since
+the last step.
+
+A decision is shown to the agent only if at least one of its K shown slots is capturable;
+every other pending decision has the idle run as its only answer and is answered so here.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+from tdsim.engine import Candidate, Driver, Intruder, PendingDecision, TrialResult, TrialSpec
+from tdsim.engine.decisions import DecisionContext
+from tdsim.envs.observation import capturable_mask, ordered
+from tdsim.io.runner import cell_spec, trial_columns, trial_rng
+from tdsim.io.scenario import Cell, Plan, load_scenario, parse_scenario
+
+ScenarioSource = str | Path | Mapping[str, Any] | Plan
+"""A scenario file's path, a mapping in the scenario schema, or a parsed `Plan`."""
+
+
+class AgentStrategy:
+    """The spec's strategy in an environment: the agent answers every decision, so this one never does."""
+
+    name = "agent"
+
+    def choose(self, ctx: DecisionContext) -> int | None:
+        raise RuntimeError(
+            f"a decision at t={ctx.time!r} was left to the spec's strategy: an environment's decisions "
+            "are answered by its agent (step the environment to the horizon before reading its result)"
+        )
+
+
+def load_cell(scenario: ScenarioSource, cell: int | None, overrides: Mapping[str, Any] | None) -> tuple[Plan, Cell]:
+    """The scenario's plan and the one cell an environment plays (``cell``: its index in the grid)."""
+    ov = dict(overrides or {})
+    if isinstance(scenario, Plan):
+        if ov:
+            raise ValueError("overrides: not applicable to a parsed Plan; pass the path or the mapping instead")
+        plan = scenario
+    elif isinstance(scenario, Mapping):
+        plan = parse_scenario(yaml.safe_dump(dict(scenario), sort_keys=False), source="<mapping>", overrides=ov)
+    else:
+        plan = load_scenario(scenario, overrides=ov)
+    n = len(plan.cells)
+    if cell is None:
+        if n != 1:
+            raise ValueError(
+                f"scenario {plan.scenario.name!r} expands to {n} cells (a list in game, arrivals or defender); "
+                f"pass cell=k with 0 <= k < {n} to choose one"
+            )
+        return plan, plan.cells[0]
+    if not (isinstance(cell, int) and 0 <= cell < n):
+        raise ValueError(f"cell={cell!r}: must be an integer with 0 <= cell < {n} (the scenario's cells)")
+    return plan, plan.cells[cell]
+
+
+@dataclass
+class Counts:
+    """What happened in the game during one environment step."""
+
+    arrivals: int = 0
+    captures: int = 0
+    breaches: int = 0
+    escapes: int = 0
+    decisions_skipped: int = 0
+    """pending decisions without a capturable shown slot, answered with the idle run"""
+    captures_by: dict[int, int] = field(default_factory=dict)
+    """captures per defender id"""
+
+    def as_info(self) -> dict[str, int]:
+        return {
+            "arrivals": self.arrivals,
+            "captures": self.captures,
+            "breaches": self.breaches,
+            "escapes": self.escapes,
+            "decisions_skipped": self.decisions_skipped,
+        }
+
+
+class Episode:
+    """A trial of one scenario cell played decision by decision."""
+
+    def __init__(self, plan: Plan, cell: Cell, max_candidates: int) -> None:
+        if not (isinstance(max_candidates, int) and max_candidates >= 1):
+            raise ValueError(f"max_candidates={max_candidates!r}: must be an integer >= 1")
+        self.plan = plan
+        self.cell = cell
+        self.max_candidates = max_candidates
+        self.horizon = plan.scenario.run.horizon
+        self.seed = plan.scenario.run.seed
+        self.trial = 0
+        self.driver: Driver | None = None
+        self.pending: PendingDecision | None = None
+        self.slots: list[Candidate] = []
+        self.mask: list[bool] = []
+        self._seen = 0
+        self._watch: list[Intruder] = []
+        self._result: TrialResult | None = None
+
+    def spec(self, trial: int) -> TrialSpec:
+        return cell_spec(self.cell, self.plan.scenario.name, trial, self.horizon, AgentStrategy())
+
+    def start(self, seed: int, trial: int) -> Counts:
+        """Start trial ``trial`` of ``seed`` (the stream `tdsim run` uses); plays to the first shown decision."""
+        if not (isinstance(trial, int) and trial >= 0):
+            raise ValueError(f"options['trial']={trial!r}: must be an integer >= 0")
+        if not (isinstance(seed, int) and seed >= 0):
+            raise ValueError(f"seed={seed!r}: must be an integer >= 0")
+        self.seed, self.trial = seed, trial
+        self.driver = Driver(self.spec(trial), trial_rng(seed, trial))
+        self._seen = 0
+        self._watch = []
+        self._result = None
+        return self.advance()
+
+    @property
+    def started(self) -> bool:
+        return self.driver is not None
+
+    @property
+    def done(self) -> bool:
+        return self.driver is not None and self.pending is None
+
+    @property
+    def now(self) -> float:
+        return self.horizon if self.driver is None else self.driver.now
+
+    def advance(self) -> Counts:
+        """Play to the next decision with a capturable shown slot (pending) or the horizon (None)."""
+        driver = self.driver
+        if driver is None:
+            raise RuntimeError("the episode has not started: call reset() first")
+        counts = Counts()
+        while (decision := driver.next_decision()) is not None:
+            slots = ordered(decision.candidates, self.max_candidates)
+            mask = capturable_mask(slots, decision.context.engagement)
+            if any(mask):
+                self.pending, self.slots, self.mask = decision, slots, mask
+                self._count(counts)
+                return counts
+            counts.decisions_skipped += 1
+            decision.answer(None)
+        self.pending, self.slots, self.mask = None, [], []
+        self._count(counts)
+        return counts
+
+    def answer_slot(self, slot: int | None) -> None:
+        """Answer the pending decision: pursue the intruder in ``slot``, or None for the idle run."""
+        if self.pending is None:
+            raise RuntimeError("no pending decision: the episode is at its horizon; call reset()")
+        self.pending.answer(None if slot is None else self.slots[slot].id)
+
+    def _count(self, counts: Counts) -> None:
+        game = self.driver.game if self.driver is not None else None
+        if game is None:
+            return
+        fresh = game.intruders[self._seen :]
+        counts.arrivals += len(fresh)
+        self._seen = len(game.intruders)
+        watch = self._watch + fresh
+        still = []
+        for it in watch:
+            outcome = it.outcome
+            if outcome == "active":
+                still.append(it)
+            elif outcome == "captured":
+                counts.captures += 1
+                counts.captures_by[it.captured_by] = counts.captures_by.get(it.captured_by, 0) + 1
+            elif outcome == "breached":
+                counts.breaches += 1
+            elif outcome == "escaped":
+                counts.escapes += 1
+        self._watch = still
+
+    def result(self) -> TrialResult:
+        """The trial's tables once the episode reached its horizon (as `run_trial` gives them)."""
+        if self.driver is None or not self.done:
+            raise RuntimeError("the episode has not reached its horizon: step it until terminated")
+        if self._result is None:
+            self._result = self.driver.result()
+        return self._result
+
+    def summary(self) -> dict[str, Any]:
+        """The trial's row of the trials table, with the columns `tdsim run` adds."""
+        res = self.result()
+        row = {k: v[0] for k, v in res.tables["trials"].items()}
+        row.update({k: v[0] for k, v in trial_columns(self.cell, self.seed).items()})
+        return row
