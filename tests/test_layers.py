@@ -2,7 +2,8 @@
 
     model (params, geometry, rootfind, engagement, arrivals, bounds: pure, no SimPy, no files)
       <- engine (the SimPy game) <- strategies, reference (deciders and the validation simulator)
-      <- io (scenario, records, runner) <- envs (learning environments) <- analysis (tables) <- viz (figures) <- studies <- cli
+      <- io (scenario, records, runner) <- envs (learning environments)
+      <- analysis (tables) <- viz (figures) <- studies <- cli
 
 Old import paths (tdsim/geometry.py, ...) are aliases for users and scenario files; tdsim's own
 modules never import them. Nothing imports the CLI.

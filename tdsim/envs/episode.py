@@ -133,7 +133,10 @@ class Episode:
 
     @property
     def now(self) -> float:
-        return self.horizon if self.driver is None else self.driver.now
+        """The game time: the pending decision's, or the horizon once the episode is done."""
+        if self.driver is None or self.pending is None:
+            return self.horizon
+        return self.driver.now
 
     def advance(self) -> Counts:
         """Play to the next decision with a capturable shown slot (pending) or the horizon (None)."""
