@@ -28,6 +28,7 @@ lint: venv
 bench: venv
 	$(BIN)/python benchmarks/bench_solver.py
 	$(BIN)/python benchmarks/bench_engine.py
+	$(BIN)/python benchmarks/bench_envs.py
 
 paper: venv
 	$(BIN)/tdsim paper --out results/paper

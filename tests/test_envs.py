@@ -134,8 +134,9 @@ def test_observation_layout_mask_and_bounds() -> None:
         env = TargetDefenseEnv(sc, max_candidates=4)
         env.action_space.seed(0)
         obs, info = env.reset(seed=3)
-        steps = 0
+        steps, truncated = 0, 0
         while True:
+            truncated += info["events"]["decisions_truncated"]
             assert env.observation_space.contains(obs)
             rows = obs[: 4 * F].reshape(4, F)
             valid = rows[:, 0] == 1.0
@@ -156,6 +157,7 @@ def test_observation_layout_mask_and_bounds() -> None:
             if terminated:
                 break
         assert steps > 20
+        assert truncated > 0  # bursts of more than 4 intruders in the TSR are reported
         assert obs[-1] == 150.0 and info["time"] == 150.0
 
 

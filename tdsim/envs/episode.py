@@ -74,6 +74,8 @@ class Counts:
     escapes: int = 0
     decisions_skipped: int = 0
     """pending decisions without a capturable shown slot, answered with the idle run"""
+    decisions_truncated: int = 0
+    """decisions (shown or skipped) with more candidates than slots: raise K if this is not zero"""
     captures_by: dict[int, int] = field(default_factory=dict)
     """captures per defender id"""
 
@@ -84,6 +86,7 @@ class Counts:
             "breaches": self.breaches,
             "escapes": self.escapes,
             "decisions_skipped": self.decisions_skipped,
+            "decisions_truncated": self.decisions_truncated,
         }
 
 
@@ -145,6 +148,8 @@ class Episode:
             raise RuntimeError("the episode has not started: call reset() first")
         counts = Counts()
         while (decision := driver.next_decision()) is not None:
+            if len(decision.candidates) > self.max_candidates:
+                counts.decisions_truncated += 1
             slots = ordered(decision.candidates, self.max_candidates)
             mask = capturable_mask(slots, decision.context.engagement)
             if any(mask):

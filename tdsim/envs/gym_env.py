@@ -32,7 +32,9 @@ Reward: ``capture * captures - breach * breaches + escape * escapes`` over the g
 step (weights ``reward_weights``, default (1, 1, 0)). What happened before the first shown
 decision is in the reset's ``info["events"]`` and not rewarded. ``info["dt"]`` is the game time
 the step took (for semi-Markov discounting), ``info["events"]`` counts arrivals, captures,
-breaches, escapes and the decisions answered idle without asking.
+breaches, escapes, the decisions answered idle without asking (``decisions_skipped``) and the
+decisions with more candidates than slots (``decisions_truncated``: while it is not zero, K is
+too small for the agent to see every choice a strategy such as Earliest Breach would have).
 
 Termination: the episode ends at the scenario's horizon with ``terminated=True`` (never
 ``truncated``): the horizon is part of the game, and the time is in the observation, which is
