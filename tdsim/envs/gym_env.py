@@ -137,6 +137,10 @@ class TargetDefenseEnv(gym.Env[Observation, np.int64]):
         else:
             trial = opts.get("trial", ep.trial + 1 if ep.started else 0)
             counts = ep.start(ep.seed, trial)
+        assert ep.driver is not None
+        n = len(ep.driver.game.defenders)
+        if n != 1:
+            raise ValueError(f"the game has {n} defenders: use tdsim.envs.TargetDefenseParallelEnv for teams")
         return self._observe(), self._info(counts, 0.0)
 
     def step(self, action: Any) -> tuple[Observation, SupportsFloat, bool, bool, dict[str, Any]]:
