@@ -21,8 +21,10 @@ from hypothesis import strategies as st
 from scipy.integrate import quad, quad_vec
 from strategies import admissible_params, angles, unit_floats
 
+from tdsim.model import detour
 from tdsim.model import engagement as eng
 from tdsim.model import geometry as geo
+from tdsim.model.branch import Branch
 from tdsim.model.params import PAPER_PARAMS, GameParams
 
 P = PAPER_PARAMS
@@ -555,11 +557,11 @@ def test_executed_plan_matches_brute_force(cfg: tuple[GameParams, Point, Point])
         r_a, q0 = aligned(xd, xa)
         t_mine = float(reach_times(p, q0, np.array([e.phi]), "poly")[0])
         assert t_mine <= e.tau + 1e-9
-        branch = 1 if e.phi >= 0 else -1
-        qb = (float(q0[0]), branch * float(q0[1]))
-        b = eng._Branch(p, r_a, qb, eng.DEFAULT_PLANNER)
+        side = 1 if e.phi >= 0 else -1
+        qb = (float(q0[0]), side * float(q0[1]))
+        b = Branch(p, r_a, qb, eng.DEFAULT_PLANNER)
         assert e.method in ("straight", "detour-ccw", "detour-cw")
-        kind = e.method
+        kind = eng.Kind(e.method)
         pts = b.waypoints(abs(e.phi), kind)
         t_way = sum(float(leg_time(q[0] - s[0], q[1] - s[1], p.speed_ratio)) for s, q in itertools.pairwise(pts))
         assert t_way <= e.tau + 1e-9
@@ -572,12 +574,12 @@ def test_hopeless_detour_sides_are_skipped_without_changing_the_answer(cfg: tupl
     the same, to the last bit, as the one the full search of that side gives."""
     p, xd, xa = cfg
     with_skip = eng.earliest_engagement(p, xd, xa)
-    margin = eng._HOPELESS_MARGIN
+    margin = detour.HOPELESS_MARGIN
     try:
-        eng._HOPELESS_MARGIN = math.inf  # never skip
+        detour.HOPELESS_MARGIN = math.inf  # never skip
         without = eng.earliest_engagement(p, xd, xa)
     finally:
-        eng._HOPELESS_MARGIN = margin
+        detour.HOPELESS_MARGIN = margin
     event("none" if with_skip is None else with_skip.method)
     assert repr(with_skip) == repr(without)
 
@@ -585,19 +587,19 @@ def test_hopeless_detour_sides_are_skipped_without_changing_the_answer(cfg: tupl
 def test_hopeless_detour_sides_occur_in_the_game(monkeypatch: pytest.MonkeyPatch) -> None:
     """The skip is not vacuous: from the capture circle it fires in a good share of the detour searches."""
     fired = searched = 0
-    pieces = eng._Branch.pieces
+    pieces = Branch.pieces
 
-    def counting(self: eng._Branch, kind: str, lo: float, hi: float) -> tuple[list[float], list[float], object]:
+    def counting(self: Branch, kind: eng.Kind, lo: float, hi: float) -> tuple[list[float], list[float], object]:
         nonlocal fired, searched
         out = pieces(self, kind, lo, hi)
         if kind.startswith("detour"):
             searched += 1
             with monkeypatch.context() as m:
-                m.setattr(eng, "_HOPELESS_MARGIN", math.inf)
+                m.setattr(detour, "HOPELESS_MARGIN", math.inf)
                 fired += bool(pieces(self, kind, lo, hi)[0]) and not out[0]
         return out
 
-    monkeypatch.setattr(eng._Branch, "pieces", counting)
+    monkeypatch.setattr(Branch, "pieces", counting)
     for xd, xa in paper_capture_circle_configs(60, 5, spawn=False):
         eng.earliest_engagement(P, xd, xa)
     assert searched >= 20 and fired >= searched // 4, (fired, searched)
@@ -819,7 +821,7 @@ def test_quartic_eq8_matches_certified_search(cfg: tuple[GameParams, Point, Poin
     for the sensing-safe problem."""
     p, xd, xa = cfg
     fr = eng._frame(xd, xa)
-    for kinds in (("eq8",), eng.KINDS_SAFE):
+    for kinds in ((eng.Kind.EQ8,), eng.KINDS_SAFE):
         a = eng._solve(p, fr, kinds, eng.DEFAULT_PLANNER, eq8="quartic")
         b = eng._solve(p, fr, kinds, eng.DEFAULT_PLANNER, eq8="certified")
         event("none" if a is None else f"{kinds[0]}: {a[1]}")

@@ -29,6 +29,7 @@ from typing import NamedTuple, TypeVar, cast
 import numpy as np
 from scipy.special import ellipeinc
 
+from tdsim.model import surface
 from tdsim.model.params import GameParams
 
 TANGENCY_TOL = 1e-9
@@ -192,21 +193,14 @@ def surface_radius(params: GameParams, phi: FloatOrArray) -> FloatOrArray:
     r' = beta rho_A cos(phi) + sqrt((r_T + gamma rho_A)^2 - beta^2 rho_A^2 sin^2(phi)),
     the positive root of r'^2 - 2 beta rho_A cos(phi) r' + beta^2 rho_A^2 - (r_T+gamma rho_A)^2
     = 0 (Eq. 4 with 2 sin^2(phi/2) = 1 - cos phi). Valid for every phi; strictly
-    decreasing in |phi| on [0, pi]. Accepts numpy arrays.
+    decreasing in |phi| on [0, pi]. Accepts numpy arrays. Evaluated by `surface.radius`.
     """
-    a, be, ga = params.sensing_radius, params.beta, params.gamma
-    k = params.target_radius + ga * a
-    ba = be * a
-    return cast(FloatOrArray, ba * np.cos(phi) + np.sqrt(k * k - (ba * np.sin(phi)) ** 2))
+    return surface.radius(*surface.shape_terms(params), phi)
 
 
 def surface_radius_dphi(params: GameParams, phi: FloatOrArray) -> FloatOrArray:
     """d r'/d phi = -beta rho_A sin(phi) (1 + beta rho_A cos(phi) / Q), Q the square root above."""
-    a, be, ga = params.sensing_radius, params.beta, params.gamma
-    k = params.target_radius + ga * a
-    ba = be * a
-    q = np.sqrt(k * k - (ba * np.sin(phi)) ** 2)
-    return cast(FloatOrArray, -ba * np.sin(phi) * (1.0 + ba * np.cos(phi) / q))
+    return surface.radius_and_slope(*surface.shape_terms(params), phi)[1]
 
 
 def surface_tau(params: GameParams, r_a: float, phi: FloatOrArray) -> FloatOrArray:

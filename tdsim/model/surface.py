@@ -1,0 +1,163 @@
+"""The engagement surface r'(phi) (inverse of Eq. 4) and the constants of its branches.
+
+This module is the one place where the surface radius is written out:
+
+    r'(phi) = beta rho_A cos(phi) + Q(phi),   Q(phi) = sqrt((r_T + gamma rho_A)^2 - beta^2 rho_A^2 sin^2(phi)),
+    d r'/d phi = -beta rho_A sin(phi) (1 + beta rho_A cos(phi) / Q(phi)),
+
+and where the constants that every branch of one game's surface needs (`BranchConstants`,
+including the Lipschitz and curvature bounds of the certified search) are computed.
+`geometry.surface_radius` and the solver's piece functions both evaluate these formulas.
+
+Scalar and vectorised evaluations: `radius` and `radius_and_slope` take the numeric module
+``xp`` (``math`` for one Python float, ``numpy`` for arrays), so the formula is written once.
+The two evaluations are not bit-identical, and are kept that way on purpose: Python's
+``float ** 2`` calls the C library's ``pow`` (within an ulp of the product, not always equal to
+it), while numpy squares arrays by multiplication. The golden fingerprints pin the rounding of
+both paths; the certified search tolerates the difference (`rootfind.polish_first`).
+
+Layer: imports only `params` (geometry imports this module, not the other way round).
+"""
+
+from __future__ import annotations
+
+import math
+from functools import lru_cache
+from types import ModuleType
+from typing import NamedTuple, TypeVar, cast
+
+import numpy as np
+
+from tdsim.model.params import GameParams
+
+FloatOrArray = TypeVar("FloatOrArray", float, np.ndarray)
+
+
+def shape_terms(params: GameParams) -> tuple[float, float]:
+    """(beta rho_A, (r_T + gamma rho_A)^2): the two numbers r'(phi) depends on."""
+    a = params.sensing_radius
+    k = params.target_radius + params.gamma * a
+    return params.beta * a, k * k
+
+
+def radius(beta_rho: float, k_squared: float, phi: FloatOrArray, xp: ModuleType = np) -> FloatOrArray:
+    """r'(phi) = beta rho_A cos(phi) + sqrt(K^2 - (beta rho_A sin(phi))^2), K = r_T + gamma rho_A.
+
+    The positive root of r'^2 - 2 beta rho_A cos(phi) r' + beta^2 rho_A^2 - K^2 = 0 (Eq. 4 with
+    2 sin^2(phi/2) = 1 - cos(phi)); strictly decreasing in |phi| on [0, pi]. ``xp`` is ``math``
+    (phi a float) or ``numpy`` (phi a float or an array).
+    """
+    return cast(FloatOrArray, beta_rho * xp.cos(phi) + xp.sqrt(k_squared - (beta_rho * xp.sin(phi)) ** 2))
+
+
+def radius_and_slope(
+    beta_rho: float, k_squared: float, phi: FloatOrArray, xp: ModuleType = np
+) -> tuple[FloatOrArray, FloatOrArray]:
+    """(r'(phi), d r'/d phi) with d r'/d phi = -beta rho_A sin(phi) (1 + beta rho_A cos(phi) / Q).
+
+    Same operations, in the same order, as `radius` for the value.
+    """
+    c, s = xp.cos(phi), xp.sin(phi)
+    bs = beta_rho * s
+    q = xp.sqrt(k_squared - bs**2)
+    return cast(FloatOrArray, beta_rho * c + q), cast(FloatOrArray, -bs * (1.0 + beta_rho * c / q))
+
+
+class BranchConstants(NamedTuple):
+    """What every branch of one game's surface needs, computed once per game (`branch_constants`).
+
+    The curvature fields bound |f''| of tau(phi) minus a reach time, for the second-order
+    certificate of `rootfind.first_nonnegative`.
+    """
+
+    r_low: float
+    """Lower end of the surface's radial range, r_T + (gamma - beta) rho_A (phi = pi)."""
+    r_high: float
+    """Upper end, r_T + (gamma + beta) rho_A (phi = 0)."""
+    rho_a: float
+    """Sensing radius rho_A: the surface point sits at rho_A u(phi) from the intruder."""
+    nu: float
+    """Speed ratio nu."""
+    lipschitz: float
+    """Lipschitz bound in phi of tau(phi) - T(phi) for every reach time T of the solver."""
+    one_minus_nu2: float
+    """1 - nu^2 (the relative-leg time's denominator)."""
+    beta_rho: float
+    """beta rho_A."""
+    k_squared: float
+    """(r_T + gamma rho_A)^2."""
+    tau_curvature: float
+    """Bound on |tau''(phi)| (see `tau_curvature`)."""
+    leg_curvature: float
+    """rho_A^2 / (1 - nu^2)^1.5: the 1/|d| part of a straight leg's curvature to a u(phi)."""
+    linear_curvature: float
+    """rho_A / (1 - nu): the distance-free part of that curvature."""
+    infimum_curvature: float
+    """Bound on |f''| for the tangent-and-arc infimum."""
+
+
+@lru_cache(maxsize=256)
+def radial_range(params: GameParams) -> tuple[float, float]:
+    """`GameParams.surface_radial_range`, cached (the property recomputes it on every call)."""
+    return params.surface_radial_range
+
+
+@lru_cache(maxsize=256)
+def lipschitz_bound(params: GameParams) -> float:
+    """Lipschitz bound in phi of tau(phi) - T(phi) for every reach time T used by the solver."""
+    a, be, ga, nu = params.sensing_radius, params.beta, params.gamma, params.speed_ratio
+    k = params.target_radius + ga * a
+    qmin = math.sqrt(k * k - (be * a) ** 2)
+    return (be * a / nu) * (1.0 + be * a / qmin) + a / (1.0 - nu)
+
+
+@lru_cache(maxsize=256)
+def tau_curvature(params: GameParams) -> float:
+    """|tau''(phi)| = |d^2 r'/d phi^2| / nu over [0, pi], estimated with a 25% margin.
+
+    Not a proof: the closed-form d r'/d phi is differenced on 8001 points and the maximum
+    enlarged by 25%. The function is smooth and slowly varying on that scale (its third
+    derivative is bounded by the same constants), so the margin dwarfs the sampling error;
+    a closed-form bound would make the second-order certificate of the solver fully rigorous.
+    """
+    phi = np.linspace(0.0, math.pi, 8001)
+    d1 = radius_and_slope(*shape_terms(params), phi)[1]
+    d2 = np.gradient(d1, phi)
+    return 1.25 * float(np.max(np.abs(d2))) / params.speed_ratio
+
+
+@lru_cache(maxsize=256)
+def branch_constants(params: GameParams) -> BranchConstants:
+    """The `BranchConstants` of one game (parameters are frozen, so cached per game)."""
+    lo, hi = radial_range(params)
+    a, nu = params.sensing_radius, params.speed_ratio
+    k = 1.0 - nu * nu
+    c_tau = tau_curvature(params)
+    beta_rho, k_squared = shape_terms(params)
+    return BranchConstants(
+        r_low=lo,
+        r_high=hi,
+        rho_a=a,
+        nu=nu,
+        lipschitz=lipschitz_bound(params),
+        one_minus_nu2=k,
+        beta_rho=beta_rho,
+        k_squared=k_squared,
+        tau_curvature=c_tau,
+        leg_curvature=a * a / k**1.5,
+        linear_curvature=a / (1.0 - nu),
+        infimum_curvature=c_tau + a * (nu * nu / math.sqrt(k) + nu) / k,
+    )
+
+
+def tau(c: BranchConstants, r_a: float, phi: FloatOrArray, xp: ModuleType = np) -> FloatOrArray:
+    """Delay tau(phi) = (r_A - r'(phi)) / nu until an intruder now at radius r_A reaches r'(phi)."""
+    return cast(FloatOrArray, (r_a - radius(c.beta_rho, c.k_squared, phi, xp)) / c.nu)
+
+
+def tau_and_slope(
+    c: BranchConstants, r_a: float, phi: FloatOrArray, xp: ModuleType = np
+) -> tuple[FloatOrArray, FloatOrArray]:
+    """(tau(phi), tau'(phi)); the value is bit-identical to `tau`'s."""
+    rp, drp = radius_and_slope(c.beta_rho, c.k_squared, phi, xp)
+    return cast(FloatOrArray, (r_a - rp) / c.nu), cast(FloatOrArray, -drp / c.nu)
