@@ -11,7 +11,9 @@ matters cannot be placed to `PHI_RES` the caller falls back to the certified sea
 from __future__ import annotations
 
 import math
+import sys
 from collections.abc import Callable
+from enum import Enum
 
 import numpy as np
 
@@ -39,14 +41,69 @@ except Exception:  # pragma: no cover - a numpy without that private module
             return [complex(math.nan, 0.0)] * m.shape[0]
 
 
+EPS = sys.float_info.epsilon
+
 PHI_RES = 1e-10
 """A break must be known to this (the certified search's resolution, ``h_min``); otherwise the
 solver falls back to the certified search."""
 
+REAL_IMAG_ULPS = 16.0
+"""c of the realness rule |Im z| <= c eps max(1, |z|) (see `classify_root`)."""
+
 NEAR_REAL_IMAG = 1e-6
-"""Roots of the quartic with |Im z| <= this (relative) count as real: spurious near-real
-candidates only cost one evaluation each, while a real double root can come out of the
-eigenvalue solver as a complex pair of imaginary part ~sqrt(eps)."""
+"""Roots with c eps max(1, |z|) < |Im z| <= this times max(1, |Re z|) are near-real pairs."""
+
+
+class RootClass(Enum):
+    """What a computed root of the reach quartic is taken to be (`classify_root`)."""
+
+    REAL = "real"
+    """Real to rounding: a break candidate (polished by Newton, then checked for conditioning)."""
+    NEAR_REAL = "near-real"
+    """A complex pair next to the real axis: a perturbed (near-)double real root, whose break
+    cannot be placed; the solver falls back to the certified search."""
+    COMPLEX = "complex"
+    """Far from the real axis: no sign change of the reach margin."""
+
+
+def classify_root(z: complex) -> RootClass:
+    """The realness rule for one computed root z of the reach quartic.
+
+    REAL iff |Im z| <= c eps max(1, |z|) with c = `REAL_IMAG_ULPS` = 16: an imaginary part of a
+    few ulps of the root's size is what rounding leaves on a simple real root (LAPACK's real
+    Schur form returns real eigenvalues with Im exactly 0; a kernel in complex arithmetic
+    leaves a few ulps). NEAR_REAL iff larger but |Im z| <= `NEAR_REAL_IMAG` max(1, |Re z|):
+    a real double root perturbed by rounding (eps relative) splits by ~sqrt(eps) ~ 1.5e-8,
+    into two real roots or a conjugate pair, so 1e-6 leaves a margin of 60. COMPLEX otherwise.
+
+    Misclassification never changes which point is feasible, only how it is found: a spurious
+    REAL root adds a break (one more evaluation of the sign walk), a NEAR_REAL one sends the
+    solve to the certified search (the reference the quartic path is tested against). Only a
+    true real root classified COMPLEX would lose a sign change, and that needs an imaginary
+    part 60 times the largest a perturbed double root shows. Roots of multiplicity 3 or 4 split
+    by eps^(1/3) ~ 6e-6 or eps^(1/4) ~ 1.2e-4 and can land in COMPLEX; the reach quartic has them
+    only on a set of states of measure zero (on the intruder's line, Q = M^2, with M itself
+    having a double root), where the margin touches zero without changing sign.
+    """
+    im = abs(z.imag)
+    if im <= REAL_IMAG_ULPS * EPS * max(1.0, abs(z)):
+        return RootClass.REAL
+    if im <= NEAR_REAL_IMAG * max(1.0, abs(z.real)):
+        return RootClass.NEAR_REAL
+    return RootClass.COMPLEX
+
+
+def is_split_double(roots: list[complex], i: int) -> bool:
+    """Does another root lie within 2 c eps max(1, |z|) of conj(z), z = roots[i]?
+
+    Then z and that root are the two halves of a double real root split by rounding (a
+    conjugate pair with an imaginary part of a few ulps, or two coincident real roots): REAL by
+    `classify_root`, but not a simple root whose break Newton can place.
+    """
+    z = roots[i]
+    tol = 2.0 * REAL_IMAG_ULPS * EPS * max(1.0, abs(z))
+    zc = z.conjugate()
+    return any(j != i and abs(w - zc) <= tol for j, w in enumerate(roots))
 
 
 def reach_possible(params: GameParams, r_a: float, q0: Point) -> bool:
@@ -83,18 +140,22 @@ def quartic_roots(co: list[float]) -> list[complex] | None:
 
 def real_roots_in(co: list[float], roots: list[complex], lo: float, hi: float) -> list[tuple[float, float]] | None:
     """The real roots of the quartic ``co`` with real part in [lo, hi], Newton-polished, each with
-    the radius to which it is known: (r, dr). None if one of them is a near-real complex pair
-    (a perturbed double root) or Newton wanders from it (too ill-conditioned to place).
+    the radius to which it is known: (r, dr). Realness by `classify_root`; None if a root there is
+    NEAR_REAL or a split double root (`is_split_double`), or Newton wanders from it (too
+    ill-conditioned to place).
 
     dr solves |Q'| dr + |Q''/2| dr^2 = eps_q, eps_q a rounding bound of Q at r.
     """
     out: list[tuple[float, float]] = []
-    for z in roots:
+    for i, z in enumerate(roots):
         r = r0 = z.real
-        if abs(z.imag) > NEAR_REAL_IMAG * max(1.0, abs(r)) or not lo <= r <= hi:
-            continue  # complex, or far from every surface radius
-        if z.imag != 0.0:
-            return None  # a complex pair next to the real axis: a (near-)double root
+        if not lo <= r <= hi:
+            continue  # far from every surface radius
+        kind = classify_root(z)
+        if kind is RootClass.COMPLEX:
+            continue
+        if kind is RootClass.NEAR_REAL or is_split_double(roots, i):
+            return None  # a (near-)double root: no break can be placed
         p = dp = d2p = 0.0
         for _ in range(4):
             p = dp = d2p = 0.0
