@@ -31,7 +31,6 @@ class Branch:
     def __init__(self, params: GameParams, r_a: float, q0: Point, cfg: PlannerConfig):
         c = surface.branch_constants(params)
         self.c = c
-        self.p = params
         self.r_a = r_a
         self.q0 = q0
         self.cfg = cfg
@@ -57,9 +56,6 @@ class Branch:
     def tau_scalar(self, phi: float) -> float:
         """tau at one offset, on Python floats (`surface.tau` with ``math``)."""
         return surface.tau(self.c, self.r_a, phi, math)
-
-    def dtau(self, phi: np.ndarray) -> np.ndarray:
-        return surface.tau_and_slope(self.c, self.r_a, phi)[1]
 
     def eq8_margin(self, phi: float) -> float:
         """tau(phi) minus the straight (Eq. 8) reach time to the surface point at offset phi."""
