@@ -34,8 +34,7 @@ def test_kinds_keep_their_strings_and_public_methods() -> None:
     assert [Kind(k.value) for k in Kind] == list(Kind)
     assert [k.side for k in Kind] == [0, 0, 1, -1, 1, -1]
     assert [k.family for k in Kind] == [Family.LEG] * 2 + [Family.POLYGON] * 2 + [Family.INFIMUM] * 2
-    with pytest.raises(ValueError, match="inf-ccw"):
-        _ = Kind.INF_CCW.method
+    assert Kind.INF_CCW.method == Kind.INF_CW.method == ""  # bounds, never flown
     assert eng.KINDS_SAFE is KINDS_SAFE  # the public name
 
 

@@ -63,7 +63,8 @@ def test_split_double_detects_rounding_level_pairs() -> None:
     assert reach.is_split_double(same, 0)
     assert reach.real_roots_in(poly_from_roots([5.0, 5.0, 0.0, 0.0]), same, 4.0, 6.0) is None
     # outside the window nothing is decided
-    assert reach.real_roots_in(co, roots, 3.0, 6.0) == [(pytest.approx(5.0, rel=1e-14), pytest.approx(0.0, abs=1e-12))]
+    found = reach.real_roots_in(co, roots, 3.0, 6.0)
+    assert found is not None and len(found) == 1 and found[0][0] == pytest.approx(5.0, rel=1e-14)
 
 
 # --------------------------------------------------------------------------------------
@@ -79,7 +80,8 @@ def test_simple_real_roots_are_placed_to_rounding() -> None:
     assert [classify_root(z) for z in roots] == [RootClass.REAL] * 4
     found = reach.real_roots_in(co, roots, 0.0, 10.0)
     assert found is not None and len(found) == 4
-    for (r, dr), t in zip(sorted(found), true, strict=True):
+    for (r, dp, d2p), t in zip(sorted(found), true, strict=True):
+        dr = reach.root_radius(co, r, dp, d2p)
         assert abs(r - t) <= dr  # the stated radius holds the true root
         assert dr <= 1e-12  # well conditioned: known to rounding of Q
 
@@ -95,7 +97,7 @@ def test_real_double_root_goes_to_the_certified_search() -> None:
     assert reach.real_roots_in(co, roots, 1.5, 2.5) is None
     # the simple roots alone are still placed
     found = reach.real_roots_in(co, roots, 4.0, 6.0)
-    assert found is not None and [round(r, 12) for r, _ in found] == [5.0]
+    assert found is not None and [round(r, 12) for r, _, _ in found] == [5.0]
 
 
 def test_near_real_complex_pair_goes_to_the_certified_search() -> None:
@@ -120,7 +122,7 @@ def test_two_close_simple_roots_are_flagged_ill_conditioned() -> None:
     roots = reach.quartic_roots(co)
     assert roots is not None
     found = reach.real_roots_in(co, roots, 1.5, 2.5)
-    assert found is None or all(dr >= 1e-9 for _, dr in found)
+    assert found is None or all(reach.root_radius(co, *f) >= 1e-9 for f in found)
 
 
 def test_degenerate_quartic_has_no_roots() -> None:

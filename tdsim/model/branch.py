@@ -21,6 +21,7 @@ from tdsim.model.geometry import Point
 from tdsim.model.params import GameParams
 from tdsim.model.pieces import NO_PIECES, Family, InfimumPieces, Kind, LegPieces
 from tdsim.model.rootfind import PieceFn, first_nonnegative
+from tdsim.model.surface import BranchConstants
 
 TWO_PI = 2.0 * math.pi
 
@@ -28,13 +29,17 @@ TWO_PI = 2.0 * math.pi
 class Branch:
     """The upper branch (phi >= 0) of the surface, for a defender at relative position q0."""
 
-    def __init__(self, params: GameParams, r_a: float, q0: Point, cfg: PlannerConfig):
-        c = surface.branch_constants(params)
+    def __init__(
+        self, params: GameParams, r_a: float, q0: Point, cfg: PlannerConfig, constants: BranchConstants | None = None
+    ):
+        """``constants``: `surface.branch_constants(params)` when the caller holds it (saves a cache lookup)."""
+        c = surface.branch_constants(params) if constants is None else constants
         self.c = c
         self.r_a = r_a
         self.q0 = q0
         self.cfg = cfg
         self.a, self.nu, self.lip = c.rho_a, c.nu, c.lipschitz
+        self.beta_rho, self.k_squared = c.beta_rho, c.k_squared
         self.exists = r_a >= c.r_low
         self.phi_lo = 0.0 if r_a >= c.r_high else (geo.surface_phi(params, r_a) if self.exists else math.pi)
         self.rho0 = math.hypot(*q0)
@@ -58,10 +63,14 @@ class Branch:
         return surface.tau(self.c, self.r_a, phi, math)
 
     def eq8_margin(self, phi: float) -> float:
-        """tau(phi) minus the straight (Eq. 8) reach time to the surface point at offset phi."""
-        a = self.a
-        leg = geo.relative_leg_time(a * math.cos(phi) - self.q0[0], a * math.sin(phi) - self.q0[1], self.nu)
-        return surface.tau(self.c, self.r_a, phi, math) - leg
+        """tau(phi) minus the straight (Eq. 8) reach time to the surface point at offset phi.
+
+        The hottest scalar of the Eq. (8) sign walk: r'(phi) from `surface.radius` with the
+        constants held on the branch, tau = (r_A - r') / nu as in `surface.tau` (same operations).
+        """
+        a, nu = self.a, self.nu
+        leg = geo.relative_leg_time(a * math.cos(phi) - self.q0[0], a * math.sin(phi) - self.q0[1], nu)
+        return (self.r_a - surface.radius(self.beta_rho, self.k_squared, phi, math)) / nu - leg
 
     def detour_start(self, kind: Kind) -> tuple[float, Point]:
         """(sign, q): the detour frame of a side; the clockwise side reflects q0."""

@@ -24,6 +24,7 @@ import math
 from collections.abc import Callable
 from dataclasses import dataclass
 from functools import lru_cache
+from operator import itemgetter
 
 import numpy as np
 
@@ -223,6 +224,7 @@ def polygon_pieces(
     prefix = poly.prefix_l
     p_b0 = prefix[b0]
     out: list[tuple[float, float, int, bool]] = []
+    any_direct, min_k = False, math.inf  # over the pieces laid out, for the hopeless test
     for a0, a1 in rest:
         # target angle psi = sign*phi in the detour frame, unwrapped past the detour's start
         pa, pb = (sign * a0, sign * a1) if sign > 0 else (sign * a1, sign * a0)
@@ -238,17 +240,19 @@ def polygon_pieces(
                 if u1 >= u0:
                     segs.append((u0, u1, kk, False))
         for u0, u1, kk, direct in segs:
+            any_direct = any_direct or direct
+            min_k = min(min_k, kk)
             if sign > 0:
                 out.append((u0 - off, u1 - off, kk, direct))
             else:
                 out.append((-(u1 - off), -(u0 - off), kk, direct))
-    if out and not any(e[3] for e in out):
+    if out and not any_direct:
         # every path first flies to a vertex at least min_k away, and tau(phi) <= tau(hi) (tau
         # grows with phi): when even that cannot be met, no piece can be (the far side, mostly)
-        min_const = base + (prefix[b0 + max(min(e[2] for e in out) - j, 0)] - p_b0)
+        min_const = base + (prefix[b0 + max(int(min_k) - j, 0)] - p_b0)
         if min_const > tau_at(hi) + HOPELESS_MARGIN:
             return empty
-    out.sort(key=lambda e: e[0])  # stable: equal starts keep their order
+    out.sort(key=itemgetter(0))  # stable: equal starts keep their order
     ks = [e[2] for e in out]
     dl = [e[3] for e in out]
     const = [0.0 if d else base + (prefix[b0 + max(kk - j, 0)] - p_b0) for kk, d in zip(ks, dl, strict=True)]

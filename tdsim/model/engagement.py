@@ -50,7 +50,7 @@ from typing import Any
 import numpy as np
 
 from tdsim.model import geometry as geo
-from tdsim.model import reach
+from tdsim.model import reach, surface
 from tdsim.model.branch import Branch
 from tdsim.model.detour import DEFAULT_PLANNER, PlannerConfig
 from tdsim.model.geometry import Point
@@ -186,7 +186,15 @@ def _frame(defender_xy: Point, intruder_xy: Point) -> _Frame:
 def _solve(
     params: GameParams, fr: _Frame, kinds: tuple[Kind, ...], cfg: PlannerConfig, eq8: str = "quartic"
 ) -> tuple[float, Kind, int] | None:
-    """Earliest (phi >= 0, kind, branch) over both branches.
+    """Earliest (phi >= 0, kind, branch) over both branches (see `_solve_on_branch`)."""
+    sol = _solve_on_branch(params, fr, kinds, cfg, eq8)
+    return None if sol is None else (sol[0], sol[1], sol[2])
+
+
+def _solve_on_branch(
+    params: GameParams, fr: _Frame, kinds: tuple[Kind, ...], cfg: PlannerConfig, eq8: str = "quartic"
+) -> tuple[float, Kind, int, Branch] | None:
+    """Earliest (phi >= 0, kind, branch, the `Branch` it lies on) over both branches.
 
     The unconstrained Eq. (8) optimum phi_8 of each branch is solved first: no
     sensing-safe reach is faster than free reach, so nothing before phi_8 is
@@ -194,15 +202,16 @@ def _solve(
     ``eq8='quartic'`` finds phi_8 from the roots of `geometry.reach_quartic` (default);
     ``'certified'`` uses the general certified search (the reference it is tested against).
     """
-    if not reach_possible(params, fr.r_a, fr.q0):
+    c = surface.branch_constants(params)
+    if not reach_possible(params, fr.r_a, fr.q0, c.r_low):
         return None
-    breaks = reach.eq8_breaks(params, fr.r_a, fr.q0) if eq8 == "quartic" else None
+    breaks = reach.eq8_breaks(params, fr.r_a, fr.q0, c) if eq8 == "quartic" else None
     # each branch's Eq. (8) optimum first, then the safe search from the more promising one:
     # the other branch is searched only if its phi_8 can still beat (or tie) the best
     free: list[tuple[float, int, Branch]] = []
     for branch in (1, -1):
         q0 = fr.q0 if branch > 0 else (fr.q0[0], -fr.q0[1])
-        b = Branch(params, fr.r_a, q0, cfg)
+        b = Branch(params, fr.r_a, q0, cfg, c)
         if not b.exists:
             return None
         if breaks is not None:
@@ -213,7 +222,7 @@ def _solve(
         if p8 is not None:
             free.append((p8, branch, b))
     free.sort(key=lambda e: (e[0], -e[1]))
-    best: tuple[float, Kind, int] | None = None
+    best: tuple[float, Kind, int, Branch] | None = None
     for phi8, branch, b in free:
         cap = math.pi if best is None else best[0]
         if phi8 > cap:
@@ -226,7 +235,7 @@ def _solve(
         else:
             r = b.first(kinds, lo=phi8, hi=cap)
         if r is not None and (best is None or r[0] < best[0] or (r[0] == best[0] and branch > 0)):
-            best = (r[0], r[1], branch)
+            best = (r[0], r[1], branch, b)
     return best
 
 
@@ -243,10 +252,21 @@ def _contact_engagement(params: GameParams, fr: _Frame, rule: str) -> Engagement
 
 
 def _build(
-    params: GameParams, fr: _Frame, phi: float, kind: Kind, branch: int, cfg: PlannerConfig, rule: str
+    params: GameParams,
+    fr: _Frame,
+    phi: float,
+    kind: Kind,
+    branch: int,
+    cfg: PlannerConfig,
+    rule: str,
+    b: Branch | None = None,
 ) -> Engagement:
-    """The executed plan of (phi, kind, branch): legs from the waypoints, timed to end at tau."""
-    b = Branch(params, fr.r_a, fr.q0 if branch > 0 else (fr.q0[0], -fr.q0[1]), cfg)
+    """The executed plan of (phi, kind, branch): legs from the waypoints, timed to end at tau.
+
+    ``b``: that branch's `Branch` when the caller has it (it is immutable), else it is rebuilt.
+    """
+    if b is None:
+        b = Branch(params, fr.r_a, fr.q0 if branch > 0 else (fr.q0[0], -fr.q0[1]), cfg)
     tau = float(b.tau(np.array([phi]))[0])
     pts = b.waypoints(phi, kind)
     if branch < 0:
@@ -359,10 +379,10 @@ def earliest_engagement(
     fr = _frame(defender_xy, intruder_xy)
     if math.hypot(*fr.q0) <= params.sensing_radius:
         return _contact_engagement(params, fr, "earliest")
-    sol = _solve(params, fr, KINDS_SAFE, config)
+    sol = _solve_on_branch(params, fr, KINDS_SAFE, config)
     if sol is None:
         return None
-    eng = _build(params, fr, sol[0], sol[1], sol[2], config, "earliest")
+    eng = _build(params, fr, sol[0], sol[1], sol[2], config, "earliest", sol[3])
     if with_infimum:
         inf = _solve(params, fr, KINDS_INF, config)
         tau_inf = math.nan if inf is None else float(Branch(params, fr.r_a, fr.q0, config).tau(np.array([inf[0]]))[0])
@@ -392,10 +412,10 @@ def eq8_engagement(params: GameParams, defender_xy: Point, intruder_xy: Point) -
     fr = _frame(defender_xy, intruder_xy)
     if math.hypot(*fr.q0) <= params.sensing_radius:
         return _contact_engagement(params, fr, "eq8")
-    sol = _solve(params, fr, (Kind.EQ8,), DEFAULT_PLANNER)
+    sol = _solve_on_branch(params, fr, (Kind.EQ8,), DEFAULT_PLANNER)
     if sol is None:
         return None
-    return _build(params, fr, sol[0], Kind.EQ8, sol[2], DEFAULT_PLANNER, "eq8")
+    return _build(params, fr, sol[0], Kind.EQ8, sol[2], DEFAULT_PLANNER, "eq8", sol[3])
 
 
 def is_capturable_safe(

@@ -23,7 +23,7 @@ from __future__ import annotations
 import math
 from enum import Enum, StrEnum
 from types import ModuleType
-from typing import TYPE_CHECKING, NamedTuple, TypeVar
+from typing import TYPE_CHECKING, TypeVar
 
 import numpy as np
 from scipy.special import ellipeinc
@@ -47,51 +47,36 @@ class Family(Enum):
     INFIMUM = "infimum"
 
 
-class _Traits(NamedTuple):
-    family: Family
-    side: int  # +1 detour counter-clockwise around the disc, -1 clockwise, 0 no detour
-    method: str | None  # the public `Engagement.method` of a plan of this kind (None: never flown)
-
-
 class Kind(StrEnum):
-    """Reach kinds. Values are the solver's historical strings (a Kind compares equal to them)."""
+    """Reach kinds. Values are the solver's historical strings (a Kind compares equal to them).
 
-    EQ8 = "eq8"
-    """The paper's Eq. (8): a straight leg, sensing ignored."""
-    STRAIGHT = "straight"
+    Each kind carries its dispatch data as plain attributes (read on every solve):
+    ``family`` (which piece functions), ``side`` (+1 detour counter-clockwise around the disc,
+    -1 clockwise, 0 none) and ``method`` (the public `Engagement.method` of its plan; '' for
+    the infimum kinds, which are bounds, never flown).
+    """
+
+    family: Family
+    side: int
+    method: str
+
+    def __new__(cls, value: str, family: Family, side: int, method: str) -> Kind:
+        obj = str.__new__(cls, value)
+        obj._value_ = value
+        obj.family, obj.side, obj.method = family, side, method
+        return obj
+
+    EQ8 = ("eq8", Family.LEG, 0, "straight")
+    """The paper's Eq. (8): a straight leg, sensing ignored (its plan is a 'straight' one)."""
+    STRAIGHT = ("straight", Family.LEG, 0, "straight")
     """A straight leg that reaches the disc from outside (q0 . q1 >= rho_A^2)."""
-    DETOUR_CCW = "detour-ccw"
-    DETOUR_CW = "detour-cw"
+    DETOUR_CCW = ("detour-ccw", Family.POLYGON, 1, "detour-ccw")
+    DETOUR_CW = ("detour-cw", Family.POLYGON, -1, "detour-cw")
     """The polygon detour around the disc, counter-clockwise or clockwise."""
-    INF_CCW = "inf-ccw"
-    INF_CW = "inf-cw"
+    INF_CCW = ("inf-ccw", Family.INFIMUM, 1, "")
+    INF_CW = ("inf-cw", Family.INFIMUM, -1, "")
     """The tangent-and-arc infimum of the detour (a bound, never flown)."""
 
-    @property
-    def family(self) -> Family:
-        return _TRAITS[self].family
-
-    @property
-    def side(self) -> int:
-        return _TRAITS[self].side
-
-    @property
-    def method(self) -> str:
-        """`Engagement.method` of a plan of this kind."""
-        m = _TRAITS[self].method
-        if m is None:
-            raise ValueError(f"kind={self.value!r}: an infimum is a bound, not a flown plan")
-        return m
-
-
-_TRAITS = {
-    Kind.EQ8: _Traits(Family.LEG, 0, "straight"),
-    Kind.STRAIGHT: _Traits(Family.LEG, 0, "straight"),
-    Kind.DETOUR_CCW: _Traits(Family.POLYGON, 1, "detour-ccw"),
-    Kind.DETOUR_CW: _Traits(Family.POLYGON, -1, "detour-cw"),
-    Kind.INF_CCW: _Traits(Family.INFIMUM, 1, None),
-    Kind.INF_CW: _Traits(Family.INFIMUM, -1, None),
-}
 
 KINDS_SAFE = (Kind.STRAIGHT, Kind.DETOUR_CCW, Kind.DETOUR_CW)
 """The executed sensing-safe plans, in tie-breaking order."""

@@ -10,6 +10,7 @@ matters cannot be placed to `PHI_RES` the caller falls back to the certified sea
 
 from __future__ import annotations
 
+import cmath
 import math
 import sys
 from collections.abc import Callable
@@ -54,6 +55,9 @@ NEAR_REAL_IMAG = 1e-6
 """Roots with c eps max(1, |z|) < |Im z| <= this times max(1, |Re z|) are near-real pairs."""
 
 
+_REAL_TOL = REAL_IMAG_ULPS * EPS
+
+
 class RootClass(Enum):
     """What a computed root of the reach quartic is taken to be (`classify_root`)."""
 
@@ -86,9 +90,11 @@ def classify_root(z: complex) -> RootClass:
     having a double root), where the margin touches zero without changing sign.
     """
     im = abs(z.imag)
-    if im <= REAL_IMAG_ULPS * EPS * max(1.0, abs(z)):
+    size = abs(z)
+    if im <= _REAL_TOL * (size if size > 1.0 else 1.0):
         return RootClass.REAL
-    if im <= NEAR_REAL_IMAG * max(1.0, abs(z.real)):
+    re = abs(z.real)
+    if im <= NEAR_REAL_IMAG * (re if re > 1.0 else 1.0):
         return RootClass.NEAR_REAL
     return RootClass.COMPLEX
 
@@ -101,20 +107,24 @@ def is_split_double(roots: list[complex], i: int) -> bool:
     `classify_root`, but not a simple root whose break Newton can place.
     """
     z = roots[i]
-    tol = 2.0 * REAL_IMAG_ULPS * EPS * max(1.0, abs(z))
+    size = abs(z)
+    tol = 2.0 * _REAL_TOL * (size if size > 1.0 else 1.0)
     zc = z.conjugate()
-    return any(j != i and abs(w - zc) <= tol for j, w in enumerate(roots))
+    for j, w in enumerate(roots):  # noqa: SIM110 - a plain loop: this runs on every solve
+        if j != i and abs(w - zc) <= tol:
+            return True
+    return False
 
 
-def reach_possible(params: GameParams, r_a: float, q0: Point) -> bool:
+def reach_possible(params: GameParams, r_a: float, q0: Point, r_low: float | None = None) -> bool:
     """Cheap necessary condition for any surface engagement (straight reach or safe).
 
     A surface point at intruder radius r' lies within rho_A of x_A(tau) = r' u(theta_A),
     so it is reachable in time only if g(r') = |x_D - r' u| - rho_A - (r_A - r')/nu <= 0
     for some r' in [r_low, min(r_A, r_high)]. g is increasing in r' (its derivative is
-    cos(angle) + 1/nu > 0), so the test is g(r_low) <= 0.
+    cos(angle) + 1/nu > 0), so the test is g(r_low) <= 0. ``r_low``: the caller's copy of it.
     """
-    lo, _ = surface.radial_range(params)
+    lo = surface.radial_range(params)[0] if r_low is None else r_low
     if r_a < lo:
         return False
     # q0 is x_D - x_A in intruder-aligned axes; x_D - r_lo u = q0 + (r_A - r_lo, 0)
@@ -126,27 +136,27 @@ def quartic_roots(co: list[float]) -> list[complex] | None:
     """The four roots of a quartic (coefficients highest first), as eigenvalues of its companion
     matrix; None when the quartic is degenerate (leading coefficient ~0) or LAPACK did not converge."""
     lead = co[0]
-    scale = max(abs(c) for c in co)
+    scale = max(map(abs, co))
     if not (math.isfinite(scale) and abs(lead) > 1e-12 * scale):
         return None
     comp = np.array(
         [[-co[1] / lead, -co[2] / lead, -co[3] / lead, -co[4] / lead], [1.0, 0, 0, 0], [0, 1.0, 0, 0], [0, 0, 1.0, 0]]
     )
     roots = _eigvals(comp)
-    if any(z != z for z in roots):
+    if any(map(cmath.isnan, roots)):
         return None  # LAPACK did not converge
     return roots
 
 
-def real_roots_in(co: list[float], roots: list[complex], lo: float, hi: float) -> list[tuple[float, float]] | None:
-    """The real roots of the quartic ``co`` with real part in [lo, hi], Newton-polished, each with
-    the radius to which it is known: (r, dr). Realness by `classify_root`; None if a root there is
-    NEAR_REAL or a split double root (`is_split_double`), or Newton wanders from it (too
-    ill-conditioned to place).
-
-    dr solves |Q'| dr + |Q''/2| dr^2 = eps_q, eps_q a rounding bound of Q at r.
+def real_roots_in(
+    co: list[float], roots: list[complex], lo: float, hi: float
+) -> list[tuple[float, float, float]] | None:
+    """The real roots of the quartic ``co`` with real part in [lo, hi], Newton-polished:
+    (r, Q'(r), Q''(r)/2) each (see `root_radius`). Realness by `classify_root`; None if a root
+    there is NEAR_REAL or a split double root (`is_split_double`), or Newton wanders from it
+    (too ill-conditioned to place).
     """
-    out: list[tuple[float, float]] = []
+    out: list[tuple[float, float, float]] = []
     for i, z in enumerate(roots):
         r = r0 = z.real
         if not lo <= r <= hi:
@@ -171,26 +181,34 @@ def real_roots_in(co: list[float], roots: list[complex], lo: float, hi: float) -
                 break
         if r <= 0.0 or abs(r - r0) > 1e-6 * (1.0 + abs(r0)):
             return None  # Newton wandered: the root is too ill-conditioned to place a break
-        eps_q = 1e-15 * sum(abs(cf) * abs(r) ** (4 - i) for i, cf in enumerate(co))
-        dr = min(eps_q / abs(dp) if dp else math.inf, math.sqrt(eps_q / abs(d2p)) if d2p else math.inf)
-        out.append((r, dr))
+        out.append((r, dp, d2p))
     return out
 
 
-def eq8_breaks(params: GameParams, r_a: float, q0: Point) -> list[float] | None:
+def root_radius(co: list[float], r: float, dp: float, d2p: float) -> float:
+    """How far from r the true root may be: dr solving |Q'| dr + |Q''/2| dr^2 = eps_q, eps_q a
+    rounding bound of Q at r (the smaller of the linear and the quadratic estimate)."""
+    eps_q = 1e-15 * sum(abs(cf) * abs(r) ** (4 - i) for i, cf in enumerate(co))
+    return min(eps_q / abs(dp) if dp else math.inf, math.sqrt(eps_q / abs(d2p)) if d2p else math.inf)
+
+
+def eq8_breaks(
+    params: GameParams, r_a: float, q0: Point, constants: surface.BranchConstants | None = None
+) -> list[float] | None:
     """Offsets |phi| in [0, pi] where the Eq. (8) reach margin of either branch can vanish.
 
     From the real roots of `geometry.reach_quartic` (`quartic_roots`, `real_roots_in`).
     Between two consecutive offsets the margin of a branch keeps its sign. None when the
     quartic is degenerate or a root that matters is too ill-conditioned to place a break to
     `PHI_RES` (a near-double root, as on the intruder's line, or a root at an end of the
-    surface): the caller then falls back to the certified search.
+    surface): the caller then falls back to the certified search. ``constants``: the caller's
+    `surface.branch_constants(params)`.
     """
     co = geo.reach_quartic(params, r_a, q0)
     roots = quartic_roots(co)
     if roots is None:
         return None
-    c = surface.branch_constants(params)
+    c = surface.branch_constants(params) if constants is None else constants
     lo, hi = c.r_low, c.r_high
     a, be = params.sensing_radius, params.beta
     w = be * be * a * a - c.k_squared
@@ -199,13 +217,13 @@ def eq8_breaks(params: GameParams, r_a: float, q0: Point) -> list[float] | None:
     if found is None:
         return None
     out: list[float] = []
-    for r, dr in found:
+    for r, dp, d2p in found:
         cos_phi = (r * r + w) / (tba * r)
         if not (lo - 1e-6 <= r <= hi + 1e-6 and abs(cos_phi) <= 1.0 + 1e-6):
             continue  # not a surface point, even allowing for the root's error
         # how well the root fixes phi: acos amplifies dc by 1/sin(phi), which grows like
         # 1/sqrt(dc) near |cos phi| = 1
-        dc = abs(1.0 - w / (r * r)) / tba * dr
+        dc = abs(1.0 - w / (r * r)) / tba * root_radius(co, r, dp, d2p)
         sin_phi = math.sqrt(max(0.0, 1.0 - cos_phi * cos_phi))
         if dc / max(sin_phi, math.sqrt(dc)) > PHI_RES:
             return None  # a (near-)double root or an end of the surface: too coarse a break

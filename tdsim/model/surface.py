@@ -24,7 +24,7 @@ from __future__ import annotations
 import math
 from functools import lru_cache
 from types import ModuleType
-from typing import NamedTuple, TypeVar, cast
+from typing import NamedTuple, TypeVar
 
 import numpy as np
 
@@ -47,7 +47,7 @@ def radius(beta_rho: float, k_squared: float, phi: FloatOrArray, xp: ModuleType 
     2 sin^2(phi/2) = 1 - cos(phi)); strictly decreasing in |phi| on [0, pi]. ``xp`` is ``math``
     (phi a float) or ``numpy`` (phi a float or an array).
     """
-    return cast(FloatOrArray, beta_rho * xp.cos(phi) + xp.sqrt(k_squared - (beta_rho * xp.sin(phi)) ** 2))
+    return beta_rho * xp.cos(phi) + xp.sqrt(k_squared - (beta_rho * xp.sin(phi)) ** 2)
 
 
 def radius_and_slope(
@@ -60,7 +60,7 @@ def radius_and_slope(
     c, s = xp.cos(phi), xp.sin(phi)
     bs = beta_rho * s
     q = xp.sqrt(k_squared - bs**2)
-    return cast(FloatOrArray, beta_rho * c + q), cast(FloatOrArray, -bs * (1.0 + beta_rho * c / q))
+    return beta_rho * c + q, -bs * (1.0 + beta_rho * c / q)
 
 
 class BranchConstants(NamedTuple):
@@ -152,7 +152,7 @@ def branch_constants(params: GameParams) -> BranchConstants:
 
 def tau(c: BranchConstants, r_a: float, phi: FloatOrArray, xp: ModuleType = np) -> FloatOrArray:
     """Delay tau(phi) = (r_A - r'(phi)) / nu until an intruder now at radius r_A reaches r'(phi)."""
-    return cast(FloatOrArray, (r_a - radius(c.beta_rho, c.k_squared, phi, xp)) / c.nu)
+    return (r_a - radius(c.beta_rho, c.k_squared, phi, xp)) / c.nu
 
 
 def tau_and_slope(
@@ -160,4 +160,4 @@ def tau_and_slope(
 ) -> tuple[FloatOrArray, FloatOrArray]:
     """(tau(phi), tau'(phi)); the value is bit-identical to `tau`'s."""
     rp, drp = radius_and_slope(c.beta_rho, c.k_squared, phi, xp)
-    return cast(FloatOrArray, (r_a - rp) / c.nu), cast(FloatOrArray, -drp / c.nu)
+    return (r_a - rp) / c.nu, -drp / c.nu
