@@ -3,10 +3,14 @@
 Every reference below is computed without tdsim's solver code paths: the surface (Eq. 4) and
 its inverse written out again, relative-leg times from the quadratic of the co-moving frame,
 arc times by numerical quadrature (scipy.integrate.quad / quad_vec, never tdsim's elliptic
-forms), the circumscribed-polygon plan rebuilt from the rule documented in engagement.py, the
+forms), the circumscribed-polygon plan rebuilt from the rule documented in detour.py, the
 capture outcome from the Apollonius circle (Eq. 3, 10) and plan safety by replaying the
 returned legs against the moving intruder (dense samples plus the closed-form minimum
 distance of each constant-velocity leg).
+
+This file checks the solver end to end; its modules have their own files: test_surface.py
+(r'(phi), branch constants), test_pieces.py (reach kinds, piece functions), test_reach.py
+(the reach quartic's real-root rule). The detour polygon and branch search are checked here.
 """
 
 from __future__ import annotations
