@@ -10,12 +10,16 @@ f(phi) = tau(phi) - T(phi) >= 0. Each piece family implements `rootfind.PieceFn`
 * `PolygonPieces`: the executed detour, polygon edges then a radial drop onto the circle;
 * `InfimumPieces`: tangent leg plus the elliptic arc time (the infimum, not flown).
 
-Every formula is written once and evaluated by the vectorised first pass (``vec``) and the
-scalar refinement (``scalar``) through the ``xp`` argument of the shared helpers (see
-`surface` for why the two are not bit-identical). What remains twinned is only the selection
-of a piece's branch (``numpy.where`` against ``if``) and the distance reported as ``aux``
-(``numpy.hypot`` in ``vec``, the square root of the already computed |d|^2 in ``scalar``;
-it only feeds the curvature bound, and the golden set pins both roundings).
+The formulas are written once, in helpers that take the numeric module ``xp`` (``math`` for
+one float, ``numpy`` for arrays): r'(phi) and tau (`surface`), the relative-leg time and its
+gradient, the polygon's edge point and radial drop. The vectorised first pass (``vec``) and the
+scalar refinement (``scalar``) of each family call the same helpers; what each method still
+writes itself is the assembly of value and derivative from them (the same operations in the
+same order), the choice of a piece's path (``numpy.where`` against ``if``), and the distance
+reported as ``aux`` (``numpy.hypot`` in ``vec``, the square root of the |d|^2 already at hand
+in ``scalar``; it only feeds the curvature bound, and the golden set pins both roundings).
+The two evaluations are not bit-identical (see `surface` for why) and need not be:
+`rootfind.polish_first` tolerates the difference.
 """
 
 from __future__ import annotations

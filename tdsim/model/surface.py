@@ -34,7 +34,13 @@ FloatOrArray = TypeVar("FloatOrArray", float, np.ndarray)
 
 
 def shape_terms(params: GameParams) -> tuple[float, float]:
-    """(beta rho_A, (r_T + gamma rho_A)^2): the two numbers r'(phi) depends on."""
+    """(beta rho_A, (r_T + gamma rho_A)^2): the two numbers r'(phi) depends on.
+
+    K^2 is the correctly rounded product k * k for every path (the solver's scalar path used
+    ``k ** 2``, the C library's pow, before the solver was split; the two agree on every
+    parameter set of the golden set and the harness, and differ in the last bit for about one
+    k in 1200).
+    """
     a = params.sensing_radius
     k = params.target_radius + params.gamma * a
     return params.beta * a, k * k
