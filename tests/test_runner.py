@@ -37,6 +37,9 @@ TRIALS_COLUMNS = [
     "sensing_radius",
     "tsr_width",
     "speed_ratio",
+    "team_size",
+    "assignment",
+    "contact",
     "horizon",
     "n_arrived",
     "n_captured",
@@ -62,6 +65,8 @@ INTRUDERS_COLUMNS = [
     "t_sensed",
     "t_engaged",
     "captured_by",
+    "speed_ratio",
+    "sensing_radius",
 ]
 KEYS = {"trials": ["cell", "trial"], "intruders": ["cell", "trial", "intruder"]}
 

@@ -2,10 +2,11 @@
 
 Modules by role: `specification` (options, trial spec, result), `bodies` (intruder and
 defender state), `contacts` (next-contact kernels), `rules` (what a contact means),
-`decisions` (what a decider sees; pending decisions), `recorder` (rows from `schema`),
+`decisions` (what a decider sees; pending decisions), `assignment` (team epochs), `recorder` (rows from `schema`),
 `game` (SimPy wiring), `lockstep`, `driver` (decisions answered from outside).
 """
 
+from tdsim.engine.assignment import OptimalAssignment, TeamContext, TeamStrategy
 from tdsim.engine.bodies import Defender, Intruder
 from tdsim.engine.decisions import Candidate, DecisionContext, PendingDecision, Strategy
 from tdsim.engine.driver import Driver
@@ -16,6 +17,7 @@ from tdsim.engine.specification import (
     OUTCOMES,
     TIME_TOL,
     EngineOptions,
+    TeamSpec,
     TrialResult,
     TrialSpec,
     outcome_counts,
@@ -33,8 +35,12 @@ __all__ = [
     "EngineOptions",
     "Game",
     "Intruder",
+    "OptimalAssignment",
     "PendingDecision",
     "Strategy",
+    "TeamContext",
+    "TeamSpec",
+    "TeamStrategy",
     "TrialResult",
     "TrialSpec",
     "lockstep_compatible",

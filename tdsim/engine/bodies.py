@@ -39,6 +39,7 @@ class Intruder:
         "outcome",
         "p",
         "pair_next",
+        "pair_p",
         "path",
         "proc",
         "reacts_to",
@@ -86,6 +87,8 @@ class Intruder:
         """The defender whose contact started the current full-information run (-1: radial run)."""
         self.pair_next: list[tuple[float, str, int] | None] = []
         """Per defender: the pair's next event, None when it must be recomputed."""
+        self.pair_p: list[GameParams] = [p]
+        """Per defender: the pair's game (`tdsim.model.defender_speed.pair_params`)."""
         self.proc: Any = None
         self.wake_at: tuple[float, str, int] = (math.nan, "", -1)
         self.path: list[tuple[float, float, float, float, float, float, float, float, str, int]] | None = None
@@ -140,6 +143,7 @@ class Defender:
         "proc",
         "segs",
         "speed",
+        "station",
         "target",
         "version",
     )
@@ -147,6 +151,8 @@ class Defender:
     def __init__(self, idx: int, start: Point = (0.0, 0.0), speed: float = 1.0) -> None:
         self.id = idx
         self.speed = speed
+        self.station = start
+        """Where the defender starts, and where ``idle='station'`` sends it back."""
         self.legs: list[Leg] = [Leg(0.0, 0.0, start[0], start[1], start[0], start[1])]
         self.segs = segments(self.legs)
         self.box = bounding_box(self.legs)

@@ -38,6 +38,7 @@ import numpy as np
 import simpy
 from simpy.events import URGENT
 
+from tdsim.engine.assignment import OptimalAssignment, TeamContext, TeamStrategy, check_assignment
 from tdsim.engine.bodies import CHASE, DONE, RADIAL, RUN, Defender, Intruder, bounding_box, segments
 from tdsim.engine.contacts import first_entry, first_exit
 from tdsim.engine.decisions import Candidate, DecisionContext, PendingDecision, Strategy
@@ -46,9 +47,13 @@ from tdsim.engine.rules import contact_response
 from tdsim.engine.specification import TIME_TOL, TrialResult, TrialSpec
 from tdsim.model import engagement as eng
 from tdsim.model.arrivals import Arrival
+from tdsim.model.defender_speed import at_defender_speed, check_pairs, pair_params
 from tdsim.model.engagement import Engagement, Leg
 from tdsim.model.geometry import Point
 from tdsim.model.params import GameParams
+
+SAME_INSTANT_DEFERRALS = 64
+"""How often a team epoch lets the other events of its instant run first."""
 
 Wake = tuple[str, int]
 """A defender's wake-up: (cause, the defender's version when it was sent)."""
@@ -94,15 +99,49 @@ class Game:
         self.schedule = spec.arrivals.schedule(spec.horizon, rng)
         self.intruders: list[Intruder] = []
         self.alive: dict[int, Intruder] = {}
-        self.defenders: list[Defender] = [Defender(0)]
+        team = spec.team
+        self.team = team
+        if team is None:
+            self.defenders: list[Defender] = [Defender(0)]
+        else:
+            starts = team.start_points(self.p.guaranteed_radius)
+            self.defenders = [Defender(k, starts[k], v) for k, v in enumerate(team.defender_speeds())]
+            problems = check_pairs(self.p, team.defender_speeds())
+            if problems:
+                raise ValueError("; ".join(problems))
+        self.team_epochs = team is not None and not team.single
+        """Decisions go through team epochs (several defenders, or a team rule other than the strategy)."""
+        if outside and self.team_epochs:
+            raise ValueError(
+                "outside decisions (Driver) are published for one defender deciding alone; "
+                f"team.size={team.size if team else 1}, team.assignment={team.assignment_name if team else ''!r} "
+                "is played by the engine's team epochs"
+            )
+        self.intersect = team is not None and team.contact == "intersect" and len(self.defenders) > 1
+        self.team_rule: TeamStrategy | None = None
+        if team is not None and team.assignment != "independent":
+            a = team.assignment
+            self.team_rule = OptimalAssignment() if a == "optimal" else cast(TeamStrategy, a)
+        self.requests: set[int] = set()
+        self.team_epoch_scheduled = False
+        self._pair_cache: dict[tuple[float, float, float], GameParams] = {}
+        # the paper's first-intruder rule is a rule of the one-defender game; a larger team sends the
+        # first intruder through the assignment like every other
         self.first_rule_pending = self.opt.first_intruder == "paper" and len(self.defenders) == 1
         self.plan_deviations = 0
         self.n_epochs = 0
         self.n_solves = 0  # solves outside the strategies (the first-intruder rule)
         self.rec = Recorder(self.opt.record_events, self.opt.record_path, self.opt.record_intruder_path)
         self.log = self.rec.log
-        r_stop = self.p.guaranteed_radius if self.opt.idle_stop == "guaranteed" else 0.0
-        self.r_stop = max(0.0, r_stop)
+        idle = None if team is None else team.idle
+        if idle is None:
+            idle = self.opt.idle_stop if len(self.defenders) == 1 else "station"
+        self.idle = idle
+        self.r_stop = [
+            max(0.0, pair_params(self.p, d.speed).guaranteed_radius) if idle == "guaranteed" else 0.0
+            for d in self.defenders
+        ]
+        """Per defender: where its idle radial run stops (the guaranteed radius of its own game)."""
         # the defenders first: they must be waiting before the first arrival wakes them
         for d in self.defenders:
             d.proc = self.env.process(self._defender(d))
@@ -118,6 +157,13 @@ class Game:
             sensing_radius=self.p.sensing_radius if arr.sensing_radius is None else arr.sensing_radius,
         )
 
+    def _pair(self, p: GameParams, speed: float) -> GameParams:
+        key = (p.speed_ratio, p.sensing_radius, speed)
+        pp = self._pair_cache.get(key)
+        if pp is None:
+            pp = self._pair_cache[key] = pair_params(p, speed)
+        return pp
+
     # -- processes ---------------------------------------------------------------------------
     def _arrivals(self) -> Any:
         env = self.env
@@ -127,6 +173,8 @@ class Game:
                 yield env.timeout(arr.t - env.now)
             it = Intruder(idx, arr, self._params_for(arr))
             it.pair_next = [None] * n_def
+            if self.team is not None:
+                it.pair_p = [self._pair(it.p, d.speed) for d in self.defenders]
             if self.opt.record_intruder_path:
                 it.path = []
             self.intruders.append(it)
@@ -199,7 +247,7 @@ class Game:
     def _wakes(self, d: Defender, wake: Wake) -> bool:
         """Does this wake-up start a new epoch? Not if stale, nor an arrival the defender ignores."""
         cause, version = wake
-        if version != d.version:
+        if version != d.version or cause == "rearm":
             return False
         return not (cause == "arrival" and not self._wants_arrivals(d))
 
@@ -288,8 +336,12 @@ class Game:
         if math.isnan(it.t_sensed):
             it.t_sensed = now
         self.log(now, "sensed", it.id, d.id, xa)
-        resp = contact_response(it.p, xa, xd, is_target, self.opt.non_target_escape)
-        nu = it.p.speed_ratio
+        resp = contact_response(it.pair_p[d.id], xa, xd, is_target, self.opt.non_target_escape)
+        nu = it.p.speed_ratio  # the intruder's own speed; the pair's ratio is it.pair_p[d.id]'s
+        if resp.action != "resume" and len(self.defenders) > 1:
+            for o in self.defenders:
+                if o is not d and o.engaging(it.id):
+                    self._wake(o, ("target", o.version))  # its target left the radial run
         if resp.action == "breach_run" or resp.action == "escape_run":
             it.state = RUN
             it.run_to(now, resp.point, nu, resp.outcome, d.id)
@@ -332,11 +384,15 @@ class Game:
             if other.state == RADIAL:
                 self._reschedule(other)
 
-    def _solve(self, it: Intruder, xd: Point) -> Engagement | None:
+    def _solve(self, it: Intruder, d: Defender, xd: Point) -> Engagement | None:
+        """The pair's plan in real time: solved in the pair's speed-1 game, its clock scaled back."""
         xa = it.pos(self.env.now)
+        pp = it.pair_p[d.id]
         if self.opt.planner == "safe":
-            return eng.earliest_engagement(it.p, xd, xa, config=self.opt.planner_config)
-        return eng.eq8_engagement(it.p, xd, xa)
+            plan = eng.earliest_engagement(pp, xd, xa, config=self.opt.planner_config)
+        else:
+            plan = eng.eq8_engagement(pp, xd, xa)
+        return None if plan is None else at_defender_speed(plan, d.speed)
 
     def _candidates(self, d: Defender, now: float) -> list[Intruder]:
         """Intruders in their radial run, not yet breached, that no other defender is after."""
@@ -348,33 +404,26 @@ class Game:
 
     def _epoch(self, d: Defender) -> PendingDecision | None:
         """Start a decision epoch; decide at once, or return the decision an outside decider answers."""
+        if self.team_epochs:
+            self._request(d)
+            return None
         now = self.env.now
         d.version += 1
         self.n_epochs += 1
         xd = d.pos(now)
         cands = self._candidates(d, now)
-        if self.first_rule_pending and cands:
-            self.first_rule_pending = False
-            first = min(cands, key=lambda it: it.id)
-            plan = eng.first_intruder_engagement(first.p, xd, first.pos(now))
-            if plan is not None:
-                self.n_solves += 1
-                self._commit(d, xd, first, plan)
-                return None
+        if self._first_rule(d, xd, cands):
+            return None
         if not cands:
             self._commit(d, xd, None, None)
             return None
         by_id = {it.id: it for it in cands}
-        views = []
-        for it in cands:
-            x, y = it.pos(now)
-            dist = math.hypot(x - xd[0], y - xd[1])
-            views.append(Candidate(it.id, (x, y), math.hypot(x, y), dist, dist <= it.p.sensing_radius))
+        views = self._views(xd, cands)
         if not self.outside:
-            cid, ctx = self._choose(now, xd, views, by_id)
+            cid, ctx = self._choose(now, d, xd, views, by_id)
             self._commit_choice(d, xd, ctx, by_id, cid)
             return None
-        ctx = DecisionContext(now, xd, views, lambda i: self._solve(by_id[i], xd))
+        ctx = DecisionContext(now, xd, views, lambda i: self._solve(by_id[i], d, xd))
         answered = simpy.Event(self.env)
 
         def apply(cid: int | None) -> None:
@@ -392,15 +441,37 @@ class Game:
         self.pending = PendingDecision(d.id, ctx, apply, answered)
         return self.pending
 
+    def _first_rule(self, d: Defender, xd: Point, cands: list[Intruder]) -> bool:
+        """The paper's first-intruder rule (a team of one): engage the first intruder, if it can."""
+        if not (self.first_rule_pending and cands):
+            return False
+        self.first_rule_pending = False
+        first = min(cands, key=lambda it: it.id)
+        plan = eng.first_intruder_engagement(first.pair_p[d.id], xd, first.pos(self.env.now))
+        if plan is None:
+            return False
+        self.n_solves += 1
+        self._commit(d, xd, first, at_defender_speed(plan, d.speed))
+        return True
+
+    def _views(self, xd: Point, cands: list[Intruder]) -> list[Candidate]:
+        now = self.env.now
+        views = []
+        for it in cands:
+            x, y = it.pos(now)
+            dist = math.hypot(x - xd[0], y - xd[1])
+            views.append(Candidate(it.id, (x, y), math.hypot(x, y), dist, dist <= it.p.sensing_radius))
+        return views
+
     def _choose(
-        self, now: float, xd: Point, views: list[Candidate], by_id: dict[int, Intruder]
+        self, now: float, d: Defender, xd: Point, views: list[Candidate], by_id: dict[int, Intruder]
     ) -> tuple[int | None, DecisionContext]:
         """Every member's choice over one shared solve cache; each member counts its own solves."""
         shared: dict[int, Engagement | None] = {}
 
         def solve(i: int) -> Engagement | None:
             if i not in shared:
-                shared[i] = self._solve(by_id[i], xd)
+                shared[i] = self._solve(by_id[i], d, xd)
             return shared[i]
 
         ctxs = [DecisionContext(now, xd, views, solve) for _ in self.members]
@@ -451,16 +522,24 @@ class Game:
         self.log(now, "plan", it.id, d.id, plan.point)
 
     def _go_idle(self, d: Defender, xd: Point) -> None:
+        """No target: fly to the station, or radially toward the centre down to the stop radius."""
         now = self.env.now
-        r = math.hypot(*xd)
         d.plan = None
         d.plan_t = math.nan
-        if r > self.r_stop + 1e-12:
-            s = self.r_stop / r
-            end = (xd[0] * s, xd[1] * s)
-            legs = [Leg(now, now + (r - self.r_stop), xd[0], xd[1], end[0], end[1])]
+        hold = [Leg(now, now, xd[0], xd[1], xd[0], xd[1])]
+        if self.idle == "station":
+            sx, sy = d.station
+            dist = math.hypot(sx - xd[0], sy - xd[1])
+            legs = [Leg(now, now + dist / d.speed, xd[0], xd[1], sx, sy)] if dist > 1e-12 else hold
         else:
-            legs = [Leg(now, now, xd[0], xd[1], xd[0], xd[1])]
+            r = math.hypot(*xd)
+            r_stop = self.r_stop[d.id]
+            if r > r_stop + 1e-12:
+                s = r_stop / r
+                end = (xd[0] * s, xd[1] * s)
+                legs = [Leg(now, now + (r - r_stop) / d.speed, xd[0], xd[1], end[0], end[1])]
+            else:
+                legs = hold
         self._set_legs(d, legs, [("idle", -1)], "idle", -1)
 
     def _plan_failed(self, d: Defender) -> None:
@@ -472,6 +551,113 @@ class Game:
         for other in self.alive.values():
             other.pair_next[d.id] = None
         self._wake(d, ("target", d.version))
+
+    # -- team epochs ---------------------------------------------------------------------------
+    def _request(self, d: Defender) -> None:
+        """``d`` asks to decide: it joins the team epoch of this instant (scheduled once)."""
+        self.requests.add(d.id)
+        if not self.team_epoch_scheduled:
+            self.team_epoch_scheduled = True
+            self.env.process(self._team_epoch())
+
+    def _team_epoch(self) -> Any:
+        env = self.env
+        # decisions that fall at the same instant are made together: wait until every other
+        # event of this instant has run (each deferral queues behind the events scheduled so far)
+        yield env.timeout(0.0)
+        for _ in range(SAME_INSTANT_DEFERRALS):
+            if env.peek() > env.now:
+                break
+            yield env.timeout(0.0)
+        self.team_epoch_scheduled = False
+        requests, self.requests = self.requests, set()
+        self._decide_team(requests)
+
+    def _decide_team(self, requests: set[int]) -> None:
+        """One team epoch: every defender that asked, and every one without a target, is free."""
+        now = self.env.now
+        free = [d for d in self.defenders if d.id in requests or d.mode in ("idle", "replan")]
+        if not free:
+            return
+        if self.team_rule is None:
+            # independent: each free defender applies the trial's strategy, lowest id first,
+            # to the intruders no other defender is engaging (claims of this epoch included)
+            for d in free:
+                xd = d.pos(now)
+                cands = self._candidates(d, now)
+                if self._first_rule_team(d, xd, cands):
+                    continue
+                if not cands:
+                    self._apply(d, xd, None, None, d.id in requests)
+                    continue
+                by_id = {it.id: it for it in cands}
+                cid, ctx = self._choose(now, d, xd, self._views(xd, cands), by_id)
+                if cid is None:
+                    self._apply(d, xd, None, None, d.id in requests)
+                    continue
+                plan = ctx.engagement(cid)
+                if plan is None:
+                    raise RuntimeError(f"strategy chose intruder {cid}, which is not capturable")
+                self._apply(d, xd, by_id[cid], plan, True)
+            return
+        free_ids = {d.id for d in free}
+        claimed = {o.target for o in self.defenders if o.id not in free_ids and o.mode in ("engage", "chase")}
+        pool = [it for it in self.alive.values() if it.state == RADIAL and it.t_breach > now and it.id not in claimed]
+        positions = {d.id: d.pos(now) for d in free}
+        if len(free) == 1 and self._first_rule_team(free[0], positions[free[0].id], pool):
+            return
+        by_id = {it.id: it for it in pool}
+        views = {d.id: self._views(positions[d.id], pool) for d in free}
+        tctx = TeamContext(
+            now,
+            positions,
+            {d.id: d.speed for d in free},
+            views,
+            lambda k, i: self._solve(by_id[i], self.defenders[k], positions[k]),
+        )
+        answer = check_assignment(tctx, self.team_rule.assign(tctx))
+        self.n_solves += tctx.solves
+        for d in free:
+            cid = answer[d.id]
+            if cid is None:
+                self._apply(d, positions[d.id], None, None, d.id in requests)
+            else:
+                self._apply(d, positions[d.id], by_id[cid], tctx.engagement(d.id, cid), True)
+
+    def _first_rule_team(self, d: Defender, xd: Point, cands: list[Intruder]) -> bool:
+        if not (self.first_rule_pending and cands):
+            return False
+        d.version += 1
+        self.n_epochs += 1
+        d.deciding = True
+        try:
+            done = self._first_rule(d, xd, cands)
+        finally:
+            d.deciding = False
+        if done:
+            self._rearm(d)
+        else:
+            d.version -= 1
+            self.n_epochs -= 1
+        return done
+
+    def _apply(self, d: Defender, xd: Point, it: Intruder | None, plan: Engagement | None, asked: bool) -> None:
+        """Commit a team epoch's decision for ``d`` (a defender that stays idle unasked keeps its run)."""
+        if it is None and not asked and d.mode == "idle":
+            return
+        d.version += 1
+        self.n_epochs += 1
+        d.deciding = True  # the defender acts now, as if its own process were running
+        try:
+            self._commit(d, xd, it, plan)
+        finally:
+            d.deciding = False
+        self._rearm(d)
+
+    def _rearm(self, d: Defender) -> None:
+        """Let the defender's process see its new plan (its watchdog waits on the plan's instant)."""
+        if d.proc is not None and d.proc.is_alive and d.proc is not self.env.active_process:
+            d.proc.interrupt(("rearm", d.version))
 
     # -- results -----------------------------------------------------------------------------
     def run(self) -> TrialResult:
@@ -500,6 +686,14 @@ class Game:
             "wall_seconds": wall,
         }
         tables, trial = self.rec.tables(self.spec.horizon, self.intruders, self.defenders, counters, labels)
+        team = self.team
+        # table columns only: the summary stays the one-defender game's (the golden set compares it)
+        rows = tables["trials"]
+        head = {k: rows.pop(k) for k in list(labels) if k in rows}
+        head["team_size"] = [len(self.defenders)]
+        head["assignment"] = ["independent" if team is None else team.assignment_name]
+        head["contact"] = ["pair" if team is None else team.contact]
+        tables["trials"] = {**head, **rows}  # in the schema's order: labels, team, then the counts
         return TrialResult(tables, trial)
 
 

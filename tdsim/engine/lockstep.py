@@ -29,6 +29,7 @@ def lockstep_compatible(a: TrialSpec, b: TrialSpec) -> bool:
         and a.arrivals == b.arrivals
         and a.horizon == b.horizon
         and a.options == b.options
+        and a.team == b.team
     )
 
 

@@ -79,6 +79,8 @@ class Recorder:
             intr["t_sensed"].append(it.t_sensed)
             intr["t_engaged"].append(it.t_engaged)
             intr["captured_by"].append(it.captured_by)
+            intr["speed_ratio"].append(it.p.speed_ratio)
+            intr["sensing_radius"].append(it.p.sensing_radius)
             if it.path is not None:
                 segs = it.path if it.state == DONE else [*it.path, it.segment_to(horizon)]
                 for k, (t0, t1, x0, y0, x1, y1, vx, vy, mode, dfd) in enumerate(segs):

@@ -15,6 +15,8 @@ Tables:
 
 from __future__ import annotations
 
+import math
+
 TABLES = ("trials", "intruders", "defender_path", "intruder_path", "events")
 
 LABELS: list[tuple[str, str]] = [
@@ -37,6 +39,9 @@ COLUMNS: dict[str, list[tuple[str, str]]] = {
         ("sensing_radius", "float"),
         ("tsr_width", "float"),
         ("speed_ratio", "float"),
+        ("team_size", "int"),
+        ("assignment", "str"),
+        ("contact", "str"),
         ("horizon", "float"),
         ("n_arrived", "int"),
         ("n_captured", "int"),
@@ -61,6 +66,8 @@ COLUMNS: dict[str, list[tuple[str, str]]] = {
         ("t_sensed", "float"),
         ("t_engaged", "float"),
         ("captured_by", "int"),
+        ("speed_ratio", "float"),
+        ("sensing_radius", "float"),
     ],
     "defender_path": [
         ("defender", "int"),
@@ -104,12 +111,14 @@ COLUMNS: dict[str, list[tuple[str, str]]] = {
 INTRUDER_MODES = ("radial", "capture_run", "breach_run", "escape_run")
 """``intruder_path.mode``: the radial run (first or resumed) or the full-information run's aim."""
 
-FILL_FOR_OLDER_TABLES: dict[str, dict[str, int]] = {
-    "intruders": {"captured_by": -1},
+FILL_FOR_OLDER_TABLES: dict[str, dict[str, int | float | str]] = {
+    "trials": {"team_size": 1, "assignment": "independent", "contact": "pair"},
+    "intruders": {"captured_by": -1, "speed_ratio": math.nan, "sensing_radius": math.nan},
     "defender_path": {"defender": 0},
     "events": {"defender": -1},
 }
-"""Columns added after tables were first written, and the value older (one-defender) tables mean."""
+"""Columns added after tables were first written, and the value older (one-defender) tables mean
+(an intruder's speed_ratio and sensing_radius: NaN, i.e. the trial's own)."""
 
 
 def column_names(table: str) -> list[str]:

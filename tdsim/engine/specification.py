@@ -6,6 +6,7 @@ import math
 from dataclasses import dataclass, field
 from typing import Any, Literal
 
+from tdsim.engine.assignment import TeamStrategy
 from tdsim.engine.decisions import Strategy
 from tdsim.model.arrivals import ArrivalProcess
 from tdsim.model.engagement import PlannerConfig
@@ -62,6 +63,100 @@ class EngineOptions:
                 raise ValueError(f"{name}={v!r}: must be one of {', '.join(allowed)}")
 
 
+ASSIGNMENTS = ("independent", "optimal")
+CONTACTS = ("pair", "intersect")
+IDLES = ("station", "center", "guaranteed")
+
+
+@dataclass(frozen=True)
+class TeamSpec:
+    """A team of defenders; absent (``TrialSpec.team=None``) means one defender at the centre.
+
+    size: number of defenders (>= 1).
+    start: 'center', 'ring' (evenly spaced on the guaranteed radius of the game's parameters,
+        the first at angle 0), a tuple of (x, y) per defender, or 'default' (centre for a team
+        of one, ring otherwise).
+    speeds: one per defender (default: all 1, the paper's defender speed).
+    assignment: 'independent' (each free defender applies the trial's strategy, lowest id
+        first), 'optimal' (maximum matching of free defenders to capturable unclaimed intruders,
+        ties broken by the smallest total capture time) or a `TeamStrategy` object.
+    contact: 'pair' (each contact is decided by that pair's Apollonius circle) or 'intersect'
+        (the intersection of the Apollonius discs of every defender the intruder senses).
+    idle: where a defender without a target goes: 'station' (its start point), 'center' (a radial
+        run to the centre) or 'guaranteed' (a radial run that stops at its guaranteed radius);
+        None: the options' ``idle_stop`` for a team of one (today's game), 'station' otherwise.
+
+    A team of one with 'independent' assignment is today's single-defender game, event for event.
+    """
+
+    size: int = 1
+    start: str | tuple[tuple[float, float], ...] = "default"
+    speeds: tuple[float, ...] | None = None
+    assignment: str | TeamStrategy = "independent"
+    contact: Literal["pair", "intersect"] = "pair"
+    idle: Literal["station", "center", "guaranteed"] | None = None
+
+    def __post_init__(self) -> None:
+        n = self.size
+        if isinstance(n, bool) or not isinstance(n, int) or n < 1:
+            raise ValueError(f"team.size={n!r}: must be an integer >= 1")
+        if isinstance(self.start, str):
+            if self.start not in ("default", "center", "ring"):
+                raise ValueError(f"team.start={self.start!r}: must be 'center', 'ring' or a list of [x, y]")
+        else:
+            if len(self.start) != n:
+                raise ValueError(
+                    f"team.start: {len(self.start)} points for team.size={n}: give one [x, y] per defender"
+                )
+            for k, pt in enumerate(self.start):
+                if len(pt) != 2 or not all(isinstance(v, (int, float)) and math.isfinite(v) for v in pt):
+                    raise ValueError(f"team.start[{k}]={pt!r}: must be a point [x, y] of finite numbers")
+        if self.speeds is not None:
+            if len(self.speeds) != n:
+                raise ValueError(f"team.speeds: {len(self.speeds)} speeds for team.size={n}: give one per defender")
+            for k, v in enumerate(self.speeds):
+                if isinstance(v, bool) or not isinstance(v, (int, float)) or not (math.isfinite(v) and v > 0):
+                    raise ValueError(f"team.speeds[{k}]={v!r}: must be a finite number > 0")
+        if isinstance(self.assignment, str):
+            if self.assignment not in ASSIGNMENTS:
+                raise ValueError(
+                    f"team.assignment={self.assignment!r}: must be one of {', '.join(ASSIGNMENTS)} "
+                    "or a team strategy object"
+                )
+        elif not callable(getattr(self.assignment, "assign", None)):
+            raise ValueError(f"team.assignment={self.assignment!r}: a team strategy needs an assign(ctx) method")
+        if self.contact not in CONTACTS:
+            raise ValueError(f"team.contact={self.contact!r}: must be one of {', '.join(CONTACTS)}")
+        if self.idle is not None and self.idle not in IDLES:
+            raise ValueError(f"team.idle={self.idle!r}: must be one of {', '.join(IDLES)}")
+
+    @property
+    def assignment_name(self) -> str:
+        a = self.assignment
+        return a if isinstance(a, str) else str(getattr(a, "name", type(a).__name__))
+
+    @property
+    def single(self) -> bool:
+        """One defender deciding alone with the trial's strategy: today's decision path."""
+        return self.size == 1 and self.assignment == "independent"
+
+    def defender_speeds(self) -> tuple[float, ...]:
+        return tuple(float(v) for v in self.speeds) if self.speeds is not None else (1.0,) * self.size
+
+    def start_points(self, ring_radius: float) -> tuple[tuple[float, float], ...]:
+        """Each defender's start point; the ring is on ``ring_radius`` (the centre if <= 0)."""
+        start = self.start
+        if not isinstance(start, str):
+            return tuple((float(x), float(y)) for x, y in start)
+        if start == "center" or (start == "default" and self.size == 1):
+            return ((0.0, 0.0),) * self.size
+        r = max(0.0, ring_radius)
+        return tuple(
+            (r * math.cos(2.0 * math.pi * k / self.size), r * math.sin(2.0 * math.pi * k / self.size))
+            for k in range(self.size)
+        )
+
+
 @dataclass(frozen=True)
 class TrialSpec:
     """Everything one trial needs except its random stream."""
@@ -73,6 +168,8 @@ class TrialSpec:
     options: EngineOptions = field(default_factory=EngineOptions)
     labels: dict[str, Any] = field(default_factory=dict)
     """Columns prepended to every record row (scenario, strategy, weight, period, trial, ...)."""
+    team: TeamSpec | None = None
+    """The defenders (None: one at the centre, the paper's game)."""
 
     def __post_init__(self) -> None:
         if not (isinstance(self.horizon, (int, float)) and math.isfinite(self.horizon) and self.horizon > 0):
