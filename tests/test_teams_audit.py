@@ -6,6 +6,7 @@ the pair's Apollonius rule predicts from the recorded positions; no intruder has
 
 from __future__ import annotations
 
+import itertools
 import math
 from typing import Any
 
@@ -64,7 +65,7 @@ def _min_distance(a: Path, b: Path, t0: float, t1: float) -> float:
     knots = np.concatenate([a.t0, a.t1, b.t0, b.t1])
     cuts = [t0, *sorted({float(x) for x in knots if t0 < x < t1}), t1]
     best = math.inf
-    for s0, s1 in zip(cuts, cuts[1:], strict=False):
+    for s0, s1 in itertools.pairwise(cuts):
         pa0, pa1, pb0, pb1 = a.at(s0), a.at(s1), b.at(s0), b.at(s1)
         rx, ry = pb0[0] - pa0[0], pb0[1] - pa0[1]
         vx, vy = (pb1[0] - pa1[0]) - rx, (pb1[1] - pa1[1]) - ry
@@ -158,5 +159,5 @@ def test_no_intruder_is_engaged_by_two_defenders_at_once(run: Any) -> None:
             continue
         spans = {d: (g.t_start.min(), g.t_end.max()) for d, g in segs.groupby("defender")}
         ordered = sorted(spans.values())
-        for (_, e0), (s1, _) in zip(ordered, ordered[1:], strict=False):
+        for (_, e0), (s1, _) in itertools.pairwise(ordered):
             assert s1 >= e0 - 1e-9

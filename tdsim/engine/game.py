@@ -106,7 +106,7 @@ class Game:
         else:
             starts = team.start_points(self.p.guaranteed_radius)
             self.defenders = [Defender(k, starts[k], v) for k, v in enumerate(team.defender_speeds())]
-            problems = check_pairs(self.p, team.defender_speeds())
+            problems = check_pairs(self.p, team.defender_speeds(), check=self.p.check_assumption)
             if problems:
                 raise ValueError("; ".join(problems))
         self.team_epochs = team is not None and not team.single
@@ -151,17 +151,21 @@ class Game:
     def _params_for(self, arr: Arrival) -> GameParams:
         if arr.speed_ratio is None and arr.sensing_radius is None:
             return self.p
+        p = self.p
         return replace(
-            self.p,
-            speed_ratio=self.p.speed_ratio if arr.speed_ratio is None else arr.speed_ratio,
-            sensing_radius=self.p.sensing_radius if arr.sensing_radius is None else arr.sensing_radius,
+            p,
+            speed_ratio=p.speed_ratio if arr.speed_ratio is None else arr.speed_ratio,
+            sensing_radius=p.sensing_radius if arr.sensing_radius is None else arr.sensing_radius,
+            # with a team, Assumption (2) is a property of each pair (checked in _pair), not of
+            # the intruder against a defender of speed 1
+            check_assumption=p.check_assumption and self.team is None,
         )
 
     def _pair(self, p: GameParams, speed: float) -> GameParams:
         key = (p.speed_ratio, p.sensing_radius, speed)
         pp = self._pair_cache.get(key)
         if pp is None:
-            pp = self._pair_cache[key] = pair_params(p, speed)
+            pp = self._pair_cache[key] = pair_params(p, speed, check=self.p.check_assumption)
         return pp
 
     # -- processes ---------------------------------------------------------------------------

@@ -97,7 +97,7 @@ def _cohort(cell: Cell) -> tuple[Any, ...] | None:
     """What a cell shares with the cells it can run in lockstep with (None: runs alone)."""
     if not getattr(make_strategy(cell.strategy, cell.weight), "pure", False):
         return None
-    return (cell.params, cell.arrivals, cell.period, cell.options, repr(sorted(cell.labels.items())))
+    return (cell.params, cell.arrivals, cell.period, cell.options, cell.team, repr(sorted(cell.labels.items())))
 
 
 def batches(todo: list[Task], lockstep: bool = True) -> list[Batch]:
@@ -165,7 +165,7 @@ def run_batch(
                 "period": cell.period,
                 "trial": trial,
             }
-            specs.append(TrialSpec(cell.params, cell.arrivals, strategy, horizon, cell.options, labels))
+            specs.append(TrialSpec(cell.params, cell.arrivals, strategy, horizon, cell.options, labels, cell.team))
         # one spec: run_lockstep plays it alone, exactly as run_trial does
         results = run_lockstep(specs, functools.partial(trial_rng, seed, trial))
         for k, (task, res) in enumerate(zip(members, results, strict=True)):

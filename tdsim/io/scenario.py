@@ -33,7 +33,8 @@ from typing import Annotated, Any, Literal
 import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
-from tdsim.engine import EngineOptions
+from tdsim.engine import EngineOptions, TeamSpec
+from tdsim.engine.specification import ASSIGNMENTS
 from tdsim.io.records import TABLES
 from tdsim.model.arrivals import (
     AngleDistribution,
@@ -44,7 +45,9 @@ from tdsim.model.arrivals import (
     UniformAngles,
     VonMisesAngles,
 )
+from tdsim.model.defender_speed import check_pairs
 from tdsim.model.engagement import PlannerConfig
+from tdsim.model.intruder_types import Capability, Choice, Fixed, HeterogeneousArrivals, Uniform
 from tdsim.model.params import GameParams, ParameterError
 
 
@@ -187,8 +190,94 @@ class DefenderSection(_Model):
         return v
 
 
+class CapabilitySection(_Model):
+    """An intruder capability drawn per arrival: {distribution: choice, values, p} or
+    {distribution: uniform, low, high}."""
+
+    distribution: Literal["choice", "uniform"]
+    values: list[PosFloat] | None = None
+    p: list[Annotated[float, Field(ge=0, allow_inf_nan=False)]] | None = None
+    low: PosFloat | None = None
+    high: PosFloat | None = None
+
+    @model_validator(mode="after")
+    def _needs(self) -> CapabilitySection:
+        if self.distribution == "choice":
+            if not self.values or self.p is None or self.low is not None or self.high is not None:
+                raise ValueError("distribution 'choice' takes 'values' and 'p' (one probability per value)")
+            if len(self.p) != len(self.values):
+                raise ValueError(f"p: {len(self.p)} probabilities for {len(self.values)} values: give one per value")
+            if abs(sum(self.p) - 1.0) > 1e-9:
+                raise ValueError(f"p={self.p!r}: probabilities must sum to 1 (they sum to {sum(self.p)!r})")
+        else:
+            if self.low is None or self.high is None or self.values is not None or self.p is not None:
+                raise ValueError("distribution 'uniform' takes 'low' and 'high'")
+            if self.low > self.high:
+                raise ValueError(f"low={self.low!r} > high={self.high!r}: must have low <= high")
+        return self
+
+    def capability(self) -> Capability:
+        if self.distribution == "choice":
+            assert self.values is not None and self.p is not None
+            return Choice(tuple(self.values), tuple(self.p))
+        assert self.low is not None and self.high is not None
+        return Uniform(self.low, self.high)
+
+
 class IntrudersSection(_Model):
+    """intruders: the non-target rule, and each intruder's own speed ratio and sensing radius
+    (a number, or a distribution drawn per arrival from the trial's stream after its arrivals)."""
+
     non_target_escape: Literal["resume", "escape"] = "resume"
+    speed_ratio: PosFloat | CapabilitySection | None = None
+    sensing_radius: PosFloat | CapabilitySection | None = None
+
+    @field_validator("speed_ratio")
+    @classmethod
+    def _below_one(cls, v: float | CapabilitySection | None) -> float | CapabilitySection | None:
+        xs = [v] if isinstance(v, (int, float)) else [] if v is None else [*(v.values or []), v.low, v.high]
+        for x in xs:
+            if x is not None and not 0.0 < x < 1.0:
+                raise ValueError(f"value {x!r}: must satisfy 0 < speed_ratio < 1 (in units of defender speed 1)")
+        return v
+
+    def arrivals(self, base: ArrivalProcess) -> ArrivalProcess:
+        if self.speed_ratio is None and self.sensing_radius is None:
+            return base
+        return HeterogeneousArrivals(base, _capability(self.speed_ratio), _capability(self.sensing_radius))
+
+
+def _capability(v: float | CapabilitySection | None) -> Capability | None:
+    if v is None:
+        return None
+    return Fixed(float(v)) if isinstance(v, (int, float)) else v.capability()
+
+
+class TeamSection(_Model):
+    """team: the defenders (absent: one defender at the centre, the paper's game).
+    ``size`` and ``assignment`` accept lists (sweep keys)."""
+
+    size: Annotated[int, Field(ge=1, le=1000)] | list[Annotated[int, Field(ge=1, le=1000)]] = 1
+    start: Literal["center", "ring"] | list[list[float]] | None = None
+    speeds: list[PosFloat] | None = None
+    assignment: str | list[str] = "independent"
+    contact: Literal["pair", "intersect"] = "pair"
+    idle: Literal["station", "center", "guaranteed"] | None = None
+
+    @field_validator("size", "assignment")
+    @classmethod
+    def _nonempty(cls, v: Any) -> Any:
+        return _nonempty_list(v)
+
+    @field_validator("assignment")
+    @classmethod
+    def _known(cls, v: str | list[str]) -> str | list[str]:
+        for a in _as_list(v):
+            if a not in ASSIGNMENTS and not _DOTTED_PATH.match(a):
+                raise ValueError(
+                    f"value {a!r}: must be one of {', '.join(ASSIGNMENTS)} or a dotted path package.module:Class"
+                )
+        return v
 
 
 class RunSection(_Model):
@@ -214,6 +303,7 @@ class Scenario(_Model):
     arrivals: ArrivalsSection
     defender: DefenderSection = DefenderSection()
     intruders: IntrudersSection = IntrudersSection()
+    team: TeamSection | None = None
     run: RunSection = RunSection()
     record: list[str] = Field(default_factory=lambda: ["trials", "intruders"])
 
@@ -239,6 +329,8 @@ class Scenario(_Model):
                 [None] if de.weight is None else de.weight,
                 de.planner,
                 de.replan,
+                [1] if self.team is None else self.team.size,
+                [1] if self.team is None else self.team.assignment,
             )
         )
         if n_cells > self.run.max_cells:
@@ -282,6 +374,8 @@ class Cell:
     weight: float | None
     options: EngineOptions
     labels: dict[str, Any] = field(default_factory=dict)
+    team: TeamSpec | None = None
+    """The defenders (None: one at the centre)."""
 
 
 @dataclass(frozen=True)
@@ -305,7 +399,11 @@ def _fmt_errors(exc: ValidationError) -> str:
     for e in exc.errors():
         parts = [str(p) for p in e["loc"]]
         # drop union-branch tags such as 'float', 'list[...]', 'literal[...]', 'function-after[...]'
-        parts = [p for p in parts if not ("[" in p or p in ("float", "int", "str", "bool", "constrained-float"))]
+        parts = [
+            p
+            for p in parts
+            if not ("[" in p or p in ("float", "int", "str", "bool", "constrained-float", "constrained-int"))
+        ]
         rows.append((".".join(parts) or "<root>", e["msg"].removeprefix("Value error, "), e.get("input")))
     # a value that fails every branch of 'number or list' also fails 'list': keep the real rule
     paths_with_rule = {r[0] for r in rows if not r[1].startswith("Input should be a valid list")}
@@ -432,19 +530,73 @@ def _expand(sc: Scenario, source: str, trust_code: bool = True) -> tuple[Cell, .
         weights,
         planners,
         replans,
+        [None] if sc.team is None else _as_list(sc.team.size),
+        [None] if sc.team is None else _as_list(sc.team.assignment),
     )
     from tdsim.strategies import make_strategy
+    from tdsim.strategies.teams import make_team_strategy
 
     seen_params: set[tuple[float, float, float, float]] = set()
-    for rt, ra, rho, nu, rate, strat, w, planner, replan in grid:
-        try:
-            params = GameParams(rt, ra, rho, nu, check_assumption=g.check_assumption)
-        except ParameterError as exc:
-            pkey = (rt, ra, rho, nu)
-            if pkey not in seen_params:
+    for rt, ra, rho, nu, rate, strat, w, planner, replan, size, assignment in grid:
+        team: TeamSpec | None = None
+        if sc.team is not None:
+            tm = sc.team
+            try:
+                # an untrusted plug-in is not imported (the plan is for inspection): 'independent' stands in
+                rule = (
+                    assignment
+                    if assignment in ASSIGNMENTS
+                    else make_team_strategy(assignment)
+                    if trust_code
+                    else "independent"
+                )
+                team = TeamSpec(
+                    size=size,
+                    start="default"
+                    if tm.start is None
+                    else tm.start
+                    if isinstance(tm.start, str)
+                    else _points(tm.start),
+                    speeds=None if tm.speeds is None else tuple(tm.speeds),
+                    assignment=rule,
+                    contact=tm.contact,
+                    idle=tm.idle,
+                )
+            except ValueError as exc:
+                problems.append(f"  team: {exc}")
+                continue
+            # with a team, Assumption (2) is checked per (defender, intruder type) pair below
+            try:
+                params = GameParams(rt, ra, rho, nu, check_assumption=False)
+            except ParameterError as exc:
                 problems.append(f"  game: {exc}")
-                seen_params.add(pkey)
-            continue
+                continue
+            base_arrivals = sc.intruders.arrivals(PeriodicArrivals(1.0))
+            types = (
+                base_arrivals.types(nu, ra)
+                if isinstance(base_arrivals, HeterogeneousArrivals)
+                else [(float(nu), float(ra))]
+            )
+            bad = check_pairs(params, team.defender_speeds(), types, check=g.check_assumption)
+            if bad:
+                problems.extend(f"  team: {m}" for m in bad)
+                continue
+        else:
+            try:
+                params = GameParams(rt, ra, rho, nu, check_assumption=g.check_assumption)
+            except ParameterError as exc:
+                pkey = (rt, ra, rho, nu)
+                if pkey not in seen_params:
+                    problems.append(f"  game: {exc}")
+                    seen_params.add(pkey)
+                continue
+            if sc.intruders.speed_ratio is not None or sc.intruders.sensing_radius is not None:
+                het = sc.intruders.arrivals(PeriodicArrivals(1.0))
+                assert isinstance(het, HeterogeneousArrivals)
+                bad = check_pairs(params, (1.0,), het.types(nu, ra), check=g.check_assumption)
+                if bad:
+                    problems.extend(f"  intruders: {m}" for m in bad)
+                    continue
         try:
             if trust_code or ":" not in strat:
                 make_strategy(strat, w)
@@ -459,6 +611,7 @@ def _expand(sc: Scenario, source: str, trust_code: bool = True) -> tuple[Cell, .
             arrivals, label, period = BatchArrivals(rate, ar.size, angles), f"batch(T={rate:g},n={ar.size})", rate
         else:
             arrivals, label, period = PoissonArrivals(rate, angles), f"poisson(rate={rate:g})", 1.0 / rate
+        arrivals = sc.intruders.arrivals(arrivals)  # capabilities are drawn after the arrivals
         options = EngineOptions(
             planner=planner,
             replan=replan,
@@ -486,10 +639,25 @@ def _expand(sc: Scenario, source: str, trust_code: bool = True) -> tuple[Cell, .
         }
         if replan != "capture":  # options added later enter the key only when set, so keys stay stable
             desc["replan"] = replan
+        if sc.team is not None:
+            desc["team"] = {**sc.team.model_dump(), "size": size, "assignment": assignment}
+        for cap in ("speed_ratio", "sensing_radius"):
+            v = getattr(sc.intruders, cap)
+            if v is not None:
+                desc[f"intruders.{cap}"] = v if isinstance(v, (int, float)) else v.model_dump()
         key = hashlib.sha1(json.dumps(desc, sort_keys=True).encode()).hexdigest()[:12]
         cells.append(
             Cell(
-                len(cells), key, params, arrivals, label, float(period), strat, None if w is None else float(w), options
+                len(cells),
+                key,
+                params,
+                arrivals,
+                label,
+                float(period),
+                strat,
+                None if w is None else float(w),
+                options,
+                team=team,
             )
         )
     if problems:
@@ -502,3 +670,8 @@ def _expand(sc: Scenario, source: str, trust_code: bool = True) -> tuple[Cell, .
 
 def weight_or_nan(w: float | None) -> float:
     return math.nan if w is None else w
+
+
+def _points(rows: list[list[float]]) -> tuple[tuple[float, float], ...]:
+    """team.start as points; a row that is not [x, y] is refused by `TeamSpec` with its index."""
+    return tuple(tuple(r) for r in rows)  # type: ignore[misc]

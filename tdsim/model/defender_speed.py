@@ -20,15 +20,17 @@ from tdsim.model.engagement import Engagement, Leg
 from tdsim.model.params import GameParams
 
 
-def pair_params(intruder: GameParams, defender_speed: float) -> GameParams:
+def pair_params(intruder: GameParams, defender_speed: float, check: bool | None = None) -> GameParams:
     """The pair's game: the intruder's geometry with ``nu = v_a / v_d``.
 
     ``intruder.speed_ratio`` is the intruder's speed in units of the reference defender speed 1.
-    Raises `ParameterError` when the pair violates the paper's Assumption (2) (or nu >= 1).
+    ``check`` (default: the intruder's ``check_assumption``): raise `ParameterError` when the pair
+    violates the paper's Assumption (2). nu >= 1 is always refused.
     """
-    if defender_speed == 1.0:
+    want = intruder.check_assumption if check is None else check
+    if defender_speed == 1.0 and (intruder.check_assumption or not want):
         return intruder
-    return replace(intruder, speed_ratio=intruder.speed_ratio / defender_speed)
+    return replace(intruder, speed_ratio=intruder.speed_ratio / defender_speed, check_assumption=want)
 
 
 def at_defender_speed(plan: Engagement, defender_speed: float) -> Engagement:
@@ -50,10 +52,12 @@ def check_pairs(
     base: GameParams,
     speeds: Sequence[float],
     intruder_types: Sequence[tuple[float, float]] | None = None,
+    check: bool = True,
 ) -> list[str]:
     """Every (defender, intruder type) pair that violates the paper's Assumption (2), as messages.
 
     ``intruder_types``: (speed_ratio, sensing_radius) of each intruder type (default: the game's).
+    ``check=False``: only 0 < nu < 1 is checked (the scenario's ``game.check_assumption: false``).
     Each message names the defender, the intruder type and the inequality that fails.
     """
     types = [(base.speed_ratio, base.sensing_radius)] if intruder_types is None else list(intruder_types)
@@ -66,7 +70,7 @@ def check_pairs(
             if not 0.0 < nu < 1.0:
                 out.append(f"{who}: the pair's nu = v_intruder / v_defender = {nu:.6g} must satisfy 0 < nu < 1")
                 continue
-            if not base.check_assumption:
+            if not check:
                 continue
             need = (1.0 + 2.0 * nu / (1.0 - nu * nu)) * a
             if need > rho * (1.0 + 1e-12):
