@@ -4,7 +4,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: venv demo test lint bench paper paper-quick clean
+.PHONY: venv demo test lint bench bench-teams teams paper paper-quick clean
 
 venv: $(STAMP)
 
@@ -28,6 +28,12 @@ lint: venv
 bench: venv
 	$(BIN)/python benchmarks/bench_solver.py
 	$(BIN)/python benchmarks/bench_engine.py
+
+bench-teams: venv
+	$(BIN)/python benchmarks/bench_teams.py
+
+teams: venv
+	$(BIN)/tdsim run scenarios/team-periodic.yaml --out results/team-periodic
 
 paper: venv
 	$(BIN)/tdsim paper --out results/paper

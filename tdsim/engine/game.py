@@ -117,7 +117,6 @@ class Game:
                 f"team.size={team.size if team else 1}, team.assignment={team.assignment_name if team else ''!r} "
                 "is played by the engine's team epochs"
             )
-        self.intersect = team is not None and team.contact == "intersect" and len(self.defenders) > 1
         self.team_rule: TeamStrategy | None = None
         if team is not None and team.assignment != "independent":
             a = team.assignment

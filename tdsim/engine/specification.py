@@ -127,6 +127,11 @@ class TeamSpec:
             raise ValueError(f"team.assignment={self.assignment!r}: a team strategy needs an assign(ctx) method")
         if self.contact not in CONTACTS:
             raise ValueError(f"team.contact={self.contact!r}: must be one of {', '.join(CONTACTS)}")
+        if self.contact == "intersect" and n > 1:
+            raise ValueError(
+                "team.contact='intersect': the intersection rule is not implemented yet; use 'pair' "
+                "(each contact decided by that pair's Apollonius circle)"
+            )
         if self.idle is not None and self.idle not in IDLES:
             raise ValueError(f"team.idle={self.idle!r}: must be one of {', '.join(IDLES)}")
 
