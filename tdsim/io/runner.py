@@ -97,7 +97,7 @@ def _cohort(cell: Cell) -> tuple[Any, ...] | None:
     """What a cell shares with the cells it can run in lockstep with (None: runs alone)."""
     if not getattr(make_strategy(cell.strategy, cell.weight), "pure", False):
         return None
-    return (cell.params, cell.arrivals, cell.period, cell.options, repr(sorted(cell.labels.items())))
+    return (cell.params, cell.arrivals, cell.period, cell.options, cell.team, repr(sorted(cell.labels.items())))
 
 
 def batches(todo: list[Task], lockstep: bool = True) -> list[Batch]:
@@ -158,7 +158,7 @@ def cell_spec(cell: Cell, plan_name: str, trial: int, horizon: float, strategy: 
         "period": cell.period,
         "trial": trial,
     }
-    return TrialSpec(cell.params, cell.arrivals, strategy, horizon, cell.options, labels)
+    return TrialSpec(cell.params, cell.arrivals, strategy, horizon, cell.options, labels, cell.team)
 
 
 def trial_columns(cell: Cell, seed: int) -> dict[str, list[Any]]:
