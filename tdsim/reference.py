@@ -53,6 +53,8 @@ def run_reference(spec: TrialSpec, rng: np.random.Generator, dt: float) -> Trial
     a, nu, rt = p.sensing_radius, p.speed_ratio, p.target_radius
     schedule = spec.arrivals.schedule(spec.horizon, rng)
     r_stop = max(0.0, p.guaranteed_radius if opt.idle_stop == "guaranteed" else 0.0)
+    if opt.idle_stop == "radius":
+        r_stop = float(opt.idle_radius or 0.0)
     bodies: list[_Body] = []
     nxt = 0
     # defender: a plan is a list of legs in absolute time; beyond the last leg it holds

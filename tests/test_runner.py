@@ -40,6 +40,8 @@ TRIALS_COLUMNS = [
     "team_size",
     "assignment",
     "contact",
+    "idle_radius",
+    "decline_threshold",
     "horizon",
     "n_arrived",
     "n_captured",

@@ -132,12 +132,16 @@ class Game:
         self.n_solves = 0  # solves outside the strategies (the first-intruder rule)
         self.rec = Recorder(self.opt.record_events, self.opt.record_path, self.opt.record_intruder_path)
         self.log = self.rec.log
-        idle = None if team is None else team.idle
+        idle: str | None = None if team is None else team.idle
         if idle is None:
             idle = self.opt.idle_stop if len(self.defenders) == 1 else "station"
         self.idle = idle
         self.r_stop = [
-            max(0.0, pair_params(self.p, d.speed).guaranteed_radius) if idle == "guaranteed" else 0.0
+            float(self.opt.idle_radius or 0.0)
+            if idle == "radius"
+            else max(0.0, pair_params(self.p, d.speed).guaranteed_radius)
+            if idle == "guaranteed"
+            else 0.0
             for d in self.defenders
         ]
         """Per defender: where its idle radial run stops (the guaranteed radius of its own game)."""

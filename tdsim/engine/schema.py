@@ -42,6 +42,8 @@ COLUMNS: dict[str, list[tuple[str, str]]] = {
         ("team_size", "int"),
         ("assignment", "str"),
         ("contact", "str"),
+        ("idle_radius", "float"),
+        ("decline_threshold", "float"),
         ("horizon", "float"),
         ("n_arrived", "int"),
         ("n_captured", "int"),
@@ -112,7 +114,13 @@ INTRUDER_MODES = ("radial", "capture_run", "breach_run", "escape_run")
 """``intruder_path.mode``: the radial run (first or resumed) or the full-information run's aim."""
 
 FILL_FOR_OLDER_TABLES: dict[str, dict[str, int | float | str]] = {
-    "trials": {"team_size": 1, "assignment": "independent", "contact": "pair"},
+    "trials": {
+        "team_size": 1,
+        "assignment": "independent",
+        "contact": "pair",
+        "idle_radius": math.nan,
+        "decline_threshold": math.nan,
+    },
     "intruders": {"captured_by": -1, "speed_ratio": math.nan, "sensing_radius": math.nan},
     "defender_path": {"defender": 0},
     "events": {"defender": -1},

@@ -28,7 +28,9 @@ class EngineOptions:
     first_intruder: 'paper' (closest engagement point, then wait: the rule of
         section IV, first capture at rho_T/nu + 2 gamma rho_A) or 'strategy'.
     idle_stop: where the idle radial run stops: 'guaranteed' (rho_T/nu - r_T, the
-        radius Algorithm 2's text and Lemma 2 use) or 'center'.
+        radius Algorithm 2's text and Lemma 2 use), 'center', or 'radius' (at ``idle_radius``).
+    idle_radius: the stop radius of ``idle_stop='radius'`` (required then, refused otherwise);
+        `TrialSpec` checks 0 <= idle_radius <= the capture circle's radius.
     replan: 'capture' (Algorithm 2: decide after each capture, at arrivals only while
         idle, and when the target's fate changes) or 'arrival' (also re-decide at every
         arrival while still approaching a target, before its full-information phase; an
@@ -43,24 +45,31 @@ class EngineOptions:
     planner: Literal["safe", "eq8"] = "safe"
     replan: Literal["capture", "arrival"] = "capture"
     first_intruder: Literal["paper", "strategy"] = "paper"
-    idle_stop: Literal["guaranteed", "center"] = "guaranteed"
+    idle_stop: Literal["guaranteed", "center", "radius"] = "guaranteed"
     non_target_escape: Literal["resume", "escape"] = "resume"
     record_path: bool = False
     record_events: bool = False
     planner_config: PlannerConfig = field(default_factory=PlannerConfig)
     record_intruder_path: bool = False
+    idle_radius: float | None = None
 
     def __post_init__(self) -> None:
         for name, allowed in (
             ("planner", ("safe", "eq8")),
             ("replan", ("capture", "arrival")),
             ("first_intruder", ("paper", "strategy")),
-            ("idle_stop", ("guaranteed", "center")),
+            ("idle_stop", ("guaranteed", "center", "radius")),
             ("non_target_escape", ("resume", "escape")),
         ):
             v = getattr(self, name)
             if v not in allowed:
                 raise ValueError(f"{name}={v!r}: must be one of {', '.join(allowed)}")
+        r = self.idle_radius
+        if self.idle_stop == "radius":
+            if isinstance(r, bool) or not isinstance(r, (int, float)) or not (math.isfinite(r) and r >= 0):
+                raise ValueError(f"idle_radius={r!r}: idle_stop='radius' needs a finite idle_radius >= 0")
+        elif r is not None:
+            raise ValueError(f"idle_radius={r!r}: given with idle_stop={self.idle_stop!r}; it needs idle_stop='radius'")
 
 
 ASSIGNMENTS = ("independent", "optimal")
@@ -179,6 +188,11 @@ class TrialSpec:
     def __post_init__(self) -> None:
         if not (isinstance(self.horizon, (int, float)) and math.isfinite(self.horizon) and self.horizon > 0):
             raise ValueError(f"horizon={self.horizon!r}: must be a finite number > 0")
+        r = self.options.idle_radius
+        if r is not None and r > self.params.capture_radius:
+            raise ValueError(
+                f"idle_radius={r!r}: must be <= the capture circle's radius {self.params.capture_radius!r}"
+            )
 
 
 @dataclass

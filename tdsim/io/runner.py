@@ -95,7 +95,7 @@ class Batch:
 
 def _cohort(cell: Cell) -> tuple[Any, ...] | None:
     """What a cell shares with the cells it can run in lockstep with (None: runs alone)."""
-    if not getattr(make_strategy(cell.strategy, cell.weight), "pure", False):
+    if not getattr(cell_strategy(cell), "pure", False):
         return None
     return (cell.params, cell.arrivals, cell.period, cell.options, cell.team, repr(sorted(cell.labels.items())))
 
@@ -149,7 +149,7 @@ def cell_spec(cell: Cell, plan_name: str, trial: int, horizon: float, strategy: 
     ``strategy``: the decider (default: the cell's strategy); the labels name it.
     """
     if strategy is None:
-        strategy = make_strategy(cell.strategy, cell.weight)
+        strategy = cell_strategy(cell)
     labels = {
         "scenario": plan_name,
         "cell": cell.key,
@@ -161,9 +161,18 @@ def cell_spec(cell: Cell, plan_name: str, trial: int, horizon: float, strategy: 
     return TrialSpec(cell.params, cell.arrivals, strategy, horizon, cell.options, labels, cell.team)
 
 
+def cell_strategy(cell: Cell) -> Strategy:
+    """A fresh instance of the cell's strategy (its name, weight and further options)."""
+    return make_strategy(cell.strategy, cell.weight, **dict(cell.strategy_options))
+
+
 def trial_columns(cell: Cell, seed: int) -> dict[str, list[Any]]:
-    """The columns `tdsim run` adds to a trial's ``trials`` row: seed, planner, replan, arrivals, game."""
+    """The columns `tdsim run` adds to a trial's ``trials`` row: seed, planner, replan, arrivals, game,
+    idle_radius and decline_threshold (NaN when the cell has none)."""
+    r = cell.options.idle_radius
     return {
+        "idle_radius": [math.nan if r is None else float(r)],
+        "decline_threshold": [dict(cell.strategy_options).get("decline_threshold", math.nan)],
         "seed": [seed],
         "planner": [cell.options.planner],
         "replan": [cell.options.replan],
@@ -180,7 +189,7 @@ def run_batch(
     start, stop = members[0].start, members[0].stop
     if any((t.start, t.stop) != (start, stop) for t in members):
         raise ValueError("a batch's tasks must cover the same trials")
-    strategies = [make_strategy(t.cell.strategy, t.cell.weight) for t in members]
+    strategies = [cell_strategy(t.cell) for t in members]
     parts: list[dict[str, list[dict[str, list[Any]]]]] = [{t: [] for t in tables} for _ in members]
     for trial in range(start, stop):
         specs = [

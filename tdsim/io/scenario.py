@@ -158,7 +158,15 @@ class DefenderSection(_Model):
     planner: Planner | list[Planner] = "safe"
     replan: Literal["capture", "arrival"] | list[Literal["capture", "arrival"]] = "capture"
     first_intruder: Literal["paper", "strategy"] = "paper"
-    idle_stop: Literal["guaranteed", "center"] = "guaranteed"
+    idle_stop: Literal["guaranteed", "center", "radius"] = "guaranteed"
+    idle_radius: (
+        Annotated[float, Field(ge=0, allow_inf_nan=False)]
+        | list[Annotated[float, Field(ge=0, allow_inf_nan=False)]]
+        | None
+    ) = None
+    """the stop radius of idle_stop 'radius' (required then); list ok; <= the capture circle's radius"""
+    decline_threshold: Annotated[float, Field(gt=0)] | list[Annotated[float, Field(gt=0)]] | None = None
+    """strategies that take one (declining): engage only captures ending within it; list ok; .inf ok"""
     detour_sides: Annotated[int, Field(ge=16, le=4096)] = 256
     detour_margin: Annotated[float, Field(gt=0, lt=1e-2)] = 1e-6
 
@@ -177,7 +185,15 @@ class DefenderSection(_Model):
                 )
         return v
 
-    @field_validator("strategy", "weight", "planner", "replan")
+    @model_validator(mode="after")
+    def _idle_radius_iff_radius(self) -> DefenderSection:
+        if self.idle_stop == "radius" and self.idle_radius is None:
+            raise ValueError("idle_stop 'radius' needs idle_radius (a number >= 0 or a list)")
+        if self.idle_stop != "radius" and self.idle_radius is not None:
+            raise ValueError(f"idle_radius={self.idle_radius!r} needs idle_stop 'radius' (got {self.idle_stop!r})")
+        return self
+
+    @field_validator("strategy", "weight", "planner", "replan", "idle_radius", "decline_threshold")
     @classmethod
     def _nonempty(cls, v: Any) -> Any:
         return _nonempty_list(v)
@@ -376,6 +392,8 @@ class Cell:
     labels: dict[str, Any] = field(default_factory=dict)
     team: TeamSpec | None = None
     """The defenders (None: one at the centre)."""
+    strategy_options: tuple[tuple[str, float], ...] = ()
+    """Constructor arguments of the strategy beyond the weight (decline_threshold)."""
 
 
 @dataclass(frozen=True)
@@ -518,6 +536,8 @@ def _expand(sc: Scenario, source: str, trust_code: bool = True) -> tuple[Cell, .
     weights: list[float | None] = _as_list(de.weight) if de.weight is not None else [None]
     planners = _as_list(de.planner)
     replans = _as_list(de.replan)
+    idle_radii: list[float | None] = _as_list(de.idle_radius) if de.idle_radius is not None else [None]
+    thresholds: list[float | None] = _as_list(de.decline_threshold) if de.decline_threshold is not None else [None]
     problems: list[str] = []
     cells: list[Cell] = []
     grid = itertools.product(
@@ -530,6 +550,8 @@ def _expand(sc: Scenario, source: str, trust_code: bool = True) -> tuple[Cell, .
         weights,
         planners,
         replans,
+        idle_radii,
+        thresholds,
         [None] if sc.team is None else _as_list(sc.team.size),
         [None] if sc.team is None else _as_list(sc.team.assignment),
     )
@@ -537,7 +559,12 @@ def _expand(sc: Scenario, source: str, trust_code: bool = True) -> tuple[Cell, .
     from tdsim.strategies.teams import make_team_strategy
 
     seen_params: set[tuple[float, float, float, float]] = set()
-    for rt, ra, rho, nu, rate, strat, w, planner, replan, size, assignment in grid:
+    for rt, ra, rho, nu, rate, strat, w, planner, replan, idle_r, threshold, size, assignment in grid:
+        if threshold is not None and not strategy_takes(strat, "decline_threshold", trust_code):
+            if threshold != thresholds[0]:
+                continue  # a strategy without a threshold plays once, not once per threshold
+            threshold = None
+        strategy_options = () if threshold is None else (("decline_threshold", float(threshold)),)
         team: TeamSpec | None = None
         if sc.team is not None:
             tm = sc.team
@@ -599,7 +626,7 @@ def _expand(sc: Scenario, source: str, trust_code: bool = True) -> tuple[Cell, .
                     continue
         try:
             if trust_code or ":" not in strat:
-                make_strategy(strat, w)
+                make_strategy(strat, w, **dict(strategy_options))
         except (ValueError, TypeError) as exc:
             problems.append(f"  defender: {exc}")
             continue
@@ -622,7 +649,14 @@ def _expand(sc: Scenario, source: str, trust_code: bool = True) -> tuple[Cell, .
             record_events="events" in sc.record,
             record_intruder_path="intruder_path" in sc.record,
             planner_config=PlannerConfig(de.detour_sides, de.detour_margin),
+            idle_radius=None if idle_r is None else float(idle_r),
         )
+        if idle_r is not None and idle_r > params.capture_radius:
+            problems.append(
+                f"  defender.idle_radius: value {idle_r!r}: must be <= the capture circle's radius "
+                f"{params.capture_radius!r} (game {params.as_dict()})"
+            )
+            continue
         desc = {
             "game": params.as_dict(),
             "arrivals": label,
@@ -639,6 +673,10 @@ def _expand(sc: Scenario, source: str, trust_code: bool = True) -> tuple[Cell, .
         }
         if replan != "capture":  # options added later enter the key only when set, so keys stay stable
             desc["replan"] = replan
+        if idle_r is not None:
+            desc["idle_radius"] = float(idle_r)
+        if threshold is not None:
+            desc["decline_threshold"] = float(threshold)
         if sc.team is not None:
             desc["team"] = {**sc.team.model_dump(), "size": size, "assignment": assignment}
         for cap in ("speed_ratio", "sensing_radius"):
@@ -658,6 +696,7 @@ def _expand(sc: Scenario, source: str, trust_code: bool = True) -> tuple[Cell, .
                 None if w is None else float(w),
                 options,
                 team=team,
+                strategy_options=strategy_options,
             )
         )
     if problems:
@@ -666,6 +705,15 @@ def _expand(sc: Scenario, source: str, trust_code: bool = True) -> tuple[Cell, .
     if len(set(keys)) != len(keys):
         raise ScenarioError(f"{source}: invalid scenario:\n  the grid repeats a cell (duplicate list values)")
     return tuple(cells)
+
+
+def strategy_takes(name: str, argument: str, trust_code: bool = True) -> bool:
+    """Whether the strategy's constructor takes ``argument`` (an untrusted plug-in: False, unimported)."""
+    if ":" in name and not trust_code:
+        return False
+    from tdsim.strategies.registry import factory_takes
+
+    return factory_takes(name, argument)
 
 
 def weight_or_nan(w: float | None) -> float:

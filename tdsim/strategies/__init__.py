@@ -2,11 +2,13 @@
 
 from tdsim.engine.decisions import Candidate, DecisionContext, Strategy
 from tdsim.strategies.builtin import EarliestEngagement, WeightedDistance, earliest_breach, nearest_agent
+from tdsim.strategies.declining import Declining
 from tdsim.strategies.registry import make_strategy, register, registered, strategy_weight
 
 __all__ = [
     "Candidate",
     "DecisionContext",
+    "Declining",
     "EarliestEngagement",
     "Strategy",
     "WeightedDistance",

@@ -88,8 +88,7 @@ def plugin_fingerprint(name: str) -> str:
     return hashlib.sha256(Path(src).read_bytes()).hexdigest()
 
 
-def make_strategy(name: str, weight: float | None = None) -> Strategy:
-    """A strategy by registered name or ``package.module:Class`` dotted path."""
+def _factory(name: str) -> Callable[..., Any]:
     if ":" in name:
         obj = _import_target(name)
         check_plugin(name, obj)
@@ -101,6 +100,24 @@ def make_strategy(name: str, weight: float | None = None) -> Strategy:
             f"strategy={name!r}: unknown; registered: {', '.join(registered())} "
             "(or give a dotted path package.module:Class)"
         )
+    return factory
+
+
+def factory_takes(name: str, argument: str) -> bool:
+    """Whether the strategy's constructor (registered name or dotted path) takes ``argument``."""
+    try:
+        return argument in inspect.signature(_factory(name)).parameters
+    except (TypeError, ValueError):
+        return False
+
+
+def make_strategy(name: str, weight: float | None = None, **options: float) -> Strategy:
+    """A strategy by registered name or ``package.module:Class`` dotted path.
+
+    ``options``: further constructor arguments (e.g. ``decline_threshold``); each must be a
+    parameter of the constructor.
+    """
+    factory = _factory(name)
     if not callable(factory):
         raise ValueError(f"strategy={name!r}: names a {type(factory).__name__}, not a class or factory")
     try:
@@ -109,8 +126,14 @@ def make_strategy(name: str, weight: float | None = None) -> Strategy:
         takes_weight = False
     if weight is not None and not takes_weight:
         raise ValueError(f"strategy={name!r}: takes no weight (got weight={weight!r})")
+    for key, value in options.items():
+        if not factory_takes(name, key):
+            raise ValueError(f"strategy={name!r}: takes no {key} (got {key}={value!r})")
+    kwargs: dict[str, Any] = dict(options)
+    if takes_weight and weight is not None:
+        kwargs["weight"] = weight
     try:
-        strat = factory(weight=weight) if (takes_weight and weight is not None) else factory()
+        strat = factory(**kwargs)
     except TypeError as exc:
         raise ValueError(f"strategy={name!r}: cannot be constructed ({exc})") from exc
     if not callable(getattr(strat, "choose", None)):
