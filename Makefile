@@ -4,7 +4,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: venv demo test lint bench bench-teams teams paper paper-quick clean
+.PHONY: venv demo test lint bench bench-teams teams paper paper-quick study study-quick clean
 
 venv: $(STAMP)
 
@@ -43,6 +43,12 @@ paper: venv
 
 paper-quick: venv
 	$(BIN)/tdsim paper --out results/paper-quick --quick
+
+study: venv
+	$(BIN)/tdsim study --out results/study
+
+study-quick: venv
+	$(BIN)/tdsim study --out results/study-quick --quick
 
 clean:
 	rm -rf $(VENV) build *.egg-info

@@ -1,4 +1,4 @@
-"""Command line: ``tdsim run | validate | verify | bound | plot | paper | replay | animate``.
+"""Command line: ``tdsim run | validate | verify | bound | plot | paper | study | replay | animate``.
 
 Every failure ends with one ``error:`` line on stderr saying what failed and what to do, and
 a non-zero exit: 2 for bad input, 1 for a failed run or check, 130 (SIGINT) or 143 (SIGTERM)
@@ -254,6 +254,21 @@ def paper(
     from tdsim.studies.paper import reproduce
 
     reproduce(out, quick=quick, workers=workers, allow_code_change=allow_code_change)
+
+
+@app.command()
+def study(
+    out: Annotated[Path, typer.Option(help="output folder")] = Path("results/study"),
+    quick: Annotated[bool, typer.Option(help="reduced trials, horizons and searches for a check in minutes")] = False,
+    workers: Annotated[int | None, typer.Option(help="worker processes")] = None,
+    allow_code_change: Annotated[
+        bool, typer.Option("--allow-code-change", help="resume folders written by other code (other tdsim or plug-in)")
+    ] = False,
+) -> None:
+    """Issue 17: better policies and yardsticks; writes OUT/STUDY.md (resumes an interrupted run)."""
+    from tdsim.studies.study import run_study
+
+    typer.echo(str(run_study(out, quick=quick, workers=workers, allow_code_change=allow_code_change)))
 
 
 # -- see a game: the replay page and the animation (issue 13) --------------------------------------------
