@@ -14,7 +14,7 @@ from tdsim.io.runner import execute
 from tdsim.io.scenario import ScenarioError, parse_scenario
 from tdsim.model.arrivals import PeriodicArrivals
 from tdsim.model.params import GameParams
-from tdsim.strategies import Declining, make_strategy
+from tdsim.strategies import Declining, Rollout, make_strategy
 
 P = GameParams(target_radius=4, sensing_radius=1, tsr_width=5, speed_ratio=0.75)
 
@@ -167,3 +167,27 @@ def test_declining_threshold_errors() -> None:
             Declining(bad)
     with pytest.raises(ValueError, match="takes no decline_threshold"):
         make_strategy("earliest_breach", decline_threshold=3.0)
+
+
+# -- rollout -------------------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("period", [1.0, 2.0, 5.0])
+def test_rollout_with_one_sample_and_no_lookahead_is_its_base_policy(period: float) -> None:
+    rng = lambda: np.random.default_rng(23)  # noqa: E731
+    a = run_trial(_spec(make_strategy("earliest_breach"), period, 120.0), rng())
+    b = run_trial(_spec(Rollout(P, period, samples=1, lookahead=0.0), period, 120.0), rng())
+    for table in ("intruders", "defender_path", "events"):
+        assert a.tables[table] == b.tables[table]
+
+
+def test_rollout_looks_ahead_and_is_reproducible() -> None:
+    spec = _spec(Rollout(P, 2.0, samples=2, lookahead=15.0, seed=1), 2.0, 80.0, first_intruder="strategy")
+    a = run_trial(spec, np.random.default_rng(4))
+    b = run_trial(spec, np.random.default_rng(4))
+    assert a.tables["intruders"] == b.tables["intruders"]
+    assert a.summary["n_captured"] >= 1
+    with pytest.raises(ValueError, match="samples"):
+        Rollout(P, samples=0)
+    with pytest.raises(ValueError, match="lookahead"):
+        Rollout(P, lookahead=-1.0)

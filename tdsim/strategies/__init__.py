@@ -4,12 +4,14 @@ from tdsim.engine.decisions import Candidate, DecisionContext, Strategy
 from tdsim.strategies.builtin import EarliestEngagement, WeightedDistance, earliest_breach, nearest_agent
 from tdsim.strategies.declining import Declining
 from tdsim.strategies.registry import make_strategy, register, registered, strategy_weight
+from tdsim.strategies.rollout import Rollout
 
 __all__ = [
     "Candidate",
     "DecisionContext",
     "Declining",
     "EarliestEngagement",
+    "Rollout",
     "Strategy",
     "WeightedDistance",
     "earliest_breach",
