@@ -25,7 +25,9 @@ SCENARIOS = Path(__file__).resolve().parents[2] / "scenarios"
 NAMES = ("study-baseline", "study-wait", "study-decline")
 
 FULL: dict[str, Any] = {
-    "runs": {n: {} for n in NAMES},
+    # horizon 2000 (not the paper's 1e4): the 255 cells cost about 2 h on 2 cores at this size
+    # (measured from the quick run's 120 s for 6 trials x 600); 100 paired trials per cell
+    "runs": {n: {"run.horizon": 2000.0} for n in NAMES},
     "clairvoyant": {"periods": [3.0, 4.0, 5.0, 6.0, 8.0, 10.0, 12.0], "horizon": 50.0, "trials": 10, "limit": 60.0},
 }
 QUICK: dict[str, Any] = {
