@@ -28,7 +28,12 @@ FULL: dict[str, Any] = {
     # horizon 2000 (not the paper's 1e4): the 255 cells cost about 2 h on 2 cores at this size
     # (measured from the quick run's 120 s for 6 trials x 600); 100 paired trials per cell
     "runs": {n: {"run.horizon": 2000.0} for n in NAMES},
-    "clairvoyant": {"periods": [3.0, 4.0, 5.0, 6.0, 8.0, 10.0, 12.0], "horizon": 50.0, "trials": 10, "limit": 60.0},
+    "clairvoyant": {
+        "periods": [2.0, 3.0, 4.0, 6.0, 8.0, 10.0, 12.0, 15.0],
+        "horizon": 50.0,
+        "trials": 20,
+        "limit": 60.0,
+    },
 }
 QUICK: dict[str, Any] = {
     "runs": {n: {"run.trials": 6, "run.horizon": 600.0} for n in NAMES},
