@@ -116,6 +116,7 @@ def test_scenario_sweeps_idle_radius_and_threshold_and_records_them(tmp_path: Pa
         ("{idle_stop: radius, idle_radius: -1}", "idle_radius"),
         ("{idle_stop: radius, idle_radius: 7.5}", "defender.idle_radius: value 7.5: must be <= the capture circle"),
         ("{strategy: declining, decline_threshold: 0}", "decline_threshold"),
+        ("{strategy: earliest_breach, decline_threshold: 9}", "no strategy of the scenario takes a threshold"),
     ],
 )
 def test_scenario_errors(defender: str, message: str) -> None:
@@ -188,6 +189,6 @@ def test_rollout_looks_ahead_and_is_reproducible() -> None:
     assert a.tables["intruders"] == b.tables["intruders"]
     assert a.summary["n_captured"] >= 1
     with pytest.raises(ValueError, match="samples"):
-        Rollout(P, samples=0)
+        Rollout(P, 2.0, samples=0)
     with pytest.raises(ValueError, match="lookahead"):
-        Rollout(P, lookahead=-1.0)
+        Rollout(P, 2.0, lookahead=-1.0)

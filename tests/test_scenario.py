@@ -172,7 +172,7 @@ def test_overrides() -> None:
             BASE + "defender: {strategy: nope}\n",
             [
                 r"defender\.strategy: value 'nope': unknown strategy; registered: "
-                r"declining, earliest_breach, earliest_engagement, nearest_agent, rollout, weighted_distance"
+                r"declining, earliest_breach, earliest_engagement, nearest_agent, weighted_distance"
             ],
         ),
         (

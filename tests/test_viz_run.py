@@ -75,6 +75,7 @@ def test_the_package_exports_every_figure() -> None:
         "fig_capture_vs_period",
         "fig_differences_vs_period",
         "fig_geometry",
+        "fig_study_periods",
         "fig_trajectories",
         "plot_run",
     }

@@ -539,6 +539,13 @@ def _expand(sc: Scenario, source: str, trust_code: bool = True) -> tuple[Cell, .
     idle_radii: list[float | None] = _as_list(de.idle_radius) if de.idle_radius is not None else [None]
     thresholds: list[float | None] = _as_list(de.decline_threshold) if de.decline_threshold is not None else [None]
     problems: list[str] = []
+    if de.decline_threshold is not None and not any(
+        strategy_takes(s, "decline_threshold", trust_code) for s in strategies
+    ):
+        problems.append(
+            f"  defender.decline_threshold: value {de.decline_threshold!r}: no strategy of the scenario "
+            f"takes a threshold ({', '.join(strategies)}); use strategy: declining"
+        )
     cells: list[Cell] = []
     grid = itertools.product(
         _as_list(g.target_radius),

@@ -13,6 +13,9 @@ The forward model is the simplified game of `tdsim.studies.clairvoyant` (stated 
 the earliest sensing-safe engagement flown to the capture, wait on the idle run to the
 guaranteed radius until the next arrival, unengaged intruders run radially and breach, no
 non-target contacts. The decision itself is then played in the exact game by the engine.
+
+Not registered for scenario files: it needs the game's parameters and the arrival period, which a
+scenario's strategy does not receive yet; construct it in Python (`Rollout(params, period, ...)`).
 """
 
 from __future__ import annotations
@@ -26,8 +29,7 @@ import numpy as np
 from tdsim.engine.decisions import DecisionContext
 from tdsim.model.engagement import earliest_engagement
 from tdsim.model.geometry import Point
-from tdsim.model.params import PAPER_PARAMS, GameParams
-from tdsim.strategies.registry import register
+from tdsim.model.params import GameParams
 
 
 @dataclass(frozen=True)
@@ -71,13 +73,12 @@ def _base_play(p: GameParams, t: float, x: Point, pool: list[_Intruder], end: fl
     return got
 
 
-@register("rollout")
 @dataclass(frozen=True, slots=True)
 class Rollout:
     """Choose the option with the best mean captures over sampled futures (module docstring)."""
 
-    params: GameParams | None = None
-    period: float = 2.0
+    params: GameParams
+    period: float
     samples: int = 4
     lookahead: float = 20.0
     seed: int = 0
@@ -93,7 +94,7 @@ class Rollout:
             raise ValueError(f"period={self.period!r}: must be a finite number > 0")
 
     def choose(self, ctx: DecisionContext) -> int | None:
-        p = self.params or PAPER_PARAMS
+        p = self.params
         by_radius = sorted(ctx.candidates, key=lambda c: (c.radius, c.id))
         capturable = [c for c in by_radius if ctx.engagement(c.id) is not None]
         base = capturable[0].id if capturable else None

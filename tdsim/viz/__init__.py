@@ -22,6 +22,7 @@ from tdsim.viz.durations import fig_capture_vs_duration
 from tdsim.viz.geometry import fig_geometry, theta_max_profile
 from tdsim.viz.periods import fig_capture_vs_period, fig_differences_vs_period
 from tdsim.viz.run import plot_run
+from tdsim.viz.study import fig_study_periods
 from tdsim.viz.style import (
     BOUND_COLOUR,
     CAPTURE_CIRCLE_COLOUR,
@@ -56,6 +57,7 @@ __all__ = [
     "fig_capture_vs_period",
     "fig_differences_vs_period",
     "fig_geometry",
+    "fig_study_periods",
     "fig_trajectories",
     "plot_run",
     "strategy_label",
