@@ -10,9 +10,12 @@ from __future__ import annotations
 import math
 import sys
 from pathlib import Path
-from typing import Annotated
+from typing import TYPE_CHECKING, Annotated
 
 import typer
+
+if TYPE_CHECKING:
+    from tdsim.model.params import GameParams
 
 app = typer.Typer(add_completion=False, no_args_is_help=True, help="tdsim: exact event-driven target-defense simulator")
 
@@ -193,6 +196,25 @@ def _periods(text: str) -> list[float]:
     return ts
 
 
+def _sequential_bound(params: GameParams, counts: str) -> None:
+    """`tdsim bound --process sequential`: the two-state chain's closed forms (tdsim.model.sequential)."""
+    import pandas as pd
+
+    from tdsim.model import sequential as seq
+
+    try:
+        ns = [int(x) for x in counts.split(",") if x.strip()]
+    except ValueError:
+        _fail(f"--counts={counts!r}: give a comma list of integers >= 1 (5,20,50,200)")
+    if not ns or min(ns) < 1:
+        _fail(f"--counts={counts!r}: give a comma list of integers >= 1 (5,20,50,200)")
+    a = seq.sequential_assumption(params)
+    rows = seq.sequential_table(params, [*ns, math.inf])
+    typer.echo(pd.DataFrame(rows, columns=list(seq.SEQUENTIAL_COLUMNS)).to_string(index=False))
+    if not a["holds"]:
+        typer.echo(f"warning: the two-state chain does not describe this game ({a}); see tdsim.model.sequential")
+
+
 @app.command()
 def bound(
     periods: Annotated[str, typer.Option(help="periods: comma list or a:b range")] = "1:15",
@@ -203,8 +225,12 @@ def bound(
     reading: Annotated[
         str, typer.Option(help="arc probability: 'full' (theta_max/pi) or 'literal' (phi/(2 pi))")
     ] = "full",
+    process: Annotated[
+        str, typer.Option(help="periodic (Lemmas 1-2, per period) or sequential (eq. 13 per count, eq. 14)")
+    ] = "periodic",
+    counts: Annotated[str, typer.Option(help="sequential: comma list of intruder counts N")] = "5,20,50,200",
 ) -> None:
-    """Lemma 1/2 lower bound on the Earliest Breach capture fraction, per period."""
+    """Periodic: the Lemma 1/2 lower bound per period. Sequential: p*, eq. 13 per count N and eq. 14."""
     from tdsim.model.bounds import bound_table
     from tdsim.model.params import GameParams, ParameterError
 
@@ -220,6 +246,11 @@ def bound(
         params = GameParams(target_radius, sensing_radius, tsr_width, speed_ratio)
     except ParameterError as exc:
         _fail(str(exc))
+    if process == "sequential":
+        _sequential_bound(params, counts)
+        return
+    if process != "periodic":
+        _fail(f"--process={process!r}: must be 'periodic' or 'sequential'")
     ts = _periods(periods)
     if reading not in ("full", "literal"):
         _fail(f"--reading={reading!r}: must be 'full' or 'literal'")

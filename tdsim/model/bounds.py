@@ -118,6 +118,12 @@ import pandas as pd
 
 from tdsim.model import geometry as geo
 from tdsim.model.params import GameParams
+from tdsim.model.sequential import (  # noqa: F401  (the sequential game's closed forms, also reachable as tdsim.bounds)
+    capture_probability,
+    expected_percentage,
+    expected_percentage_infinite,
+    sequential_assumption,
+)
 
 Reading = Literal["full", "literal"]
 TauStar = Literal["max_delay", "argmax"]
