@@ -4,7 +4,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: venv demo test lint bench paper paper-quick clean
+.PHONY: venv demo test lint bench bench-teams teams paper paper-quick clean
 
 venv: $(STAMP)
 
@@ -31,6 +31,12 @@ bench: venv
 	$(BIN)/python benchmarks/bench_engine.py
 	$(BIN)/python benchmarks/bench_replay.py
 	$(BIN)/python benchmarks/bench_envs.py
+
+bench-teams: venv
+	$(BIN)/python benchmarks/bench_teams.py
+
+teams: venv
+	$(BIN)/tdsim run scenarios/team-periodic.yaml --out results/team-periodic
 
 paper: venv
 	$(BIN)/tdsim paper --out results/paper
