@@ -111,6 +111,8 @@ def game() -> dict[str, dict[str, list[Any]]]:
                 "t_sensed": sensed,
                 "t_engaged": engaged,
                 "captured_by": 0 if outcome == "captured" else -1,
+                "speed_ratio": NU,
+                "sensing_radius": RHO_A,
             }
         )
 
@@ -170,6 +172,9 @@ def game() -> dict[str, dict[str, list[Any]]]:
         "sensing_radius": RHO_A,
         "tsr_width": RHO_T,
         "speed_ratio": NU,
+        "team_size": 1,
+        "assignment": "independent",
+        "contact": "pair",
         "horizon": HORIZON,
         "n_arrived": len(intruders),
         "n_captured": outcomes.count("captured"),
