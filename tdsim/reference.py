@@ -49,6 +49,11 @@ def run_reference(spec: TrialSpec, rng: np.random.Generator, dt: float) -> Trial
     """Play one trial with a fixed time step; same arrivals (drawn from ``rng``), same decisions."""
     if not (dt > 0 and math.isfinite(dt)):
         raise ValueError(f"dt={dt!r}: must be a finite number > 0")
+    if getattr(getattr(spec.arrivals, "base", spec.arrivals), "triggered", False):
+        raise ValueError(
+            f"arrivals={type(spec.arrivals).__name__}: the time-stepped reference plays scheduled arrivals only; "
+            "sequential arrivals depend on the game (use run_trial)"
+        )
     p, opt = spec.params, spec.options
     a, nu, rt = p.sensing_radius, p.speed_ratio, p.target_radius
     schedule = spec.arrivals.schedule(spec.horizon, rng)

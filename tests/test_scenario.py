@@ -162,7 +162,7 @@ def test_overrides() -> None:
         (
             "name: t\narrivals: {process: lumpy, period: 2}\n",
             [
-                r"arrivals\.process: Input should be 'periodic', 'poisson' or 'batch'"
+                r"arrivals\.process: Input should be 'periodic', 'poisson', 'batch' or 'sequential'"
                 r" \(got 'lumpy'\)"
             ],
         ),

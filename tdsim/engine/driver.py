@@ -55,7 +55,7 @@ class Driver:
         horizon = self.spec.horizon
         t0 = _time.perf_counter()
         try:
-            while env.peek() < horizon:
+            while not game.finished and env.peek() < horizon:
                 env.step()
                 if game.pending is not None:
                     return game.pending

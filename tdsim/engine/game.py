@@ -97,6 +97,15 @@ class Game:
         self.pending: PendingDecision | None = None
         self.env = simpy.Environment()
         self.schedule = spec.arrivals.schedule(spec.horizon, rng)
+        # sequential arrivals (`SequentialArrivals`): the end of the last intruder in play fires
+        # `next_due`, on which the arrivals process waits; `count` ends the trial at `end_time`
+        source = getattr(spec.arrivals, "base", spec.arrivals)  # through HeterogeneousArrivals
+        self.triggered: bool = getattr(source, "triggered", False)
+        self.count: int | None = getattr(source, "count", None) if self.triggered else None
+        self.next_due: simpy.Event | None = None
+        self.n_ended = 0
+        self.finished = False
+        self.end_time = spec.horizon
         self.intruders: list[Intruder] = []
         self.alive: dict[int, Intruder] = {}
         team = spec.team
@@ -172,7 +181,11 @@ class Game:
         env = self.env
         n_def = len(self.defenders)
         for idx, arr in enumerate(self.schedule):
-            if arr.t > env.now:
+            if self.triggered and idx > 0:
+                self.next_due = env.event()
+                yield self.next_due
+                arr = replace(arr, t=env.now)
+            elif arr.t > env.now:
                 yield env.timeout(arr.t - env.now)
             it = Intruder(idx, arr, self._params_for(arr))
             it.pair_next = [None] * n_def
@@ -187,6 +200,13 @@ class Game:
             for d in self.defenders:
                 if self._wants_arrivals(d):
                     self._wake(d, ("arrival", d.version))
+        if self.triggered and self.count is None:
+            self.next_due = env.event()
+            yield self.next_due
+            raise RuntimeError(
+                f"arrivals: sequential: all {len(self.schedule)} angles drawn up front are used before the horizon "
+                f"{self.spec.horizon!r}; set arrivals.count or a shorter horizon"
+            )
 
     def _wants_arrivals(self, d: Defender) -> bool:
         return d.mode == "idle" or (d.mode == "engage" and self.opt.replan == "arrival")
@@ -328,9 +348,25 @@ class Game:
             it.captured_by = it.reacts_to
         del self.alive[it.id]
         self.log(now, outcome, it.id, it.reacts_to, (x, y))
+        if self.triggered:
+            self._sequential_end(now)
         for d in self.defenders:
             if d.target == it.id:
                 self._wake(d, ("target", d.version))
+
+    def _sequential_end(self, now: float) -> None:
+        """An intruder ended: the trial ends at the count-th, else the next arrival is due when none is left.
+
+        The arrival is scheduled before the defenders' wake-ups (both urgent, in order), so the
+        epoch after a capture already sees the next intruder.
+        """
+        self.n_ended += 1
+        if self.count is not None and self.n_ended >= self.count:
+            self.finished, self.end_time = True, now
+        elif not self.alive and self.next_due is not None and not self.next_due.triggered:
+            self.next_due._ok = True
+            self.next_due._value = None
+            self.env.schedule(self.next_due, URGENT)
 
     def _full_info(self, it: Intruder, d: Defender, now: float, is_target: bool) -> None:
         """Start of a full-information phase against ``d``: the pair's Apollonius circle decides."""
@@ -670,15 +706,20 @@ class Game:
     def play(self) -> float:
         """Play to the horizon (raises `Diverged`); returns the wall time spent."""
         t_start = _time.perf_counter()
-        self.env.run(until=self.spec.horizon)
+        if self.triggered:
+            env, horizon = self.env, self.spec.horizon
+            while not self.finished and env.peek() < horizon:  # as env.run(until=horizon), or to the count
+                env.step()
+        else:
+            self.env.run(until=self.spec.horizon)
         self.close()
         return _time.perf_counter() - t_start
 
     def close(self) -> None:
-        """Close the flown paths at the horizon (once the game has been played to it)."""
+        """Close the flown paths at the end (the horizon, or the count-th end of sequential arrivals)."""
         if self.opt.record_path:
             for d in self.defenders:
-                Recorder.close_flown(d, self.spec.horizon)
+                Recorder.close_flown(d, self.end_time)
 
     def result(self, wall: float, labels: dict[str, Any], solves: int) -> TrialResult:
         counters = {
@@ -688,7 +729,7 @@ class Game:
             "solves": solves,
             "wall_seconds": wall,
         }
-        tables, trial = self.rec.tables(self.spec.horizon, self.intruders, self.defenders, counters, labels)
+        tables, trial = self.rec.tables(self.end_time, self.intruders, self.defenders, counters, labels)
         team = self.team
         # table columns only: the summary stays the one-defender game's (the golden set compares it)
         rows = tables["trials"]

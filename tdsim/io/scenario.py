@@ -37,11 +37,13 @@ from tdsim.engine import EngineOptions, TeamSpec
 from tdsim.engine.specification import ASSIGNMENTS
 from tdsim.io.records import TABLES
 from tdsim.model.arrivals import (
+    SEQUENTIAL_ANGLE_LIMIT,
     AngleDistribution,
     ArrivalProcess,
     BatchArrivals,
     PeriodicArrivals,
     PoissonArrivals,
+    SequentialArrivals,
     UniformAngles,
     VonMisesAngles,
 )
@@ -119,12 +121,14 @@ class AnglesSection(_Model):
 
 
 class ArrivalsSection(_Model):
-    """arrivals: process periodic (period), poisson (rate) or batch (period, size)."""
+    """arrivals: process periodic (period), poisson (rate), batch (period, size) or sequential (count)."""
 
-    process: Literal["periodic", "poisson", "batch"] = "periodic"
+    process: Literal["periodic", "poisson", "batch", "sequential"] = "periodic"
     period: PosFloat | list[PosFloat] | None = None
     rate: PosFloat | list[PosFloat] | None = None
     size: Annotated[int, Field(ge=1)] = 2
+    count: Annotated[int, Field(ge=1)] | None = None
+    """sequential: the trial ends when this many intruders have ended (absent: at the horizon)"""
     angles: AnglesSection = AnglesSection()
 
     @field_validator("period", "rate")
@@ -134,13 +138,19 @@ class ArrivalsSection(_Model):
 
     @model_validator(mode="after")
     def _needs(self) -> ArrivalsSection:
+        if self.process == "sequential" and (self.period is not None or self.rate is not None):
+            raise ValueError(
+                "process 'sequential' takes neither 'period' nor 'rate': the next intruder appears when the last ends"
+            )
+        if self.process != "sequential" and self.count is not None:
+            raise ValueError(f"'count' is an option of process 'sequential', not of {self.process!r}")
         if self.process in ("periodic", "batch") and self.period is None:
             raise ValueError(f"process {self.process!r} needs 'period' (a number > 0 or a list)")
         if self.process == "poisson" and self.rate is None:
             raise ValueError("process 'poisson' needs 'rate' (a number > 0 or a list)")
         if self.process == "poisson" and self.period is not None:
             raise ValueError("process 'poisson' takes 'rate', not 'period'")
-        if self.process != "poisson" and self.rate is not None:
+        if self.process not in ("poisson", "sequential") and self.rate is not None:
             raise ValueError(f"process {self.process!r} takes 'period', not 'rate'")
         if isinstance(self.period, list) and not self.period:
             raise ValueError("period: empty list")
@@ -324,7 +334,7 @@ class Scenario(_Model):
                 g.sensing_radius,
                 g.tsr_width,
                 g.speed_ratio,
-                ar.rate if ar.process == "poisson" else ar.period,
+                ar.rate if ar.process == "poisson" else [None] if ar.process == "sequential" else ar.period,
                 de.strategy,
                 [None] if de.weight is None else de.weight,
                 de.planner,
@@ -338,7 +348,9 @@ class Scenario(_Model):
                 f"the grid has {n_cells} cells, more than run.max_cells={self.run.max_cells}; "
                 "shorten a list or raise run.max_cells"
             )
-        if ar.process == "poisson":
+        if ar.process == "sequential":
+            per_trial = float(SEQUENTIAL_ANGLE_LIMIT if ar.count is None else ar.count)
+        elif ar.process == "poisson":
             per_trial = self.run.horizon * max(_as_list(ar.rate))
         else:
             per_trial = (self.run.horizon / min(_as_list(ar.period)) + 1) * (ar.size if ar.process == "batch" else 1)
@@ -513,7 +525,9 @@ def _angles(a: AnglesSection) -> AngleDistribution:
 
 def _expand(sc: Scenario, source: str, trust_code: bool = True) -> tuple[Cell, ...]:
     g, ar, de = sc.game, sc.arrivals, sc.defender
-    rates = _as_list(ar.rate) if ar.process == "poisson" else _as_list(ar.period)
+    rates: list[Any] = (
+        [None] if ar.process == "sequential" else _as_list(ar.rate) if ar.process == "poisson" else _as_list(ar.period)
+    )
     strategies = _as_list(de.strategy)
     weights: list[float | None] = _as_list(de.weight) if de.weight is not None else [None]
     planners = _as_list(de.planner)
@@ -609,6 +623,13 @@ def _expand(sc: Scenario, source: str, trust_code: bool = True) -> tuple[Cell, .
             arrivals, label, period = PeriodicArrivals(rate, angles), f"periodic(T={rate:g})", rate
         elif ar.process == "batch":
             arrivals, label, period = BatchArrivals(rate, ar.size, angles), f"batch(T={rate:g},n={ar.size})", rate
+        elif ar.process == "sequential":
+            # the period label of a sequential cell is rho_T/nu, the length of an unopposed game
+            arrivals, label, period = (
+                SequentialArrivals(ar.count, angles),
+                f"sequential(N={ar.count})",
+                params.breach_time,
+            )
         else:
             arrivals, label, period = PoissonArrivals(rate, angles), f"poisson(rate={rate:g})", 1.0 / rate
         arrivals = sc.intruders.arrivals(arrivals)  # capabilities are drawn after the arrivals

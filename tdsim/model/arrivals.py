@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Protocol, runtime_checkable
+from typing import ClassVar, Protocol, runtime_checkable
 
 import numpy as np
 
@@ -128,3 +128,41 @@ class BatchArrivals:
             for k in range(self.size):
                 out.append(Arrival(t, float(theta[i * self.size + k])))
         return out
+
+
+SEQUENTIAL_ANGLE_LIMIT = 100_000
+"""Angles a `SequentialArrivals` without a count draws up front (the game refuses to need more)."""
+
+
+@dataclass(frozen=True, slots=True)
+class SequentialArrivals:
+    """One intruder at a time (the sequential-arrivals paper): the first at t = 0, each next one
+    the instant the last intruder in play ends (captured, breached or escaped).
+
+    The times depend on the game, so only the engine can play this process: `schedule` returns
+    the arrivals with their angles, drawn up front from the trial's generator (so the k-th
+    intruder's angle is the same for every strategy), the first at t = 0 and the others at
+    t = nan, which the game replaces by the end time of the previous intruder. ``count``: the
+    trial ends when that many intruders have ended (before the horizon); without it the game
+    runs to the horizon, with at most ``limit`` intruders (the game raises if it needs more).
+    """
+
+    count: int | None = None
+    angles: AngleDistribution = UniformAngles()
+    limit: int = SEQUENTIAL_ANGLE_LIMIT
+
+    triggered: ClassVar[bool] = True
+    """The game schedules each arrival (at the end of the previous intruder), not the schedule."""
+
+    def __post_init__(self) -> None:
+        for name in ("count", "limit"):
+            v = getattr(self, name)
+            if v is None and name == "count":
+                continue
+            if isinstance(v, bool) or not isinstance(v, int) or v < 1:
+                raise ValueError(f"{name}={v!r}: must be an integer >= 1")
+
+    def schedule(self, horizon: float, rng: np.random.Generator) -> list[Arrival]:
+        n = self.limit if self.count is None else self.count
+        theta = self.angles.sample(rng, n)
+        return [Arrival(0.0 if i == 0 else math.nan, float(th)) for i, th in enumerate(theta)]
