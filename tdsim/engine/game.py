@@ -375,7 +375,7 @@ class Game:
         if math.isnan(it.t_sensed):
             it.t_sensed = now
         self.log(now, "sensed", it.id, d.id, xa)
-        resp = contact_response(it.pair_p[d.id], xa, xd, is_target, self.opt.non_target_escape)
+        resp = contact_response(it.pair_p[d.id], xa, xd, is_target, self.opt.non_target_escape, self.opt.breach_run)
         nu = it.p.speed_ratio  # the intruder's own speed; the pair's ratio is it.pair_p[d.id]'s
         if resp.action != "resume" and len(self.defenders) > 1:
             for o in self.defenders:

@@ -7,10 +7,19 @@ target if the defender is really coming for it, and otherwise resumes its radial
 end of section III-B: a rational defender does not waste time on an intruder that can escape,
 so an intruder that is not engaged infers it is not the target). ``non_target_escape='escape'``
 makes a non-target whose circle leaves the TSR escape instead.
+
+Where the intruder runs to breach (``breach_run``):
+
+* ``'apollonius_center'`` (the default): to r_T u(theta_C), the target point deepest inside the
+  disc, on the ray through the disc's centre.
+* ``'rational'``: the fastest breach it is guaranteed, the point of the target inside the disc
+  nearest to the intruder (`rational_breach_point`). The segment to any point of the disc stays in
+  the (convex) disc, so every such run is safe, and the earliest is the nearest point.
 """
 
 from __future__ import annotations
 
+import math
 from typing import Literal, NamedTuple
 
 from tdsim.model import geometry as geo
@@ -27,12 +36,49 @@ class Response(NamedTuple):
     point: Point
 
 
+BREACH_RUNS = ("apollonius_center", "rational")
+
+
+def rational_breach_point(p: GameParams, intruder: Point, defender: Point) -> Point:
+    """The point of the target inside the pair's Apollonius disc nearest to the intruder.
+
+    Contract: call it for a breach contact (the disc meets the target). The intruder is outside
+    the target, so the nearest point lies on the target circle, where the distance to the intruder
+    grows with the angle from the intruder's ray: it is the radial point r_T u(theta_A) when that
+    is in the disc, else the intersection of the target circle and the Apollonius circle on the
+    intruder's side (the arc of the target circle in the disc ends there).
+    """
+    cx, cy, rc = geo.apollonius_circle(p, intruder, defender)
+    rt = p.target_radius
+    ra = math.hypot(*intruder)
+    radial = (rt * intruder[0] / ra, rt * intruder[1] / ra)
+    d = math.hypot(cx, cy)
+    if d == 0.0 or math.hypot(radial[0] - cx, radial[1] - cy) <= rc:
+        return radial
+    # |X| = r_T and |X - c| = r_C: at distance a along u(theta_C), half-chord h across it
+    a = (rt * rt - rc * rc + d * d) / (2.0 * d)
+    h = math.sqrt(max(rt * rt - a * a, 0.0))
+    ux, uy = cx / d, cy / d
+    p1 = (a * ux - h * uy, a * uy + h * ux)
+    p2 = (a * ux + h * uy, a * uy - h * ux)
+    d1 = math.hypot(p1[0] - intruder[0], p1[1] - intruder[1])
+    d2 = math.hypot(p2[0] - intruder[0], p2[1] - intruder[1])
+    return p1 if d1 <= d2 else p2
+
+
 def contact_response(
-    p: GameParams, intruder: Point, defender: Point, is_target: bool, non_target_escape: str
+    p: GameParams,
+    intruder: Point,
+    defender: Point,
+    is_target: bool,
+    non_target_escape: str,
+    breach_run: str = "apollonius_center",
 ) -> Response:
     """The intruder's response to a contact with one pursuer (the pair's Apollonius circle)."""
     out = geo.classify_contact(p, intruder, defender)
     if out.outcome == "breach":
+        if breach_run == "rational":
+            return Response("breach_run", "breached", rational_breach_point(p, intruder, defender))
         return Response("breach_run", "breached", out.point)
     if out.outcome == "escape" and (is_target or non_target_escape == "escape"):
         return Response("escape_run", "escaped", out.point)

@@ -37,6 +37,9 @@ class EngineOptions:
         leaves the TSR: 'resume' its radial run (paper: "a rational defender will
         not waste time engaging with an intruder that can escape", so it infers it
         is not the target) or 'escape'.
+    breach_run: where an intruder whose Apollonius disc meets the target runs:
+        'apollonius_center' (r_T u(theta_C)) or 'rational' (the target point in the disc
+        nearest to it; `rules.rational_breach_point`).
     record_path, record_intruder_path, record_events: which optional tables to record.
     """
 
@@ -49,6 +52,7 @@ class EngineOptions:
     record_events: bool = False
     planner_config: PlannerConfig = field(default_factory=PlannerConfig)
     record_intruder_path: bool = False
+    breach_run: Literal["apollonius_center", "rational"] = "apollonius_center"
 
     def __post_init__(self) -> None:
         for name, allowed in (
@@ -57,6 +61,7 @@ class EngineOptions:
             ("first_intruder", ("paper", "strategy")),
             ("idle_stop", ("guaranteed", "center")),
             ("non_target_escape", ("resume", "escape")),
+            ("breach_run", ("apollonius_center", "rational")),
         ):
             v = getattr(self, name)
             if v not in allowed:

@@ -239,6 +239,8 @@ class IntrudersSection(_Model):
     (a number, or a distribution drawn per arrival from the trial's stream after its arrivals)."""
 
     non_target_escape: Literal["resume", "escape"] = "resume"
+    breach_run: Literal["apollonius_center", "rational"] = "apollonius_center"
+    """where a breaching intruder runs: r_T u(theta_C), or the nearest target point in its Apollonius disc"""
     speed_ratio: PosFloat | CapabilitySection | None = None
     sensing_radius: PosFloat | CapabilitySection | None = None
 
@@ -639,6 +641,7 @@ def _expand(sc: Scenario, source: str, trust_code: bool = True) -> tuple[Cell, .
             first_intruder=de.first_intruder,
             idle_stop=de.idle_stop,
             non_target_escape=sc.intruders.non_target_escape,
+            breach_run=sc.intruders.breach_run,
             record_path="defender_path" in sc.record,
             record_events="events" in sc.record,
             record_intruder_path="intruder_path" in sc.record,
@@ -660,6 +663,8 @@ def _expand(sc: Scenario, source: str, trust_code: bool = True) -> tuple[Cell, .
         }
         if replan != "capture":  # options added later enter the key only when set, so keys stay stable
             desc["replan"] = replan
+        if sc.intruders.breach_run != "apollonius_center":
+            desc["breach_run"] = sc.intruders.breach_run
         if sc.team is not None:
             desc["team"] = {**sc.team.model_dump(), "size": size, "assignment": assignment}
         for cap in ("speed_ratio", "sensing_radius"):
