@@ -43,7 +43,7 @@ from tdsim.engine.bodies import CHASE, DONE, RADIAL, RUN, Defender, Intruder, bo
 from tdsim.engine.contacts import first_entry, first_exit
 from tdsim.engine.decisions import Candidate, DecisionContext, PendingDecision, Strategy
 from tdsim.engine.recorder import Recorder
-from tdsim.engine.rules import contact_response
+from tdsim.engine.rules import capture_duration_formula, contact_response
 from tdsim.engine.specification import TIME_TOL, TrialResult, TrialSpec
 from tdsim.model import engagement as eng
 from tdsim.model.arrivals import Arrival
@@ -110,6 +110,8 @@ class Game:
         self.alive: dict[int, Intruder] = {}
         team = spec.team
         self.team = team
+        if team is not None and self.opt.capture_time == "printed":
+            raise ValueError("capture_time='printed' is a hypothesis about the paper's one-defender game; team is set")
         if team is None:
             self.defenders: list[Defender] = [Defender(0)]
         else:
@@ -390,6 +392,10 @@ class Game:
         elif resp.action == "capture_run":
             it.state = CHASE
             it.t_engaged = now
+            if self.opt.capture_time == "printed":  # the hypothesis: the capture ends when the printed formula says
+                dur = capture_duration_formula(it.pair_p[d.id], xa, xd, +1.0)
+                dist = math.hypot(resp.point[0] - xa[0], resp.point[1] - xa[1])
+                nu = dist / dur if dur > 0.0 else nu
             it.run_to(now, resp.point, nu, "captured", d.id)
             self.log(now, "engaged", it.id, d.id, xd)
             d.plan_t = math.nan

@@ -66,6 +66,27 @@ def rational_breach_point(p: GameParams, intruder: Point, defender: Point) -> Po
     return p1 if d1 <= d2 else p2
 
 
+CAPTURE_TIMES = ("exact", "printed")
+
+
+def capture_duration_formula(p: GameParams, intruder: Point, defender: Point, sign: float) -> float:
+    """alpha rho sqrt(1 + nu^2 + sign 2 nu cos(theta_e - theta_C)), rho = |x_D - x_A|.
+
+    sign = -1 is the exact duration of the chase to x_p (= |x_p - x_D|, `geometry.capture_duration`);
+    sign = +1 is the section-IV remark as printed (README errata), the hypothesis of
+    ``capture_time='printed'``: shorter than the chase for cos(theta_e - theta_C) < 0, so a chase
+    timed by it flies faster than the defender's speed, longer (slower) otherwise.
+    """
+    cx, cy, _ = geo.apollonius_circle(p, intruder, defender)
+    ex, ey = defender[0] - intruder[0], defender[1] - intruder[1]
+    rho = math.hypot(ex, ey)
+    # the centre at the origin: every direction is as far, the capture point takes the intruder's
+    theta_c = math.atan2(cy, cx) if math.hypot(cx, cy) > 0.0 else math.atan2(intruder[1], intruder[0])
+    nu = p.speed_ratio
+    arg = 1.0 + nu * nu + sign * 2.0 * nu * math.cos(math.atan2(ey, ex) - theta_c)
+    return p.alpha * rho * math.sqrt(max(arg, 0.0))
+
+
 def contact_response(
     p: GameParams,
     intruder: Point,

@@ -40,6 +40,10 @@ class EngineOptions:
     breach_run: where an intruder whose Apollonius disc meets the target runs:
         'apollonius_center' (r_T u(theta_C)) or 'rational' (the target point in the disc
         nearest to it; `rules.rational_breach_point`).
+    capture_time: 'exact' (the chase to x_p at the bodies' speeds) or 'printed' (a hypothesis:
+        the capture completes at the time the section-IV remark's printed formula gives, at the
+        same point; both bodies' last legs then fly at the speeds that takes, the defender's
+        above its own where the printed time is shorter; `rules.capture_duration_formula`).
     record_path, record_intruder_path, record_events: which optional tables to record.
     """
 
@@ -53,6 +57,7 @@ class EngineOptions:
     planner_config: PlannerConfig = field(default_factory=PlannerConfig)
     record_intruder_path: bool = False
     breach_run: Literal["apollonius_center", "rational"] = "apollonius_center"
+    capture_time: Literal["exact", "printed"] = "exact"
 
     def __post_init__(self) -> None:
         for name, allowed in (
@@ -62,6 +67,7 @@ class EngineOptions:
             ("idle_stop", ("guaranteed", "center")),
             ("non_target_escape", ("resume", "escape")),
             ("breach_run", ("apollonius_center", "rational")),
+            ("capture_time", ("exact", "printed")),
         ):
             v = getattr(self, name)
             if v not in allowed:

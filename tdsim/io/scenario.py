@@ -168,6 +168,8 @@ class DefenderSection(_Model):
     planner: Planner | list[Planner] = "safe"
     replan: Literal["capture", "arrival"] | list[Literal["capture", "arrival"]] = "capture"
     first_intruder: Literal["paper", "strategy"] = "paper"
+    capture_time: Literal["exact", "printed"] = "exact"
+    """printed: captures end at the time of the section-IV remark's printed formula (a hypothesis)"""
     idle_stop: Literal["guaranteed", "center"] = "guaranteed"
     detour_sides: Annotated[int, Field(ge=16, le=4096)] = 256
     detour_margin: Annotated[float, Field(gt=0, lt=1e-2)] = 1e-6
@@ -642,6 +644,7 @@ def _expand(sc: Scenario, source: str, trust_code: bool = True) -> tuple[Cell, .
             idle_stop=de.idle_stop,
             non_target_escape=sc.intruders.non_target_escape,
             breach_run=sc.intruders.breach_run,
+            capture_time=de.capture_time,
             record_path="defender_path" in sc.record,
             record_events="events" in sc.record,
             record_intruder_path="intruder_path" in sc.record,
@@ -663,6 +666,8 @@ def _expand(sc: Scenario, source: str, trust_code: bool = True) -> tuple[Cell, .
         }
         if replan != "capture":  # options added later enter the key only when set, so keys stay stable
             desc["replan"] = replan
+        if de.capture_time != "exact":
+            desc["capture_time"] = de.capture_time
         if sc.intruders.breach_run != "apollonius_center":
             desc["breach_run"] = sc.intruders.breach_run
         if sc.team is not None:
