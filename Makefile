@@ -4,7 +4,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: venv demo test lint bench bench-teams teams paper paper-quick clean
+.PHONY: venv demo test lint bench bench-teams teams paper paper-quick sequential clean
 
 venv: $(STAMP)
 
@@ -43,6 +43,9 @@ paper: venv
 
 paper-quick: venv
 	$(BIN)/tdsim paper --out results/paper-quick --quick
+
+sequential: venv   # the sequential-arrivals paper's Fig. 5 against eq. 13 (about a minute)
+	PYTHONPATH=. $(BIN)/python benchmarks/sequential_fig5.py
 
 clean:
 	rm -rf $(VENV) build *.egg-info
