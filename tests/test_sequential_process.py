@@ -125,3 +125,20 @@ def test_a_shorter_count_is_the_prefix_of_a_longer_one() -> None:
     long = run_trial(_spec(30), np.random.default_rng(21)).tables["intruders"]
     for col in ("t_arrival", "theta_arrival", "outcome", "t_end", "x_end", "y_end"):
         assert list(short[col]) == list(long[col])[:6], col
+
+
+def test_with_a_team_the_next_arrives_when_none_is_in_play() -> None:
+    from tdsim.engine import TeamSpec
+
+    spec = TrialSpec(
+        FIG5,
+        SequentialArrivals(12),
+        make_strategy("earliest_breach"),
+        10_000.0,
+        EngineOptions(idle_stop="center"),
+        team=TeamSpec(size=2),
+    )
+    it = run_trial(spec, np.random.default_rng(2)).tables["intruders"]
+    t_arr, t_end = list(it["t_arrival"]), list(it["t_end"])
+    assert len(t_arr) == 12
+    assert all(t_arr[k + 1] == t_end[k] for k in range(11))

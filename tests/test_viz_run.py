@@ -71,6 +71,7 @@ def test_the_package_exports_every_figure() -> None:
         drawn |= {n for n, f in inspect.getmembers(mod, inspect.isfunction) if f.__module__ == mod.__name__}
     figures = {n for n in drawn if n.startswith("fig_")} | {"plot_run"}
     assert figures == {
+        "fig_capturable_disagreement",
         "fig_capture_vs_duration",
         "fig_capture_vs_period",
         "fig_differences_vs_period",

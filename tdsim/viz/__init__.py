@@ -9,6 +9,8 @@ written paths. One module per figure family:
   `fig_differences_vs_period` (each strategy minus Earliest Breach, paired by trial);
 * `tdsim.viz.trajectories`: `fig_trajectories` (Fig. 6), one trial's paths;
 * `tdsim.viz.geometry`: `fig_geometry` (Figs. 2 and 3), the engagement surface and Omega_cap;
+* `tdsim.viz.capturable`: `fig_capturable_disagreement`, Omega_cap as Eq. (7)'s interval against
+  the solvers' capturability;
 * `tdsim.viz.run`: `plot_run`, whatever the tables of a run folder support (``tdsim plot OUT``).
 
 Seeing one game from its recorded paths: `tdsim.viz.animate` (``tdsim animate``: GIF or MP4, each
@@ -18,6 +20,7 @@ Shared helpers: `tdsim.viz.style` (colours, labels, figure creation and saving, 
 `tdsim.viz.series` (the lines of a result figure), `tdsim.viz.arena` (target, TSR, capture circle).
 """
 
+from tdsim.viz.capturable import fig_capturable_disagreement
 from tdsim.viz.durations import fig_capture_vs_duration
 from tdsim.viz.geometry import fig_geometry, theta_max_profile
 from tdsim.viz.periods import fig_capture_vs_period, fig_differences_vs_period
@@ -52,6 +55,7 @@ __all__ = [
     "WEIGHTED_FAMILY",
     "WEIGHT_COLOURS",
     "arrival_kind",
+    "fig_capturable_disagreement",
     "fig_capture_vs_duration",
     "fig_capture_vs_period",
     "fig_differences_vs_period",
