@@ -2,8 +2,9 @@
 
 Modules by role: `specification` (options, trial spec, result), `bodies` (intruder and
 defender state), `contacts` (next-contact kernels), `rules` (what a contact means),
-`decisions` (what a decider sees; pending decisions), `assignment` (team epochs), `recorder` (rows from `schema`),
-`game` (SimPy wiring), `lockstep`, `driver` (decisions answered from outside).
+`decisions` (what a decider sees; pending decisions), `assignment` (team rules: optimal,
+plug-ins), `team_epochs` (decisions of several defenders at one instant), `recorder` (rows
+from `schema`), `game` (SimPy wiring), `lockstep`, `driver` (decisions answered from outside).
 """
 
 from tdsim.engine.assignment import OptimalAssignment, TeamContext, TeamStrategy

@@ -38,13 +38,14 @@ import numpy as np
 import simpy
 from simpy.events import URGENT
 
-from tdsim.engine.assignment import OptimalAssignment, TeamContext, TeamStrategy, check_assignment
+from tdsim.engine.assignment import OptimalAssignment, TeamStrategy
 from tdsim.engine.bodies import CHASE, DONE, RADIAL, RUN, Defender, Intruder, bounding_box, segments
 from tdsim.engine.contacts import first_entry, first_exit
 from tdsim.engine.decisions import Candidate, DecisionContext, PendingDecision, Strategy
 from tdsim.engine.recorder import Recorder
 from tdsim.engine.rules import capture_duration_formula, contact_response
 from tdsim.engine.specification import TIME_TOL, TrialResult, TrialSpec
+from tdsim.engine.team_epochs import decide_team
 from tdsim.model import engagement as eng
 from tdsim.model.arrivals import Arrival
 from tdsim.model.defender_speed import at_defender_speed, check_pairs, pair_params
@@ -616,88 +617,7 @@ class Game:
             yield env.timeout(0.0)
         self.team_epoch_scheduled = False
         requests, self.requests = self.requests, set()
-        self._decide_team(requests)
-
-    def _decide_team(self, requests: set[int]) -> None:
-        """One team epoch: every defender that asked, and every one without a target, is free."""
-        now = self.env.now
-        free = [d for d in self.defenders if d.id in requests or d.mode in ("idle", "replan")]
-        if not free:
-            return
-        if self.team_rule is None:
-            # independent: each free defender applies the trial's strategy, lowest id first,
-            # to the intruders no other defender is engaging (claims of this epoch included)
-            for d in free:
-                xd = d.pos(now)
-                cands = self._candidates(d, now)
-                if self._first_rule_team(d, xd, cands):
-                    continue
-                if not cands:
-                    self._apply(d, xd, None, None, d.id in requests)
-                    continue
-                by_id = {it.id: it for it in cands}
-                cid, ctx = self._choose(now, d, xd, self._views(xd, cands), by_id)
-                if cid is None:
-                    self._apply(d, xd, None, None, d.id in requests)
-                    continue
-                plan = ctx.engagement(cid)
-                if plan is None:
-                    raise RuntimeError(f"strategy chose intruder {cid}, which is not capturable")
-                self._apply(d, xd, by_id[cid], plan, True)
-            return
-        free_ids = {d.id for d in free}
-        claimed = {o.target for o in self.defenders if o.id not in free_ids and o.mode in ("engage", "chase")}
-        pool = [it for it in self.alive.values() if it.state == RADIAL and it.t_breach > now and it.id not in claimed]
-        positions = {d.id: d.pos(now) for d in free}
-        if len(free) == 1 and self._first_rule_team(free[0], positions[free[0].id], pool):
-            return
-        by_id = {it.id: it for it in pool}
-        views = {d.id: self._views(positions[d.id], pool) for d in free}
-        tctx = TeamContext(
-            now,
-            positions,
-            {d.id: d.speed for d in free},
-            views,
-            lambda k, i: self._solve(by_id[i], self.defenders[k], positions[k]),
-        )
-        answer = check_assignment(tctx, self.team_rule.assign(tctx))
-        self.n_solves += tctx.solves
-        for d in free:
-            cid = answer[d.id]
-            if cid is None:
-                self._apply(d, positions[d.id], None, None, d.id in requests)
-            else:
-                self._apply(d, positions[d.id], by_id[cid], tctx.engagement(d.id, cid), True)
-
-    def _first_rule_team(self, d: Defender, xd: Point, cands: list[Intruder]) -> bool:
-        if not (self.first_rule_pending and cands):
-            return False
-        d.version += 1
-        self.n_epochs += 1
-        d.deciding = True
-        try:
-            done = self._first_rule(d, xd, cands)
-        finally:
-            d.deciding = False
-        if done:
-            self._rearm(d)
-        else:
-            d.version -= 1
-            self.n_epochs -= 1
-        return done
-
-    def _apply(self, d: Defender, xd: Point, it: Intruder | None, plan: Engagement | None, asked: bool) -> None:
-        """Commit a team epoch's decision for ``d`` (a defender that stays idle unasked keeps its run)."""
-        if it is None and not asked and d.mode == "idle":
-            return
-        d.version += 1
-        self.n_epochs += 1
-        d.deciding = True  # the defender acts now, as if its own process were running
-        try:
-            self._commit(d, xd, it, plan)
-        finally:
-            d.deciding = False
-        self._rearm(d)
+        decide_team(self, requests)
 
     def _rearm(self, d: Defender) -> None:
         """Let the defender's process see its new plan (its watchdog waits on the plan's instant)."""
