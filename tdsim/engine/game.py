@@ -38,13 +38,14 @@ import numpy as np
 import simpy
 from simpy.events import URGENT
 
-from tdsim.engine.assignment import OptimalAssignment, TeamContext, TeamStrategy, check_assignment
+from tdsim.engine.assignment import OptimalAssignment, TeamStrategy
 from tdsim.engine.bodies import CHASE, DONE, RADIAL, RUN, Defender, Intruder, bounding_box, segments
 from tdsim.engine.contacts import first_entry, first_exit
 from tdsim.engine.decisions import Candidate, DecisionContext, PendingDecision, Strategy
 from tdsim.engine.recorder import Recorder
-from tdsim.engine.rules import contact_response
+from tdsim.engine.rules import capture_duration_formula, contact_response
 from tdsim.engine.specification import TIME_TOL, TrialResult, TrialSpec
+from tdsim.engine.team_epochs import decide_team
 from tdsim.model import engagement as eng
 from tdsim.model.arrivals import Arrival
 from tdsim.model.defender_speed import at_defender_speed, check_pairs, pair_params
@@ -97,10 +98,21 @@ class Game:
         self.pending: PendingDecision | None = None
         self.env = simpy.Environment()
         self.schedule = spec.arrivals.schedule(spec.horizon, rng)
+        # sequential arrivals (`SequentialArrivals`): the end of the last intruder in play fires
+        # `next_due`, on which the arrivals process waits; `count` ends the trial at `end_time`
+        source = getattr(spec.arrivals, "base", spec.arrivals)  # through HeterogeneousArrivals
+        self.triggered: bool = getattr(source, "triggered", False)
+        self.count: int | None = getattr(source, "count", None) if self.triggered else None
+        self.next_due: simpy.Event | None = None
+        self.n_ended = 0
+        self.finished = False
+        self.end_time = spec.horizon
         self.intruders: list[Intruder] = []
         self.alive: dict[int, Intruder] = {}
         team = spec.team
         self.team = team
+        if team is not None and self.opt.capture_time == "printed":
+            raise ValueError("capture_time='printed' is a hypothesis about the paper's one-defender game; team is set")
         if team is None:
             self.defenders: list[Defender] = [Defender(0)]
         else:
@@ -176,7 +188,11 @@ class Game:
         env = self.env
         n_def = len(self.defenders)
         for idx, arr in enumerate(self.schedule):
-            if arr.t > env.now:
+            if self.triggered and idx > 0:
+                self.next_due = env.event()
+                yield self.next_due
+                arr = replace(arr, t=env.now)
+            elif arr.t > env.now:
                 yield env.timeout(arr.t - env.now)
             it = Intruder(idx, arr, self._params_for(arr))
             it.pair_next = [None] * n_def
@@ -191,6 +207,13 @@ class Game:
             for d in self.defenders:
                 if self._wants_arrivals(d):
                     self._wake(d, ("arrival", d.version))
+        if self.triggered and self.count is None:
+            self.next_due = env.event()
+            yield self.next_due
+            raise RuntimeError(
+                f"arrivals: sequential: all {len(self.schedule)} angles drawn up front are used before the horizon "
+                f"{self.spec.horizon!r}; set arrivals.count or a shorter horizon"
+            )
 
     def _wants_arrivals(self, d: Defender) -> bool:
         return d.mode == "idle" or (d.mode == "engage" and self.opt.replan == "arrival")
@@ -332,9 +355,25 @@ class Game:
             it.captured_by = it.reacts_to
         del self.alive[it.id]
         self.log(now, outcome, it.id, it.reacts_to, (x, y))
+        if self.triggered:
+            self._sequential_end(now)
         for d in self.defenders:
             if d.target == it.id:
                 self._wake(d, ("target", d.version))
+
+    def _sequential_end(self, now: float) -> None:
+        """An intruder ended: the trial ends at the count-th, else the next arrival is due when none is left.
+
+        The arrival is scheduled before the defenders' wake-ups (both urgent, in order), so the
+        epoch after a capture already sees the next intruder.
+        """
+        self.n_ended += 1
+        if self.count is not None and self.n_ended >= self.count:
+            self.finished, self.end_time = True, now
+        elif not self.alive and self.next_due is not None and not self.next_due.triggered:
+            self.next_due._ok = True
+            self.next_due._value = None
+            self.env.schedule(self.next_due, URGENT)
 
     def _full_info(self, it: Intruder, d: Defender, now: float, is_target: bool) -> None:
         """Start of a full-information phase against ``d``: the pair's Apollonius circle decides."""
@@ -343,7 +382,7 @@ class Game:
         if math.isnan(it.t_sensed):
             it.t_sensed = now
         self.log(now, "sensed", it.id, d.id, xa)
-        resp = contact_response(it.pair_p[d.id], xa, xd, is_target, self.opt.non_target_escape)
+        resp = contact_response(it.pair_p[d.id], xa, xd, is_target, self.opt.non_target_escape, self.opt.breach_run)
         nu = it.p.speed_ratio  # the intruder's own speed; the pair's ratio is it.pair_p[d.id]'s
         if resp.action != "resume" and len(self.defenders) > 1:
             for o in self.defenders:
@@ -358,6 +397,10 @@ class Game:
         elif resp.action == "capture_run":
             it.state = CHASE
             it.t_engaged = now
+            if self.opt.capture_time == "printed":  # the hypothesis: the capture ends when the printed formula says
+                dur = capture_duration_formula(it.pair_p[d.id], xa, xd, +1.0)
+                dist = math.hypot(resp.point[0] - xa[0], resp.point[1] - xa[1])
+                nu = dist / dur if dur > 0.0 else nu
             it.run_to(now, resp.point, nu, "captured", d.id)
             self.log(now, "engaged", it.id, d.id, xd)
             d.plan_t = math.nan
@@ -578,88 +621,7 @@ class Game:
             yield env.timeout(0.0)
         self.team_epoch_scheduled = False
         requests, self.requests = self.requests, set()
-        self._decide_team(requests)
-
-    def _decide_team(self, requests: set[int]) -> None:
-        """One team epoch: every defender that asked, and every one without a target, is free."""
-        now = self.env.now
-        free = [d for d in self.defenders if d.id in requests or d.mode in ("idle", "replan")]
-        if not free:
-            return
-        if self.team_rule is None:
-            # independent: each free defender applies the trial's strategy, lowest id first,
-            # to the intruders no other defender is engaging (claims of this epoch included)
-            for d in free:
-                xd = d.pos(now)
-                cands = self._candidates(d, now)
-                if self._first_rule_team(d, xd, cands):
-                    continue
-                if not cands:
-                    self._apply(d, xd, None, None, d.id in requests)
-                    continue
-                by_id = {it.id: it for it in cands}
-                cid, ctx = self._choose(now, d, xd, self._views(xd, cands), by_id)
-                if cid is None:
-                    self._apply(d, xd, None, None, d.id in requests)
-                    continue
-                plan = ctx.engagement(cid)
-                if plan is None:
-                    raise RuntimeError(f"strategy chose intruder {cid}, which is not capturable")
-                self._apply(d, xd, by_id[cid], plan, True)
-            return
-        free_ids = {d.id for d in free}
-        claimed = {o.target for o in self.defenders if o.id not in free_ids and o.mode in ("engage", "chase")}
-        pool = [it for it in self.alive.values() if it.state == RADIAL and it.t_breach > now and it.id not in claimed]
-        positions = {d.id: d.pos(now) for d in free}
-        if len(free) == 1 and self._first_rule_team(free[0], positions[free[0].id], pool):
-            return
-        by_id = {it.id: it for it in pool}
-        views = {d.id: self._views(positions[d.id], pool) for d in free}
-        tctx = TeamContext(
-            now,
-            positions,
-            {d.id: d.speed for d in free},
-            views,
-            lambda k, i: self._solve(by_id[i], self.defenders[k], positions[k]),
-        )
-        answer = check_assignment(tctx, self.team_rule.assign(tctx))
-        self.n_solves += tctx.solves
-        for d in free:
-            cid = answer[d.id]
-            if cid is None:
-                self._apply(d, positions[d.id], None, None, d.id in requests)
-            else:
-                self._apply(d, positions[d.id], by_id[cid], tctx.engagement(d.id, cid), True)
-
-    def _first_rule_team(self, d: Defender, xd: Point, cands: list[Intruder]) -> bool:
-        if not (self.first_rule_pending and cands):
-            return False
-        d.version += 1
-        self.n_epochs += 1
-        d.deciding = True
-        try:
-            done = self._first_rule(d, xd, cands)
-        finally:
-            d.deciding = False
-        if done:
-            self._rearm(d)
-        else:
-            d.version -= 1
-            self.n_epochs -= 1
-        return done
-
-    def _apply(self, d: Defender, xd: Point, it: Intruder | None, plan: Engagement | None, asked: bool) -> None:
-        """Commit a team epoch's decision for ``d`` (a defender that stays idle unasked keeps its run)."""
-        if it is None and not asked and d.mode == "idle":
-            return
-        d.version += 1
-        self.n_epochs += 1
-        d.deciding = True  # the defender acts now, as if its own process were running
-        try:
-            self._commit(d, xd, it, plan)
-        finally:
-            d.deciding = False
-        self._rearm(d)
+        decide_team(self, requests)
 
     def _rearm(self, d: Defender) -> None:
         """Let the defender's process see its new plan (its watchdog waits on the plan's instant)."""
@@ -674,15 +636,20 @@ class Game:
     def play(self) -> float:
         """Play to the horizon (raises `Diverged`); returns the wall time spent."""
         t_start = _time.perf_counter()
-        self.env.run(until=self.spec.horizon)
+        if self.triggered:
+            env, horizon = self.env, self.spec.horizon
+            while not self.finished and env.peek() < horizon:  # as env.run(until=horizon), or to the count
+                env.step()
+        else:
+            self.env.run(until=self.spec.horizon)
         self.close()
         return _time.perf_counter() - t_start
 
     def close(self) -> None:
-        """Close the flown paths at the horizon (once the game has been played to it)."""
+        """Close the flown paths at the end (the horizon, or the count-th end of sequential arrivals)."""
         if self.opt.record_path:
             for d in self.defenders:
-                Recorder.close_flown(d, self.spec.horizon)
+                Recorder.close_flown(d, self.end_time)
 
     def result(self, wall: float, labels: dict[str, Any], solves: int) -> TrialResult:
         counters = {
@@ -692,7 +659,7 @@ class Game:
             "solves": solves,
             "wall_seconds": wall,
         }
-        tables, trial = self.rec.tables(self.spec.horizon, self.intruders, self.defenders, counters, labels)
+        tables, trial = self.rec.tables(self.end_time, self.intruders, self.defenders, counters, labels)
         team = self.team
         # table columns only: the summary stays the one-defender game's (the golden set compares it)
         rows = tables["trials"]
