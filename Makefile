@@ -31,6 +31,7 @@ bench: venv
 	$(BIN)/python benchmarks/bench_engine.py
 	$(BIN)/python benchmarks/bench_replay.py
 	$(BIN)/python benchmarks/bench_envs.py
+	$(BIN)/python benchmarks/bench_against.py   # this checkout's engine against the commit before the core reshaping
 
 bench-teams: venv
 	$(BIN)/python benchmarks/bench_teams.py
