@@ -1,11 +1,11 @@
 """The engine's cost per intruder against another commit's code, measured in the same run.
 
-    python benchmarks/bench_against.py [REV]      (default REV: the commit before this session's
-                                                   engine work, given as BASELINE below)
+    python benchmarks/bench_against.py [REV]      (default REV: the commit before the core was
+                                                   reshaped, BASELINE below)
 
 Checks out REV into a temporary git worktree, then times the same trials (periodic T = 1, 2, 8,
 14; weight 0.25; seeds fixed) with this checkout's code and REV's code in alternation, each in a
-fresh subprocess so neither imports the other, several rounds per period. Prints the median cost
+fresh subprocess so neither imports the other (best of three runs in each), several rounds per period. Prints the median cost
 per intruder of each and their ratio, and whether the trials' capture counts agree.
 """
 
@@ -23,7 +23,7 @@ REPO = Path(__file__).resolve().parents[1]
 BASELINE = "e7cad99"
 PERIODS = (1.0, 2.0, 8.0, 14.0)
 INTRUDERS = 600
-ROUNDS = 5
+ROUNDS = 3
 
 PROBE = r"""
 import json, sys, time
@@ -39,9 +39,11 @@ from tdsim.strategies import make_strategy
 period, n = float(sys.argv[1]), int(sys.argv[2])
 spec = TrialSpec(PAPER_PARAMS, PeriodicArrivals(period), make_strategy("weighted_distance", 0.25), n * period)
 run_trial(spec, np.random.default_rng(99))  # warm-up: imports, caches
-t0 = time.perf_counter()
-res = run_trial(spec, np.random.default_rng(2026))
-dt = time.perf_counter() - t0
+dt = float("inf")
+for _ in range(3):  # best of three: the noise of a shared machine only adds time
+    t0 = time.perf_counter()
+    res = run_trial(spec, np.random.default_rng(2026))
+    dt = min(dt, time.perf_counter() - t0)
 print(json.dumps({"us": 1e6 * dt / res.summary["n_arrived"], "captured": res.summary["n_captured"]}))
 """
 
