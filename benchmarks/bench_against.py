@@ -5,8 +5,10 @@
 
 Checks out REV into a temporary git worktree, then times the same trials (periodic T = 1, 2, 8,
 14; weight 0.25; seeds fixed) with this checkout's code and REV's code in alternation, each in a
-fresh subprocess so neither imports the other (best of three runs in each), several rounds per period. Prints the median cost
-per intruder of each and their ratio, and whether the trials' capture counts agree.
+fresh subprocess so neither imports the other (best of three runs in each), several rounds per
+period. Prints the median cost per intruder of each and their ratio, and whether the trials'
+capture counts agree. Wall-clock ratios on a shared machine swing by 10-30%; callgrind
+instruction counts (README, Performance) are the steadier comparison.
 """
 
 from __future__ import annotations
