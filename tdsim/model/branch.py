@@ -21,7 +21,7 @@ from tdsim.model.geometry import Point
 from tdsim.model.params import GameParams
 from tdsim.model.pieces import NO_PIECES, Family, InfimumPieces, Kind, LegPieces
 from tdsim.model.rootfind import PieceFn, first_nonnegative
-from tdsim.model.surface import BranchConstants
+from tdsim.model.surface import BranchConstants, radius_scalar
 
 TWO_PI = 2.0 * math.pi
 
@@ -65,12 +65,12 @@ class Branch:
     def eq8_margin(self, phi: float) -> float:
         """tau(phi) minus the straight (Eq. 8) reach time to the surface point at offset phi.
 
-        The hottest scalar of the Eq. (8) sign walk: r'(phi) from `surface.radius` with the
+        The hottest scalar of the Eq. (8) sign walk: r'(phi) from `surface.radius_scalar` with the
         constants held on the branch, tau = (r_A - r') / nu as in `surface.tau` (same operations).
         """
         a, nu = self.a, self.nu
         leg = geo.relative_leg_time(a * math.cos(phi) - self.q0[0], a * math.sin(phi) - self.q0[1], nu)
-        return (self.r_a - surface.radius(self.beta_rho, self.k_squared, phi, math)) / nu - leg
+        return (self.r_a - radius_scalar(self.beta_rho, self.k_squared, phi)) / nu - leg
 
     def detour_start(self, kind: Kind) -> tuple[float, Point]:
         """(sign, q): the detour frame of a side; the clockwise side reflects q0."""

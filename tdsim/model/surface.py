@@ -22,9 +22,10 @@ Layer: imports only `params` (geometry imports this module, not the other way ro
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from functools import lru_cache
 from types import ModuleType
-from typing import NamedTuple, TypeVar
+from typing import Any, NamedTuple, TypeVar, cast
 
 import numpy as np
 
@@ -46,6 +47,21 @@ def shape_terms(params: GameParams) -> tuple[float, float]:
     return params.beta * a, k * k
 
 
+def _radius_with(xp: ModuleType) -> Callable[[float, float, Any], Any]:
+    """r'(phi) evaluated with ``xp``'s cos, sin and sqrt, bound once (the formula's one writing)."""
+    cos, sin, sqrt = xp.cos, xp.sin, xp.sqrt
+
+    def radius_in(beta_rho: float, k_squared: float, phi: Any) -> Any:
+        return beta_rho * cos(phi) + sqrt(k_squared - (beta_rho * sin(phi)) ** 2)
+
+    return radius_in
+
+
+radius_scalar: Callable[[float, float, float], float] = _radius_with(math)
+"""`radius` for one Python float, with math's functions bound: the hot path of the Eq. (8) walk."""
+_radius_array = _radius_with(np)
+
+
 def radius(beta_rho: float, k_squared: float, phi: FloatOrArray, xp: ModuleType = np) -> FloatOrArray:
     """r'(phi) = beta rho_A cos(phi) + sqrt(K^2 - (beta rho_A sin(phi))^2), K = r_T + gamma rho_A.
 
@@ -53,7 +69,8 @@ def radius(beta_rho: float, k_squared: float, phi: FloatOrArray, xp: ModuleType 
     2 sin^2(phi/2) = 1 - cos(phi)); strictly decreasing in |phi| on [0, pi]. ``xp`` is ``math``
     (phi a float) or ``numpy`` (phi a float or an array).
     """
-    return beta_rho * xp.cos(phi) + xp.sqrt(k_squared - (beta_rho * xp.sin(phi)) ** 2)
+    evaluate: Callable[[float, float, Any], Any] = radius_scalar if xp is math else _radius_array
+    return cast(FloatOrArray, evaluate(beta_rho, k_squared, phi))
 
 
 def radius_and_slope(
