@@ -659,15 +659,13 @@ class Game:
             "solves": solves,
             "wall_seconds": wall,
         }
-        tables, trial = self.rec.tables(self.end_time, self.intruders, self.defenders, counters, labels)
         team = self.team
-        # table columns only: the summary stays the one-defender game's (the golden set compares it)
-        rows = tables["trials"]
-        head = {k: rows.pop(k) for k in list(labels) if k in rows}
-        head["team_size"] = [len(self.defenders)]
-        head["assignment"] = ["independent" if team is None else team.assignment_name]
-        head["contact"] = ["pair" if team is None else team.contact]
-        tables["trials"] = {**head, **rows}  # in the schema's order: labels, team, then the counts
+        team_columns = {  # table columns only: the summary stays the one-defender game's
+            "team_size": len(self.defenders),
+            "assignment": "independent" if team is None else team.assignment_name,
+            "contact": "pair" if team is None else team.contact,
+        }
+        tables, trial = self.rec.tables(self.end_time, self.intruders, self.defenders, counters, labels, team_columns)
         return TrialResult(tables, trial)
 
 

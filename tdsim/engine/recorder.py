@@ -58,8 +58,12 @@ class Recorder:
         defenders: list[Defender],
         counters: dict[str, Any],
         labels: dict[str, Any],
+        table_only: dict[str, Any] | None = None,
     ) -> tuple[dict[str, dict[str, list[Any]]], dict[str, Any]]:
-        """(tables, the trials row) at the horizon; active intruders are closed there."""
+        """(tables, the trials row) at the horizon; active intruders are closed there.
+
+        ``table_only``: trials columns written after the labels but kept out of the summary.
+        """
         counts = dict.fromkeys(OUTCOMES, 0)
         intr: dict[str, list[Any]] = {k: [] for k in column_names("intruders")}
         ipath: dict[str, list[Any]] = {k: [] for k in column_names("intruder_path")}
@@ -83,39 +87,20 @@ class Recorder:
             intr["sensing_radius"].append(it.p.sensing_radius)
             if it.path is not None:
                 segs = it.path if it.state == DONE else [*it.path, it.segment_to(horizon)]
-                for k, (t0, t1, x0, y0, x1, y1, vx, vy, mode, dfd) in enumerate(segs):
-                    for col, v in zip(
-                        ("intruder", "seg", "t_start", "t_end", "x_start", "y_start", "x_end", "y_end"),
-                        (it.id, k, t0, t1, x0, y0, x1, y1),
-                        strict=True,
-                    ):
-                        ipath[col].append(v)
-                    ipath["vx"].append(vx)
-                    ipath["vy"].append(vy)
-                    ipath["mode"].append(mode)
-                    ipath["defender"].append(dfd)
+                for k, seg in enumerate(segs):
+                    _append_row(ipath, (it.id, k, *seg))
         n = len(intruders)
         trial = {"horizon": horizon, **outcome_counts(counts, n), **counters}
         out: dict[str, dict[str, list[Any]]] = {}
-        out["trials"] = _with_labels(labels, {k: [v] for k, v in trial.items()}, 1)
+        row = {**(table_only or {}), **trial}  # schema order: labels, table-only columns, then the counts
+        out["trials"] = _with_labels(labels, {k: [v] for k, v in row.items()}, 1)
         out["intruders"] = _with_labels(labels, intr, n)
         if self.record_path:
             path: dict[str, list[Any]] = {k: [] for k in column_names("defender_path")}
             for d in defenders:
                 for i, (leg, m, tg) in enumerate(d.flown):
-                    path["defender"].append(d.id)
-                    path["seg"].append(i)
-                    path["t_start"].append(leg.t0)
-                    path["t_end"].append(leg.t1)
-                    path["x_start"].append(leg.x0)
-                    path["y_start"].append(leg.y0)
-                    path["x_end"].append(leg.x1)
-                    path["y_end"].append(leg.y1)
                     vx, vy = leg.velocity
-                    path["vx"].append(vx)
-                    path["vy"].append(vy)
-                    path["mode"].append(m)
-                    path["target"].append(tg)
+                    _append_row(path, (d.id, i, leg.t0, leg.t1, leg.x0, leg.y0, leg.x1, leg.y1, vx, vy, m, tg))
             out["defender_path"] = _with_labels(labels, path, len(path["seg"]))
         if self.record_intruder_path:
             out["intruder_path"] = _with_labels(labels, ipath, len(ipath["seg"]))
@@ -128,3 +113,9 @@ def _with_labels(labels: dict[str, Any], cols: dict[str, list[Any]], n: int) -> 
     out = {k: [v] * n for k, v in labels.items()}
     out.update(cols)
     return out
+
+
+def _append_row(columns: dict[str, list[Any]], values: tuple[Any, ...]) -> None:
+    """Append one row to columnar lists whose keys are in the row's (the schema's) order."""
+    for column, v in zip(columns.values(), values, strict=True):
+        column.append(v)
