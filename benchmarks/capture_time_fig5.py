@@ -17,10 +17,10 @@ import numpy as np
 from tdsim.engine import EngineOptions, TrialSpec, run_trial
 from tdsim.io.runner import trial_rng
 from tdsim.model.arrivals import PeriodicArrivals
-from tdsim.model.params import GameParams
+from tdsim.model.params import PAPER_PARAMS
 from tdsim.strategies import make_strategy
 
-P = GameParams(target_radius=4, sensing_radius=1, tsr_width=5, speed_ratio=0.75)
+P = PAPER_PARAMS
 
 
 def main() -> None:
