@@ -15,6 +15,7 @@ from tdsim.model.capture_rate_bound import (
     contact_slack,
     earliest_contact,
     team_bound,
+    windowed_chain_bound,
 )
 from tdsim.model.params import PAPER_PARAMS as P
 from tdsim.strategies import Declining, Rollout, make_strategy
@@ -103,6 +104,38 @@ def test_hand_made_chain() -> None:
     assert team_bound(capture_chain_bound(P, opposite, 30.0, start=None), 2) == 2
 
 
+@pytest.mark.parametrize(
+    ("process", "horizon", "seed"),
+    [(PeriodicArrivals(1.0), 60.0, 0), (PeriodicArrivals(2.0), 80.0, 1), (PoissonArrivals(1.0), 60.0, 2)],
+)
+def test_windowed_bound_is_above_the_one_chain_bound(
+    process: PeriodicArrivals | PoissonArrivals, horizon: float, seed: int
+) -> None:
+    # above the one-chain bound, so above every defender; equal when one window covers the horizon
+    arrivals = process.schedule(horizon, np.random.default_rng(seed))
+    for start in ((0.0, 0.0), None):
+        one = capture_chain_bound(P, arrivals, horizon, start=start)
+        assert windowed_chain_bound(P, arrivals, horizon, horizon, start=start).captures == one.captures
+        for window in (3.0, 7.5, 20.0):
+            pieces = windowed_chain_bound(P, arrivals, horizon, window, start=start)
+            assert pieces.arrivals == one.arrivals
+            assert one.captures <= pieces.captures, window
+            # not a theorem, a guard against a piece counting everything: a few captures per cut here
+            assert pieces.captures <= one.captures + 3 * math.ceil(horizon / window), window
+            # every piece's contacts lie in its own window, each after its intruder's arrival
+            for k, contact in pieces.chain:
+                assert arrivals[k].t <= contact <= horizon
+
+
+def test_a_later_chain_ignores_what_is_gone() -> None:
+    # since = 10: the intruder of t = 0 is past its breach time (rho_T / nu = 6.67), the one of t = 9 is not
+    arrivals = [Arrival(0.0, 0.0), Arrival(9.0, 0.0), Arrival(10.5, 0.0)]
+    later = capture_chain_bound(P, arrivals, 30.0, start=None, since=10.0)
+    assert later.arrivals == 2
+    assert [k for k, _ in later.chain] == [1, 2]
+    assert later.chain[0][1] == 10.0
+
+
 def test_errors() -> None:
     with pytest.raises(ValueError, match="horizon"):
         capture_chain_bound(P, [], math.inf)
@@ -112,6 +145,12 @@ def test_errors() -> None:
         team_bound(capture_chain_bound(P, [], 10.0), 0)
     with pytest.raises(ValueError, match="contact='intersect'"):
         team_bound(capture_chain_bound(P, [], 10.0), 2, contact="intersect")
+    with pytest.raises(ValueError, match=r"since=5\.0 with start"):
+        capture_chain_bound(P, [], 10.0, since=5.0)
+    with pytest.raises(ValueError, match=r"since=12\.0"):
+        capture_chain_bound(P, [], 10.0, start=None, since=12.0)
+    with pytest.raises(ValueError, match=r"window=0\.0"):
+        windowed_chain_bound(P, [], 10.0, 0.0)
     with pytest.raises(ValueError, match=r"max_speed=1\.2"):
         team_bound(capture_chain_bound(P, [], 10.0), 2, max_speed=1.2)
 

@@ -45,7 +45,15 @@ TEAM = "{size: 2, assignment: independent, contact: pair}"
 FULL: dict[str, Any] = {
     "periods": PERIODS,
     "tune": {"run.trials": 40, "run.horizon": 2000.0},
-    "eval": {"trials": 100, "horizon": 2000.0, "bound_trials": 10, "team_trials": 40, "team_bound_trials": 3},
+    "eval": {
+        "trials": 100,
+        "horizon": 2000.0,
+        "bound_trials": 10,
+        "team_trials": 40,
+        "team_bound_trials": 3,
+        # one chain over 2000 at T = 1 takes 5 min a trial; windows of 200: 50 s, looser by 0.009
+        "bound_window": 200.0,
+    },
     "rollout": {"periods": [1.0, 2.0, 3.0, 4.0, 6.0, 8.0, 10.0, 12.0], "trials": 20, "samples": 4, "lookahead": 20.0},
     "clairvoyant": {
         "periods": [2.0, 3.0, 4.0, 6.0, 8.0, 10.0, 12.0, 15.0],
@@ -58,14 +66,14 @@ MEDIUM: dict[str, Any] = {
     # about 2.5 x quick: what fits in ~15-20 minutes on this shared 2-core machine
     "periods": PERIODS,
     "tune": {"run.trials": 6, "run.horizon": 600.0},
-    "eval": {"trials": 10, "horizon": 600.0, "bound_trials": 2, "team_trials": 6},
+    "eval": {"trials": 10, "horizon": 600.0, "bound_trials": 2, "team_trials": 6, "bound_window": 200.0},
     "rollout": {"periods": [1.0, 2.0, 4.0, 8.0], "trials": 4, "samples": 4, "lookahead": 20.0},
     "clairvoyant": {"periods": [2.0, 4.0, 6.0, 8.0, 12.0], "horizon": 50.0, "trials": 6, "limit": 20.0},
 }
 QUICK: dict[str, Any] = {
     "periods": PERIODS,
     "tune": {"run.trials": 4, "run.horizon": 400.0},
-    "eval": {"trials": 6, "horizon": 400.0, "bound_trials": 2, "team_trials": 4},
+    "eval": {"trials": 6, "horizon": 400.0, "bound_trials": 2, "team_trials": 4, "bound_window": 200.0},
     "rollout": {"periods": [2.0, 4.0, 8.0], "trials": 3, "samples": 4, "lookahead": 20.0},
     "clairvoyant": {"periods": [4.0, 6.0, 8.0, 12.0], "horizon": 50.0, "trials": 3, "limit": 10.0},
 }
@@ -120,7 +128,7 @@ def run_study(
 
     picks = tune["picks"].set_index("period")
     ev = size["eval"]
-    rows = study_rows(periods, picks, size["rollout"], policies or {})
+    rows = study_rows(periods, picks, size["rollout"], policies or {}, bound_window=float(ev.get("bound_window", 0.0)))
     trials = {
         "*": ev["trials"],
         "upper_bound": ev["bound_trials"],
@@ -172,10 +180,12 @@ def study_rows(
     rollout: dict[str, Any],
     policies: dict[str, StrategyFactory],
     cv: bool = False,
+    bound_window: float = 0.0,
 ) -> list[Row]:
     """Every evaluation row (``cv``: only the periodic single-defender policies, for the
     clairvoyant instances). ``picks``: indexed by period, columns ``idle_radius`` and
-    ``decline_threshold`` (NaN: the default game won the tuning)."""
+    ``decline_threshold`` (NaN: the default game won the tuning). ``bound_window``: the chain
+    bound rows' windows (`windowed_chain_bound`; 0: one chain over the horizon)."""
     rows: list[Row] = []
     roll = functools.partial(rollout_factory, samples=int(rollout["samples"]), lookahead=float(rollout["lookahead"]))
     processes = ("periodic",) if cv else ("periodic", "poisson")
@@ -192,14 +202,14 @@ def study_rows(
                 Row("best_decline", process, t, _defender_decline(threshold)),
             ]
             if not cv:
-                rows.append(Row("upper_bound", process, t, kind="bound"))
+                rows.append(Row("upper_bound", process, t, kind="bound", bound_window=bound_window))
         if cv or t in [float(x) for x in rollout["periods"]]:
             rows.append(Row("rollout", "periodic", t, factory=roll))
         rows += [Row(label, "periodic", t, factory=f) for label, f in policies.items()]
         if not cv:
             rows += [
                 Row("team2_earliest_breach", "periodic", t, team=TEAM),
-                Row("team2_upper_bound", "periodic", t, kind="bound", defenders=2),
+                Row("team2_upper_bound", "periodic", t, kind="bound", defenders=2, bound_window=bound_window),
             ]
     return rows
 

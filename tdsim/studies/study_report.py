@@ -75,7 +75,13 @@ def study_markdown(
         f"Size: **{size_name}** ({label}). Tuning: {tu['run.trials']} trials x horizon {tu['run.horizon']:g} "
         f"per cell on seed {TUNE_SEED}. Evaluation: {ev['trials']} trials x horizon {ev['horizon']:g} per row "
         f"on seed {SEED} (other trials than the tuning's); the chain upper bound on the first "
-        f"{ev['bound_trials']} of them, the team of 2 on {ev['team_trials']} (its bound on {team_bound_trials}), "
+        f"{ev['bound_trials']} of them"
+        + (
+            f" (summed over windows of {ev['bound_window']:g} of contact time, `windowed_chain_bound`)"
+            if ev.get("bound_window", 0.0) > 0.0
+            else ""
+        )
+        + f", the team of 2 on {ev['team_trials']} (its bound on {team_bound_trials}), "
         f"rollout (M = {ro['samples']}, "
         f"H = {ro['lookahead']:g}) on {ro['trials']}. Wall time here: tuning {seconds['tuning']:.0f} s, "
         f"evaluation {seconds['evaluation']:.0f} s, clairvoyant {seconds['clairvoyant']:.0f} s (resumed parts "

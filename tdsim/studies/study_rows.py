@@ -32,7 +32,7 @@ import pandas as pd
 from tdsim.strategies.registry import Strategy
 
 GAME = "{target_radius: 4, sensing_radius: 1, tsr_width: 5, speed_ratio: 0.75}"
-KEYS = ["label", "process", "period", "trial", "horizon", "seed"]
+KEYS = ["label", "process", "period", "trial", "horizon", "seed", "bound_window"]
 
 StrategyFactory = Callable[[float], Strategy]
 
@@ -49,6 +49,7 @@ class Row:
     factory: StrategyFactory | None = field(default=None, compare=False)
     kind: str = "policy"  # 'policy', or 'bound' (the chain bound on the same arrivals)
     defenders: int = 1
+    bound_window: float = 0.0  # bound rows: windows of contact times summed (0: one chain over the horizon)
 
 
 def _arrivals_yaml(process: str, period: float) -> str:
@@ -78,7 +79,12 @@ def _play(row: Row, trials: list[int], horizon: float, seed: int) -> list[dict[s
     """One worker task: the given trials of a row."""
     from tdsim.engine import run_trial
     from tdsim.io.runner import cell_spec, trial_rng
-    from tdsim.model.capture_rate_bound import capture_chain_bound, team_bound
+    from tdsim.model.capture_rate_bound import capture_chain_bound, team_bound, windowed_chain_bound
+
+    def chain_bound(params: Any, arrivals: Any, start: Any = (0.0, 0.0)) -> Any:
+        if row.bound_window > 0.0:
+            return windowed_chain_bound(params, arrivals, horizon, row.bound_window, start=start)
+        return capture_chain_bound(params, arrivals, horizon, start=start)
 
     cell = row_cell(row, horizon, seed)
     out = []
@@ -86,11 +92,11 @@ def _play(row: Row, trials: list[int], horizon: float, seed: int) -> list[dict[s
         t0 = time.perf_counter()
         if row.kind == "bound":
             arrivals = cell.arrivals.schedule(horizon, trial_rng(seed, trial))
-            b = capture_chain_bound(cell.params, arrivals, horizon)
+            b = chain_bound(cell.params, arrivals)
             n, caught, labels = b.arrivals, b.captures, b.labels
             if row.defenders > 1 and row.defenders * b.captures < n:
                 # team members start anywhere: the chain from a free start (at least b.captures)
-                free = capture_chain_bound(cell.params, arrivals, horizon, start=None)
+                free = chain_bound(cell.params, arrivals, start=None)
                 caught, labels = team_bound(free, row.defenders), labels + free.labels
             elif row.defenders > 1:
                 caught = n  # m chains from a free start are at least m * b.captures >= n
@@ -108,6 +114,7 @@ def _play(row: Row, trials: list[int], horizon: float, seed: int) -> list[dict[s
                 "trial": trial,
                 "horizon": horizon,
                 "seed": seed,
+                "bound_window": row.bound_window,
                 "kind": row.kind,
                 "n_arrived": n,
                 "n_captured": caught,
@@ -133,6 +140,8 @@ def evaluate_rows(
     say = log or (lambda msg: print(msg, file=sys.stderr, flush=True))
     rows = list(rows)
     old = pd.read_csv(path) if path.exists() else pd.DataFrame(columns=KEYS)
+    if "bound_window" not in old.columns:  # written before windowed bounds: every bound was one chain
+        old["bound_window"] = 0.0
     have = {tuple(r) for r in old[KEYS].itertuples(index=False)}
     records: list[dict[str, Any]] = old.to_dict("records")  # type: ignore[assignment]
 
@@ -141,7 +150,8 @@ def evaluate_rows(
 
     tasks: list[tuple[Row, list[int]]] = []
     for row in rows:
-        todo = [i for i in range(n_of(row)) if (row.label, row.process, row.period, i, horizon, seed) not in have]
+        key = (row.label, row.process, row.period)
+        todo = [i for i in range(n_of(row)) if (*key, i, horizon, seed, row.bound_window) not in have]
         # chunks of a few trials: the pool balances, and a stop loses little
         for k in range(0, len(todo), 4):
             tasks.append((row, todo[k : k + 4]))
@@ -153,24 +163,35 @@ def evaluate_rows(
             done: Iterable[list[dict[str, Any]]] = (_play(r, t, horizon, seed) for r, t in tasks)
             for part in done:
                 records += part
-                pd.DataFrame(records).to_csv(path, index=False)
+                _write_atomically(pd.DataFrame(records), path)
         else:
             with ProcessPoolExecutor(n_workers) as pool:
                 futures = [pool.submit(_play, r, t, horizon, seed) for r, t in tasks]
                 for i, fut in enumerate(as_completed(futures), 1):
                     records += fut.result()
-                    pd.DataFrame(records).to_csv(path, index=False)
+                    _write_atomically(pd.DataFrame(records), path)
                     if i % 20 == 0 or i == len(futures):
                         say(f"  {i}/{len(futures)} tasks, {time.perf_counter() - t0:.0f} s")
     df = pd.DataFrame(records)
     if df.empty:
         return df
-    wanted = {(r.label, r.process, r.period) for r in rows}
+    wanted = {(r.label, r.process, r.period, r.bound_window) for r in rows}
     keep = pd.Series(
-        [(a, b, c) in wanted for a, b, c in zip(df["label"], df["process"], df["period"], strict=True)], index=df.index
+        [
+            (a, b, c, w) in wanted
+            for a, b, c, w in zip(df["label"], df["process"], df["period"], df["bound_window"], strict=True)
+        ],
+        index=df.index,
     )
     df = df[keep & (df["horizon"] == horizon) & (df["seed"] == seed)]
     return df.sort_values(KEYS).reset_index(drop=True)
+
+
+def _write_atomically(table: pd.DataFrame, path: Path) -> None:
+    """Replace ``path`` by ``table`` as CSV in one step: a stop mid-write leaves the old file whole."""
+    part = path.with_name(path.name + ".part")
+    table.to_csv(part, index=False)
+    os.replace(part, path)
 
 
 def rollout_factory(period: float, samples: int = 4, lookahead: float = 20.0, seed: int = 0) -> Strategy:
