@@ -356,7 +356,8 @@ def windowed_chain_bound(
     if not (math.isfinite(horizon) and horizon > 0):
         raise ValueError(f"horizon={horizon!r}: must be a finite number > 0")
     n = sum(1 for a in arrivals if a.t < horizon)
-    captures, labels, chain = 0, 0, []
+    captures, labels = 0, 0
+    chain: list[tuple[int, float]] = []
     a = 0.0
     while a < horizon:
         b = min(horizon, a + window)
