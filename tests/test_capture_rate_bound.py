@@ -104,36 +104,71 @@ def test_hand_made_chain() -> None:
     assert team_bound(capture_chain_bound(P, opposite, 30.0, start=None), 2) == 2
 
 
+def _longest_chain_by_search(arrivals: list[Arrival], horizon: float, start: tuple[float, float] | None) -> int:
+    """Every chain of distinct intruders tried in turn (earliest contacts, step 5): the independent
+    construction of the label-setting search's answer."""
+    best = 0
+
+    def extend(length: int, members: set[int], e: float, q: tuple[float, float]) -> None:
+        nonlocal best
+        best = max(best, length)
+        for j, a in enumerate(arrivals):
+            if j in members:
+                continue
+            s = earliest_contact(P, e, q, a.t, a.theta)
+            if s is not None and s <= horizon:
+                r = P.spawn_radius - P.speed_ratio * (s - a.t)
+                extend(length + 1, members | {j}, s, (r * math.cos(a.theta), r * math.sin(a.theta)))
+
+    for k, a in enumerate(arrivals):
+        s = a.t if start is None else earliest_contact(P, 0.0, start, a.t, a.theta)
+        if s is not None and s <= horizon:
+            r = P.spawn_radius - P.speed_ratio * (s - a.t)
+            extend(1, {k}, s, (r * math.cos(a.theta), r * math.sin(a.theta)))
+    return best
+
+
 @pytest.mark.parametrize(
     ("process", "horizon", "seed"),
-    [(PeriodicArrivals(1.0), 60.0, 0), (PeriodicArrivals(2.0), 80.0, 1), (PoissonArrivals(1.0), 60.0, 2)],
+    [(PeriodicArrivals(1.0), 9.0, 0), (PoissonArrivals(1.2), 9.0, 1), (PeriodicArrivals(2.5), 20.0, 2)],
+)
+def test_chains_against_a_search_over_every_chain(
+    process: PeriodicArrivals | PoissonArrivals, horizon: float, seed: int
+) -> None:
+    arrivals = process.schedule(horizon, np.random.default_rng(seed))
+    for start in ((0.0, 0.0), None):
+        one = capture_chain_bound(P, arrivals, horizon, start=start)
+        assert one.captures == _longest_chain_by_search(arrivals, horizon, start)
+        for window in (2.0, 4.5):
+            pieces = windowed_chain_bound(P, arrivals, horizon, window, start=start)
+            # the windows' chains found one by one with the search, anchored like the function's
+            expected, rest = 0, list(arrivals)
+            while rest:
+                part = [a for a in rest if a.t < rest[0].t + window]
+                expected += _longest_chain_by_search(part, horizon, start if len(rest) == len(arrivals) else None)
+                rest = rest[len(part) :]
+            assert pieces.captures == expected
+            assert one.captures <= pieces.captures <= pieces.arrivals == one.arrivals
+
+
+@pytest.mark.parametrize(
+    ("process", "horizon", "seed"),
+    [(PeriodicArrivals(1.0), 60.0, 0), (PeriodicArrivals(8.0), 400.0, 1), (PoissonArrivals(1.0), 60.0, 2)],
 )
 def test_windowed_bound_is_above_the_one_chain_bound(
     process: PeriodicArrivals | PoissonArrivals, horizon: float, seed: int
 ) -> None:
-    # above the one-chain bound, so above every defender; equal when one window covers the horizon
+    # above the one-chain bound, so above every defender, and never above the arrivals
     arrivals = process.schedule(horizon, np.random.default_rng(seed))
     for start in ((0.0, 0.0), None):
         one = capture_chain_bound(P, arrivals, horizon, start=start)
-        assert windowed_chain_bound(P, arrivals, horizon, horizon, start=start).captures == one.captures
         for window in (3.0, 7.5, 20.0):
             pieces = windowed_chain_bound(P, arrivals, horizon, window, start=start)
-            assert pieces.arrivals == one.arrivals
-            assert one.captures <= pieces.captures, window
-            # not a theorem, a guard against a piece counting everything: a few captures per cut here
-            assert pieces.captures <= one.captures + 3 * math.ceil(horizon / window), window
-            # every piece's contacts lie in its own window, each after its intruder's arrival
+            assert one.captures <= pieces.captures <= pieces.arrivals == one.arrivals, window
+            # each window's chain is a chain of its own intruders: distinct, in contact order
+            assert len({k for k, _ in pieces.chain}) == pieces.captures
             for k, contact in pieces.chain:
                 assert arrivals[k].t <= contact <= horizon
-
-
-def test_a_later_chain_ignores_what_is_gone() -> None:
-    # since = 10: the intruder of t = 0 is past its breach time (rho_T / nu = 6.67), the one of t = 9 is not
-    arrivals = [Arrival(0.0, 0.0), Arrival(9.0, 0.0), Arrival(10.5, 0.0)]
-    later = capture_chain_bound(P, arrivals, 30.0, start=None, since=10.0)
-    assert later.arrivals == 2
-    assert [k for k, _ in later.chain] == [1, 2]
-    assert later.chain[0][1] == 10.0
 
 
 def test_errors() -> None:
@@ -145,10 +180,6 @@ def test_errors() -> None:
         team_bound(capture_chain_bound(P, [], 10.0), 0)
     with pytest.raises(ValueError, match="contact='intersect'"):
         team_bound(capture_chain_bound(P, [], 10.0), 2, contact="intersect")
-    with pytest.raises(ValueError, match=r"since=5\.0 with start"):
-        capture_chain_bound(P, [], 10.0, since=5.0)
-    with pytest.raises(ValueError, match=r"since=12\.0"):
-        capture_chain_bound(P, [], 10.0, start=None, since=12.0)
     with pytest.raises(ValueError, match=r"window=0\.0"):
         windowed_chain_bound(P, [], 10.0, 0.0)
     with pytest.raises(ValueError, match=r"max_speed=1\.2"):

@@ -42,7 +42,10 @@ something happens to it, runs radially: P_k(s) = (R - nu (s - t_k)) u(theta_k).
    the root of f on its decreasing part (`earliest_contact`, closed form per piece).
 
 So the captured intruders form a *chain*: a sequence of distinct intruders with contact times
-from the recursion of 4-5, each contact before ``horizon``. U is the length of the longest
+from the recursion of 4-5, each contact before ``horizon``. Step 3's cone holds at every later
+time, whatever the defender does in between (its speed is at most 1), so the condition of step 4
+holds between any two captured intruders in contact order, not only consecutive ones: every
+subset of a defender's captures is a chain too (`windowed_chain_bound` rests on that). U is the length of the longest
 chain, found exactly by a label-setting search over (last intruder, earliest contact time, the
 chain's intruders still in their windows); a label is dropped when another at the same intruder
 is at least as long, no later and has used no more of the open intruders. All of 1-5 is
@@ -231,39 +234,25 @@ class ChainBound:
 
 
 def capture_chain_bound(
-    params: GameParams,
-    arrivals: Sequence[Arrival],
-    horizon: float,
-    start: Point | None = (0.0, 0.0),
-    since: float = 0.0,
+    params: GameParams, arrivals: Sequence[Arrival], horizon: float, start: Point | None = (0.0, 0.0)
 ) -> ChainBound:
     """The longest chain of the module docstring: no defender captures more of ``arrivals`` by
     ``horizon``. ``start``: the defender's position at time 0 (None: anywhere, as for a team).
-    ``since``: count only chains whose contacts are all at or after it (needs ``start=None``: the
-    defender may be anywhere then); `windowed_chain_bound` adds such pieces.
     """
     if not (math.isfinite(horizon) and horizon > 0):
         raise ValueError(f"horizon={horizon!r}: must be a finite number > 0")
-    if not (math.isfinite(since) and 0.0 <= since < horizon):
-        raise ValueError(f"since={since!r}: must be a finite number in [0, horizon={horizon!r})")
-    if since > 0.0 and start is not None:
-        raise ValueError(
-            f"since={since!r} with start={start!r}: a chain that starts later starts anywhere (start=None)"
-        )
     for a in arrivals:
         if a.speed_ratio not in (None, params.speed_ratio) or a.sensing_radius not in (None, params.sensing_radius):
             raise ValueError(
                 f"arrival at t={a.t!r} has its own speed ratio or sensing radius: the chain bound is "
                 "derived for homogeneous intruders"
             )
-    window = ContactWindow.of(params)
-    # an intruder that arrived a breach time before ``since`` can no longer be contacted then
-    chosen = [i for i, a in enumerate(arrivals) if since - window.breach < a.t < horizon]
-    ts = [arrivals[i].t for i in chosen]
-    th = [arrivals[i].theta for i in chosen]
+    ts = [a.t for a in arrivals if a.t < horizon]
+    th = [a.theta for a in arrivals if a.t < horizon]
     n = len(ts)
     if n == 0:
         return ChainBound(0, 0, 0, [])
+    window = ContactWindow.of(params)
     reach_all = 2.0 * params.spawn_radius  # from any chain state, any later spawn is reachable after this
     units = [(math.cos(t), math.sin(t)) for t in th]
 
@@ -285,9 +274,8 @@ def capture_chain_bound(
         heapq.heappush(heap, (e, 0, len(labels) - 1))
 
     if start is None:
-        # from anywhere the earliest contact is the arrival (or ``since``): earliest is best (step 5)
         for k in range(n):
-            add(max(ts[k], since), k, 1, frozenset(), -1)
+            add(ts[k], k, 1, frozenset(), -1)
     else:
         for k in range(n):
             e = earliest_contact(params, 0.0, start, ts[k], th[k])
@@ -323,7 +311,7 @@ def capture_chain_bound(
     chain: list[tuple[int, float]] = []
     i = best_id
     while i >= 0:
-        chain.append((chosen[labels[i][1]], labels[i][0]))
+        chain.append((labels[i][1], labels[i][0]))
         i = labels[i][4]
     chain.reverse()
     return ChainBound(best_len, n, len(labels), chain)
@@ -336,35 +324,40 @@ def windowed_chain_bound(
     window: float,
     start: Point | None = (0.0, 0.0),
 ) -> ChainBound:
-    """A sum of longest chains over consecutive windows [a, a + ``window``] of contact times: an
-    upper bound on every defender's captures that is at least `capture_chain_bound` and costs far
-    less on long horizons (the label search grows about quadratically with the horizon at T = 1).
+    """A sum of longest chains over consecutive windows [a, a + ``window``) of *arrival* times:
+    an upper bound on every defender's captures that is at least `capture_chain_bound`, at most
+    the number of arrivals, and far cheaper on long horizons (the label search of one chain grows
+    about quadratically with the horizon at T = 1).
 
-    Why it bounds: order a defender's captures by contact time and cut the sequence at the window
-    ends. Each piece is a chain of steps 4-5 whose contacts lie in its window; its first member
-    needs no link to anything before (a free start imposes less than the real past), so each
-    piece is at most the longest chain of its window from a free start (the first window from
-    ``start``). The sum is looser than one chain because each window's
-    chain may start wherever it pays (no bound on how much is proven; measured: +18 captures in
-    2000 arrivals at T = 1 with windows of 200, 855 against 837), so ``window`` trades time for
-    tightness.
-    ``captures`` is the sum, ``labels`` the labels of all windows, ``chain`` the pieces' members
-    in order (not one chain: the pieces need not link).
+    Why it bounds: a defender's captures of the intruders arriving in one window, in contact
+    order, are a subset of its captures, hence a chain (module docstring, after step 5) of that
+    window's arrivals, whose first member needs no link to anything before: at most the longest
+    chain of the window's arrivals from a free start (the first window from ``start``). The
+    windows split the intruders, so the sum counts each at most once. It is looser than one chain
+    because each window's chain may start wherever it pays and need not link to the previous
+    window's; ``window`` trades time for tightness. ``captures`` is the sum, ``labels`` the labels
+    of all windows, ``chain`` the windows' chains one after the other (not one chain).
     """
     if not (math.isfinite(window) and window > 0):
         raise ValueError(f"window={window!r}: must be a finite number > 0")
     if not (math.isfinite(horizon) and horizon > 0):
         raise ValueError(f"horizon={horizon!r}: must be a finite number > 0")
-    n = sum(1 for a in arrivals if a.t < horizon)
+    chosen = [i for i, a in enumerate(arrivals) if a.t < horizon]
     captures, labels = 0, 0
     chain: list[tuple[int, float]] = []
-    a = 0.0
-    while a < horizon:
-        b = min(horizon, a + window)
-        piece = capture_chain_bound(params, arrivals, b, start if a == 0.0 else None, since=a)
-        captures, labels, chain = captures + piece.captures, labels + piece.labels, chain + piece.chain
-        a = b
-    return ChainBound(captures, n, labels, chain)
+    lo = 0
+    while lo < len(chosen):
+        # the window of the first arrival not yet counted: [t, t + window)
+        end = arrivals[chosen[lo]].t + window
+        hi = lo
+        while hi < len(chosen) and arrivals[chosen[hi]].t < end:
+            hi += 1
+        part = [arrivals[i] for i in chosen[lo:hi]]
+        piece = capture_chain_bound(params, part, horizon, start if lo == 0 else None)
+        captures, labels = captures + piece.captures, labels + piece.labels
+        chain += [(chosen[lo + k], contact) for k, contact in piece.chain]
+        lo = hi
+    return ChainBound(captures, len(chosen), labels, chain)
 
 
 def team_bound(single: ChainBound, defenders: int, contact: str = "pair", max_speed: float = 1.0) -> int:

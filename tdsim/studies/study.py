@@ -50,8 +50,9 @@ FULL: dict[str, Any] = {
         "horizon": 2000.0,
         "bound_trials": 10,
         "team_trials": 40,
-        "team_bound_trials": 3,
-        # one chain over 2000 at T = 1 takes 5 min a trial; windows of 200: 50 s, looser by 0.009
+        "team_bound_trials": 10,
+        # one chain over 2000 at T = 1 took 296 s on trial 0; windows of 200 of arrival time 48-69 s
+        # (loaded machine), 845 captures against 837 (T = 2: 7 s, 520 against 515)
         "bound_window": 200.0,
     },
     "rollout": {"periods": [1.0, 2.0, 3.0, 4.0, 6.0, 8.0, 10.0, 12.0], "trials": 20, "samples": 4, "lookahead": 20.0},
@@ -132,7 +133,7 @@ def run_study(
     trials = {
         "*": ev["trials"],
         "upper_bound": ev["bound_trials"],
-        # the team's bound needs chains from a free start at T = 1, the dearest search of the study
+        # the team's bound: chains from a free start (as dear as the single bound with windows)
         "team2_upper_bound": ev.get("team_bound_trials", ev["bound_trials"]),
         "team2_earliest_breach": ev["team_trials"],
         "rollout": size["rollout"]["trials"],

@@ -77,7 +77,7 @@ def study_markdown(
         f"on seed {SEED} (other trials than the tuning's); the chain upper bound on the first "
         f"{ev['bound_trials']} of them"
         + (
-            f" (summed over windows of {ev['bound_window']:g} of contact time, `windowed_chain_bound`)"
+            f" (summed over windows of {ev['bound_window']:g} of arrival time, `windowed_chain_bound`)"
             if ev.get("bound_window", 0.0) > 0.0
             else ""
         )
@@ -190,8 +190,9 @@ def study_markdown(
         "",
         "## A team of 2 (Earliest Breach, stations on the guaranteed radius, independent assignment)",
         "",
-        "`team: {size: 2, assignment: independent, contact: pair}`; the bound is 2 chains (each from "
-        "anywhere), capped at the number of arrivals. 'minus one defender' is paired by trial.",
+        "`team: {size: 2, assignment: independent, contact: pair}`; the bound is twice one defender's "
+        "chain bound from a free start (the same windows as the single bound), capped at the number of "
+        "arrivals. 'minus one defender' is paired by trial.",
         "",
         "| T | team of 2 | minus one defender (EB) | upper bound (2 chains) |",
         "|---|---|---|---|",

@@ -6,7 +6,8 @@ for policies built in Python (rollout, a learned policy), a picklable factory ``
 Strategy``. `evaluate_rows` plays every row's trials exactly as ``tdsim run`` plays a cell
 (`tdsim.io.runner.cell_spec`, ``trial_rng(seed, trial)``), so trial i of every row meets the same
 arrivals and differences are paired by trial. The chain bound rows (``kind='bound'``) compute
-`tdsim.model.capture_rate_bound.capture_chain_bound` on those same arrivals and horizon.
+`tdsim.model.capture_rate_bound.capture_chain_bound` on those same arrivals and horizon, or, with
+``bound_window``, its sum over windows of arrival time (`windowed_chain_bound`, looser, cheaper).
 Results go to a CSV, row by row, so a rerun resumes.
 
 The hook for further policies: `run_study(..., policies={"learned": factory})` adds a row per
@@ -49,7 +50,7 @@ class Row:
     factory: StrategyFactory | None = field(default=None, compare=False)
     kind: str = "policy"  # 'policy', or 'bound' (the chain bound on the same arrivals)
     defenders: int = 1
-    bound_window: float = 0.0  # bound rows: windows of contact times summed (0: one chain over the horizon)
+    bound_window: float = 0.0  # bound rows: windows of arrival time summed (0: one chain over the horizon)
 
 
 def _arrivals_yaml(process: str, period: float) -> str:
