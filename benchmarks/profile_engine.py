@@ -1,0 +1,720 @@
+"""Where the engine's time goes on the compiled path: the profile issue 14's closing note needs.
+
+For the paper game (`PAPER_PARAMS`, periodic T = 1, 2, 8, 14, Earliest Breach, compiled kernels
+warmed first), per T:
+
+1. a cProfile run of `run_trial` with every function's self time (tottime) put in one category by
+   its module and name (solver, plan and `Leg` building, contacts, game loop, decisions,
+   recorder, SimPy, numpy/builtins/stdlib), printed twice: with builtins, numpy and the standard
+   library as their own category, and charged to the category of their callers; `Leg` objects
+   built, SimPy events, epochs and solves per intruder, and the calls per intruder of the top
+   functions. cProfile charges a fixed cost to every Python call, so it inflates call-heavy code
+   (the game loop, SimPy, small helpers) against compiled kernels; its shares are a map, the
+   ablation below is the measurement;
+2. an uninstrumented ablation: the same trial with every engagement solve answered from a table
+   recorded on a first run (keyed by the solve's exact arguments; the trial's summary checked
+   identical), against the full run and a bare SimPy model with the same number of events
+   (`bench_engine.floor_model`): what the engine would cost against bare SimPy if solves were free;
+3. the same ablation on a reduced Fig. 5 sweep (75 cells, lockstep, one in-process worker, the
+   trials tables checked identical), and one cProfile run of it, for the sweep's 8-minute target.
+
+Run: ``PYTHONPATH=. python benchmarks/profile_engine.py [--quick]`` (a few minutes; ``--quick``
+under one). Wall-clock figures are the best of ``ABLATION_REPEATS`` interleaved runs (``REPEATS`` for
+the sweep and the cProfile runs); only ratios measured within one run are meaningful on a shared machine.
+"""
+
+from __future__ import annotations
+
+import argparse
+import cProfile
+import gc
+import math
+import pstats
+import sys
+import tempfile
+import time
+from collections import Counter, defaultdict
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
+from pathlib import Path
+from typing import Any
+
+import simpy
+import simpy.events
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+
+from bench_engine import count_steps, floor_model
+
+from tdsim.engine import TrialSpec, run_trial
+from tdsim.engine.specification import TrialResult
+from tdsim.io.runner import execute, trial_rng
+from tdsim.io.scenario import parse_scenario
+from tdsim.model import engagement as eng
+from tdsim.model import jit
+from tdsim.model.arrivals import PeriodicArrivals
+from tdsim.model.params import PAPER_PARAMS
+from tdsim.strategies import make_strategy
+
+REPEATS = 3
+ABLATION_REPEATS = 5
+PERIODS = (1.0, 2.0, 8.0, 14.0)
+SEED = 1
+"""`trial_rng(SEED, 0)`: the trial `bench_kernels.trial_seconds` and `bench_engine.count_steps` play."""
+SOLVES = ("earliest_engagement", "eq8_engagement", "first_intruder_engagement")
+"""The engagement solves the engine calls (as ``engagement.<name>``, looked up at call time)."""
+FIG5_SECONDS, FIG5_TARGET = 919.0, 480.0
+"""The full Fig. 5 sweep on 2 workers, compiled kernels (README, 2026-12-17: 15 min 19 s), and its target."""
+
+SOLVER, LEGS, CONTACTS, LOOP, DECISIONS, RECORDER, SIMPY, LIB, RUNNER = (
+    "solver",
+    "plan/Leg objects",
+    "contacts",
+    "game loop",
+    "decisions",
+    "recorder",
+    "SimPy",
+    "builtins/numpy/stdlib",
+    "runner/io",
+)
+CATEGORIES = (SOLVER, LEGS, CONTACTS, LOOP, DECISIONS, RECORDER, SIMPY, LIB, RUNNER)
+
+Func = tuple[str, int, str]
+"""cProfile's key of a function: (file, line, name)."""
+
+# ---------------------------------------------------------------------------------------------
+# attribution of self time to categories
+# ---------------------------------------------------------------------------------------------
+
+LEG_FUNCTIONS = {
+    ("model/engagement.py", "_build"),  # waypoints -> legs (the plan_legs kernel call) -> Leg objects
+    ("model/defender_speed.py", "at_defender_speed"),
+    ("engine/bodies.py", "segments"),
+    ("engine/bodies.py", "bounding_box"),
+    ("engine/bodies.py", "pos"),  # Defender.pos walks the Leg list (Intruder.pos is one line: counted here too)
+    ("engine/game.py", "_commit"),  # shifts the plan's legs to the clock
+    ("engine/game.py", "_set_legs"),  # installs legs, segments and box, marks every pair stale
+    ("engine/game.py", "_go_idle"),
+}
+"""Functions whose work is building, shifting or walking `Leg` objects (besides `Leg`'s own methods)."""
+
+CONTACT_FUNCTIONS = {("engine/game.py", "_pair_event")}
+DECISION_FUNCTIONS = {
+    ("engine/game.py", name)
+    for name in ("_epoch", "_candidates", "_views", "_choose", "solve", "_commit_choice", "_first_rule")
+}
+COMPREHENSIONS = {"<listcomp>", "<genexpr>", "<dictcomp>", "<setcomp>", "<lambda>"}
+SOLVER_FUNCTIONS = {("engine/game.py", "_solve")}  # the engine's wrapper around one solve
+
+SHARED_MODEL = {
+    ("model/geometry.py", name)
+    for name in (
+        "classify_contact",
+        "apollonius_circle",
+        "capture_point",
+        "capture_duration",
+        "_centre_direction",
+        "first_contact_time",
+        "exit_time",
+        "relative_leg_time",
+        "straight_is_safe",
+    )
+}
+"""Model helpers called by both the solver and the contact rules: charged to their callers."""
+
+
+def _tdsim_path(filename: str) -> str | None:
+    """``engine/game.py`` for a file of the tdsim package, else None."""
+    norm = filename.replace("\\", "/")
+    k = norm.rfind("/tdsim/")
+    return norm[k + len("/tdsim/") :] if k >= 0 else None
+
+
+def _dataclass_module(filename: str) -> tuple[str, str] | None:
+    """(module path, class) of a renamed dataclass method (`rename_dataclass_code`)."""
+    if not filename.startswith("<dataclass "):
+        return None
+    dotted = filename[len("<dataclass ") : -1]
+    module, _, cls = dotted.rpartition(".")
+    return module.removeprefix("tdsim.").replace(".", "/") + ".py", cls
+
+
+def category(func: Func) -> str | None:
+    """The category of a function's self time; None: charge it to its callers (shared helpers)."""
+    filename, _, name = func
+    dc = _dataclass_module(filename)
+    if dc is not None:
+        module, cls = dc
+        if cls == "Leg":
+            return LEGS
+        return _module_category(module, name)
+    if name in COMPREHENSIONS:
+        return None  # a comprehension or lambda is its enclosing function's work
+    if "/simpy/" in filename:
+        return SIMPY
+    if "/numba/" in filename:
+        return SOLVER  # the dispatcher's Python side
+    if "/pyarrow/" in filename or "/pandas/" in filename:
+        return RUNNER
+    rel = _tdsim_path(filename)
+    if rel is None:
+        return LIB  # builtins ("~"), numpy, the standard library (dataclasses.replace, ...), generated code
+    if (rel, name) in SHARED_MODEL:
+        return None
+    return _module_category(rel, name)
+
+
+def _module_category(rel: str, name: str) -> str:
+    key = (rel, name)
+    if key in LEG_FUNCTIONS or (rel == "model/engagement.py" and name in ("velocity", "position", "shifted")):
+        return LEGS
+    if rel == "model/plan_legs.py":
+        return LEGS
+    if key in CONTACT_FUNCTIONS or rel in ("engine/contacts.py", "engine/rules.py", "engine/intersection_contacts.py"):
+        return CONTACTS
+    if rel == "model/apollonius_intersection.py":
+        return CONTACTS
+    if key in SOLVER_FUNCTIONS or rel.startswith("model/"):
+        return SOLVER
+    if key in DECISION_FUNCTIONS or rel.startswith("strategies/"):
+        return DECISIONS
+    if rel in ("engine/decisions.py", "engine/assignment.py", "engine/team_epochs.py"):
+        return DECISIONS
+    if rel in ("engine/recorder.py", "engine/schema.py"):
+        return RECORDER
+    if rel.startswith("io/") or rel.startswith("analysis/"):
+        return RUNNER
+    return LOOP  # engine/game.py, bodies.py (intruders), specification, lockstep
+
+
+def rename_dataclass_code() -> None:
+    """Give the generated methods of tdsim's dataclasses (file ``<string>``) a file name naming their
+    class, so cProfile tells `Leg.__init__` from `Engagement.__init__`. Only the name changes."""
+    for modname, module in list(sys.modules.items()):
+        if not modname.startswith("tdsim.") or module is None:
+            continue
+        for obj in vars(module).values():
+            if not isinstance(obj, type) or obj.__module__ != modname or not hasattr(obj, "__dataclass_fields__"):
+                continue
+            for attr in vars(obj).values():
+                code = getattr(attr, "__code__", None)
+                if code is not None and code.co_filename == "<string>":
+                    attr.__code__ = code.replace(co_filename=f"<dataclass {modname}.{obj.__qualname__}>")
+
+
+class Profile:
+    """One cProfile run's self times, by function and by category."""
+
+    def __init__(self, stats: pstats.Stats):
+        self.raw: dict[Func, tuple[int, int, float, float, dict[Func, tuple[int, int, float, float]]]]
+        self.raw = stats.stats  # type: ignore[attr-defined]
+        self.total = sum(v[2] for v in self.raw.values())
+        self._memo: dict[Func, dict[str, float]] = {}
+
+    def shares(self, charge_lib: bool) -> dict[str, float]:
+        """Self time per category as a fraction of all self time; shared helpers (and, with
+        ``charge_lib``, builtins, numpy and the standard library) charged to their callers."""
+        out: defaultdict[str, float] = defaultdict(float)
+        for func, (_, _, tt, _, callers) in self.raw.items():
+            cat = category(func)
+            if cat is not None and not (charge_lib and cat == LIB):
+                out[cat] += tt
+                continue
+            for c, part in self._charge(callers, tt, charge_lib, 0).items():
+                out[c] += part
+        return {c: out[c] / self.total for c in CATEGORIES}
+
+    def _charge(
+        self, callers: dict[Func, tuple[int, int, float, float]], tt: float, charge_lib: bool, depth: int
+    ) -> dict[str, float]:
+        """``tt`` split over the callers in proportion to the time each call site spent here."""
+        weight = sum(v[2] for v in callers.values())
+        if weight <= 0.0 or depth > 8:
+            return {LIB: tt}
+        out: defaultdict[str, float] = defaultdict(float)
+        for caller, v in callers.items():
+            part = tt * v[2] / weight
+            cat = category(caller)
+            if cat is not None and not (charge_lib and cat == LIB):
+                out[cat] += part
+            elif caller in self.raw:
+                for c, p in self._charge(self.raw[caller][4], part, charge_lib, depth + 1).items():
+                    out[c] += p
+            else:
+                out[LIB] += part
+        return dict(out)
+
+    def in_category(self, cat: str, n: int) -> list[tuple[Func, int, float]]:
+        """The ``n`` functions of ``cat`` with the most self time: (function, calls, share of the category)."""
+        rows = [(f, v[1], v[2]) for f, v in self.raw.items() if category(f) == cat]
+        total = sum(r[2] for r in rows) or 1.0
+        return [(f, c, t / total) for f, c, t in sorted(rows, key=lambda r: -r[2])[:n]]
+
+    def calls(self, predicate: Callable[[Func], bool]) -> int:
+        return sum(v[1] for f, v in self.raw.items() if predicate(f))
+
+    def top(self, n: int) -> list[tuple[Func, int, float]]:
+        """The ``n`` functions with the most self time: (function, calls, share of self time)."""
+        rows = sorted(self.raw.items(), key=lambda kv: -kv[1][2])[:n]
+        return [(f, v[1], v[2] / self.total) for f, v in rows]
+
+
+TIMEOUT_LINE, INTERRUPTION_LINE, PROCESS_LINE = (
+    simpy.events.Timeout.__init__.__code__.co_firstlineno,
+    simpy.events.Interruption.__init__.__code__.co_firstlineno,
+    simpy.events.Process.__init__.__code__.co_firstlineno,
+)
+
+
+def simpy_init(line: int) -> Callable[[Func], bool]:
+    """Matches the ``__init__`` of the SimPy event class defined at ``line`` of simpy/events.py."""
+    return lambda f: f[0].endswith("simpy/events.py") and f[1] == line and f[2] == "__init__"
+
+
+def is_leg_init(func: Func) -> bool:
+    return func[0].endswith(".Leg>") and func[2] == "__init__"
+
+
+def short_name(func: Func) -> str:
+    filename, line, name = func
+    dc = _dataclass_module(filename)
+    if dc is not None:
+        return f"{dc[1]}.{name}"
+    rel = _tdsim_path(filename)
+    if rel is not None:
+        return f"{rel}:{line}({name})"
+    if filename == "~":
+        return name
+    k = filename.replace("\\", "/").find("/simpy/")
+    return f"{filename[k + 1 :] if k >= 0 else Path(filename).name}:{line}({name})"
+
+
+# ---------------------------------------------------------------------------------------------
+# solves answered from a table
+# ---------------------------------------------------------------------------------------------
+
+
+class SolveTable:
+    """Every engagement solve the engine calls, recorded on one run and answered on the next.
+
+    Keyed by the solve's exact arguments (the game parameters, both positions, the planner
+    configuration): a replayed trial makes the same calls, so every one must hit (``misses``
+    counts those that did not and were solved).
+    """
+
+    def __init__(self) -> None:
+        self.answers: dict[tuple[Any, ...], Any] = {}
+        self.hits = 0
+        self.misses = 0
+        self.by_outcome: defaultdict[str, float] = defaultdict(float)
+        """Seconds of the recorded solves by answer: 'none' (not capturable), 'contact', 'plan', and
+        'first' (the first-intruder rule's solve)."""
+        self.count_by_outcome: Counter[str] = Counter()
+
+    @contextmanager
+    def active(self, replay: bool) -> Iterator[None]:
+        originals = {name: getattr(eng, name) for name in SOLVES}
+        answers = self.answers
+
+        def wrap(name: str, solve: Callable[..., Any]) -> Callable[..., Any]:
+            if replay:
+
+                def answer(*args: Any, **kw: Any) -> Any:
+                    key = (name, args, *kw.items())
+                    try:
+                        out = answers[key]
+                    except KeyError:
+                        self.misses += 1
+                        return solve(*args, **kw)
+                    self.hits += 1
+                    return out
+
+                return answer
+
+            def record(*args: Any, **kw: Any) -> Any:
+                t0 = time.perf_counter()
+                out = solve(*args, **kw)
+                dt = time.perf_counter() - t0
+                answers[name, args, *kw.items()] = out
+                if name == "first_intruder_engagement":
+                    kind = "first"  # the paper's first-intruder rule: once per trial
+                else:
+                    kind = "none" if out is None else ("contact" if out.method == "contact" else "plan")
+                self.by_outcome[kind] += dt
+                self.count_by_outcome[kind] += 1
+                return out
+
+            return record
+
+        for name, solve in originals.items():
+            setattr(eng, name, wrap(name, solve))
+        try:
+            yield
+        finally:
+            for name, solve in originals.items():
+                setattr(eng, name, solve)
+
+    def lookup_seconds(self) -> float:
+        """Seconds one replayed lookup costs (the ablation's own overhead), timed over the table."""
+        with self.active(True):
+            calls = [(getattr(eng, key[0]), key[1], dict(key[2:])) for key in self.answers]
+            t0 = time.perf_counter()
+            for _ in range(20):
+                for fn, args, kw in calls:
+                    fn(*args, **kw)
+            return (time.perf_counter() - t0) / (20 * max(1, len(calls)))
+
+
+# ---------------------------------------------------------------------------------------------
+# the measurements
+# ---------------------------------------------------------------------------------------------
+
+
+def paper_spec(period: float, n_intruders: int) -> TrialSpec:
+    return TrialSpec(PAPER_PARAMS, PeriodicArrivals(period), make_strategy("earliest_breach"), n_intruders * period)
+
+
+def play(spec: TrialSpec) -> tuple[float, TrialResult]:
+    gc.collect()  # every timed run starts from the same heap
+    t0 = time.perf_counter()
+    res = run_trial(spec, trial_rng(SEED, 0))
+    return time.perf_counter() - t0, res
+
+
+def same_summary(a: TrialResult, b: TrialResult) -> bool:
+    strip = ("wall_seconds",)
+    return {k: v for k, v in a.summary.items() if k not in strip} == {
+        k: v for k, v in b.summary.items() if k not in strip
+    }
+
+
+def percent_row(shares: dict[str, float], cats: tuple[str, ...]) -> str:
+    return " ".join(f"{100 * shares[c]:5.1f}" for c in cats)
+
+
+def profiled(spec: TrialSpec) -> tuple[Profile, TrialResult]:
+    """The least-total of ``REPEATS`` cProfile runs of the trial (one run can catch a stall or a full
+    garbage collection that lands on whichever small function allocated last)."""
+    best: tuple[Profile, TrialResult] | None = None
+    for _ in range(REPEATS):
+        gc.collect()
+        prof = cProfile.Profile()
+        prof.enable()
+        res = run_trial(spec, trial_rng(SEED, 0))
+        prof.disable()
+        p = Profile(pstats.Stats(prof))
+        if best is None or p.total < best[0].total:
+            best = (p, res)
+    assert best is not None
+    return best
+
+
+def profile_trial(period: float, n_intr: int, top: int) -> dict[str, Any]:
+    spec = paper_spec(period, n_intr)
+    with jit.solver_path(True):
+        p, res = profiled(spec)
+        n = int(res.summary["n_arrived"])
+        table = SolveTable()
+        full = lookup = math.inf
+        res_full = res_lookup = res
+        with table.active(False):
+            play(spec)  # records every solve of this trial
+        with table.active(True):
+            p_lookup, _ = profiled(spec)
+        steps = count_steps(spec, SEED)
+        floor = math.inf
+        for _ in range(ABLATION_REPEATS):  # interleaved: the machine's load drifts between runs
+            dt, res_full = play(spec)
+            full = min(full, dt)
+            with table.active(True):
+                dt, res_lookup = play(spec)
+            lookup = min(lookup, dt)
+            gc.collect()
+            floor = min(floor, floor_model(n, period, steps, spec.horizon))
+        hits = table.hits
+        per_lookup = table.lookup_seconds()
+    return {
+        "T": period,
+        "n": n,
+        "profile": p,
+        "profile_lookup": p_lookup,
+        "cprofile_s": p.total,
+        "full": full,
+        "lookup": lookup,
+        "floor": floor,
+        "steps": steps,
+        "epochs": int(res.summary["epochs"]),
+        "solves": int(res.summary["solves"]),
+        "legs": p.calls(is_leg_init),
+        "identical": same_summary(res_full, res_lookup) and same_summary(res, res_full),
+        "misses": table.misses,
+        "hits": hits,
+        "lookup_each": per_lookup,
+        "table_size": len(table.answers),
+        "by_outcome": dict(table.by_outcome),
+        "count_by_outcome": dict(table.count_by_outcome),
+        "top": p.top(top),
+    }
+
+
+def fig5_plan(horizon: float) -> Any:
+    text = Path("scenarios/paper-fig5.yaml").read_text()
+    full = "run: {horizon: 10000, trials: 100, seed: 2023}"
+    if full not in text:
+        raise RuntimeError(f"scenarios/paper-fig5.yaml: expected the line {full!r} to cut the sweep down")
+    return parse_scenario(text.replace(full, f"run: {{horizon: {horizon}, trials: 1, seed: 2023}}"))
+
+
+def sweep_once(horizon: float, folder: Path) -> tuple[float, float, Any]:
+    """(wall seconds, the trials' own engine seconds, the trials table without its wall times)."""
+    from tdsim.analysis import load
+
+    t0 = time.perf_counter()
+    execute(fig5_plan(horizon), folder, workers=1, progress=False)
+    wall = time.perf_counter() - t0
+    trials = load(folder, "trials")
+    engine = float(trials["wall_seconds"].sum())
+    trials = trials.drop(columns=["wall_seconds"]).sort_values(["cell", "trial"])
+    return wall, engine, trials.reset_index(drop=True)
+
+
+def profile_sweep(horizon: float) -> dict[str, Any]:
+    table = SolveTable()
+    full = lookup = math.inf
+    with tempfile.TemporaryDirectory() as tmp, jit.solver_path(True):
+        root = Path(tmp)
+        with table.active(False):
+            sweep_once(horizon, root / "record")
+        prof = cProfile.Profile()
+        prof.enable()
+        execute(fig5_plan(horizon), root / "profiled", workers=1, progress=False)
+        prof.disable()
+        ref = trials_full = trials_lookup = None
+        engine_full = engine_lookup = math.inf
+        for k in range(REPEATS):
+            dt, de, trials_full = sweep_once(horizon, root / f"full{k}")
+            full, engine_full = min(full, dt), min(engine_full, de)
+            with table.active(True):
+                dt, de, trials_lookup = sweep_once(horizon, root / f"lookup{k}")
+            lookup, engine_lookup = min(lookup, dt), min(engine_lookup, de)
+            ref = trials_full if ref is None else ref
+        assert trials_full is not None and trials_lookup is not None and ref is not None
+        n = int(trials_full["n_arrived"].sum())
+    return {
+        "n": n,
+        "full": full,
+        "lookup": lookup,
+        "engine_full": engine_full,
+        "engine_lookup": engine_lookup,
+        "profile": Profile(pstats.Stats(prof)),
+        "identical": bool(trials_full.equals(trials_lookup) and ref.equals(trials_full)),
+        "misses": table.misses,
+        "solves": len(table.answers),
+        "lookup_each": table.lookup_seconds(),
+    }
+
+
+def micro_seconds(fn: Callable[[], object], n: int = 20000) -> float:
+    """Seconds per call of ``fn``, best of three loops of ``n``."""
+    best = math.inf
+    for _ in range(3):
+        t0 = time.perf_counter()
+        for _ in range(n):
+            fn()
+        best = min(best, (time.perf_counter() - t0) / n)
+    return best
+
+
+HEADS = {
+    SOLVER: "solver",
+    LEGS: "legs",
+    CONTACTS: "contct",
+    LOOP: "loop",
+    DECISIONS: "decis",
+    RECORDER: "record",
+    SIMPY: "SimPy",
+    LIB: "lib",
+    RUNNER: "runner",
+}
+
+
+def header(cats: tuple[str, ...], width: int = 6) -> str:
+    return " ".join(f"{HEADS[c]:>{width}}" for c in cats)
+
+
+def row(values: dict[str, float], cats: tuple[str, ...], scale: float, width: int = 6, digits: int = 1) -> str:
+    return " ".join(f"{scale * values[c]:{width}.{digits}f}" for c in cats)
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--quick", action="store_true", help="smaller sizes (under a minute)")
+    args = ap.parse_args()
+    n_intr = 150 if args.quick else 1000
+    horizon5 = 200.0 if args.quick else 2000.0
+    top = 12
+
+    print(f"warming the compiled kernels: {jit.warm():.2f} s")
+    import tdsim.strategies.builtin  # noqa: F401  (the strategies' dataclasses, before renaming)
+
+    rename_dataclass_code()
+    play(paper_spec(2.0, 20))  # first calls (imports, caches) out of the measurements
+    print(
+        "tdsim engine profile, compiled path (paper parameters, periodic arrivals, earliest_breach,"
+        f" {n_intr} intruders per trial, trial_rng({SEED}, 0); wall clock best of {ABLATION_REPEATS})"
+    )
+    print(
+        "NOTE: cProfile adds a fixed cost to every Python call and none to compiled code, so its shares"
+        " overstate call-heavy Python (game loop, SimPy, helpers) against the kernels; section 2's"
+        " uninstrumented ablation is the measurement."
+    )
+    leg = eng.Leg(0.0, 1.0, 0.0, 0.0, 1.0, 1.0, 1.0, 1.0)
+    t_leg = micro_seconds(lambda: eng.Leg(0.0, 1.0, 0.0, 0.0, 1.0, 1.0, 1.0, 1.0))
+    t_shift = micro_seconds(lambda: leg.shifted(2.0))
+    t_tuple = micro_seconds(lambda: (0.0, 1.0, 0.0, 0.0, 1.0, 1.0, 1.0, 1.0, leg))
+    print(
+        f"   one Leg(...) {1e6 * t_leg:.2f} us, Leg.shifted {1e6 * t_shift:.2f} us, a 9-tuple built from"
+        f" locals {1e6 * t_tuple:.3f} us (each with the lambda's call)"
+    )
+    results = [profile_trial(T, n_intr, top) for T in PERIODS]
+
+    cats = CATEGORIES[:-1]  # no runner/io in run_trial
+    print("\n1. cProfile self time by category, % (lib = builtins, numpy, stdlib as their own category)")
+    print(f"   {'T':>4} {'us/intr':>8} {'cProf':>7}  " + header(cats))
+    for r in results:
+        print(
+            f"   {r['T']:4.0f} {1e6 * r['full'] / r['n']:8.1f} {1e6 * r['cprofile_s'] / r['n']:7.1f}  "
+            + row(r["profile"].shares(False), cats, 100)
+        )
+    print("   the same with builtins, numpy and stdlib charged to their callers' categories, %")
+    for r in results:
+        print(f"   {r['T']:4.0f} {'':8} {'':7}  " + row(r["profile"].shares(True), cats, 100))
+    print("   us/intr: uninstrumented run; cProf: the self time cProfile measured, per intruder")
+    print(
+        "\n   per intruder: Leg objects built; SimPy events processed, of them timeouts, interrupts, processes;"
+        " epochs; solves"
+    )
+    print(
+        f"   {'T':>4} {'Legs':>6} {'events':>7} {'timeout':>7} {'intrpt':>7} {'procs':>6} {'epochs':>7} {'solves':>7}"
+    )
+    for r in results:
+        n, p = r["n"], r["profile"]
+        print(
+            f"   {r['T']:4.0f} {r['legs'] / n:6.1f} {r['steps'] / n:7.1f} {p.calls(simpy_init(TIMEOUT_LINE)) / n:7.2f}"
+            f" {p.calls(simpy_init(INTERRUPTION_LINE)) / n:7.2f} {p.calls(simpy_init(PROCESS_LINE)) / n:6.2f}"
+            f" {r['epochs'] / n:7.2f} {r['solves'] / n:7.2f}"
+        )
+    print(
+        "\n   solves by answer (recording run, timed around each call): per intruder, and us per intruder"
+        " (the first-intruder rule's one solve per trial left out of the columns)"
+    )
+    print(f"   {'T':>4} {'none':>6} {'contact':>7} {'plan':>6}   {'none':>6} {'contact':>7} {'plan':>6}  us per solve")
+    for r in results:
+        n, cnt, sec = r["n"], r["count_by_outcome"], r["by_outcome"]
+        each = ", ".join(f"{k} {1e6 * sec[k] / cnt[k]:.1f}" for k in ("none", "contact", "plan", "first") if cnt.get(k))
+        print(
+            f"   {r['T']:4.0f} {cnt.get('none', 0) / n:6.2f} {cnt.get('contact', 0) / n:7.2f}"
+            f" {cnt.get('plan', 0) / n:6.2f}"
+            f"   {1e6 * sec.get('none', 0.0) / n:6.1f} {1e6 * sec.get('contact', 0.0) / n:7.1f}"
+            f" {1e6 * sec.get('plan', 0.0) / n:6.1f}  {each}"
+        )
+    for r in results:
+        if r["T"] not in (2.0, 14.0):
+            continue
+        print(f"\n   T = {r['T']:.0f}: the solver category's top functions (calls per intruder, % of the category)")
+        for f, calls, share in r["profile"].in_category(SOLVER, 10):
+            print(f"     {calls / r['n']:8.2f} calls {100 * share:5.1f}%  {short_name(f)}")
+    for r in results:
+        print(f"\n   T = {r['T']:.0f}: top {top} functions by self time (calls per intruder, % of self time)")
+        for f, calls, share in r["top"]:
+            print(
+                f"     {calls / r['n']:8.1f} calls {100 * share:5.1f}%  [{category(f) or 'by caller'}] {short_name(f)}"
+            )
+
+    print("\n2. ablation, uninstrumented: every engagement solve answered from a table recorded on a first run")
+    print(
+        f"   {'T':>4} {'full':>8} {'lookup':>8} {'solver':>7} {'SimPy':>7} {'full/':>6} {'lookup/':>7}"
+        f" {'zero/':>6}  identical  misses"
+    )
+    print(
+        f"   {'':>4} {'us/intr':>8} {'us/intr':>8} {'share':>7} {'us/intr':>7} {'SimPy':>6} {'SimPy':>7} {'SimPy':>6}"
+    )
+    zero_us: dict[float, float] = {}
+    for r in results:
+        n = r["n"]
+        full, lookup, floor = r["full"] / n, r["lookup"] / n, r["floor"] / n
+        zero = lookup - r["lookup_each"] * r["hits"] / ABLATION_REPEATS / n  # the table's own cost taken out
+        zero_us[r["T"]] = zero
+        print(
+            f"   {r['T']:4.0f} {1e6 * full:8.1f} {1e6 * lookup:8.1f} {100 * (1 - lookup / full):6.1f}%"
+            f" {1e6 * floor:7.2f} {full / floor:6.1f} {lookup / floor:7.1f} {zero / floor:6.1f}"
+            f"  {r['identical']!s:>9}  {r['misses']}"
+        )
+    per_event = ", ".join(f"{1e9 * r['floor'] / r['steps']:.0f} at T = {r['T']:.0f}" for r in results)
+    print(
+        "   solver share = 1 - lookup/full; zero/SimPy: the lookup run less the table's own lookups"
+        f" ({1e6 * results[0]['lookup_each']:.2f} us each): the engine's cost with free solves, against"
+        " bare SimPy with the same events (its own cost per event, ns:"
+        f" {per_event})."
+    )
+    print(
+        "\n   the engine's us per intruder by category: solver measured (full - zero); the rest is the zero-solve"
+        " run apportioned by its own cProfile shares (lib charged to callers): an estimate"
+    )
+    rest = (LEGS, CONTACTS, LOOP, DECISIONS, RECORDER, SIMPY)
+    print(f"   {'T':>4} {'solver':>6} " + header(rest) + "  lookups  total")
+    for r in results:
+        n, zero = r["n"], zero_us[r["T"]]
+        sh = r["profile_lookup"].shares(True)
+        other = sum(sh[c] for c in rest)  # the table's own lookups (solver category) left out
+        scaled = {c: zero * sh[c] / other for c in rest}
+        solver = r["full"] / n - zero
+        lookups = r["lookup"] / n - zero
+        print(
+            f"   {r['T']:4.0f} {1e6 * solver:6.1f} " + row(scaled, rest, 1e6) + f"  {1e6 * lookups:7.1f}"
+            f"  {1e6 * r['full'] / n:5.1f}"
+        )
+    r2 = next(r for r in results if r["T"] == 2.0)
+    n2 = r2["n"]
+    budget = 6 * r2["floor"] / n2
+    print(
+        f"   target at T = 2: 6x bare SimPy = {1e6 * budget:.1f} us per intruder; full {1e6 * r2['full'] / n2:.1f} us"
+        f" ({r2['full'] / r2['floor']:.1f}x), free solves {1e6 * zero_us[2.0]:.1f} us"
+        f" ({zero_us[2.0] * n2 / r2['floor']:.1f}x):"
+        f" faster solves alone {'can' if zero_us[2.0] <= budget else 'CANNOT'} reach 6x; with free solves"
+        f" {1e6 * (zero_us[2.0] - budget):.1f} us per intruder of the rest must still go"
+        f" ({100 * (1 - budget / zero_us[2.0]):.0f}% of it)"
+    )
+
+    print(f"\n3. reduced Fig. 5 sweep (75 cells x 1 trial x horizon {horizon5:.0f}, lockstep, 1 in-process worker)")
+    sw = profile_sweep(horizon5)
+    ratio = sw["lookup"] / sw["full"]
+    eratio = sw["engine_lookup"] / sw["engine_full"]
+    print(
+        f"   wall: full {sw['full']:.2f} s, solves looked up {sw['lookup']:.2f} s for {sw['n']:,} cell-intruders"
+        f" ({1e6 * sw['full'] / sw['n']:.1f} / {1e6 * sw['lookup'] / sw['n']:.1f} us each): solver share"
+        f" {100 * (1 - ratio):.1f}%"
+    )
+    print(
+        f"   the trials' own engine time (wall_seconds): full {sw['engine_full']:.2f} s, looked up"
+        f" {sw['engine_lookup']:.2f} s: solver share {100 * (1 - eratio):.1f}% of the engine; runner and files"
+        f" {100 * (1 - sw['engine_full'] / sw['full']):.0f}% of the wall time at this size"
+    )
+    print(f"   {sw['solves']:,} distinct solves; trials tables identical: {sw['identical']}; misses {sw['misses']}")
+    print(
+        f"   extrapolated to the full sweep ({FIG5_SECONDS / 60:.1f} min on 2 workers, assuming its runner and file"
+        f" share is negligible at 100 trials x 1e4): free solves {eratio * FIG5_SECONDS / 60:.1f} min against the"
+        f" {FIG5_TARGET / 60:.0f}-minute target, which needs {FIG5_SECONDS / FIG5_TARGET:.2f}x on the whole sweep"
+    )
+    print("   cProfile self time by category, % (lib as its own category / charged to callers):")
+    print("         " + header(CATEGORIES))
+    print("   own   " + row(sw["profile"].shares(False), CATEGORIES, 100))
+    print("   chrgd " + row(sw["profile"].shares(True), CATEGORIES, 100))
+    print(f"   top {top} functions of the sweep by self time (calls per cell-intruder, % of self time):")
+    for f, calls, share in sw["profile"].top(top):
+        print(f"     {calls / sw['n']:8.2f} calls {100 * share:5.1f}%  [{category(f) or 'by caller'}] {short_name(f)}")
+    print(f"   compiled solves that fell back to Python in this process: {eng.kernel_fallbacks()}")
+
+
+if __name__ == "__main__":
+    main()
