@@ -306,10 +306,11 @@ class SolveTable:
         self.answers: dict[tuple[Any, ...], Any] = {}
         self.hits = 0
         self.misses = 0
-        self.by_outcome: defaultdict[str, float] = defaultdict(float)
-        """Seconds of the recorded solves by answer: 'none' (not capturable), 'contact', 'plan', and
-        'first' (the first-intruder rule's solve)."""
-        self.count_by_outcome: Counter[str] = Counter()
+        self.kinds: dict[tuple[Any, ...], str] = {}
+        """Each recorded solve's answer: 'none' (not capturable), 'contact', 'plan', and 'first' (the
+        first-intruder rule's solve)."""
+        self.asked: Counter[tuple[Any, ...]] = Counter()
+        """How often the recording run asked each solve."""
 
     @contextmanager
     def active(self, replay: bool) -> Iterator[None]:
@@ -332,16 +333,15 @@ class SolveTable:
                 return answer
 
             def record(*args: Any, **kw: Any) -> Any:
-                t0 = time.perf_counter()
                 out = solve(*args, **kw)
-                dt = time.perf_counter() - t0
-                answers[name, args, *kw.items()] = out
+                key = (name, args, *kw.items())
+                answers[key] = out
                 if name == "first_intruder_engagement":
                     kind = "first"  # the paper's first-intruder rule: once per trial
                 else:
                     kind = "none" if out is None else ("contact" if out.method == "contact" else "plan")
-                self.by_outcome[kind] += dt
-                self.count_by_outcome[kind] += 1
+                self.kinds[key] = kind
+                self.asked[key] += 1
                 return out
 
             return record
@@ -353,6 +353,25 @@ class SolveTable:
         finally:
             for name, solve in originals.items():
                 setattr(eng, name, solve)
+
+    def solve_seconds(self) -> dict[str, tuple[int, float]]:
+        """The recorded solves played again directly, uninstrumented (best of ``REPEATS`` passes, each
+        weighted by how often the trial asked it): answer kind -> (calls, seconds)."""
+        best: dict[str, float] = {}
+        calls: Counter[str] = Counter()
+        for key, kind in self.kinds.items():
+            calls[kind] += self.asked[key]
+        for _ in range(REPEATS):
+            spent: defaultdict[str, float] = defaultdict(float)
+            gc.collect()
+            for key, kind in self.kinds.items():
+                fn, args, kw = getattr(eng, key[0]), key[1], dict(key[2:])
+                t0 = time.perf_counter()
+                fn(*args, **kw)
+                spent[kind] += (time.perf_counter() - t0) * self.asked[key]
+            for kind, sec in spent.items():
+                best[kind] = min(best.get(kind, math.inf), sec)
+        return {kind: (calls[kind], best[kind]) for kind in best}
 
     def lookup_seconds(self) -> float:
         """Seconds one replayed lookup costs (the ablation's own overhead), timed over the table."""
@@ -433,6 +452,7 @@ def profile_trial(period: float, n_intr: int, top: int) -> dict[str, Any]:
             floor = min(floor, floor_model(n, period, steps, spec.horizon))
         hits = table.hits
         per_lookup = table.lookup_seconds()
+        direct = table.solve_seconds()
     return {
         "T": period,
         "n": n,
@@ -451,8 +471,7 @@ def profile_trial(period: float, n_intr: int, top: int) -> dict[str, Any]:
         "hits": hits,
         "lookup_each": per_lookup,
         "table_size": len(table.answers),
-        "by_outcome": dict(table.by_outcome),
-        "count_by_outcome": dict(table.count_by_outcome),
+        "direct": direct,
         "top": p.top(top),
     }
 
@@ -605,19 +624,19 @@ def main() -> None:
             f" {r['epochs'] / n:7.2f} {r['solves'] / n:7.2f}"
         )
     print(
-        "\n   solves by answer (recording run, timed around each call): per intruder, and us per intruder"
-        " (the first-intruder rule's one solve per trial left out of the columns)"
+        "\n   the trial's solves played again directly, uninstrumented, by answer (none: not capturable;"
+        " first: the first-intruder rule, once per trial): calls and us per intruder, us per call"
     )
-    print(f"   {'T':>4} {'none':>6} {'contact':>7} {'plan':>6}   {'none':>6} {'contact':>7} {'plan':>6}  us per solve")
+    kinds = ("none", "contact", "plan", "first")
+    print(f"   {'T':>4} " + " ".join(f"{k:>15}" for k in kinds) + f" {'sum':>7}")
     for r in results:
-        n, cnt, sec = r["n"], r["count_by_outcome"], r["by_outcome"]
-        each = ", ".join(f"{k} {1e6 * sec[k] / cnt[k]:.1f}" for k in ("none", "contact", "plan", "first") if cnt.get(k))
-        print(
-            f"   {r['T']:4.0f} {cnt.get('none', 0) / n:6.2f} {cnt.get('contact', 0) / n:7.2f}"
-            f" {cnt.get('plan', 0) / n:6.2f}"
-            f"   {1e6 * sec.get('none', 0.0) / n:6.1f} {1e6 * sec.get('contact', 0.0) / n:7.1f}"
-            f" {1e6 * sec.get('plan', 0.0) / n:6.1f}  {each}"
-        )
+        n, direct = r["n"], r["direct"]
+        cells = []
+        for k in kinds:
+            c, sec = direct.get(k, (0, 0.0))
+            cells.append(f"{c / n:5.2f} {1e6 * sec / n:5.1f} {1e6 * sec / max(c, 1):5.0f}" if c else f"{'-':>15}")
+        total = sum(sec for _, sec in direct.values())
+        print(f"   {r['T']:4.0f} " + " ".join(cells) + f" {1e6 * total / n:7.1f}")
     for r in results:
         if r["T"] not in (2.0, 14.0):
             continue
@@ -659,10 +678,11 @@ def main() -> None:
     )
     print(
         "\n   the engine's us per intruder by category: solver measured (full - zero); the rest is the zero-solve"
-        " run apportioned by its own cProfile shares (lib charged to callers): an estimate"
+        " run apportioned by its own cProfile shares (lib charged to callers): an estimate; direct: the trial's"
+        " solves played again alone (a check on the solver column)"
     )
     rest = (LEGS, CONTACTS, LOOP, DECISIONS, RECORDER, SIMPY)
-    print(f"   {'T':>4} {'solver':>6} " + header(rest) + "  lookups  total")
+    print(f"   {'T':>4} {'solver':>6} {'direct':>6} " + header(rest) + "  lookups  total")
     for r in results:
         n, zero = r["n"], zero_us[r["T"]]
         sh = r["profile_lookup"].shares(True)
@@ -670,8 +690,11 @@ def main() -> None:
         scaled = {c: zero * sh[c] / other for c in rest}
         solver = r["full"] / n - zero
         lookups = r["lookup"] / n - zero
+        direct = sum(sec for _, sec in r["direct"].values()) / n
         print(
-            f"   {r['T']:4.0f} {1e6 * solver:6.1f} " + row(scaled, rest, 1e6) + f"  {1e6 * lookups:7.1f}"
+            f"   {r['T']:4.0f} {1e6 * solver:6.1f} {1e6 * direct:6.1f} "
+            + row(scaled, rest, 1e6)
+            + f"  {1e6 * lookups:7.1f}"
             f"  {1e6 * r['full'] / n:5.1f}"
         )
     r2 = next(r for r in results if r["T"] == 2.0)
