@@ -411,6 +411,61 @@ def percent_row(shares: dict[str, float], cats: tuple[str, ...]) -> str:
     return " ".join(f"{100 * shares[c]:5.1f}" for c in cats)
 
 
+def event_mix_model(n_intruders: int, period: float, life: float, timeouts: float, interrupts: float) -> float:
+    """Bare SimPy with the engine's event mix and no geometry: one process per intruder living up to
+    ``life``; ``timeouts`` timeouts and ``interrupts`` interrupts per intruder on average, the arrivals
+    process's two sleeps per period included (spread evenly; halfway into its first leg the arrivals
+    process interrupts the newest live intruder). Returns the seconds it took."""
+    env = simpy.Environment()
+    live: list[simpy.Process] = []
+    own = max(0.0, timeouts - 2.0)  # per intruder process: the arrivals process sleeps twice per period
+    first = 0.5 * min(period, life)
+
+    def intruder(env: simpy.Environment, k: int) -> Any:
+        for _ in range(k):
+            try:
+                yield env.timeout(life / k)
+            except simpy.Interrupt:
+                continue  # as the engine's lifecycle: a fresh timeout after every interrupt
+
+    def arrivals(env: simpy.Environment) -> Any:
+        made = sent = 0
+        for i in range(n_intruders):
+            k = round((i + 1) * own) - made  # Bresenham: the average is ``own``
+            made += k
+            live.append(env.process(intruder(env, k)))
+            yield env.timeout(first)
+            while live and not live[-1].is_alive:
+                live.pop()
+            while live and sent < round((i + 1) * interrupts):
+                live[-1].interrupt("moved")
+                sent += 1
+            yield env.timeout(period - first)
+
+    t0 = time.perf_counter()
+    env.process(arrivals(env))
+    env.run(until=n_intruders * period + life + 1)
+    return time.perf_counter() - t0
+
+
+def events_of(model: Callable[[], object]) -> int:
+    """SimPy events a bare model processes (counted in an untimed run, as `bench_engine.count_steps`)."""
+    n = 0
+    step = simpy.Environment.step
+
+    def counting(self: simpy.Environment) -> None:
+        nonlocal n
+        n += 1
+        step(self)
+
+    simpy.Environment.step = counting  # type: ignore[method-assign]
+    try:
+        model()
+    finally:
+        simpy.Environment.step = step  # type: ignore[method-assign]
+    return n
+
+
 def profiled(spec: TrialSpec) -> tuple[Profile, TrialResult]:
     """The least-total of ``REPEATS`` cProfile runs of the trial (one run can catch a stall or a full
     garbage collection that lands on whichever small function allocated last)."""
@@ -441,7 +496,13 @@ def profile_trial(period: float, n_intr: int, top: int) -> dict[str, Any]:
         with table.active(True):
             p_lookup, _ = profiled(spec)
         steps = count_steps(spec, SEED)
-        floor = math.inf
+        floor = mix = math.inf
+        # the engine's own mix per intruder: timeouts (the arrivals process's sleep and the defender's
+        # watchdogs included) and interrupts
+        timeouts = p.calls(simpy_init(TIMEOUT_LINE)) / n
+        interrupts = p.calls(simpy_init(INTERRUPTION_LINE)) / n
+        life = PAPER_PARAMS.tsr_width / PAPER_PARAMS.speed_ratio
+        mix_steps = events_of(lambda: event_mix_model(n, period, life, timeouts, interrupts))
         for _ in range(ABLATION_REPEATS):  # interleaved: the machine's load drifts between runs
             dt, res_full = play(spec)
             full = min(full, dt)
@@ -450,6 +511,7 @@ def profile_trial(period: float, n_intr: int, top: int) -> dict[str, Any]:
             lookup = min(lookup, dt)
             gc.collect()
             floor = min(floor, floor_model(n, period, steps, spec.horizon))
+            mix = min(mix, event_mix_model(n, period, life, timeouts, interrupts))
         hits = table.hits
         per_lookup = table.lookup_seconds()
         direct = table.solve_seconds()
@@ -462,6 +524,8 @@ def profile_trial(period: float, n_intr: int, top: int) -> dict[str, Any]:
         "full": full,
         "lookup": lookup,
         "floor": floor,
+        "mix": mix,
+        "mix_steps": mix_steps,
         "steps": steps,
         "epochs": int(res.summary["epochs"]),
         "solves": int(res.summary["solves"]),
@@ -697,6 +761,23 @@ def main() -> None:
             + f"  {1e6 * lookups:7.1f}"
             f"  {1e6 * r['full'] / n:5.1f}"
         )
+    print(
+        "\n   the engine's SimPy cost against a bare SimPy model with its event mix (processes, timeouts and"
+        " interrupts per intruder as counted above, no geometry), us per intruder:"
+    )
+    print(f"   {'T':>4} {'SimPy (est.)':>12} {'mix model':>9} {'floor':>6}  events per intruder: engine, mix model")
+    for r in results:
+        n = r["n"]
+        sh = r["profile_lookup"].shares(True)
+        other = sum(sh[c] for c in rest)
+        print(
+            f"   {r['T']:4.0f} {1e6 * zero_us[r['T']] * sh[SIMPY] / other:12.1f} {1e6 * r['mix'] / n:9.1f}"
+            f" {1e6 * r['floor'] / n:6.1f}  {r['steps'] / n:.2f}, {r['mix_steps'] / n:.2f}"
+        )
+    print(
+        "   free solves against the mix model (the engine's Python around its events): "
+        + ", ".join(f"{zero_us[r['T']] * r['n'] / r['mix']:.1f}x at T = {r['T']:.0f}" for r in results)
+    )
     r2 = next(r for r in results if r["T"] == 2.0)
     n2 = r2["n"]
     budget = 6 * r2["floor"] / n2
