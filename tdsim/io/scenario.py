@@ -241,7 +241,8 @@ def _expand(sc: Scenario, source: str, trust_code: bool = True) -> tuple[Cell, .
             f"takes a threshold ({', '.join(strategies)}); use strategy: declining"
         )
     cells: list[Cell] = []
-    grid = itertools.product(
+    # typed as Any: a product of 14 iterables of mixed types has no useful static type
+    grid: Any = itertools.product(
         _as_list(g.target_radius),
         _as_list(g.sensing_radius),
         _as_list(g.tsr_width),

@@ -144,7 +144,8 @@ def _first_in_pair(piece: int, s0: Sample, s1: Sample, ctx: tuple) -> float | No
         pts = [p0]
         for fr in _frac(split):
             x = x0 + w * fr
-            pts.append((x, *f.scalar(x, piece)))
+            y, slope, aux = f.scalar(x, piece)
+            pts.append((x, y, slope, aux))
         pts.append(p1)
         for j in range(len(pts) - 2, -1, -1):
             stack.append((pts[j], pts[j + 1]))
