@@ -56,7 +56,7 @@ sequential: venv   # the sequential-arrivals paper's Fig. 5 against eq. 13 (abou
 study: venv
 	$(BIN)/tdsim study --out results/study
 
-study-medium: venv   # the size STUDY.md quotes when the full run is not done
+study-medium: venv   # a mid-size run (about 19 min here) between --quick and the full study
 	$(BIN)/tdsim study --out results/study-medium --size medium
 
 study-quick: venv
