@@ -139,18 +139,22 @@ def _module_category(rel: str, name: str) -> str:
 
 
 def rename_dataclass_code() -> None:
-    """Give the generated methods of tdsim's dataclasses (file ``<string>``) a file name naming their
-    class, so cProfile tells `Leg.__init__` from `Engagement.__init__`. Only the name changes."""
+    """Give the generated methods of tdsim's dataclasses and named tuples (file ``<string>``) a file
+    name naming their class, so cProfile tells `Leg.__new__` from `Engagement.__init__`. Only the
+    name changes."""
     for modname, module in list(sys.modules.items()):
         if not modname.startswith("tdsim.") or module is None:
             continue
         for obj in vars(module).values():
-            if not isinstance(obj, type) or obj.__module__ != modname or not hasattr(obj, "__dataclass_fields__"):
+            if not isinstance(obj, type) or obj.__module__ != modname:
+                continue
+            if not (hasattr(obj, "__dataclass_fields__") or (issubclass(obj, tuple) and hasattr(obj, "_fields"))):
                 continue
             for attr in vars(obj).values():
-                code = getattr(attr, "__code__", None)
+                fn = getattr(attr, "__func__", attr)  # a named tuple's __new__ is a staticmethod
+                code = getattr(fn, "__code__", None)
                 if code is not None and code.co_filename == "<string>":
-                    attr.__code__ = code.replace(co_filename=f"<dataclass {modname}.{obj.__qualname__}>")
+                    fn.__code__ = code.replace(co_filename=f"<dataclass {modname}.{obj.__qualname__}>")
 
 
 class Profile:
@@ -223,7 +227,7 @@ def simpy_init(line: int) -> Callable[[Func], bool]:
 
 
 def is_leg_init(func: Func) -> bool:
-    return func[0].endswith(".Leg>") and func[2] == "__init__"
+    return func[0].endswith(".Leg>") and func[2] in ("__init__", "__new__")
 
 
 def short_name(func: Func) -> str:

@@ -45,7 +45,7 @@ import itertools
 import math
 from dataclasses import dataclass, replace
 from functools import lru_cache
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 
@@ -78,14 +78,17 @@ __all__ = [
 ]
 
 
-@dataclass(frozen=True, slots=True)
-class Leg:
+class Leg(NamedTuple):
     """Constant-velocity ground leg from (x0, y0) at time t0 to (x1, y1) at t1.
 
     ``vx, vy`` is the velocity actually flown when the planner knows it exactly (from the
     leg's small relative displacement); otherwise (NaN) it is derived from the end points.
     For legs far shorter than their coordinates the derived value carries a relative
     rounding error of ulp(|x|) / length; the stored one does not.
+
+    Immutable. A named tuple rather than a frozen dataclass because the engine builds about ten
+    per intruder: a frozen dataclass's ``__init__`` costs 1.3-1.5 us (one ``object.__setattr__``
+    per field), a tuple 0.4 us (issue 14's profile).
     """
 
     t0: float
