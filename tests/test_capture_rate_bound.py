@@ -46,6 +46,9 @@ def test_chain_bound_is_above_every_simulated_policy(period: float) -> None:
             spec = TrialSpec(P, PeriodicArrivals(period), strategy, horizon, options)  # type: ignore[arg-type]
             caught.append(int(run_trial(spec, np.random.default_rng(seed)).summary["n_captured"]))
         assert max(caught) <= bound.captures, (period, seed, caught, bound.captures)
+        for window in (5.0, 13.0):  # the windowed bound bounds every policy too
+            windowed = windowed_chain_bound(P, arrivals, horizon, window)
+            assert max(caught) <= windowed.captures <= windowed.arrivals, (period, seed, window, caught)
         # the bound bites at these periods: strictly fewer captures than arrivals
         assert bound.captures < bound.arrivals
 
@@ -148,27 +151,37 @@ def test_chains_against_a_search_over_every_chain(
                 expected += _longest_chain_by_search(part, horizon, start if len(rest) == len(arrivals) else None)
                 rest = rest[len(part) :]
             assert pieces.captures == expected
-            assert one.captures <= pieces.captures <= pieces.arrivals == one.arrivals
+            assert pieces.captures <= pieces.arrivals == one.arrivals
 
 
 @pytest.mark.parametrize(
     ("process", "horizon", "seed"),
     [(PeriodicArrivals(1.0), 60.0, 0), (PeriodicArrivals(8.0), 400.0, 1), (PoissonArrivals(1.0), 60.0, 2)],
 )
-def test_windowed_bound_is_above_the_one_chain_bound(
+def test_windowed_bound_counts_each_intruder_once_and_never_above_the_arrivals(
     process: PeriodicArrivals | PoissonArrivals, horizon: float, seed: int
 ) -> None:
-    # above the one-chain bound, so above every defender, and never above the arrivals
     arrivals = process.schedule(horizon, np.random.default_rng(seed))
     for start in ((0.0, 0.0), None):
         one = capture_chain_bound(P, arrivals, horizon, start=start)
         for window in (3.0, 7.5, 20.0):
             pieces = windowed_chain_bound(P, arrivals, horizon, window, start=start)
-            assert one.captures <= pieces.captures <= pieces.arrivals == one.arrivals, window
+            assert pieces.captures <= pieces.arrivals == one.arrivals, window
             # each window's chain is a chain of its own intruders: distinct, in contact order
             assert len({k for k, _ in pieces.chain}) == pieces.captures
             for k, contact in pieces.chain:
                 assert arrivals[k].t <= contact <= horizon
+
+
+def test_windowed_bound_can_be_below_one_chain() -> None:
+    # found by review: the longest chain takes intruder 6 (arrived at 6.045, second window) before
+    # intruder 5 (arrived at 4.958, first window), so no split into windows keeps it. Windows bound
+    # a defender's captures (any subset of those is a chain), not every chain of the recursion.
+    arrivals = PoissonArrivals(1.5).schedule(12.0, np.random.default_rng(329))
+    one = capture_chain_bound(P, arrivals, 12.0, start=None)
+    windowed = windowed_chain_bound(P, arrivals, 12.0, 6.0, start=None)
+    assert (one.captures, windowed.captures) == (6, 5)
+    assert one.captures == _longest_chain_by_search(arrivals, 12.0, None)
 
 
 def test_errors() -> None:

@@ -325,18 +325,22 @@ def windowed_chain_bound(
     start: Point | None = (0.0, 0.0),
 ) -> ChainBound:
     """A sum of longest chains over consecutive windows [a, a + ``window``) of *arrival* times:
-    an upper bound on every defender's captures that is at least `capture_chain_bound`, at most
-    the number of arrivals, and far cheaper on long horizons (the label search of one chain grows
-    about quadratically with the horizon at T = 1).
+    an upper bound on every defender's captures, at most the number of arrivals, and far cheaper
+    on long horizons (the label search of one chain grows about quadratically with the horizon at
+    T = 1).
 
     Why it bounds: a defender's captures of the intruders arriving in one window, in contact
     order, are a subset of its captures, hence a chain (module docstring, after step 5) of that
     window's arrivals, whose first member needs no link to anything before: at most the longest
     chain of the window's arrivals from a free start (the first window from ``start``). The
-    windows split the intruders, so the sum counts each at most once. It is looser than one chain
-    because each window's chain may start wherever it pays and need not link to the previous
-    window's; ``window`` trades time for tightness. ``captures`` is the sum, ``labels`` the labels
-    of all windows, ``chain`` the windows' chains one after the other (not one chain).
+    windows split the intruders, so the sum counts each at most once. It is usually looser than
+    one chain, because each window's chain may start wherever it pays and need not link to the
+    previous window's, but not always: a chain of the label search (not a defender's captures)
+    may take a later window's intruder before an earlier one's, and dropping a member of such a
+    chain can break it, so one chain over the horizon can exceed the sum (6 against 5 in
+    tests/test_capture_rate_bound.py). Both are bounds; ``window`` trades time for tightness.
+    ``captures`` is the sum, ``labels`` the labels of all windows, ``chain`` the windows' chains
+    one after the other (not one chain).
     """
     if not (math.isfinite(window) and window > 0):
         raise ValueError(f"window={window!r}: must be a finite number > 0")
