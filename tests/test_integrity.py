@@ -226,3 +226,19 @@ def test_lock_holder_reports_a_live_holder(tmp_path: Path) -> None:
     with FolderLock(tmp_path):
         assert integrity.lock_holder(tmp_path) == str(os.getpid())
     assert integrity.lock_holder(tmp_path) is None
+
+
+def test_a_failed_text_write_keeps_the_old_file_and_leaves_no_temporary(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    path = tmp_path / "rows.csv"
+    integrity.write_text_atomic(path, "old\n")
+
+    def fail(src: object, dst: object) -> None:
+        raise OSError("disk full (injected)")
+
+    monkeypatch.setattr(integrity.os, "replace", fail)
+    with pytest.raises(OSError, match="injected"):
+        integrity.write_text_atomic(path, "new\n")
+    assert path.read_text() == "old\n"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["rows.csv"]

@@ -56,8 +56,12 @@ def write_text_atomic(path: Path, text: str) -> None:
     """Write a small text file so that it exists complete or not at all."""
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
-    tmp.write_text(text)
-    os.replace(tmp, path)
+    try:
+        tmp.write_text(text)
+        os.replace(tmp, path)
+    except BaseException:
+        tmp.unlink(missing_ok=True)  # a failed write leaves the old file, and no temporary beside it
+        raise
 
 
 def file_entry(out: Path, path: Path, rows: int) -> dict[str, Any]:

@@ -30,6 +30,7 @@ from typing import Any
 
 import pandas as pd
 
+from tdsim.io.integrity import write_text_atomic
 from tdsim.strategies.registry import Strategy
 
 GAME = "{target_radius: 4, sensing_radius: 1, tsr_width: 5, speed_ratio: 0.75}"
@@ -190,9 +191,7 @@ def evaluate_rows(
 
 def _write_atomically(table: pd.DataFrame, path: Path) -> None:
     """Replace ``path`` by ``table`` as CSV in one step: a stop mid-write leaves the old file whole."""
-    part = path.with_name(path.name + ".part")
-    table.to_csv(part, index=False)
-    os.replace(part, path)
+    write_text_atomic(path, table.to_csv(index=False))
 
 
 def rollout_factory(period: float, samples: int = 4, lookahead: float = 20.0, seed: int = 0) -> Strategy:
