@@ -197,6 +197,7 @@ def profile_trial(period: float, n_intr: int, top: int) -> dict[str, Any]:
         interrupts = p.calls(simpy_init(INTERRUPTION_LINE)) / n
         life = PAPER_PARAMS.tsr_width / PAPER_PARAMS.speed_ratio
         mix_steps = events_of(lambda: event_mix_model(n, period, life, timeouts, interrupts))
+        hits_before = table.hits  # the profiled lookup runs above hit the table too: not ablation runs
         for _ in range(ABLATION_REPEATS):  # interleaved: the machine's load drifts between runs
             dt, res_full = play(spec)
             full = min(full, dt)
@@ -206,7 +207,7 @@ def profile_trial(period: float, n_intr: int, top: int) -> dict[str, Any]:
             gc.collect()
             floor = min(floor, floor_model(n, period, steps, spec.horizon))
             mix = min(mix, event_mix_model(n, period, life, timeouts, interrupts))
-        hits = table.hits
+        hits = table.hits - hits_before
         per_lookup = table.lookup_seconds()
         direct = table.solve_seconds(REPEATS)
     return {
