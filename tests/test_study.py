@@ -9,7 +9,7 @@ from pathlib import Path
 import pandas as pd
 
 from tdsim.studies.study import run_study
-from tdsim.studies.study_rows import rollout_factory
+from tdsim.studies.study_rows import BOUND_RULE, Row, evaluate_rows, rollout_factory
 
 TINY = {
     "periods": [3.0, 8.0],
@@ -93,3 +93,25 @@ def test_best_gain_picks_by_the_paired_gain_not_by_means_over_different_trials()
     # nothing gains at T = 2: Earliest Breach is the answer, with gain 0
     assert table.loc[2.0, "policy"] == "earliest_breach"
     assert table.loc[2.0, "gain"] == 0.0
+
+
+def test_windowed_bound_rows_of_another_rule_are_computed_again(tmp_path: Path) -> None:
+    rows = [
+        Row("upper_bound", "periodic", 4.0, kind="bound", bound_window=20.0),
+        Row("earliest_breach", "periodic", 4.0),
+    ]
+    path = tmp_path / "rows.csv"
+    logs: list[str] = []
+    first = evaluate_rows(path, rows, 2, 40.0, 2023, workers=1, log=logs.append)
+    assert set(first["bound_rule"]) == {BOUND_RULE, "policy"}
+    # a file of the version before the rule was recorded: a windowed bound row of unknown rule,
+    # with a wrong number, is not reused; the policy rows are
+    old = pd.read_csv(path).drop(columns=["bound_rule"])
+    old.loc[old["kind"] == "bound", "n_captured"] = 999
+    old.to_csv(path, index=False)
+    logs.clear()
+    again = evaluate_rows(path, rows, 2, 40.0, 2023, workers=1, log=logs.append)
+    assert any("2 windowed bound row(s)" in m and "computed again" in m for m in logs)
+    assert "1 task(s)" in " ".join(logs)  # only the bound row's trials ran again
+    cols = ["label", "trial", "n_captured"]
+    assert again[cols].to_dict("records") == first[cols].to_dict("records")

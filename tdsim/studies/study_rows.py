@@ -35,6 +35,10 @@ from tdsim.strategies.registry import Strategy
 
 GAME = "{target_radius: 4, sensing_radius: 1, tsr_width: 5, speed_ratio: 0.75}"
 KEYS = ["label", "process", "period", "trial", "horizon", "seed", "bound_window"]
+BOUND_RULE = "arrival-windows"
+"""The ``bound_rule`` of windowed bound rows. Written with each such row, so a resume reuses
+only windows of this rule (an unlanded version summed windows of contact time, which could count
+an intruder twice)."""
 
 StrategyFactory = Callable[[float], Strategy]
 
@@ -52,6 +56,13 @@ class Row:
     kind: str = "policy"  # 'policy', or 'bound' (the chain bound on the same arrivals)
     defenders: int = 1
     bound_window: float = 0.0  # bound rows: windows of arrival time summed (0: one chain over the horizon)
+
+
+def _bound_rule(kind: str, window: float) -> str:
+    """What a row's number is: a policy's captures, one chain, or windows of `BOUND_RULE`."""
+    if kind != "bound":
+        return "policy"
+    return BOUND_RULE if window > 0.0 else "one-chain"
 
 
 def _arrivals_yaml(process: str, period: float) -> str:
@@ -117,6 +128,7 @@ def _play(row: Row, trials: list[int], horizon: float, seed: int) -> list[dict[s
                 "horizon": horizon,
                 "seed": seed,
                 "bound_window": row.bound_window,
+                "bound_rule": _bound_rule(row.kind, row.bound_window),
                 "kind": row.kind,
                 "n_arrived": n,
                 "n_captured": caught,
@@ -141,9 +153,18 @@ def evaluate_rows(
     ``'*'``), resuming what ``path`` already holds; returns the rows asked for."""
     say = log or (lambda msg: print(msg, file=sys.stderr, flush=True))
     rows = list(rows)
-    old = pd.read_csv(path) if path.exists() else pd.DataFrame(columns=KEYS)
+    old = pd.read_csv(path) if path.exists() else pd.DataFrame(columns=[*KEYS, "kind", "bound_rule"])
     if "bound_window" not in old.columns:  # written before windowed bounds: every bound was one chain
         old["bound_window"] = 0.0
+    if "bound_rule" not in old.columns:  # written before the rule was recorded: known except for windows
+        old["bound_rule"] = [
+            "" if k == "bound" and w > 0.0 else _bound_rule(k, w)
+            for k, w in zip(old["kind"], old["bound_window"], strict=True)
+        ]
+    stale = (old["kind"] == "bound") & (old["bound_window"] > 0.0) & (old["bound_rule"] != BOUND_RULE)
+    if stale.any():
+        say(f"study rows: {int(stale.sum())} windowed bound row(s) in {path} of another window rule: computed again")
+        old = old[~stale]
     have = {tuple(r) for r in old[KEYS].itertuples(index=False)}
     records: list[dict[str, Any]] = old.to_dict("records")  # type: ignore[assignment]
 
