@@ -154,7 +154,9 @@ def rename_dataclass_code() -> None:
                 fn = getattr(attr, "__func__", attr)  # a named tuple's __new__ is a staticmethod
                 code = getattr(fn, "__code__", None)
                 if code is not None and code.co_filename == "<string>":
-                    fn.__code__ = code.replace(co_filename=f"<dataclass {modname}.{obj.__qualname__}>")
+                    # a named tuple's __new__ is an eval'd lambda: cProfile would call it <lambda>
+                    name = fn.__name__ if code.co_name == "<lambda>" else code.co_name
+                    fn.__code__ = code.replace(co_filename=f"<dataclass {modname}.{obj.__qualname__}>", co_name=name)
 
 
 class Profile:

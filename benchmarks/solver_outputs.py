@@ -37,14 +37,14 @@ def r(x: object) -> str:
         return "None"
     if isinstance(x, float):
         return repr(x)
+    if isinstance(x, eng.Leg):  # before tuples: a Leg is a named tuple (same text as when it was a dataclass)
+        return "L(" + ",".join(r(getattr(x, f)) for f in eng.Leg._fields) + ")"
     if isinstance(x, (tuple, list)):
         return "(" + ",".join(r(v) for v in x) + ")"
     if isinstance(x, np.ndarray):
         return "arr(" + ",".join(repr(float(v)) for v in x.ravel()) + ")"
     if isinstance(x, eng.Engagement):
         return "E(" + ",".join(f"{f}={r(getattr(x, f))}" for f in eng.Engagement.__dataclass_fields__) + ")"
-    if isinstance(x, eng.Leg):
-        return "L(" + ",".join(r(getattr(x, f)) for f in eng.Leg.__dataclass_fields__) + ")"
     return repr(x)
 
 

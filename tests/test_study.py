@@ -98,20 +98,39 @@ def test_best_gain_picks_by_the_paired_gain_not_by_means_over_different_trials()
 def test_windowed_bound_rows_of_another_rule_are_computed_again(tmp_path: Path) -> None:
     rows = [
         Row("upper_bound", "periodic", 4.0, kind="bound", bound_window=20.0),
+        Row("one_chain", "periodic", 4.0, kind="bound"),
         Row("earliest_breach", "periodic", 4.0),
     ]
     path = tmp_path / "rows.csv"
     logs: list[str] = []
     first = evaluate_rows(path, rows, 2, 40.0, 2023, workers=1, log=logs.append)
-    assert set(first["bound_rule"]) == {BOUND_RULE, "policy"}
-    # a file of the version before the rule was recorded: a windowed bound row of unknown rule,
-    # with a wrong number, is not reused; the policy rows are
+    assert set(first["bound_rule"]) == {BOUND_RULE, "one-chain", "policy"}
+    cols = ["label", "trial", "n_captured"]
+    windowed = first["bound_window"] > 0.0
+
+    def tamper(df: pd.DataFrame) -> None:
+        # a wrong number on the windowed rows (a rerun must replace it), a mark on the others
+        # (a rerun must keep it)
+        df.loc[df["bound_window"] > 0.0, "n_captured"] = 999
+        df.loc[~(df["bound_window"] > 0.0), "seconds"] = -1.0
+        df.to_csv(path, index=False)
+
+    # a file of the version before the rule was recorded: windowed bound rows of unknown rule
     old = pd.read_csv(path).drop(columns=["bound_rule"])
-    old.loc[old["kind"] == "bound", "n_captured"] = 999
-    old.to_csv(path, index=False)
+    tamper(old)
     logs.clear()
     again = evaluate_rows(path, rows, 2, 40.0, 2023, workers=1, log=logs.append)
     assert any("2 windowed bound row(s)" in m and "computed again" in m for m in logs)
-    assert "1 task(s)" in " ".join(logs)  # only the bound row's trials ran again
-    cols = ["label", "trial", "n_captured"]
-    assert again[cols].to_dict("records") == first[cols].to_dict("records")
+    assert "1 task(s)" in " ".join(logs)  # only the windowed bound's trials ran again
+    assert again.sort_values(cols)[cols].to_dict("records") == first.sort_values(cols)[cols].to_dict("records")
+    assert (again.loc[~(again["bound_window"] > 0.0), "seconds"] == -1.0).all()
+    assert int(windowed.sum()) == 2
+    # a rule recorded, but another one: computed again too
+    other = pd.read_csv(path)
+    other.loc[other["bound_window"] > 0.0, "bound_rule"] = "contact-windows"
+    tamper(other)
+    logs.clear()
+    third = evaluate_rows(path, rows, 2, 40.0, 2023, workers=1, log=logs.append)
+    assert "1 task(s)" in " ".join(logs)
+    assert third.sort_values(cols)[cols].to_dict("records") == first.sort_values(cols)[cols].to_dict("records")
+    assert (third.loc[~(third["bound_window"] > 0.0), "seconds"] == -1.0).all()

@@ -7,7 +7,7 @@ Strategy``. `evaluate_rows` plays every row's trials exactly as ``tdsim run`` pl
 (`tdsim.io.runner.cell_spec`, ``trial_rng(seed, trial)``), so trial i of every row meets the same
 arrivals and differences are paired by trial. The chain bound rows (``kind='bound'``) compute
 `tdsim.model.capture_rate_bound.capture_chain_bound` on those same arrivals and horizon, or, with
-``bound_window``, its sum over windows of arrival time (`windowed_chain_bound`, looser, cheaper).
+``bound_window``, its sum over windows of arrival time (`windowed_chain_bound`, usually looser, cheaper).
 Results go to a CSV, row by row, so a rerun resumes.
 
 The hook for further policies: `run_study(..., policies={"learned": factory})` adds a row per
@@ -37,8 +37,8 @@ GAME = "{target_radius: 4, sensing_radius: 1, tsr_width: 5, speed_ratio: 0.75}"
 KEYS = ["label", "process", "period", "trial", "horizon", "seed", "bound_window"]
 BOUND_RULE = "arrival-windows"
 """The ``bound_rule`` of windowed bound rows. Written with each such row, so a resume reuses
-only windows of this rule (an unlanded version summed windows of contact time, which could count
-an intruder twice)."""
+only windows of this rule: commits 12e6e7f to 369403d summed windows of *contact* time under the
+same ``bound_window`` (that could count an intruder twice), and wrote no rule."""
 
 StrategyFactory = Callable[[float], Strategy]
 
@@ -212,7 +212,7 @@ def evaluate_rows(
 
 def _write_atomically(table: pd.DataFrame, path: Path) -> None:
     """Replace ``path`` by ``table`` as CSV in one step: a stop mid-write leaves the old file whole."""
-    write_text_atomic(path, table.to_csv(index=False))
+    write_text_atomic(path, table.to_csv(index=False, lineterminator="\n"))  # "\n" on every OS
 
 
 def rollout_factory(period: float, samples: int = 4, lookahead: float = 20.0, seed: int = 0) -> Strategy:
