@@ -28,8 +28,8 @@ lint: venv
 
 bench: venv
 	$(BIN)/python benchmarks/bench_solver.py
-	$(BIN)/python benchmarks/bench_kernels.py   # compiled kernels against the pure-Python path (issue 14)
-	PYTHONPATH=. $(BIN)/python benchmarks/profile_engine.py   # where the engine's time goes, compiled path (issue 14)
+	$(BIN)/python benchmarks/bench_kernels.py   # compiled kernels against the pure-Python path
+	PYTHONPATH=. $(BIN)/python benchmarks/profile_engine.py   # where the engine's time goes, compiled path
 	$(BIN)/python benchmarks/bench_engine.py
 	$(BIN)/python benchmarks/bench_replay.py
 	$(BIN)/python benchmarks/bench_envs.py

@@ -1,4 +1,4 @@
-"""Benchmark of the compiled kernels (issue 14): each figure a ratio measured in this run.
+"""Benchmark of the compiled kernels: each figure a ratio measured in this run.
 
 1. per-intruder engine cost at T = 1, 2, 8, 14 on the pure-Python solver path (``TDSIM_KERNELS=python``,
    "before") and the compiled one ("after"), each pair measured one right after the other, best of

@@ -2,7 +2,7 @@
 
 Prints the page's size, the time to write it, and the page's own timing of a redraw at 200
 instants spread over the game (``#bench=200``: positions, trails of the last 2 rho_T/nu time
-units, discs, counts, the state output). Issue 13's target: the page stays responsive, i.e. a
+units, discs, counts, the state output). The target: the page stays responsive, i.e. a
 redraw well under a frame at 60 Hz (16.7 ms). Needs Debian's ``chromium``.
 """
 

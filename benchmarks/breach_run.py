@@ -1,4 +1,4 @@
-"""What the rational breach run (the default) changes against the run to r_T u(theta_C) (issue 16, section 3).
+"""What the rational breach run (the default) changes against the run to r_T u(theta_C).
 
 The periodic paper's game, Earliest Breach, T = 2, 6, 13, the same trials (seed 2023) for both
 runs: `tdsim.studies.hypotheses.breach_run_table` (also the `tdsim paper` stage ``breach-run``).

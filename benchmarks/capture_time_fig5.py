@@ -1,4 +1,4 @@
-"""Fig. 5 at T = 11..15 with `capture_time: printed` against the exact capture time (issue 16, section 2).
+"""Fig. 5 at T = 11..15 with `capture_time: printed` against the exact capture time.
 
 The periodic paper's game, Earliest Breach, default options otherwise, the same trials (seed 2023)
 for both options: `tdsim.studies.hypotheses.capture_time_table` (also the `tdsim paper` stage

@@ -1,4 +1,4 @@
-"""Fault campaign (issue 15): inject faults into one results folder and report, for each, what
+"""Fault campaign: inject faults into one results folder and report, for each, what
 tdsim did and whether anything was lost or silently wrong.
 
 Run: ``python benchmarks/fault_campaign.py [--keep DIR]``. One reference run is made; each fault

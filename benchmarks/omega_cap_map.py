@@ -1,4 +1,4 @@
-"""Omega_cap as Eq. (7)'s interval against the solvers' capturability (issue 16, section 2).
+"""Omega_cap as Eq. (7)'s interval against the solvers' capturability.
 
 The periodic paper's game; defenders on the capture circle, at the guaranteed radius and at the
 centre; a polar grid of intruder positions over the TSR (`tdsim.studies.hypotheses.omega_cap_counts`,

@@ -1,4 +1,4 @@
-"""Where the engine's time goes on the compiled path: the profile issue 14's closing note needs.
+"""Where the engine's time goes on the compiled path: per category of work.
 
 For the paper game (`PAPER_PARAMS`, periodic T = 1, 2, 8, 14, Earliest Breach, compiled kernels
 warmed first), per T:

@@ -1,4 +1,4 @@
-"""Rollout against its samples M and lookahead H (issue 17, policy 3): capture fraction, paired
+"""Rollout against its samples M and lookahead H: capture fraction, paired
 difference against Earliest Breach on the same trials, and the time per decision.
 
     python benchmarks/rollout_grid.py [PERIOD] [TRIALS] [HORIZON]

@@ -1,4 +1,4 @@
-# Hypothesis for the strategy orderings of the paper's Figs. 4-5 (issue 16, section 2): Omega_cap
+# Hypothesis for the strategy orderings of the paper's Figs. 4-5: Omega_cap
 # evaluated by Eq. (7)'s interval |theta_A - theta_D| <= theta_max(r_D, r_A) as well as the planner
 # (defender.capturable_set: interval), so the strategies rank another candidate set. Same seed
 # and horizon as paper-replan-hypothesis, whose cells are the solver's side of every pair

@@ -1,4 +1,4 @@
-# Issue 17 study: Earliest Breach as the paper plays it (idle run stops at the guaranteed radius),
+# Policy study: Earliest Breach as the paper plays it (idle run stops at the guaranteed radius),
 # the reference every study policy is paired with (same seed: trial i meets the same arrivals).
 name: study-baseline
 game: {target_radius: 4, sensing_radius: 1, tsr_width: 5, speed_ratio: 0.75}

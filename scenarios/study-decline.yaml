@@ -1,4 +1,4 @@
-# Issue 17 study, policy 2 (declining): Earliest Breach that engages only captures ending within
+# Policy study, policy 2 (declining): Earliest Breach that engages only captures ending within
 # decline_threshold of the decision, for T = 1..15 (an infinite threshold is Earliest Breach).
 name: study-decline
 game: {target_radius: 4, sensing_radius: 1, tsr_width: 5, speed_ratio: 0.75}

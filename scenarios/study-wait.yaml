@@ -1,4 +1,4 @@
-# Issue 17 study, policy 1 (where to wait): Earliest Breach whose idle run stops at idle_radius,
+# Policy study, policy 1 (where to wait): Earliest Breach whose idle run stops at idle_radius,
 # swept from the centre to the capture circle (52/7 = 7.43) for T = 1..15.
 name: study-wait
 game: {target_radius: 4, sensing_radius: 1, tsr_width: 5, speed_ratio: 0.75}

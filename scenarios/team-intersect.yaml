@@ -1,4 +1,4 @@
-# Teams of 2 to 4 defenders, pair against intersect contact rule (issue 11): the same trials played
+# Teams of 2 to 4 defenders, pair against intersect contact rule: the same trials played
 # with each contact decided by that pair's Apollonius circle, and with the intersection of the discs
 # of every defender the intruder senses. Paired by trial (one seed): the difference pair - intersect
 # is what the intersection rule changes. Periods where choices crowd (T = 1..8).

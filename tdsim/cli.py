@@ -300,7 +300,7 @@ def study(
         bool, typer.Option("--allow-code-change", help="resume folders written by other code (other tdsim or plug-in)")
     ] = False,
 ) -> None:
-    """Issue 17: better policies and yardsticks; writes OUT/STUDY.md (resumes an interrupted run)."""
+    """Better policies and yardsticks; writes OUT/STUDY.md (resumes an interrupted run)."""
     from tdsim.studies.study import SIZES, run_study
 
     if size is not None and size not in SIZES:
@@ -309,7 +309,7 @@ def study(
         raise typer.BadParameter(f"--quick and --size {size!r} disagree: give one of them")
     from tdsim.studies.study_rows import StrategyFactory, learned_factory
 
-    # the linear policy trained in the environment (issue 17, policy 4)
+    # the linear policy trained in the environment
     learned: dict[str, StrategyFactory] = {"learned": learned_factory}
     path = run_study(
         out, quick=quick, workers=workers, allow_code_change=allow_code_change, size=size, policies=learned
@@ -326,7 +326,7 @@ def teams(
         bool, typer.Option("--allow-code-change", help="resume folders written by other code (other tdsim or plug-in)")
     ] = False,
 ) -> None:
-    """Issue 11: the team study (team sizes x assignment x T, fast-intruder shares), then its report
+    """The team study (team sizes x assignment x T, fast-intruder shares), then its report
     OUT/TEAMS.md and figures (resumes an interrupted run)."""
     from tdsim.studies.teams import run_teams
 
@@ -347,7 +347,7 @@ def teams_report(
     typer.echo(str(path))
 
 
-# -- see a game: the replay page and the animation (issue 13) --------------------------------------------
+# -- see a game: the replay page and the animation --------------------------------------------
 
 
 @app.command()

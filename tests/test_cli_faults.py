@@ -1,4 +1,4 @@
-"""Issue 15, through the command line: two runs into one folder, the driver killed alone, signals,
+"""Through the command line: two runs into one folder, the driver killed alone, signals,
 unwritable output, `tdsim verify`. Every failure is an `error:` line and a non-zero exit."""
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""Issue 15: inputs that used to be accepted and must not be (scenario files, plug-in strategies,
+"""Inputs that used to be accepted and must not be (scenario files, plug-in strategies,
 `tdsim bound`), each refused with the field, the value and the rule."""
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""Issue 15, in-process: chunk records and their checks (resume, verify, analysis.load), one writer
+"""In-process: chunk records and their checks (resume, verify, analysis.load), one writer
 per folder, --overwrite removing only what tdsim wrote, code fingerprints, absolute paths,
 and the columns older tables lack."""
 

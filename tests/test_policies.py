@@ -1,4 +1,4 @@
-"""Issue 17 policies: where to wait (idle_stop 'radius') and declining (strategy 'declining')."""
+"""Policies: where to wait (idle_stop 'radius') and declining (strategy 'declining')."""
 
 from __future__ import annotations
 

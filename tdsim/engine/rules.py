@@ -13,7 +13,7 @@ Where the intruder runs to breach (``breach_run``):
 * ``'rational'`` (the default): the fastest breach it is guaranteed, the point of the target inside the disc
   nearest to the intruder (`rational_breach_point`). The segment to any point of the disc stays in
   the (convex) disc, so every such run is safe, and the earliest is the nearest point.
-* ``'apollonius_center'`` (the default before issue 16): to r_T u(theta_C), the target point
+* ``'apollonius_center'`` (the earlier default): to r_T u(theta_C), the target point
   deepest inside the disc, on the ray through the disc's centre; it can breach later than the
   intruder's unopposed radial run would have.
 

@@ -31,7 +31,7 @@ MANIFEST = "_tdsim_run.json"
 LOCK = "_tdsim.lock"
 CHUNKS = "_tdsim_chunks"
 FORMAT = 2
-"""Manifest format: 1 = no chunk records (tdsim before issue 15), 2 = chunk records."""
+"""Manifest format: 1 = no chunk records (older tdsim versions), 2 = chunk records."""
 
 _HASH_BLOCK = 1 << 20
 

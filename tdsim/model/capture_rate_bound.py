@@ -1,4 +1,4 @@
-"""A policy-independent upper bound on the captures of one trial (issue 17's upper yardstick).
+"""A policy-independent upper bound on the captures of one trial, the upper yardstick.
 
 Pure: no SimPy, no random numbers, no I/O. `capture_chain_bound(params, arrivals, horizon)` is
 an integer U with: **no defender, online or clairvoyant, captures more than U of these arrivals

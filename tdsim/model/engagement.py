@@ -88,7 +88,7 @@ class Leg(NamedTuple):
 
     Immutable. A named tuple rather than a frozen dataclass because the engine builds about ten
     per intruder: a frozen dataclass's ``__init__`` costs 1.3-1.5 us (one ``object.__setattr__``
-    per field), a tuple 0.4 us (issue 14's profile).
+    per field), a tuple 0.4 us (measured by benchmarks/profile_engine.py).
     """
 
     t0: float

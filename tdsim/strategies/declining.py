@@ -1,4 +1,4 @@
-"""Declining: Earliest Breach that refuses captures ending too late (issue 17, policy 2).
+"""Declining: Earliest Breach that refuses captures ending too late.
 
 A capture that ends late keeps the defender far out in the TSR while later arrivals pass; a
 defender may do better to let such an intruder breach and wait for the next one. `Declining`

@@ -1,4 +1,4 @@
-"""Linear target scoring: the policy family trained in the environment, as a strategy (issue 17, policy 4).
+"""Linear target scoring: the policy family trained in the environment, as a strategy.
 
 Each capturable shown candidate (the K closest to the target centre, `slot_features.ordered`)
 gets the score ``w . f`` over `SCORED_FEATURES` (radius, distance to the defender, tau, time to

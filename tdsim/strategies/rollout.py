@@ -1,4 +1,4 @@
-"""Lookahead by rollout (issue 17, policy 3), in the simplified game of the clairvoyant yardstick.
+"""Lookahead by rollout, in the simplified game of the clairvoyant yardstick.
 
 At a decision, every option (each capturable candidate, and waiting) is scored by the mean number
 of captures within ``lookahead`` time units over ``samples`` sampled futures: the option, then the

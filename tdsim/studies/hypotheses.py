@@ -1,4 +1,4 @@
-"""Measurements of the periodic paper's hypotheses and of the breach run (issue 16, sections 2-3).
+"""Measurements of the periodic paper's hypotheses and of the breach run.
 
 * `capture_time_table`: Fig. 5 at T = 11..15 with ``capture_time: printed`` against the exact
   capture time (the claim "every intruder is captured from T = 13");

@@ -1,4 +1,4 @@
-"""The `tdsim paper` stages that are not scenarios (issue 16): the sequential-arrivals paper and
+"""The `tdsim paper` stages that are not scenarios: the sequential-arrivals paper and
 the periodic paper's hypotheses.
 
 Each stage writes CSV tables into ``OUT/<stage>/`` and its figures into ``OUT/figures/<stage>/``

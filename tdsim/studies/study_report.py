@@ -70,7 +70,7 @@ def study_markdown(
     label = "REDUCED SIZE" if size_name != "full" else "full size"
     team_bound_trials = ev.get("team_bound_trials", ev["bound_trials"])
     lines = [
-        "# How good can a defender be? (issue 17)",
+        "# How good can a defender be?",
         "",
         f"Size: **{size_name}** ({label}). Tuning: {tu['run.trials']} trials x horizon {tu['run.horizon']:g} "
         f"per cell on seed {TUNE_SEED}. Evaluation: {ev['trials']} trials x horizon {ev['horizon']:g} per row "

@@ -1,4 +1,4 @@
-"""The team study (issue 11): ``tdsim teams`` runs it, ``tdsim teams-report`` writes its report (``make teams``).
+"""The team study: ``tdsim teams`` runs it, ``tdsim teams-report`` writes its report (``make teams``).
 
 `run_teams` runs ``scenarios/team-periodic.yaml`` into ``OUT/team-periodic/``,
 ``scenarios/team-intersect.yaml`` (pair against intersect contact rule, on the same trials) into

@@ -11,7 +11,7 @@ written paths. One module per figure family:
 * `tdsim.viz.geometry`: `fig_geometry` (Figs. 2 and 3), the engagement surface and Omega_cap;
 * `tdsim.viz.capturable`: `fig_capturable_disagreement`, Omega_cap as Eq. (7)'s interval against
   the solvers' capturability;
-* `tdsim.viz.teams`: the team study (issue 11): `fig_team_capture_vs_period`, `fig_team_differences`,
+* `tdsim.viz.teams`: the team study: `fig_team_capture_vs_period`, `fig_team_differences`,
   `fig_smallest_team` (against the ring argument of `tdsim.model.ring`), `fig_fast_share`;
 * `tdsim.viz.sequential`: the sequential-arrivals paper: `fig_sequential_fig5` (its Fig. 5 against
   eq. 13) and `fig_sequential_map` (Figs. 6 and 7, closed form and simulation);

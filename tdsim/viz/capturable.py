@@ -1,4 +1,4 @@
-"""Omega_cap as Eq. (7)'s interval against the solvers' own capturability (issue 16, section 2).
+"""Omega_cap as Eq. (7)'s interval against the solvers' own capturability.
 
 Eq. (7) describes the capturable set as an interval of intruder angles, |theta_A - theta_D| <=
 theta_max(r_D, r_A) (`geometry.is_capturable`; theta_max from Eq. 6's straight-line reach). The
