@@ -4,7 +4,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: venv demo test lint bench bench-teams teams teams-quick paper paper-quick sequential study study-medium study-quick clean
+.PHONY: venv demo test lint docs bench bench-teams teams teams-quick paper paper-quick sequential study study-medium study-quick clean
 
 venv: $(STAMP)
 
@@ -21,6 +21,9 @@ demo: venv
 
 test: venv   # the suite runs on every core (pytest-xdist): about 2.5 minutes on 2 cores
 	$(BIN)/python -m pytest -q -n auto
+
+docs: venv   # the documentation site into site/ (strict: any warning fails the build)
+	NO_MKDOCS_2_WARNING=1 $(BIN)/mkdocs build --strict --site-dir site
 
 lint: venv
 	$(BIN)/ruff check tdsim tests benchmarks
@@ -63,4 +66,4 @@ study-quick: venv
 	$(BIN)/tdsim study --out results/study-quick --quick
 
 clean:
-	rm -rf $(VENV) build *.egg-info
+	rm -rf $(VENV) build site *.egg-info
