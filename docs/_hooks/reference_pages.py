@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import ast
 import inspect
+import itertools
 import types
 from collections.abc import Iterator
 from dataclasses import dataclass
@@ -50,8 +51,7 @@ DESCRIPTIONS: dict[str, str] = {
     "game.sensing_radius": "rho_A, the intruders' sensing radius.",
     "game.tsr_width": "rho_T, the width of the Target Sensing Region around the target.",
     "game.speed_ratio": "nu, the intruders' speed in units of the defender's speed 1.",
-    "game.check_assumption": "Refuse parameters that break the paper's Assumption (2); `false` "
-    "plays them anyway.",
+    "game.check_assumption": "Refuse parameters that break the paper's Assumption (2); `false` plays them anyway.",
     "arrivals.process": "`periodic` (one intruder every `period`), `poisson` (rate `rate`), "
     "`batch` (`size` intruders every `period`) or `sequential` (one at a time, the next when the "
     "last ends).",
@@ -95,8 +95,7 @@ DESCRIPTIONS: dict[str, str] = {
     "Absent: `game.speed_ratio`.",
     "intruders.sensing_radius": "Each intruder's own sensing radius: a number, or a distribution (below). "
     "Absent: `game.sensing_radius`.",
-    "intruders.speed_ratio.distribution": "`choice` (`values` with probabilities `p`) or `uniform` "
-    "(`low` to `high`).",
+    "intruders.speed_ratio.distribution": "`choice` (`values` with probabilities `p`) or `uniform` (`low` to `high`).",
     "intruders.speed_ratio.values": "The values of a `choice`.",
     "intruders.speed_ratio.p": "One probability per value of a `choice`; they sum to 1.",
     "intruders.speed_ratio.low": "The lower end of a `uniform`.",
@@ -232,9 +231,7 @@ def _sweeps(annotation: Any) -> bool:
 
 
 def _models(annotation: Any) -> list[type[BaseModel]]:
-    return [
-        m for m in _members(annotation) if isinstance(m, type) and issubclass(m, BaseModel)
-    ]
+    return [m for m in _members(annotation) if isinstance(m, type) and issubclass(m, BaseModel)]
 
 
 def _default(field: Any) -> str:
@@ -261,7 +258,7 @@ def attribute_docstrings(model: type[BaseModel]) -> dict[str, str]:
         return {}
     body = tree.body[0].body if tree.body and isinstance(tree.body[0], ast.ClassDef) else []
     found: dict[str, str] = {}
-    for stmt, nxt in zip(body, body[1:], strict=False):
+    for stmt, nxt in itertools.pairwise(body):
         if (
             isinstance(stmt, ast.AnnAssign)
             and isinstance(stmt.target, ast.Name)
@@ -286,15 +283,11 @@ def _walk(model: type[BaseModel], prefix: str) -> Iterator[Key]:
     for name, field in model.model_fields.items():
         path = f"{prefix}{name}"
         models = _models(field.annotation)
-        scalar_members = [
-            m for m in _members(field.annotation) if m is not type(None) and m not in models
-        ]
+        scalar_members = [m for m in _members(field.annotation) if m is not type(None) and m not in models]
         if models and not scalar_members:
             nested += [(path, m) for m in models]
             continue
-        bounds = _constraints(field.annotation) + [
-            text for item in field.metadata if (text := _constraint_text(item))
-        ]
+        bounds = _constraints(field.annotation) + [text for item in field.metadata if (text := _constraint_text(item))]
         rule = "; ".join(filter(None, [", ".join(dict.fromkeys(bounds)), RULES.get(path, "")]))
         yield Key(
             path=path,
@@ -398,8 +391,7 @@ COLUMN_NOTES: dict[str, str] = {
     "defender_path.y_start": "Start position, y.",
     "defender_path.x_end": "End position, x.",
     "defender_path.y_end": "End position, y.",
-    "defender_path.vx": "The velocity flown, x (exact; one derived from the end points differs by their "
-    "rounding).",
+    "defender_path.vx": "The velocity flown, x (exact; one derived from the end points differs by their rounding).",
     "defender_path.vy": "The velocity flown, y.",
     "defender_path.mode": "`engage`, `chase`, `idle` or `hold`.",
     "defender_path.target": "The intruder pursued; -1 when none.",
@@ -416,8 +408,7 @@ COLUMN_NOTES: dict[str, str] = {
     "intruder_path.mode": "`radial`, `capture_run`, `breach_run` or `escape_run`.",
     "intruder_path.defender": "The defender the segment reacts to; -1 on the radial run.",
     "events.t": "Time of the event.",
-    "events.kind": "`arrival`, `epoch`, `plan`, `sensed`, `engaged`, `deviation`, `captured`, `breached` "
-    "or `escaped`.",
+    "events.kind": "`arrival`, `epoch`, `plan`, `sensed`, `engaged`, `deviation`, `captured`, `breached` or `escaped`.",
     "events.intruder": "The intruder concerned (-1 for none).",
     "events.defender": "The defender concerned; -1 for arrivals and for the ends of radial runs.",
     "events.x": "Position of the event, x.",
@@ -488,8 +479,11 @@ def _kind(parameter: Any) -> str:
 
 def cli_page() -> str:
     """The command-line reference: each command's usage, help, arguments and options."""
-    lines = ["Every command prints `error: ...` on stderr and exits non-zero on a failure: 2 for bad input, "
-             "1 for a failed run or check, 130 (Ctrl-C) or 143 (SIGTERM) when interrupted.", ""]
+    lines = [
+        "Every command prints `error: ...` on stderr and exits non-zero on a failure: 2 for bad input, "
+        "1 for a failed run or check, 130 (Ctrl-C) or 143 (SIGTERM) when interrupted.",
+        "",
+    ]
     root = cli_root_options()
     if root:
         lines += ["Options of `tdsim` itself:", "", *_options_table(root)]
@@ -523,4 +517,13 @@ GENERATORS = {"scenario-keys": scenario_page, "table-columns": tables_page, "cli
 """Marker name -> page text; a page holds `<!-- generated: NAME -->` where the text goes."""
 
 
-__all__ = ["GENERATORS", "Key", "cli_commands", "cli_page", "cli_root_options", "scenario_keys", "scenario_page", "tables_page"]
+__all__ = [
+    "GENERATORS",
+    "Key",
+    "cli_commands",
+    "cli_page",
+    "cli_root_options",
+    "scenario_keys",
+    "scenario_page",
+    "tables_page",
+]
