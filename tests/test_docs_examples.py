@@ -235,7 +235,7 @@ def test_scenario_reference_marks_the_sweep_keys() -> None:
     sweeps = {k.path for k in reference_pages().scenario_keys() if k.sweeps}
     assert {"game.speed_ratio", "arrivals.period", "defender.weight", "team.size"} <= sweeps
     assert "run.horizon" not in sweeps and "record" not in sweeps
-    text = "name: s\narrivals: {process: periodic, period: [2, 4]}\ndefender: {strategy: weighted_distance, weight: 0.5}"
+    text = "name: s\narrivals: {process: periodic, period: [2, 4]}\ndefender: {weight: 0.5}"
     assert len(parse_scenario(text).cells) == 2
 
 
