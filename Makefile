@@ -23,7 +23,7 @@ test: venv   # the suite runs on every core (pytest-xdist): about 2.5 minutes on
 	$(BIN)/python -m pytest -q -n auto
 
 docs: venv   # the documentation site into site/ (strict: any warning fails the build)
-	NO_MKDOCS_2_WARNING=1 $(BIN)/mkdocs build --strict --site-dir site
+	NO_MKDOCS_2_WARNING=1 $(BIN)/python -m mkdocs build --strict --site-dir site   # -m: this checkout's tdsim first
 
 lint: venv
 	$(BIN)/ruff check tdsim tests benchmarks

@@ -9,6 +9,7 @@ exclude_docs: |
 
 theme:
   name: material
+  font: false   # system fonts: the site works offline
   features:
     - navigation.sections
     - navigation.top
@@ -17,6 +18,9 @@ theme:
   palette:
     - scheme: default
       primary: indigo
+
+extra_css:
+  - stylesheets/extra.css
 
 hooks:
   - docs/_hooks/generated_pages.py
@@ -44,7 +48,9 @@ plugins:
         python:
           paths: [.]
           options:
-            docstring_style: google
+            extensions:
+              - docs/_hooks/docstring_fields.py:DocstringFields
+            docstring_style: sphinx   # the docstrings are prose; "name: text" lines are not sections
             show_source: false
             show_root_heading: true
             show_signature_annotations: true

@@ -186,6 +186,25 @@ def test_scenario_blocks_are_valid(path: Path) -> None:
 
 
 # --------------------------------------------------------------------------------------
+# one import path per name
+# --------------------------------------------------------------------------------------
+
+OLD_ROOT_PATHS = (
+    "arrivals|bounds|engagement|geometry|paper|params|plotting|records|report|rootfind|runner|scenario"
+)
+"""Modules of the package root that only alias a module's older path (`tdsim.engagement` is
+`tdsim.model.engagement`): the documentation teaches the real paths only."""
+
+
+@pytest.mark.parametrize("path", DOCUMENTS, ids=_ids(DOCUMENTS))
+def test_docs_teach_the_real_module_paths(path: Path) -> None:
+    text = path.read_text().replace("metadata keys\n`tdsim.scenario`", "")
+    old = re.compile(rf"\btdsim\.({OLD_ROOT_PATHS})\b|\bfrom tdsim import ({OLD_ROOT_PATHS})\b")
+    found = [m.group(0) for m in old.finditer(text)]
+    assert not found, f"{path.name} names older module paths {sorted(set(found))}: name the real module"
+
+
+# --------------------------------------------------------------------------------------
 # generated reference pages
 # --------------------------------------------------------------------------------------
 

@@ -15,6 +15,11 @@ from typing import Any
 
 _MARKER = re.compile(r"<!-- generated: ([a-z-]+) -->")
 _HERE = Path(__file__).resolve().parent
+_CHECKOUT = _HERE.parent.parent
+
+# the pages describe the checkout they are built from, whichever tdsim the environment installed
+if str(_CHECKOUT) not in sys.path:
+    sys.path.insert(0, str(_CHECKOUT))
 
 
 def _reference_pages() -> ModuleType:
@@ -30,6 +35,10 @@ def _reference_pages() -> ModuleType:
 
 def on_page_markdown(markdown: str, **kwargs: Any) -> str:
     generators = _reference_pages().GENERATORS
+    if "tdsim" in sys.modules:
+        loaded = Path(sys.modules["tdsim"].__file__ or "").resolve()
+        if _CHECKOUT not in loaded.parents:
+            raise RuntimeError(f"the docs of {_CHECKOUT} would describe another tdsim ({loaded})")
 
     def fill(match: re.Match[str]) -> str:
         name = match.group(1)

@@ -211,7 +211,7 @@ def _constraint_text(item: Any) -> str:
     if isinstance(item, annotated_types.Le):
         return f"<= {item.le:g}"
     if isinstance(item, annotated_types.MinLen):
-        return f"at least {item.min_length} characters"
+        return "not empty" if item.min_length == 1 else f"at least {item.min_length} characters"
     if isinstance(item, annotated_types.MaxLen):
         return f"at most {item.max_length} characters"
     pattern = getattr(item, "pattern", None)
@@ -289,12 +289,17 @@ def _walk(model: type[BaseModel], prefix: str) -> Iterator[Key]:
             continue
         bounds = _constraints(field.annotation) + [text for item in field.metadata if (text := _constraint_text(item))]
         rule = "; ".join(filter(None, [", ".join(dict.fromkeys(bounds)), RULES.get(path, "")]))
+        sweeps = _sweeps(field.annotation)
+        scalars = [m for m in _members(field.annotation) if get_origin(_strip(m)[0]) is not list]
         yield Key(
             path=path,
-            type=_type_name(field.annotation),
+            # a sweep key's type is its value's: the "a list sweeps" column says that a list is allowed
+            type=" or ".join(_type_name(m) for m in scalars if m is not type(None))
+            if sweeps
+            else _type_name(field.annotation),
             default=_default(field),
             rule=rule,
-            sweeps=_sweeps(field.annotation),
+            sweeps=sweeps,
             description=DESCRIPTIONS.get(path) or notes.get(name, ""),
         )
         nested += [(path, m) for m in models]
