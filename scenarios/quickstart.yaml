@@ -1,4 +1,4 @@
-# The README's quick start: the paper's game (r_T=4, rho_A=1, rho_T=5, nu=0.75),
+# The quick start (make demo): the paper's game (r_T=4, rho_A=1, rho_T=5, nu=0.75),
 # one intruder every 2 time units, a Weighted Distance defender.
 name: quickstart
 game: {target_radius: 4, sensing_radius: 1, tsr_width: 5, speed_ratio: 0.75}

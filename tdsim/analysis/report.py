@@ -2,7 +2,7 @@
 
 `reproduction_tables(out)` reads the folders `tdsim paper` writes (``OUT/paper-fig4``,
 ``OUT/paper-fig5``, ``OUT/paper-planner-ablation``, ``OUT/paper-replan-hypothesis``) and
-returns the tables REPRODUCTION.md quotes; `tdsim paper` writes them to ``OUT/tables.md``.
+returns the tables docs/papers/reproducing.md quotes; `tdsim paper` writes them to ``OUT/tables.md``.
 A folder that is missing is skipped with a note, so the function also serves a partial run.
 Intervals are the 95% normal intervals of `tdsim.analysis`.
 """

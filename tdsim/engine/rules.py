@@ -92,7 +92,7 @@ def capture_duration_formula(p: GameParams, intruder: Point, defender: Point, si
     """alpha rho sqrt(1 + nu^2 + sign 2 nu cos(theta_e - theta_C)), rho = |x_D - x_A|.
 
     sign = -1 is the exact duration of the chase to x_p (= |x_p - x_D|, `geometry.capture_duration`);
-    sign = +1 is the section-IV remark as printed (README errata), the hypothesis of
+    sign = +1 is the section-IV remark as printed (docs/papers/errata.md), the hypothesis of
     ``capture_time='printed'``: shorter than the chase for cos(theta_e - theta_C) < 0, so a chase
     timed by it flies faster than the defender's speed, longer (slower) otherwise.
     """

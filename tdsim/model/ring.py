@@ -1,6 +1,6 @@
 """A ring of N stations: the worst cycle of a defender and when a team surely captures everybody (pure).
 
-The single defender (the paper's game, README "Every intruder is captured for T >= 13"): the worst
+The single defender (the paper's game, docs/papers/errata.md, "Every intruder is captured for T >= 13"): the worst
 engagement is an intruder spawning diametrically opposite a defender at the guaranteed radius
 ``r_g = rho_T/nu - r_T``. It is reached at the frontal surface point with zero slack at
 ``T_1 = rho_T/nu - rho_A/(1+nu)``, the chase lasts ``rho_A/(1-nu)``, so capture comes at

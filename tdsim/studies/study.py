@@ -1,4 +1,4 @@
-"""How good can a defender be? The issue-17 study (``tdsim study``, ``make study``).
+"""How good can a defender be? The defender study (``tdsim study``, ``make study``).
 
 Three stages, each resumable (a rerun with the same size only plays what is missing):
 

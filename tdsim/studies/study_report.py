@@ -1,4 +1,4 @@
-"""The issue-17 study report, ``OUT/STUDY.md``: every number comes from the study's tables."""
+"""The defender study's report, ``OUT/STUDY.md``: every number comes from the study's tables."""
 
 from __future__ import annotations
 

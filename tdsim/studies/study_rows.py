@@ -1,4 +1,4 @@
-"""The evaluation rows of the issue-17 study: one policy (or the chain bound) at one period.
+"""The evaluation rows of the defender study: one policy (or the chain bound) at one period.
 
 A `Row` names a label (what the report calls it), the arrival process (periodic, or Poisson of
 rate 1/T), the period, a scenario fragment for its cell (``defender`` and ``team`` YAML) and,

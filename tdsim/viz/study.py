@@ -1,4 +1,4 @@
-"""The issue-17 study figure: capture fraction against the period for Earliest Breach, the tuned
+"""The defender study's figure: capture fraction against the period for Earliest Breach, the tuned
 waiting radius, the tuned declining threshold and rollout (95% error bars), with the chain upper
 bound and the Lemma 1-2 lower bound."""
 
