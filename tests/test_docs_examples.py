@@ -189,9 +189,7 @@ def test_scenario_blocks_are_valid(path: Path) -> None:
 # one import path per name
 # --------------------------------------------------------------------------------------
 
-OLD_ROOT_PATHS = (
-    "arrivals|bounds|engagement|geometry|paper|params|plotting|records|report|rootfind|runner|scenario"
-)
+OLD_ROOT_PATHS = "arrivals|bounds|engagement|geometry|paper|params|plotting|records|report|rootfind|runner|scenario"
 """Modules of the package root that only alias a module's older path (`tdsim.engagement` is
 `tdsim.model.engagement`): the documentation teaches the real paths only."""
 
@@ -202,6 +200,32 @@ def test_docs_teach_the_real_module_paths(path: Path) -> None:
     old = re.compile(rf"\btdsim\.({OLD_ROOT_PATHS})\b|\bfrom tdsim import ({OLD_ROOT_PATHS})\b")
     found = [m.group(0) for m in old.finditer(text)]
     assert not found, f"{path.name} names older module paths {sorted(set(found))}: name the real module"
+
+
+ISSUE_NUMBER = re.compile(r"\bissues?[ -]?#?\d+", re.IGNORECASE)
+
+
+@pytest.mark.parametrize("path", [*DOCUMENTS, ROOT / "CHANGELOG.md"], ids=_ids([*DOCUMENTS, ROOT / "CHANGELOG.md"]))
+def test_docs_name_no_internal_issue_numbers(path: Path) -> None:
+    assert "issue" not in path.name.lower()
+    found = ISSUE_NUMBER.findall(path.read_text())
+    assert not found, f"{path.name}: {found}: say what changed (history goes to CHANGELOG.md, without numbers)"
+
+
+def test_cli_help_names_no_internal_issue_numbers() -> None:
+    assert not ISSUE_NUMBER.findall(reference_pages().cli_page())
+
+
+def test_package_names_no_internal_issue_numbers() -> None:
+    """Docstrings, comments and package data speak to users: no issue numbers in tdsim/ or scenarios/."""
+    found = [
+        f"{p.relative_to(ROOT)}: {m}"
+        for folder in ("tdsim", "scenarios")
+        for p in sorted((ROOT / folder).rglob("*"))
+        if p.suffix in (".py", ".yaml", ".html", ".json") and "__pycache__" not in p.parts
+        for m in ISSUE_NUMBER.findall(p.read_text())
+    ]
+    assert not found, found
 
 
 # --------------------------------------------------------------------------------------
