@@ -97,4 +97,5 @@ nav:
           - Analysis: api/analysis.md
           - Learning environments: api/envs.md
           - Figures: api/viz.md
+          - Studies: api/studies.md
   - Changelog: changelog.md

@@ -306,3 +306,14 @@ def test_cli_reference_lists_every_command_and_option() -> None:
         for p in command.params:
             if p.param_type_name == "option" and p.name != "help":
                 assert f"`{p.opts[0]}`" in part, f"tdsim {name} {p.opts[0]} missing from the CLI page"
+
+
+def test_readme_is_a_front_page() -> None:
+    """At most 250 lines, the two quick-start commands, the picture, and links to the errata and the site."""
+    text = (ROOT / "README.md").read_text()
+    assert len(text.splitlines()) <= 250
+    assert "```bash\nmake demo\nmake test\n```" in text
+    assert "(docs/replay.png)" in text and (ROOT / "docs" / "replay.png").exists()
+    for link in re.findall(r"\]\(((?:docs/|CHANGELOG)[^)#]*)", text):
+        assert (ROOT / link).exists(), f"README links to {link}, which does not exist"
+    assert "(docs/papers/errata.md)" in text
