@@ -70,6 +70,7 @@ nav:
   - Getting started: getting-started.md
   - Guides:
       - Scenarios and sweeps: guides/scenarios.md
+      - Reading results: guides/analysis.md
       - Using tdsim from Python: guides/python.md
       - Teams of defenders: guides/teams.md
       - Sequential arrivals: guides/sequential.md
