@@ -26,7 +26,8 @@ import yaml
 from sybil import Example, Sybil
 from sybil.parsers.markdown import CodeBlockParser
 
-ROOT = Path(__file__).resolve().parent.parent
+ROOT = next(p for p in Path(__file__).resolve().parents if (p / "pyproject.toml").exists())
+"""The checkout (found upwards, so the file may move within tests/)."""
 DOCUMENTS = sorted([ROOT / "README.md", *(p for p in (ROOT / "docs").rglob("*.md") if "_hooks" not in p.parts)])
 CONTINUES = "# continues the block above"
 SHELL_LANGUAGES = ("bash", "sh", "shell", "console")
