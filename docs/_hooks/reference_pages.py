@@ -472,8 +472,14 @@ def cli_root_options() -> list[Any]:
     return [p for p in group.params if p.param_type_name == "option" and p.name != "help"]
 
 
+def _prose(text: str) -> str:
+    """Help text as Markdown that shows it literally: no HTML tags, no emphasis."""
+    return text.replace("&", "&amp;").replace("<", "&lt;").replace(">", "&gt;").replace("*", "\\*")
+
+
 def _escape(text: str) -> str:
-    return " ".join(text.replace("|", "\\|").split())
+    """Help text for one table cell."""
+    return " ".join(_prose(text).replace("|", "\\|").split())
 
 
 def _kind(parameter: Any) -> str:
@@ -496,7 +502,7 @@ def cli_page() -> str:
         arguments = [p for p in command.params if p.param_type_name == "argument"]
         options = [p for p in command.params if p.param_type_name == "option" and p.name != "help"]
         usage = " ".join(["tdsim", name, "[OPTIONS]" if options else "", *(p.name.upper() for p in arguments)])
-        lines += [f"## `tdsim {name}`", "", inspect.cleandoc(command.help or ""), ""]
+        lines += [f"## `tdsim {name}`", "", _prose(inspect.cleandoc(command.help or "")), ""]
         lines += ["```text", " ".join(usage.split()), "```", ""]
         if arguments:
             lines += ["| argument | meaning |", "|---|---|"]
