@@ -166,6 +166,22 @@ def test_shell_blocks_name_commands_that_exist(path: Path) -> None:
     assert not problems, f"{path.name}:\n" + "\n".join(problems)
 
 
+COMMANDS_BEING_ADDED = {"warm"}
+"""Commands the prose may name before they land on this branch (kept until they do)."""
+
+
+@pytest.mark.parametrize("path", DOCUMENTS, ids=_ids(DOCUMENTS))
+def test_prose_names_commands_that_exist(path: Path) -> None:
+    """Inline code such as `tdsim replay OUT` or `make paper-quick` names a real command or target."""
+    text = path.read_text()
+    commands = set(reference_pages().cli_commands()) | COMMANDS_BEING_ADDED
+    targets = _make_targets()
+    named = re.findall(r"`tdsim ([a-z][a-z-]*)", text)
+    missing = sorted({c for c in named if c not in commands})
+    missing += sorted({f"make {t}" for t in re.findall(r"`make ([a-z][a-z-]*)", text) if t not in targets})
+    assert not missing, f"{path.name} names commands that do not exist: {missing}"
+
+
 # --------------------------------------------------------------------------------------
 # yaml blocks
 # --------------------------------------------------------------------------------------
