@@ -166,6 +166,16 @@ def test_shell_blocks_name_commands_that_exist(path: Path) -> None:
     assert not problems, f"{path.name}:\n" + "\n".join(problems)
 
 
+@pytest.mark.parametrize("path", DOCUMENTS, ids=_ids(DOCUMENTS))
+def test_files_named_exist(path: Path) -> None:
+    """A scenario, example, benchmark or module the text names is in the checkout."""
+    named = re.findall(
+        r"\b((?:scenarios|examples|benchmarks|tdsim)/[A-Za-z0-9_./-]+\.(?:py|yaml|html|json))", path.read_text()
+    )
+    missing = sorted({n for n in named if not (ROOT / n).exists()})
+    assert not missing, f"{path.name} names files that do not exist: {missing}"
+
+
 COMMANDS_BEING_ADDED = {"warm"}
 """Commands the prose may name before they land on this branch (kept until they do)."""
 
