@@ -344,3 +344,19 @@ def test_readme_is_a_front_page() -> None:
     for link in re.findall(r"\]\(((?:docs/|CHANGELOG)[^)#]*)", text):
         assert (ROOT / link).exists(), f"README links to {link}, which does not exist"
     assert "(docs/papers/errata.md)" in text
+
+
+def test_changelog_keeps_a_changelog() -> None:
+    """An Unreleased section, then versions with dates, newest first, the package's version among them."""
+    import tomllib
+
+    text = (ROOT / "CHANGELOG.md").read_text()
+    releases = re.findall(r"^## \[([^\]]+)\](?: - (\d{4}-\d{2}-\d{2}))?$", text, flags=re.M)
+    assert releases and releases[0] == ("Unreleased", ""), "the first section is ## [Unreleased]"
+    assert all(date for _, date in releases[1:]), "every released version has a date"
+    dates = [date for _, date in releases[1:]]
+    assert dates == sorted(dates, reverse=True), "newest version first"
+    version = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]["version"]
+    assert version in [name for name, _ in releases]
+    kinds = set(re.findall(r"^### (.+)$", text, flags=re.M))
+    assert kinds <= {"Added", "Changed", "Deprecated", "Removed", "Fixed", "Security"}, kinds
