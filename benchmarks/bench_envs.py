@@ -1,7 +1,7 @@
 """Overhead of the learning environment (tdsim.envs) over the engine alone, measured in one run.
 
 For each setting, the same trial is played (a) by `run_trial` with Earliest Breach and (b) through
-`TargetDefenseEnv` with the first-capturable policy (the same game, tests/test_envs.py), alternating
+`TargetDefenseEnv` with the first-capturable policy (the same game, tests/envs/test_envs.py), alternating
 the two and keeping the best of ``--repeats`` runs of each. Prints decision steps per second and
 the ratio env / engine (target: at most 1.5).
 

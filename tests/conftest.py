@@ -3,7 +3,7 @@ test, so a CI run is reproducible to the example; without it each run explores n
 
 Before the session, `pytest_configure` compiles the numba kernels once (see tdsim.model.jit.warm).
 
-Also the tiny runs the figure tests (tests/test_viz_*.py) share, executed once per session."""
+Also the tiny runs the figure tests (tests/viz/) share, executed once per session."""
 
 from __future__ import annotations
 

@@ -10,11 +10,11 @@ epochs without candidates are played by the engine itself)::
     result = driver.result()
 
 With a built-in strategy as the agent (``decision.answer(strategy.choose(decision.context))``)
-the tables equal `run_trial`'s to the last bit (tests/test_driver.py, over the golden set).
+the tables equal `run_trial`'s to the last bit (tests/engine/test_driver.py, over the golden set).
 
 Team games (several defenders, or a team rule): each team epoch is one `PendingTeamDecision`
 for all its free defenders, answered with ``{defender: intruder or None}``; its
-``engine_answer(strategy)`` is the engine's own rule (tests/test_driver_teams.py)::
+``engine_answer(strategy)`` is the engine's own rule (tests/engine/test_driver_teams.py)::
 
     while (decision := driver.next_decision()) is not None:
         if isinstance(decision, PendingTeamDecision):

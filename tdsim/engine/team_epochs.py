@@ -9,7 +9,7 @@ The functions act on the game (`tdsim.engine.game.Game`), whose process schedule
 With an outside decider (``Game(..., outside=True)``, `tdsim.engine.driver.Driver`) the epoch is
 published as one `PendingTeamDecision`: every free defender's candidates at once, answered with
 ``{defender: intruder or None}``. `PendingTeamDecision.engine_answer` is what the engine's own
-rule would answer; with it the tables equal `run_trial`'s to the last bit (tests/test_driver_teams.py).
+rule would answer; with it the tables equal `run_trial`'s to the last bit (tests/engine/test_driver_teams.py).
 """
 
 from __future__ import annotations

@@ -32,7 +32,7 @@ alone (the intruders' ``captured_by``) while every breach and escape is charged 
 loss as well). Reset, termination at the horizon, ``info["dt"]``, ``info["events"]`` and the final
 ``info["summary"]`` are as in `tdsim.envs.TargetDefenseEnv`. `engine_actions` gives the actions
 that follow the scenario's own rules (its strategy and ``team.assignment``): with them the trial
-is the one `tdsim run` plays (tests/test_envs_teams.py).
+is the one `tdsim run` plays (tests/envs/test_envs_teams.py).
 """
 
 from __future__ import annotations
