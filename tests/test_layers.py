@@ -5,8 +5,10 @@
       <- io (scenario, records, runner) <- envs (learning environments)
       <- analysis (tables) <- viz (figures) <- studies <- cli
 
-Old import paths (tdsim/geometry.py, ...) are aliases for users and scenario files; tdsim's own
-modules never import them. Nothing imports the CLI.
+Old import paths (``tdsim.geometry``, ...: `tdsim.old_paths`) are served for users and scenario
+files; tdsim's own modules never import them. Nothing imports the CLI. No layer has an import
+cycle among its modules' module-level imports (an import inside a function body runs late and
+is not counted; nor are imports only for type checking).
 """
 
 from __future__ import annotations
@@ -17,9 +19,11 @@ from pathlib import Path
 
 import pytest
 
+from tdsim.old_paths import OLD_PATHS
+
 ROOT = Path(__file__).resolve().parents[1] / "tdsim"
 LAYERS = ["model", "engine", "strategies", "io", "envs", "analysis", "viz", "studies", "cli"]
-PLACE = {"reference": "strategies", "__main__": "cli", "cli": "cli"}
+PLACE = {"reference": "strategies", "__main__": "cli", "cli": "cli", "old_paths": "model"}
 FORBIDDEN_THIRD_PARTY = {
     "model": {"simpy", "pyarrow", "yaml", "pydantic", "matplotlib", "typer", "tqdm", "dask"},
     "engine": {"pyarrow", "yaml", "pydantic", "matplotlib", "typer", "tqdm", "dask"},
@@ -37,12 +41,8 @@ def _module_name(path: Path) -> str:
     return ".".join(parts)
 
 
-def _is_alias(path: Path) -> bool:
-    return "sys.modules[__name__] = _module" in path.read_text()
-
-
-MODULES = sorted(p for p in ROOT.rglob("*.py") if not _is_alias(p))
-ALIASES = sorted(_module_name(p) for p in ROOT.rglob("*.py") if _is_alias(p))
+MODULES = sorted(ROOT.rglob("*.py"))
+ALIASES = sorted(OLD_PATHS)
 
 
 def layer(module: str) -> str | None:
@@ -98,33 +98,79 @@ def test_views_read_tables_not_games() -> None:
             )
 
 
-OLD_PATHS = {
-    "tdsim.params": "GameParams",
-    "tdsim.geometry": "classify_contact",
-    "tdsim.rootfind": "first_nonnegative",
-    "tdsim.engagement": "earliest_engagement",
-    "tdsim.bounds": "bound_table",
-    "tdsim.arrivals": "PeriodicArrivals",
-    "tdsim.records": "TABLES",
-    "tdsim.scenario": "load_scenario",
-    "tdsim.runner": "execute",
-    "tdsim.report": "reproduction_tables",
-    "tdsim.paper": "reproduce",
-    "tdsim.plotting": "plot_run",
-    "tdsim.viz.figures": "plot_run",
-    "tdsim.engine": "run_trial",
-    "tdsim.strategies": "register",
-}
-
-
-@pytest.mark.parametrize("old", sorted(OLD_PATHS))
-def test_old_import_paths_keep_working(old: str) -> None:
-    mod = importlib.import_module(old)
-    assert hasattr(mod, OLD_PATHS[old])
-
-
 def test_dotted_strategy_path_of_a_builtin_module_still_resolves() -> None:
     from tdsim.strategies import make_strategy
 
     assert make_strategy("tdsim.strategies:WeightedDistance", 0.25).name == "weighted_distance"
     assert make_strategy("tdsim.strategies.builtin:EarliestEngagement").name == "earliest_engagement"
+
+
+# --------------------------------------------------------------------------------------
+# no import cycles inside a layer
+# --------------------------------------------------------------------------------------
+
+NAMES = {_module_name(p): p for p in MODULES}
+
+
+def _module_level_imports(path: Path) -> set[str]:
+    """The tdsim modules a module imports when it is itself imported: statements outside function
+    and class bodies and outside ``if TYPE_CHECKING:`` blocks; ``from pkg import mod`` counts as
+    ``pkg.mod`` when that is a module, else as ``pkg``."""
+    found: set[str] = set()
+
+    def visit(body: list[ast.stmt]) -> None:
+        for node in body:
+            if isinstance(node, ast.FunctionDef | ast.AsyncFunctionDef | ast.ClassDef):
+                continue
+            if isinstance(node, ast.If) and "TYPE_CHECKING" in ast.unparse(node.test):
+                visit(node.orelse)
+                continue
+            if isinstance(node, ast.Import):
+                found.update(a.name for a in node.names if a.name in NAMES)
+            elif isinstance(node, ast.ImportFrom) and node.level == 0 and node.module in NAMES:
+                for a in node.names:
+                    found.add(f"{node.module}.{a.name}" if f"{node.module}.{a.name}" in NAMES else node.module)
+            for field in ("body", "orelse", "finalbody", "handlers"):
+                inner = getattr(node, field, None)
+                if isinstance(inner, list):
+                    visit(inner)
+
+    visit(ast.parse(path.read_text()).body)
+    return found
+
+
+def _cycle(graph: dict[str, set[str]]) -> list[str] | None:
+    """One cycle of the directed graph as a list of nodes (first == last), or None."""
+    state: dict[str, int] = {}  # 1: on the current path, 2: done
+    path: list[str] = []
+
+    def walk(node: str) -> list[str] | None:
+        state[node] = 1
+        path.append(node)
+        for nxt in sorted(graph[node]):
+            if state.get(nxt) == 1:
+                return [*path[path.index(nxt) :], nxt]
+            if nxt not in state and (found := walk(nxt)) is not None:
+                return found
+        path.pop()
+        state[node] = 2
+        return None
+
+    for start in sorted(graph):
+        if start not in state and (found := walk(start)) is not None:
+            return found
+    return None
+
+
+def test_cycle_finder_finds_a_cycle() -> None:
+    assert _cycle({"a": {"b"}, "b": {"c"}, "c": {"a"}, "d": set()}) == ["a", "b", "c", "a"]
+    assert _cycle({"a": {"b"}, "b": set(), "c": {"a", "b"}}) is None
+    assert _cycle({"a": {"a"}}) == ["a", "a"]
+
+
+@pytest.mark.parametrize("name", LAYERS)
+def test_no_import_cycle_inside_a_layer(name: str) -> None:
+    members = {m for m in NAMES if layer(m) == name}
+    graph = {m: {n for n in _module_level_imports(NAMES[m]) if n in members and n != m} for m in members}
+    cycle = _cycle(graph)
+    assert cycle is None, f"{name}: import cycle {' -> '.join(cycle or [])}"

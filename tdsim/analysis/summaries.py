@@ -1,7 +1,7 @@
 """Result tables to tidy summaries (pandas only, no plotting).
 
 Every function takes a run's output folder (``OUT/trials``, ``OUT/intruders``, ...)
-and reads the Parquet tables written by `tdsim.runner.execute`. Frames keep the
+and reads the Parquet tables written by `tdsim.io.runner.execute`. Frames keep the
 label columns (cell, strategy, weight, period, planner, replan, trial) so they can be
 grouped and merged; ``cell`` identifies a grid point of the scenario uniquely, the
 other labels describe it.

@@ -1,7 +1,7 @@
 """Lower bound on the Earliest Breach capture fraction (paper section V, Lemmas 1 and 2).
 
 Pure functions: no SimPy, no random numbers, no I/O. Every ``theta_max`` comes from
-`tdsim.geometry.max_angular_separation` (the paper's Eq. 6 generalised to an intruder at
+`tdsim.model.geometry.max_angular_separation` (the paper's Eq. 6 generalised to an intruder at
 any radius; straight-line reach as in Eq. 8). Where that returns ``None`` (no angular
 separation allows a surface engagement, e.g. an orbit the capture circle cannot reach)
 the arc probability is 0. One exception, exact in theory: a spawn seen from a defender
@@ -61,7 +61,7 @@ Decisions the paper leaves open (each taken from the proof)
      ``r_1`` the delay reaches beyond it (paper parameters: 6.02 > 5.85 for T=2).
 4. The full-information phase is bounded by ``rho_A/(1 - nu)``, the frontal engagement
    (``theta_e - theta_C = pi``), the maximum of the capture-duration formula
-   (`tdsim.geometry.capture_duration_remark`, the section-IV remark with its sign
+   (`tdsim.model.geometry.capture_duration_remark`, the section-IV remark with its sign
    corrected) over all angles; also the longest chase along the surface (tests).
 5. ``k = ceil(rho_T/(T nu))`` and ``ell = ceil((2 r_T + 2 gamma rho_A - rho_T/nu)/T)``
    as printed (``ell`` is the number of periods the defender needs from the capture
@@ -85,7 +85,7 @@ Decisions the paper leaves open (each taken from the proof)
    ``r_T - rho_A/(1+nu)`` on its ray, delay ``rho_T/nu - rho_A/(1+nu)``) is within
    straight reach from every angle (farthest from the opposite side, through the centre,
    where it is an exact tie at ``r_stop``), so ``theta_max(r_stop, r_T + rho_T) = pi``
-   for every admissible parameter set. `tdsim.geometry.max_angular_separation` returns
+   for every admissible parameter set. `tdsim.model.geometry.max_angular_separation` returns
    ``pi - 3e-8`` there for the paper's parameters (``arccos`` near -1) and ``None`` at
    the centre when ``nu r_T = rho_T``; the closed form ``pi`` is used instead. Hence
    with ``reading="full"`` ``p_ell = 1``, the remainder is 0 and the three tails agree.
@@ -118,7 +118,7 @@ import pandas as pd
 
 from tdsim.model import geometry as geo
 from tdsim.model.params import GameParams
-from tdsim.model.sequential import (  # noqa: F401  (the sequential game's closed forms, also reachable as tdsim.bounds)
+from tdsim.model.sequential import (  # noqa: F401  (the sequential game's closed forms, also reachable as tdsim.model.bounds)
     capture_probability,
     expected_percentage,
     expected_percentage_infinite,

@@ -499,7 +499,7 @@ def is_capturable(params: GameParams, defender_xy: Point, intruder_xy: Point, sa
     """The paper's Omega_cap test: |theta_A - theta_D| <= theta_max(r_D, r_A) (Eq. 7).
 
     Straight reach only (Eq. 8), no sensing safety. The engine's planner uses the
-    sensing-safe `tdsim.engagement.is_capturable_safe` instead. ``samples``: those of
+    sensing-safe `tdsim.model.engagement.is_capturable_safe` instead. ``samples``: those of
     `max_angular_separation`'s first search.
     """
     r_d = math.hypot(*defender_xy)

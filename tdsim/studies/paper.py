@@ -57,7 +57,7 @@ def reproduce(
     ``figures=False`` skips redrawing the scenarios' and the geometry figures (a stage draws its
     own when it runs).
     Writes per scenario ``OUT/<name>/`` and its ``summary.txt``, then ``bound-*.csv``,
-    ``figures/``, ``tables.md`` (`tdsim.report`) and ``wall_times.txt``.
+    ``figures/``, ``tables.md`` (`tdsim.analysis.report`) and ``wall_times.txt``.
     """
     from tdsim.analysis.summaries import cell_summary, format_summary, load
     from tdsim.io.runner import execute
@@ -106,7 +106,7 @@ def reproduce(
         for reading in ("full", "literal"):
             bound_table(PAPER_PARAMS, periods, reading=reading).to_csv(out / f"bound-{reading}.csv", index=False)
     except ImportError:  # pragma: no cover - bounds are part of the package
-        _log("tdsim.bounds not available: no bound table")
+        _log("tdsim.model.bounds not available: no bound table")
     if figures:
         _draw_figures(out, list(plans))
     else:

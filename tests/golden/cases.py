@@ -20,10 +20,10 @@ from typing import Any
 
 import numpy as np
 
-from tdsim.arrivals import BatchArrivals, PeriodicArrivals, PoissonArrivals, VonMisesAngles
 from tdsim.engine import EngineOptions, TrialResult, TrialSpec, run_lockstep, run_trial
-from tdsim.params import PAPER_PARAMS
-from tdsim.runner import trial_rng
+from tdsim.io.runner import trial_rng
+from tdsim.model.arrivals import BatchArrivals, PeriodicArrivals, PoissonArrivals, VonMisesAngles
+from tdsim.model.params import PAPER_PARAMS
 from tdsim.strategies import make_strategy
 
 STORE = Path(__file__).with_name("fingerprints.json")

@@ -1,4 +1,4 @@
-"""Tests of tdsim.runner.execute: Parquet datasets, metadata, resume, determinism across workers."""
+"""Tests of tdsim.io.runner.execute: Parquet datasets, metadata, resume, determinism across workers."""
 
 from __future__ import annotations
 

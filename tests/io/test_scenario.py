@@ -1,4 +1,4 @@
-"""Tests of tdsim.scenario (YAML -> validated plan of cells) and of `tdsim validate` / `tdsim run`
+"""Tests of tdsim.io.scenario (YAML -> validated plan of cells) and of `tdsim validate` / `tdsim run`
 on invalid files: every error names the dotted path, the offending value and the rule, and
 nothing is written before the whole file validates."""
 

@@ -1,4 +1,4 @@
-"""Tests of tdsim.bounds (Lemmas 1 and 2 of the paper's section V).
+"""Tests of tdsim.model.bounds (Lemmas 1 and 2 of the paper's section V).
 
 References are written out again from the paper (the printed Lemma-2 sum, closed forms of
 k, ell, the orbit radii and tau*), or obtained by brute force (a dense grid of spawn angles

@@ -1,4 +1,4 @@
-"""Validation of the exact engagement solver (tdsim.engagement) against independent references.
+"""Validation of the exact engagement solver (tdsim.model.engagement) against independent references.
 
 Every reference below is computed without tdsim's solver code paths: the surface (Eq. 4) and
 its inverse written out again, relative-leg times from the quadratic of the co-moving frame,

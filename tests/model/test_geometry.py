@@ -1,4 +1,4 @@
-"""Tests of tdsim.geometry: exact cases and hypothesis properties over the admissible space.
+"""Tests of tdsim.model.geometry: exact cases and hypothesis properties over the admissible space.
 
 Every reference in here is computed independently of the function under test (the paper's
 equations written out again, dense sampling, numerical quadrature or a brute-force search).

@@ -1,4 +1,4 @@
-"""Tests of tdsim.params: derived quantities and validation of GameParams."""
+"""Tests of tdsim.model.params: derived quantities and validation of GameParams."""
 
 from __future__ import annotations
 

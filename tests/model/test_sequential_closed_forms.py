@@ -131,6 +131,6 @@ def test_cli_bound_sequential() -> None:
 
 
 def test_reexported_from_bounds() -> None:
-    import tdsim.bounds as b
+    import tdsim.model.bounds as b
 
     assert b.expected_percentage is seq.expected_percentage

@@ -116,8 +116,6 @@ OLD_PUBLIC = [
 ]
 
 
-@pytest.mark.parametrize("old", ["tdsim.plotting", "tdsim.viz.figures"])
-def test_old_paths_are_the_package(old: str) -> None:
-    mod = importlib.import_module(old)
-    assert mod is tdsim.viz
-    assert [n for n in OLD_PUBLIC if not hasattr(mod, n)] == []
+def test_the_package_keeps_the_old_module_s_names() -> None:
+    # the old paths tdsim.plotting and tdsim.viz.figures give this package (tests/test_old_paths.py)
+    assert [n for n in OLD_PUBLIC if not hasattr(tdsim.viz, n)] == []

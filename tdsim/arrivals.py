@@ -1,7 +1,0 @@
-"""Old import path of `tdsim.model.arrivals`, kept so that user code and scenario files that name it keep working."""
-
-import sys
-
-from tdsim.model import arrivals as _module
-
-sys.modules[__name__] = _module

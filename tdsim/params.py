@@ -1,7 +1,0 @@
-"""Old import path of `tdsim.model.params`, kept so that user code and scenario files that name it keep working."""
-
-import sys
-
-from tdsim.model import params as _module
-
-sys.modules[__name__] = _module

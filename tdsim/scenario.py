@@ -1,7 +1,0 @@
-"""Old import path of `tdsim.io.scenario`, kept so that user code and scenario files that name it keep working."""
-
-import sys
-
-from tdsim.io import scenario as _module
-
-sys.modules[__name__] = _module
