@@ -2,15 +2,15 @@
 
 Not part of the tdsim package. The scenario is the paper's game with one intruder per time unit
 (T = 1) and ``replan: arrival`` (the defender may switch targets at every arrival). The evaluation
-is `tdsim.analysis.learned` (per-trial capture fractions, paired by trial).
+is `tdsim.studies.learned` (per-trial capture fractions, paired by trial).
 """
 
 from __future__ import annotations
 
 from typing import Any
 
-from tdsim.analysis.learned import Policy, paired_comparison, policy_capture_fractions, rule_capture_fractions
 from tdsim.envs import TargetDefenseEnv
+from tdsim.studies.learned import Policy, paired_comparison, policy_capture_fractions, rule_capture_fractions
 
 SCENARIO: dict[str, Any] = {
     "name": "choices-matter",

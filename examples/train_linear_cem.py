@@ -7,7 +7,7 @@
 The policy scores each capturable shown slot with ``w . features`` (radius, distance to the
 defender, tau, time to capture, time to breach, in contact; each divided by its observation bound)
 and pursues the best one, or idles when the best score is below a threshold ``b``
-(`tdsim.analysis.learned.linear_policy`; inside `run_trial` the same policy is
+(`tdsim.studies.learned.linear_policy`; inside `run_trial` the same policy is
 `tdsim.strategies.linear_score.LinearScore`). Earliest Breach is ``w = (-1, 0, ...)`` (the closest
 to the target first) and Nearest Agent ``w = (0, -1, ...)``, so the family contains both rules.
 CEM starts at Earliest Breach (weights; the idle threshold starts at ``--threshold-start``,
@@ -17,7 +17,7 @@ scores every candidate on the same new trials of the training seed (common rando
 refits a Gaussian to the best. The game is the
 paper's (the study's) at period ``--period`` with ``--replan``. The evaluation plays trials
 0..N-1 of seed 2023 (never trained on) and prints the paired differences to Earliest Breach and
-Nearest Agent (`tdsim.analysis.learned`); ``--eval-trials 0`` skips it.
+Nearest Agent (`tdsim.studies.learned`); ``--eval-trials 0`` skips it.
 
 ``--out FILE`` adds the learned weights to a weights file (e.g. the package's
 ``tdsim/strategies/learned_weights.json``) under the game's key (``paper-replan-<replan>``) and
@@ -37,9 +37,9 @@ from typing import Any
 import numpy as np
 
 from examples.common import MAX_CANDIDATES, SCENARIO
-from tdsim.analysis.learned import linear_policy, paired_comparison, policy_capture_fractions, rule_capture_fractions
 from tdsim.model.params import GameParams
 from tdsim.strategies.linear_score import EARLIEST_BREACH_WEIGHTS, NEVER_IDLE, SCORED_FEATURES, feature_scale
+from tdsim.studies.learned import linear_policy, paired_comparison, policy_capture_fractions, rule_capture_fractions
 
 
 def game_key(replan: str) -> str:

@@ -9,7 +9,7 @@ The agent learns which intruder to pursue at each decision epoch of the exact ga
 stops at ``--timesteps`` or after ``--minutes`` of wall time, whichever comes first; it plays
 trials 0, 1, 2, ... of seed 0. The evaluation plays trials 0..N-1 of seed 2023, never seen in
 training, with the learned policy (deterministic) and as `tdsim run` plays them with Earliest
-Breach and Nearest Agent, and prints the paired differences (`tdsim.analysis.learned`).
+Breach and Nearest Agent, and prints the paired differences (`tdsim.studies.learned`).
 Training cost is not part of CI.
 """
 
@@ -23,7 +23,7 @@ import gymnasium as gym
 import numpy as np
 
 from examples.common import MAX_CANDIDATES, SCENARIO, make_env
-from tdsim.analysis.learned import paired_comparison, policy_capture_fractions, rule_capture_fractions
+from tdsim.studies.learned import paired_comparison, policy_capture_fractions, rule_capture_fractions
 
 
 class Scaled(gym.ObservationWrapper[np.ndarray, np.int64, np.ndarray]):

@@ -33,6 +33,7 @@ OLD_PATHS: dict[str, str] = {
     "tdsim.runner": "tdsim.io.runner",
     "tdsim.scenario": "tdsim.io.scenario",
     "tdsim.report": "tdsim.analysis.report",
+    "tdsim.analysis.learned": "tdsim.studies.learned",  # it plays games, so it is not analysis of tables
     "tdsim.paper": "tdsim.studies.paper",
     "tdsim.plotting": "tdsim.viz",  # the figures were one module, now one per figure family
     "tdsim.viz.figures": "tdsim.viz",

@@ -98,6 +98,14 @@ def test_views_read_tables_not_games() -> None:
             )
 
 
+def test_analysis_reads_tables_not_games() -> None:
+    for path in (ROOT / "analysis").rglob("*.py"):
+        for line, name in _imports(path):
+            assert not name.startswith(("tdsim.engine", "tdsim.envs", "tdsim.io.runner", "tdsim.strategies")), (
+                f"{_module_name(path)}:{line} imports {name}: analysis reads only tables (and the model's closed forms)"
+            )
+
+
 def test_dotted_strategy_path_of_a_builtin_module_still_resolves() -> None:
     from tdsim.strategies import make_strategy
 

@@ -18,8 +18,10 @@ from tdsim.old_paths import OLD_PATHS, OldPathFinder
 
 ROOT = Path(tdsim.__file__).resolve().parent
 
-# the seven-line alias modules the package had at these paths, and one public name of each
+# the modules the package had at these paths (seven-line aliases, and the evaluation of outside
+# policies, which plays games and so moved from analysis to studies), and one public name of each
 OLD_NAMES = {
+    "tdsim.analysis.learned": "paired_comparison",
     "tdsim.arrivals": "PeriodicArrivals",
     "tdsim.bounds": "bound_table",
     "tdsim.engagement": "earliest_engagement",

@@ -37,9 +37,8 @@ import numpy as np
 import pandas as pd
 import pyarrow.parquet as pq
 
-from tdsim.engine.schema import FILL_FOR_OLDER_TABLES
 from tdsim.io.integrity import checked_files
-from tdsim.io.records import TABLES
+from tdsim.io.records import FILL_FOR_OLDER_TABLES, TABLES
 
 Z95 = 1.96
 """Normal quantile of the 95% intervals."""
@@ -72,7 +71,7 @@ def load(out: str | Path, table: str, columns: Sequence[str] | None = None) -> p
 
     Strings have pandas' string dtype, ``weight`` and ``period`` are float64 (weight
     NaN for strategies without one), ``trial``/``intruder``/``seg``/``target`` int64.
-    Columns added after a table was first written (`tdsim.engine.schema.FILL_FOR_OLDER_TABLES`:
+    Columns added after a table was first written (`tdsim.io.records.FILL_FOR_OLDER_TABLES`:
     ``intruders.captured_by``, ``defender_path.defender``, ``events.defender``) are filled with
     the value older tables mean, so analysis code can rely on them.
 

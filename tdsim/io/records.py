@@ -18,9 +18,10 @@ from typing import Any
 import pyarrow as pa
 import pyarrow.parquet as pq
 
-from tdsim.engine.schema import COLUMNS, LABELS, TABLES
+from tdsim.engine.schema import COLUMNS, FILL_FOR_OLDER_TABLES, LABELS, TABLES
 
-__all__ = ["TABLES", "merge_columns", "run_metadata", "schema", "to_arrow", "write_atomic"]
+# the tables' schema for readers of tables (analysis, views), which do not import the engine
+__all__ = ["FILL_FOR_OLDER_TABLES", "TABLES", "merge_columns", "run_metadata", "schema", "to_arrow", "write_atomic"]
 
 _ARROW = {"str": pa.string(), "float": pa.float64(), "int": pa.int64()}
 

@@ -6,7 +6,7 @@ capture, time to breach, in contact), each feature divided by its upper observat
 (``scale``; the lower bounds are 0) after the environment's clamping of rounding at a bound. The
 defender pursues the best (ties: the closest slot, i.e. the lower slot index) if its score is at
 least ``threshold``, and otherwise idles; with no capturable shown candidate it idles. This is,
-choice for choice, what `tdsim.analysis.learned.linear_policy` plays in `TargetDefenseEnv` with
+choice for choice, what `tdsim.studies.learned.linear_policy` plays in `TargetDefenseEnv` with
 the same weights: both call `best_slot` on the same features.
 
 Earliest Breach is ``w = (-1, 0, 0, 0, 0, 0)`` with a threshold below every score, Nearest Agent

@@ -10,7 +10,6 @@ import numpy as np
 import pytest
 import yaml
 
-from tdsim.analysis.learned import linear_policy
 from tdsim.engine import Candidate, DecisionContext, TrialResult, run_trial
 from tdsim.envs import TargetDefenseEnv
 from tdsim.io.runner import cell_spec, trial_rng
@@ -27,6 +26,7 @@ from tdsim.strategies.linear_score import (
     trained_policy,
 )
 from tdsim.strategies.slot_features import clamp_near
+from tdsim.studies.learned import linear_policy
 from tdsim.studies.study_rows import LEARNED_GAME, learned_factory, learned_periods
 
 K = 5  # fewer slots than intruders in the TSR at T = 1: the strategy must not see past the K closest

@@ -1,4 +1,4 @@
-"""Evaluation of outside policies (tdsim.analysis.learned): per-trial capture fractions through the
+"""Evaluation of outside policies (tdsim.studies.learned): per-trial capture fractions through the
 environment, the same trials as `tdsim run`, and the paired difference with its interval."""
 
 from __future__ import annotations
@@ -8,7 +8,7 @@ import math
 import numpy as np
 import pytest
 
-from tdsim.analysis.learned import paired_comparison, policy_capture_fractions, rule_capture_fractions
+from tdsim.studies.learned import paired_comparison, policy_capture_fractions, rule_capture_fractions
 from tests.envs.test_envs import scenario
 
 
