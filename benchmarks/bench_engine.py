@@ -22,8 +22,9 @@ from pathlib import Path
 import simpy
 
 from tdsim.engine import TrialSpec, run_trial
-from tdsim.io.runner import execute, trial_rng
+from tdsim.io.runner import execute
 from tdsim.io.scenario import parse_scenario
+from tdsim.io.trial_specs import trial_rng
 from tdsim.model.arrivals import PeriodicArrivals
 from tdsim.model.params import PAPER_PARAMS
 from tdsim.reference import run_reference

@@ -19,8 +19,8 @@ import yaml
 
 from tdsim.engine import run_trial
 from tdsim.envs import TargetDefenseEnv
-from tdsim.io.runner import cell_spec, trial_rng
 from tdsim.io.scenario import parse_scenario
+from tdsim.io.trial_specs import cell_spec, trial_rng
 
 SETTINGS: dict[str, dict[str, Any]] = {
     "periodic T=2": {"arrivals": {"process": "periodic", "period": 2}},

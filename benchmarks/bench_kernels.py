@@ -34,8 +34,9 @@ import bench_solver
 from bench_engine import count_steps, floor_model
 
 from tdsim.engine import TrialSpec, run_trial
-from tdsim.io.runner import execute, trial_rng
+from tdsim.io.runner import execute
 from tdsim.io.scenario import parse_scenario
+from tdsim.io.trial_specs import trial_rng
 from tdsim.model import engagement as eng
 from tdsim.model.arrivals import PeriodicArrivals
 from tdsim.model.jit import ENV_VAR, solver_path

@@ -3,7 +3,7 @@ scenarios/team-periodic.yaml (teams of 2 to 4, both assignment rules) at a few p
 
     PYTHONPATH=. python benchmarks/intersect_fates.py [TRIALS] [HORIZON] [PERIODS, e.g. 1,2,4,8]
 
-Each trial is played twice from the same stream (`runner.trial_rng`): the scenario's cell as
+Each trial is played twice from the same stream (`trial_specs.trial_rng`): the scenario's cell as
 written (contact: pair), and the same cell with contact: intersect. Printed per cell: the capture
 fraction under each rule, the paired difference intersect - pair (mean over trials, 95% t
 interval), the share of intruders whose outcome differs (directly or through what follows), how
@@ -27,8 +27,8 @@ from scipy import stats
 import tdsim.engine.game as game_module
 from tdsim.engine import run_trial
 from tdsim.engine.bodies import CHASE
-from tdsim.io.runner import cell_spec, trial_rng
 from tdsim.io.scenario import load_scenario
+from tdsim.io.trial_specs import cell_spec, trial_rng
 from tdsim.model import geometry as geo
 
 SCENARIO = Path(__file__).resolve().parent.parent / "scenarios" / "team-periodic.yaml"

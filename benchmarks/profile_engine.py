@@ -70,8 +70,9 @@ from solve_table import SolveTable
 
 from tdsim.engine import TrialSpec, run_trial
 from tdsim.engine.specification import TrialResult
-from tdsim.io.runner import execute, trial_rng
+from tdsim.io.runner import execute
 from tdsim.io.scenario import parse_scenario
+from tdsim.io.trial_specs import trial_rng
 from tdsim.model import engagement as eng
 from tdsim.model import jit
 from tdsim.model.arrivals import PeriodicArrivals

@@ -17,7 +17,7 @@ from typing import Any
 
 from tdsim.engine import EngineOptions, TrialSpec, run_trial
 from tdsim.engine.decisions import DecisionContext
-from tdsim.io.runner import trial_rng
+from tdsim.io.trial_specs import trial_rng
 from tdsim.model.arrivals import PeriodicArrivals
 from tdsim.model.params import PAPER_PARAMS
 from tdsim.strategies import Rollout, make_strategy

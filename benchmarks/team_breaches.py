@@ -25,8 +25,8 @@ import pandas as pd
 
 from tdsim.analysis.summaries import load
 from tdsim.engine import run_trial
-from tdsim.io.runner import cell_spec, trial_rng
 from tdsim.io.scenario import load_scenario
+from tdsim.io.trial_specs import cell_spec, trial_rng
 from tdsim.model import ring
 from tdsim.model.params import GameParams
 

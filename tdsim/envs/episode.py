@@ -1,7 +1,7 @@
 """One episode of a learning environment: a scenario cell's trial played by the `Driver`.
 
 Shared by the single-defender Gymnasium environment and the PettingZoo team environment:
-building the trial from a scenario exactly as `tdsim run` does (`tdsim.io.runner.cell_spec`,
+building the trial from a scenario exactly as `tdsim run` does (`tdsim.io.trial_specs.cell_spec`,
 `trial_rng`), stepping to the next decision worth showing, and counting what happened since
 the last step.
 
@@ -32,8 +32,8 @@ from tdsim.engine import (
 )
 from tdsim.engine.decisions import DecisionContext, Strategy
 from tdsim.envs.observation import capturable_mask, ordered
-from tdsim.io.runner import cell_spec, trial_columns, trial_rng
 from tdsim.io.scenario import Cell, Plan, load_scenario, parse_scenario
+from tdsim.io.trial_specs import cell_spec, trial_columns, trial_rng
 from tdsim.model.engagement import Engagement
 from tdsim.model.geometry import Point
 

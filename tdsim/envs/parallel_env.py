@@ -50,7 +50,7 @@ from tdsim.envs.drawing import draw_frame
 from tdsim.envs.episode import Counts, Episode, ScenarioSource, load_cell
 from tdsim.envs.gym_env import check_weights, reward_of, warn_unknown_options
 from tdsim.envs.observation import build, observation_bounds, ordered, radial_candidates
-from tdsim.io.runner import trial_rng
+from tdsim.io.trial_specs import trial_rng
 
 Observation = NDArray[np.float64]
 AgentID = str

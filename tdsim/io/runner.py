@@ -42,16 +42,14 @@ from pathlib import Path
 from types import FrameType
 from typing import Any
 
-import numpy as np
-
 from tdsim import __version__
-from tdsim.engine import Strategy, TrialSpec, run_lockstep
+from tdsim.engine import run_lockstep
 from tdsim.io import integrity
 from tdsim.io.integrity import CHUNKS, FORMAT, LOCK, MANIFEST, FolderBusy, FolderLock
 from tdsim.io.records import TABLES, merge_columns, run_metadata, to_arrow, write_atomic
 from tdsim.io.scenario import Cell, Plan
+from tdsim.io.trial_specs import cell_spec, cell_strategy, trial_columns, trial_rng
 from tdsim.model import jit
-from tdsim.strategies import make_strategy, strategy_weight
 
 TARGET_ARRIVALS_PER_CHUNK = 50_000
 NO_WORKER_SECONDS = 60.0
@@ -137,49 +135,6 @@ def tasks(plan: Plan) -> list[Task]:
         c = chunk_size(plan, cell)
         out.extend(Task(cell, s, min(n, s + c)) for s in range(0, n, c))
     return out
-
-
-def trial_rng(seed: int, trial: int) -> np.random.Generator:
-    """Trial i's stream: the i-th child of SeedSequence(seed) (``spawn_key=(i,)``)."""
-    return np.random.default_rng(np.random.SeedSequence(seed, spawn_key=(trial,)))
-
-
-def cell_spec(cell: Cell, plan_name: str, trial: int, horizon: float, strategy: Strategy | None = None) -> TrialSpec:
-    """Trial ``trial`` of a cell as `tdsim run` plays it (play it with ``trial_rng(seed, trial)``).
-
-    ``strategy``: the decider (default: the cell's strategy); the labels name it.
-    """
-    if strategy is None:
-        strategy = cell_strategy(cell)
-    labels = {
-        "scenario": plan_name,
-        "cell": cell.key,
-        "strategy": strategy.name,
-        "weight": strategy_weight(strategy),
-        "period": cell.period,
-        "trial": trial,
-    }
-    return TrialSpec(cell.params, cell.arrivals, strategy, horizon, cell.options, labels, cell.team)
-
-
-def cell_strategy(cell: Cell) -> Strategy:
-    """A fresh instance of the cell's strategy (its name, weight and further options)."""
-    return make_strategy(cell.strategy, cell.weight, **dict(cell.strategy_options))
-
-
-def trial_columns(cell: Cell, seed: int) -> dict[str, list[Any]]:
-    """The columns `tdsim run` adds to a trial's ``trials`` row: seed, planner, replan, arrivals, game,
-    idle_radius and decline_threshold (NaN when the cell has none)."""
-    r = cell.options.idle_radius
-    return {
-        "idle_radius": [math.nan if r is None else float(r)],
-        "decline_threshold": [dict(cell.strategy_options).get("decline_threshold", math.nan)],
-        "seed": [seed],
-        "planner": [cell.options.planner],
-        "replan": [cell.options.replan],
-        "arrivals": [cell.arrivals_label],
-        **{name: [v] for name, v in cell.params.as_dict().items()},
-    }
 
 
 def run_batch(

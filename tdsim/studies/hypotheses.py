@@ -7,7 +7,7 @@
 * `omega_cap_counts`: Omega_cap as Eq. (7)'s interval against the solvers, with its figure.
 
 The periodic paper's game (r_T = 4, rho_A = 1, rho_T = 5, nu = 0.75), Earliest Breach, default
-options otherwise; trial i of every option meets the same arrivals (``runner.trial_rng(seed, i)``),
+options otherwise; trial i of every option meets the same arrivals (``trial_specs.trial_rng(seed, i)``),
 so the options' differences are paired.
 """
 
@@ -22,7 +22,7 @@ import numpy as np
 import pandas as pd
 
 from tdsim.engine import EngineOptions, TrialSpec, run_trial
-from tdsim.io.runner import trial_rng
+from tdsim.io.trial_specs import trial_rng
 from tdsim.model.arrivals import PeriodicArrivals
 from tdsim.model.params import PAPER_PARAMS
 from tdsim.strategies import make_strategy

@@ -23,7 +23,7 @@ from numpy.typing import NDArray
 from tdsim.analysis.summaries import Z95
 from tdsim.engine import run_trial
 from tdsim.envs.episode import ScenarioSource, load_cell
-from tdsim.io.runner import cell_spec, trial_rng
+from tdsim.io.trial_specs import cell_spec, trial_rng
 from tdsim.strategies import make_strategy
 from tdsim.strategies.linear_score import best_slot, normalised
 from tdsim.strategies.slot_features import SLOT_FEATURES

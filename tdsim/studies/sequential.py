@@ -6,7 +6,7 @@ simulation on a coarse one; blank where an assumption fails).
 Every function returns a pandas table; `tdsim.studies.paper` writes them as CSV and
 `tdsim.viz.sequential` draws the figures from those files alone. The paper's defender (engage if
 capturable, else return to the centre) is Earliest Breach with ``idle_stop: center``; trial i draws
-its angles from `runner.trial_rng(seed, i)`, so every grid point and both planners meet the same
+its angles from `trial_specs.trial_rng(seed, i)`, so every grid point and both planners meet the same
 angles (common random numbers).
 """
 
@@ -22,8 +22,8 @@ import numpy as np
 import pandas as pd
 
 from tdsim.engine import EngineOptions, TrialSpec, run_trial
-from tdsim.io.runner import cell_spec, trial_rng
 from tdsim.io.scenario import load_scenario
+from tdsim.io.trial_specs import cell_spec, trial_rng
 from tdsim.model import sequential as seq
 from tdsim.model.arrivals import SequentialArrivals
 from tdsim.model.params import GameParams, ParameterError

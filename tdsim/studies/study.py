@@ -364,7 +364,7 @@ def clairvoyant_table(path: Path, periods: list[float], horizon: float, trials: 
     Rows already in ``path`` (same period, trial, horizon, limit) are kept, so a rerun resumes.
     """
     from tdsim.engine import EngineOptions, TrialSpec, run_trial
-    from tdsim.io.runner import trial_rng
+    from tdsim.io.trial_specs import trial_rng
     from tdsim.model.arrivals import PeriodicArrivals
     from tdsim.model.capture_rate_bound import capture_chain_bound
     from tdsim.model.params import PAPER_PARAMS

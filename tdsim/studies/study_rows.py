@@ -4,7 +4,7 @@ A `Row` names a label (what the report calls it), the arrival process (periodic,
 rate 1/T), the period, a scenario fragment for its cell (``defender`` and ``team`` YAML) and,
 for policies built in Python (rollout, a learned policy), a picklable factory ``period ->
 Strategy``. `evaluate_rows` plays every row's trials exactly as ``tdsim run`` plays a cell
-(`tdsim.io.runner.cell_spec`, ``trial_rng(seed, trial)``), so trial i of every row meets the same
+(`tdsim.io.trial_specs.cell_spec`, ``trial_rng(seed, trial)``), so trial i of every row meets the same
 arrivals and differences are paired by trial. The chain bound rows (``kind='bound'``) compute
 `tdsim.model.capture_rate_bound.capture_chain_bound` on those same arrivals and horizon, or, with
 ``bound_window``, its sum over windows of arrival time (`windowed_chain_bound`, usually looser, cheaper).
@@ -91,7 +91,7 @@ def row_cell(row: Row, horizon: float, seed: int) -> Any:
 def _play(row: Row, trials: list[int], horizon: float, seed: int) -> list[dict[str, Any]]:
     """One worker task: the given trials of a row."""
     from tdsim.engine import run_trial
-    from tdsim.io.runner import cell_spec, trial_rng
+    from tdsim.io.trial_specs import cell_spec, trial_rng
     from tdsim.model.capture_rate_bound import capture_chain_bound, team_bound, windowed_chain_bound
 
     def chain_bound(params: Any, arrivals: Any, start: Any = (0.0, 0.0)) -> Any:

@@ -698,7 +698,7 @@ def test_options_and_spec_validation() -> None:
 def test_grazing_contact_regression_does_not_loop() -> None:
     """A non-target graze at 6.6e-13 outside the sensing circle once made entry and exit
     alternate forever at one instant (T=2, w=0, seed 2023, trial 0, t = 4859.716)."""
-    from tdsim.io.runner import trial_rng
+    from tdsim.io.trial_specs import trial_rng
 
     spec = TrialSpec(PAPER_PARAMS, PeriodicArrivals(2.0), make_strategy("weighted_distance", 0.0), 4900.0)
     res = run_trial(spec, trial_rng(2023, 0))

@@ -9,7 +9,7 @@ from __future__ import annotations
 import pytest
 
 from tdsim.engine import Diverged, EngineOptions, Game, TrialResult, TrialSpec, run_lockstep, run_trial
-from tdsim.io.runner import trial_rng
+from tdsim.io.trial_specs import trial_rng
 from tdsim.model.arrivals import PeriodicArrivals
 from tdsim.model.params import PAPER_PARAMS
 from tdsim.strategies import Candidate, DecisionContext, make_strategy

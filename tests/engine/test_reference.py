@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from tdsim.engine import TrialSpec, run_trial
-from tdsim.io.runner import trial_rng
+from tdsim.io.trial_specs import trial_rng
 from tdsim.model.arrivals import PeriodicArrivals
 from tdsim.model.params import PAPER_PARAMS
 from tdsim.reference import run_reference

@@ -17,8 +17,9 @@ from gymnasium.utils.env_checker import check_env
 import tdsim.envs
 from tdsim.engine import TrialResult, run_trial
 from tdsim.envs import SLOT_FEATURES, TargetDefenseEnv
-from tdsim.io.runner import cell_spec, execute, trial_rng
+from tdsim.io.runner import execute
 from tdsim.io.scenario import parse_scenario
+from tdsim.io.trial_specs import cell_spec, trial_rng
 
 F = len(SLOT_FEATURES)
 K = 8

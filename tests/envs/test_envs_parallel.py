@@ -14,8 +14,8 @@ from pettingzoo.test import parallel_api_test
 
 from tdsim.engine import run_trial
 from tdsim.envs import SLOT_FEATURES, TargetDefenseEnv, TargetDefenseParallelEnv
-from tdsim.io.runner import cell_spec, trial_rng
 from tdsim.io.scenario import parse_scenario
+from tdsim.io.trial_specs import cell_spec, trial_rng
 from tests.envs.test_envs import same_intruders, scenario
 
 K = 8

@@ -21,7 +21,7 @@ from typing import Any
 import numpy as np
 
 from tdsim.engine import EngineOptions, TrialResult, TrialSpec, run_lockstep, run_trial
-from tdsim.io.runner import trial_rng
+from tdsim.io.trial_specs import trial_rng
 from tdsim.model.arrivals import BatchArrivals, PeriodicArrivals, PoissonArrivals, VonMisesAngles
 from tdsim.model.params import PAPER_PARAMS
 from tdsim.strategies import make_strategy

@@ -13,8 +13,9 @@ import pytest
 
 from tdsim import __version__
 from tdsim.engine import Diverged, Game, TrialSpec, run_trial
-from tdsim.io.runner import RunError, batches, execute, tasks, trial_rng
+from tdsim.io.runner import RunError, batches, execute, tasks
 from tdsim.io.scenario import Plan, parse_scenario
+from tdsim.io.trial_specs import trial_rng
 from tdsim.strategies import make_strategy
 
 SCENARIO = """\

@@ -9,8 +9,9 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from tdsim.io.runner import execute, trial_rng
+from tdsim.io.runner import execute
 from tdsim.io.scenario import ScenarioError, parse_scenario
+from tdsim.io.trial_specs import trial_rng
 
 BASE = "name: t\narrivals: {process: periodic, period: 2}\nrun: {horizon: 40, trials: 2, seed: 5}\n"
 

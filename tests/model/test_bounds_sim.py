@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 from tdsim.engine import TrialSpec, run_trial
-from tdsim.io.runner import trial_rng
+from tdsim.io.trial_specs import trial_rng
 from tdsim.model.arrivals import PeriodicArrivals
 from tdsim.model.bounds import capture_fraction_lower_bound
 from tdsim.model.params import PAPER_PARAMS

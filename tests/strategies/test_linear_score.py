@@ -12,8 +12,8 @@ import yaml
 
 from tdsim.engine import Candidate, DecisionContext, TrialResult, run_trial
 from tdsim.envs import TargetDefenseEnv
-from tdsim.io.runner import cell_spec, trial_rng
 from tdsim.io.scenario import parse_scenario
+from tdsim.io.trial_specs import cell_spec, trial_rng
 from tdsim.model.params import PAPER_PARAMS
 from tdsim.strategies import make_strategy
 from tdsim.strategies.linear_score import (
