@@ -26,17 +26,11 @@ lint: venv
 	$(BIN)/ruff check tdsim tests benchmarks
 	$(BIN)/mypy
 
-bench: venv
-	$(BIN)/python benchmarks/bench_solver.py
-	$(BIN)/python benchmarks/bench_kernels.py   # compiled kernels against the pure-Python path
-	PYTHONPATH=. $(BIN)/python benchmarks/profile_engine.py   # where the engine's time goes, compiled path
-	$(BIN)/python benchmarks/bench_engine.py
-	$(BIN)/python benchmarks/bench_replay.py
-	$(BIN)/python benchmarks/bench_envs.py
-	$(BIN)/python benchmarks/bench_against.py   # this checkout's engine against the commit before the core reshaping
+bench: venv   # every benchmark of the single-defender engine (python -m benchmarks lists them all)
+	$(BIN)/python -m benchmarks all
 
 bench-teams: venv
-	$(BIN)/python benchmarks/bench_teams.py
+	$(BIN)/python -m benchmarks teams
 
 teams: venv   # the team study into results/teams/ (TEAMS.md, figures/); resumes if interrupted
 	$(BIN)/tdsim teams --out results/teams
@@ -50,8 +44,8 @@ paper: venv
 paper-quick: venv
 	$(BIN)/tdsim paper --out results/paper-quick --quick
 
-sequential: venv   # the sequential-arrivals paper's Fig. 5 against eq. 13 (about a minute)
-	PYTHONPATH=. $(BIN)/python benchmarks/sequential_fig5.py
+sequential: venv   # the sequential-arrivals paper's Fig. 5 against eq. 13 (about a minute), a stage of `tdsim paper`
+	$(BIN)/tdsim paper --stage sequential-fig5 --out results/paper
 
 study: venv
 	$(BIN)/tdsim study --out results/study

@@ -14,13 +14,12 @@ import tempfile
 import time
 from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
-
-import headless
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # the checkout: tdsim and tests.support
 
 from tdsim.io.runner import execute
 from tdsim.io.scenario import parse_scenario
 from tdsim.viz.replay import write_replay
+from tests.support import headless
 
 SCENARIO = """
 name: bench-replay

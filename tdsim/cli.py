@@ -281,8 +281,24 @@ def paper(
     allow_code_change: Annotated[
         bool, typer.Option("--allow-code-change", help="resume folders written by other code (other tdsim or plug-in)")
     ] = False,
+    stage: Annotated[
+        list[str] | None,
+        typer.Option(
+            "--stage",
+            help="run only this stage and print its tables (repeatable): sequential-fig5, sequential-maps, "
+            "capture-time-fig5, breach-run, omega-cap",
+        ),
+    ] = None,
 ) -> None:
     """Regenerate every table and figure of the paper's section VI (resumes an interrupted run)."""
+    if stage:
+        from tdsim.studies.paper_stages import RUNNERS, run_stages
+
+        unknown = [s for s in stage if s not in RUNNERS]
+        if unknown:
+            _fail(f"--stage {unknown[0]!r}: unknown; stages: {', '.join(RUNNERS)}")
+        typer.echo(run_stages(out, stage, quick=quick), nl=False)
+        return
     from tdsim.studies.paper import reproduce
 
     reproduce(out, quick=quick, workers=workers, allow_code_change=allow_code_change)

@@ -15,6 +15,8 @@ Stages and their sizes (keys of `FULL` / `QUICK`):
 * ``capture-time-fig5``: Fig. 5 at T = 11..15 with ``capture_time: printed`` (``trials`` x ``horizon``);
 * ``breach-run``: the rational breach run against the run to r_T u(theta_C) (``trials`` x ``horizon``);
 * ``omega-cap``: Omega_cap as Eq. (7)'s interval against the solvers (``radii`` x ``angles`` grid).
+
+``tdsim paper --stage NAME`` runs only the named stages (`run_stages`) and prints their tables.
 """
 
 from __future__ import annotations
@@ -22,7 +24,7 @@ from __future__ import annotations
 import json
 import math
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Collection, Sequence
 from pathlib import Path
 
 import pandas as pd
@@ -130,6 +132,18 @@ def run_stage(name: str, size: Size, out: Path) -> tuple[float, int, bool]:
     return time.perf_counter() - t0, played, False
 
 
+def run_stages(out: Path, names: Sequence[str], quick: bool = False) -> str:
+    """Run only the named stages into ``out`` at their full (or ``quick``) size, each unless its tables
+    are there at that size; returns their tables as markdown (as in ``tables.md``)."""
+    unknown = [n for n in names if n not in RUNNERS]
+    if unknown:
+        raise ValueError(f"stage {unknown[0]!r}: unknown; stages: {', '.join(RUNNERS)}")
+    sizes = QUICK if quick else FULL
+    for name in dict.fromkeys(names):
+        run_stage(name, sizes[name], out)
+    return markdown(out, only=names)
+
+
 # --------------------------------------------------------------------------------------
 # tables.md
 # --------------------------------------------------------------------------------------
@@ -182,16 +196,17 @@ def interval_markdown(out: Path) -> str:
     return "\n\n".join(parts)
 
 
-def markdown(out: Path) -> str:
-    """Every stage's tables found in ``out``, as markdown sections (missing stages are skipped)."""
+def markdown(out: Path, only: Collection[str] | None = None) -> str:
+    """Every stage's tables found in ``out``, as markdown sections (missing stages are skipped);
+    ``only``: these stages' tables alone (and not the interval hypothesis, a scenario's)."""
     parts: list[str] = []
-    interval = interval_markdown(out)
+    interval = interval_markdown(out) if only is None else ""
     if interval:
         parts.append(interval)
 
     def load(stage: str, table: str) -> pd.DataFrame | None:
         path = out / stage / f"{table}.csv"
-        return pd.read_csv(path) if path.exists() else None
+        return pd.read_csv(path) if path.exists() and (only is None or stage in only) else None
 
     by_count, chain = load("sequential-fig5", "by_count"), load("sequential-fig5", "chain")
     if by_count is not None and chain is not None:

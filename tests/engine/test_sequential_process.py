@@ -120,7 +120,7 @@ def test_reference_refuses_sequential_arrivals() -> None:
 
 
 def test_a_shorter_count_is_the_prefix_of_a_longer_one() -> None:
-    """The N-intruder trial is the first N intruders of a longer one (benchmarks/sequential_fig5.py relies on it)."""
+    """The N-intruder trial is the first N intruders of a longer one (tdsim paper's sequential-fig5 relies on it)."""
     short = run_trial(_spec(6), np.random.default_rng(21)).tables["intruders"]
     long = run_trial(_spec(30), np.random.default_rng(21)).tables["intruders"]
     for col in ("t_arrival", "theta_arrival", "outcome", "t_end", "x_end", "y_end"):

@@ -7,7 +7,7 @@ and three others; defenders at random in the TSR, on the capture circle, at the 
 the intruder's radial line, near the intruder). Run it at the starting commit and after each
 step, then compare the files (``cmp``): a refactor that keeps results keeps them to the bit.
 
-    python benchmarks/solver_outputs.py OUT.txt [N_PER_PARAMS=1500]
+    python -m tests.support.solver_outputs OUT.txt [N_PER_PARAMS=1500]
 """
 
 from __future__ import annotations
