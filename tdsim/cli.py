@@ -363,6 +363,31 @@ def teams_report(
     typer.echo(str(path))
 
 
+@app.command("teams-breaches")
+def teams_breaches(
+    results: Annotated[Path | None, typer.Argument(help="a `tdsim teams` folder (its team-periodic run)")] = None,
+    run: Annotated[Path | None, typer.Option(help="a team run's folder instead of RESULTS/team-periodic")] = None,
+    scenario: Annotated[Path | None, typer.Option(help="the run's scenario (default: team-periodic.yaml)")] = None,
+    trials: Annotated[int | None, typer.Option(help="the run's trials, if not the scenario file's")] = None,
+    horizon: Annotated[float | None, typer.Option(help="the run's horizon, if not the scenario file's")] = None,
+    radial: Annotated[bool, typer.Option(help="the run's idle rule is the radial run (team.idle: guaranteed)")] = False,
+) -> None:
+    """Why covered teams still lose intruders: replay each breach of a cell the ring argument covers and
+    name the defender whose contact started its breach run and the one that planned to engage it."""
+    from tdsim.studies.team_breaches import SCENARIO, breach_summary, classify
+
+    if run is None and results is None:
+        _fail("give a `tdsim teams` folder or --run DIR")
+    folder = run if run is not None else results / "team-periodic"  # type: ignore[operator]
+    if not (folder / "trials").is_dir():
+        _fail(f"{str(folder)!r}: not a tdsim results folder (no trials table)")
+    try:
+        table = classify(folder, trials, horizon, scenario or SCENARIO, radial)
+    except (RuntimeError, ValueError) as exc:
+        _fail(str(exc), 1)
+    typer.echo(breach_summary(table), nl=False)
+
+
 # -- see a game: the replay page and the animation --------------------------------------------
 
 

@@ -1,7 +1,7 @@
 """Why a team that the ring argument covers still loses intruders: each breach, classified.
 
-``PYTHONPATH=. python benchmarks/team_breaches.py OUT`` reads ``OUT/team-periodic`` (a `tdsim teams`
-folder; its trials table only), replays every trial with a breach in a cell where the pooled argument
+``tdsim teams-breaches OUT`` reads ``OUT/team-periodic`` (a `tdsim teams` folder; its trials table
+only), replays every trial with a breach in a cell where the pooled argument
 guarantees capture (``T >= A/N``, `tdsim.model.ring.availability_bound`) with events recorded, and
 prints for each breach the defender whose contact started the breach run and the defender that had
 planned to engage the intruder. "interference": they differ, i.e. a teammate (typically flying back
@@ -13,11 +13,11 @@ Options: ``--trials N --horizon H`` must match the run (default: the scenario fi
 ``--scenario FILE --run DIR`` another team scenario and its run folder, e.g.
 ``--scenario scenarios/team-idle-guaranteed.yaml --run RESULTS --radial``; ``--radial``: the idle run is
 radial (``team.idle: guaranteed``), whose bound is A = `tdsim.model.ring.single_defender_cycle`.
+`classify` gives one row per breach, `breach_summary` the counts per cell and the closing line.
 """
 
 from __future__ import annotations
 
-import argparse
 import dataclasses
 from pathlib import Path
 
@@ -30,7 +30,7 @@ from tdsim.io.trial_specs import cell_spec, trial_rng
 from tdsim.model import ring
 from tdsim.model.params import GameParams
 
-SCENARIO = Path(__file__).resolve().parents[1] / "scenarios" / "team-periodic.yaml"
+SCENARIO = Path(__file__).resolve().parents[2] / "scenarios" / "team-periodic.yaml"
 
 
 def classify(
@@ -75,28 +75,15 @@ def classify(
     return pd.DataFrame(rows)
 
 
-def main() -> None:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("out", type=Path, nargs="?", help="a `tdsim teams` folder (its team-periodic run)")
-    ap.add_argument("--run", type=Path, default=None, help="a run folder instead of OUT/team-periodic")
-    ap.add_argument("--scenario", type=Path, default=SCENARIO)
-    ap.add_argument("--trials", type=int, default=None)
-    ap.add_argument("--horizon", type=float, default=None)
-    ap.add_argument("--radial", action="store_true", help="the run's idle rule is the radial run")
-    args = ap.parse_args()
-    if args.run is None and args.out is None:
-        ap.error("give OUT or --run DIR")
-    run = args.run if args.run is not None else args.out / "team-periodic"
-    df = classify(run, args.trials, args.horizon, args.scenario, args.radial)
-    if df.empty:
-        print("no breach in a cell the pooled argument covers")
-        return
-    summary = df.groupby(["period", "team_size", "assignment"]).agg(
+def breach_summary(breaches: pd.DataFrame) -> str:
+    """Breaches and interference per (period, team size, assignment), and the total, as text."""
+    if breaches.empty:
+        return "no breach in a cell the pooled argument covers\n"
+    summary = breaches.groupby(["period", "team_size", "assignment"]).agg(
         breaches=("intruder", "size"), interference=("interference", "sum")
     )
-    print(summary.to_string())
-    print(f"{int(df['interference'].sum())} of {len(df)} breaches: a teammate's contact started the breach run")
-
-
-if __name__ == "__main__":
-    main()
+    return (
+        summary.to_string()
+        + f"\n{int(breaches['interference'].sum())} of {len(breaches)} breaches: "
+        + "a teammate's contact started the breach run\n"
+    )
