@@ -388,6 +388,24 @@ def teams_breaches(
     typer.echo(breach_summary(table), nl=False)
 
 
+@app.command("rollout-grid")
+def rollout_grid(
+    period: Annotated[float, typer.Option(help="the period T of the paper's game")] = 2.0,
+    trials: Annotated[int, typer.Option(help="trials per row (the same trials for every row)")] = 4,
+    horizon: Annotated[float, typer.Option(help="game duration")] = 300.0,
+) -> None:
+    """Rollout against its samples M and lookahead H: capture fraction, the paired difference to
+    Earliest Breach on the same trials, and the milliseconds per decision."""
+    from tdsim.studies.rollout_grid import grid_markdown
+    from tdsim.studies.rollout_grid import rollout_grid as grid
+
+    if trials < 1:
+        _fail(f"--trials={trials}: must be >= 1")
+    if not (math.isfinite(period) and period > 0) or not (math.isfinite(horizon) and horizon > 0):
+        _fail(f"--period={period:g} --horizon={horizon:g}: both must be finite and > 0")
+    typer.echo(grid_markdown(grid(period, trials, horizon), period, trials, horizon), nl=False)
+
+
 # -- see a game: the replay page and the animation --------------------------------------------
 
 
