@@ -406,6 +406,33 @@ def rollout_grid(
     typer.echo(grid_markdown(grid(period, trials, horizon), period, trials, horizon), nl=False)
 
 
+@app.command("teams-intersect")
+def teams_intersect(
+    trials: Annotated[int, typer.Option(help="trials per cell (each played under both contact rules)")] = 4,
+    horizon: Annotated[float, typer.Option(help="game duration")] = 300.0,
+    periods: Annotated[str, typer.Option(help="comma-separated periods T of the scenario's cells")] = "1,2,4,8",
+    scenario: Annotated[Path | None, typer.Option(help="a team scenario (default: team-periodic.yaml)")] = None,
+) -> None:
+    """How often `contact: intersect` changes a fate: each team cell played under the pair rule and the
+    intersection of discs, paired by trial, with the contacts the intersection decided."""
+    from tdsim.io.scenario import ScenarioError
+    from tdsim.studies.intersect_fates import SCENARIO, fates_text, intersect_fates
+
+    if trials < 1:
+        _fail(f"--trials={trials}: must be >= 1")
+    try:
+        chosen = tuple(float(x) for x in periods.split(","))
+    except ValueError:
+        _fail(f"--periods={periods!r}: give comma-separated numbers, e.g. 1,2,4,8")
+    path = scenario or SCENARIO
+    try:
+        table = intersect_fates(trials, horizon, chosen, path)
+        seed = _load(path).scenario.run.seed
+    except ScenarioError as exc:
+        _fail(str(exc))
+    typer.echo(fates_text(table, path, trials, horizon, seed), nl=False)
+
+
 # -- see a game: the replay page and the animation --------------------------------------------
 
 
