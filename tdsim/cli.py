@@ -1,5 +1,5 @@
-"""Command line: ``tdsim run | validate | verify | bound | plot | paper | study | teams | teams-report | replay |
-animate``.
+"""Command line: ``tdsim run | validate | verify | bound | plot | paper | study | teams | teams-report |
+teams-breaches | teams-intersect | rollout-grid | replay | animate``.
 
 Every failure ends with one ``error:`` line on stderr saying what failed and what to do, and
 a non-zero exit: 2 for bad input, 1 for a failed run or check, 130 (SIGINT) or 143 (SIGTERM)
