@@ -289,15 +289,37 @@ def paper(
             "capture-time-fig5, breach-run, omega-cap",
         ),
     ] = None,
+    stage_size: Annotated[
+        list[str] | None,
+        typer.Option(
+            "--stage-size",
+            help="with --stage: KEY=VALUE replacing a size of the stage (repeatable), e.g. trials=20, horizon=2000",
+        ),
+    ] = None,
 ) -> None:
     """Regenerate every table and figure of the paper's section VI (resumes an interrupted run)."""
+    if stage_size and not stage:
+        _fail("--stage-size: give the stage too (--stage NAME)")
     if stage:
         from tdsim.studies.paper_stages import RUNNERS, run_stages
 
         unknown = [s for s in stage if s not in RUNNERS]
         if unknown:
             _fail(f"--stage {unknown[0]!r}: unknown; stages: {', '.join(RUNNERS)}")
-        typer.echo(run_stages(out, stage, quick=quick), nl=False)
+        size: dict[str, float] = {}
+        for item in stage_size or []:
+            key, sep, value = item.partition("=")
+            try:
+                number = float(value)
+            except ValueError:
+                number = math.nan
+            if not sep or not key or not (math.isfinite(number) and number > 0):
+                _fail(f"--stage-size={item!r}: give KEY=VALUE with a finite value > 0, e.g. trials=20")
+            size[key.strip()] = number
+        try:
+            typer.echo(run_stages(out, stage, quick=quick, size=size), nl=False)
+        except ValueError as exc:
+            _fail(str(exc))
         return
     from tdsim.studies.paper import reproduce
 

@@ -132,16 +132,22 @@ def run_stage(name: str, size: Size, out: Path) -> tuple[float, int, bool]:
     return time.perf_counter() - t0, played, False
 
 
-def run_stages(out: Path, names: Sequence[str], quick: bool = False) -> str:
-    """Run only the named stages into ``out`` at their full (or ``quick``) size, each unless its tables
-    are there at that size; returns their tables as markdown (as in ``tables.md``)."""
+def run_stages(out: Path, names: Sequence[str], quick: bool = False, size: Size | None = None) -> str:
+    """Run only the named stages into ``out`` at their full (or ``quick``) size, with the keys of
+    ``size`` replaced (e.g. ``{"trials": 20}``; each must be a size key of every named stage), each
+    unless its tables are there at that size; returns their tables as markdown (as in ``tables.md``)."""
     unknown = [n for n in names if n not in RUNNERS]
     if unknown:
         raise ValueError(f"stage {unknown[0]!r}: unknown; stages: {', '.join(RUNNERS)}")
+    chosen = list(dict.fromkeys(names))
+    for name in chosen:  # every size key checked before any stage runs
+        wrong = sorted(set(size or {}) - set(FULL[name]))
+        if wrong:
+            raise ValueError(f"stage {name!r}: unknown size keys {wrong}; keys: {', '.join(FULL[name])}")
     sizes = QUICK if quick else FULL
-    for name in dict.fromkeys(names):
-        run_stage(name, sizes[name], out)
-    return markdown(out, only=names)
+    for name in chosen:
+        run_stage(name, {**sizes[name], **(size or {})}, out)
+    return markdown(out, only=chosen)
 
 
 # --------------------------------------------------------------------------------------

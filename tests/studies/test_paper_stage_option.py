@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import re
 from pathlib import Path
 
 import pytest
@@ -44,3 +45,39 @@ def test_an_unknown_stage_is_refused_before_anything_runs(tmp_path: Path) -> Non
     assert not (tmp_path / "out").exists()
     with pytest.raises(ValueError, match=r"stage 'nope': unknown"):
         paper_stages.run_stages(tmp_path, ["nope"])
+
+
+def test_stage_sizes_replace_the_defaults(tmp_path: Path) -> None:
+    r = CliRunner().invoke(
+        app,
+        [
+            "paper",
+            "--stage",
+            "omega-cap",
+            "--stage-size",
+            "radii=3",
+            "--stage-size",
+            "angles=5",
+            "--out",
+            str(tmp_path),
+        ],
+    )
+    assert r.exit_code == 0, r.output
+    assert "| capture circle | 15 |" in r.output  # 3 radii x 5 angles
+    assert '"angles": 5.0' in (tmp_path / "omega-cap" / "size.json").read_text()
+
+
+@pytest.mark.parametrize(
+    ("args", "message"),
+    [
+        (["--stage", "omega-cap", "--stage-size", "trials=3"], r"stage 'omega-cap': unknown size keys \['trials'\]"),
+        (["--stage", "omega-cap", "--stage-size", "radii"], r"--stage-size='radii': give KEY=VALUE"),
+        (["--stage", "omega-cap", "--stage-size", "radii=-2"], r"a finite value > 0"),
+        (["--stage-size", "radii=3"], r"--stage-size: give the stage too"),
+    ],
+)
+def test_bad_stage_sizes_are_refused_before_anything_runs(tmp_path: Path, args: list[str], message: str) -> None:
+    r = CliRunner().invoke(app, ["paper", *args, "--out", str(tmp_path / "out")])
+    assert r.exit_code == 2
+    assert re.search(message, r.output), r.output
+    assert not (tmp_path / "out").exists()
