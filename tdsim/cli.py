@@ -1,5 +1,5 @@
-"""Command line: ``tdsim run | validate | verify | bound | plot | paper | study | teams | teams-report | replay |
-animate``.
+"""Command line: ``tdsim run | validate | verify | bound | plot | paper | study | teams | teams-report |
+teams-breaches | teams-intersect | rollout-grid | replay | animate``.
 
 Every failure ends with one ``error:`` line on stderr saying what failed and what to do, and
 a non-zero exit: 2 for bad input, 1 for a failed run or check, 130 (SIGINT) or 143 (SIGTERM)
@@ -281,8 +281,46 @@ def paper(
     allow_code_change: Annotated[
         bool, typer.Option("--allow-code-change", help="resume folders written by other code (other tdsim or plug-in)")
     ] = False,
+    stage: Annotated[
+        list[str] | None,
+        typer.Option(
+            "--stage",
+            help="run only this stage and print its tables (repeatable): sequential-fig5, sequential-maps, "
+            "capture-time-fig5, breach-run, omega-cap",
+        ),
+    ] = None,
+    stage_size: Annotated[
+        list[str] | None,
+        typer.Option(
+            "--stage-size",
+            help="with --stage: KEY=VALUE replacing a size of the stage (repeatable), e.g. trials=20, horizon=2000",
+        ),
+    ] = None,
 ) -> None:
     """Regenerate every table and figure of the paper's section VI (resumes an interrupted run)."""
+    if stage_size and not stage:
+        _fail("--stage-size: give the stage too (--stage NAME)")
+    if stage:
+        from tdsim.studies.paper_stages import RUNNERS, run_stages
+
+        unknown = [s for s in stage if s not in RUNNERS]
+        if unknown:
+            _fail(f"--stage {unknown[0]!r}: unknown; stages: {', '.join(RUNNERS)}")
+        size: dict[str, float] = {}
+        for item in stage_size or []:
+            key, sep, value = item.partition("=")
+            try:
+                number = float(value)
+            except ValueError:
+                number = math.nan
+            if not sep or not key or not (math.isfinite(number) and number > 0):
+                _fail(f"--stage-size={item!r}: give KEY=VALUE with a finite value > 0, e.g. trials=20")
+            size[key.strip()] = number
+        try:
+            typer.echo(run_stages(out, stage, quick=quick, size=size), nl=False)
+        except ValueError as exc:
+            _fail(str(exc))
+        return
     from tdsim.studies.paper import reproduce
 
     reproduce(out, quick=quick, workers=workers, allow_code_change=allow_code_change)
@@ -345,6 +383,76 @@ def teams_report(
     except (FileNotFoundError, ValueError) as exc:
         _fail(str(exc))
     typer.echo(str(path))
+
+
+@app.command("teams-breaches")
+def teams_breaches(
+    results: Annotated[Path | None, typer.Argument(help="a `tdsim teams` folder (its team-periodic run)")] = None,
+    run: Annotated[Path | None, typer.Option(help="a team run's folder instead of RESULTS/team-periodic")] = None,
+    scenario: Annotated[Path | None, typer.Option(help="the run's scenario (default: team-periodic.yaml)")] = None,
+    trials: Annotated[int | None, typer.Option(help="the run's trials, if not the scenario file's")] = None,
+    horizon: Annotated[float | None, typer.Option(help="the run's horizon, if not the scenario file's")] = None,
+    radial: Annotated[bool, typer.Option(help="the run's idle rule is the radial run (team.idle: guaranteed)")] = False,
+) -> None:
+    """Why covered teams still lose intruders: replay each breach of a cell the ring argument covers and
+    name the defender whose contact started its breach run and the one that planned to engage it."""
+    from tdsim.studies.team_breaches import SCENARIO, breach_summary, classify
+
+    if run is None and results is None:
+        _fail("give a `tdsim teams` folder or --run DIR")
+    folder = run if run is not None else results / "team-periodic"  # type: ignore[operator]
+    if not (folder / "trials").is_dir():
+        _fail(f"{str(folder)!r}: not a tdsim results folder (no trials table)")
+    try:
+        table = classify(folder, trials, horizon, scenario or SCENARIO, radial)
+    except (RuntimeError, ValueError) as exc:
+        _fail(str(exc), 1)
+    typer.echo(breach_summary(table), nl=False)
+
+
+@app.command("rollout-grid")
+def rollout_grid(
+    period: Annotated[float, typer.Option(help="the period T of the paper's game")] = 2.0,
+    trials: Annotated[int, typer.Option(help="trials per row (the same trials for every row)")] = 4,
+    horizon: Annotated[float, typer.Option(help="game duration")] = 300.0,
+) -> None:
+    """Rollout against its samples M and lookahead H: capture fraction, the paired difference to
+    Earliest Breach on the same trials, and the milliseconds per decision."""
+    from tdsim.studies.rollout_grid import grid_markdown
+    from tdsim.studies.rollout_grid import rollout_grid as grid
+
+    if trials < 1:
+        _fail(f"--trials={trials}: must be >= 1")
+    if not (math.isfinite(period) and period > 0) or not (math.isfinite(horizon) and horizon > 0):
+        _fail(f"--period={period:g} --horizon={horizon:g}: both must be finite and > 0")
+    typer.echo(grid_markdown(grid(period, trials, horizon), period, trials, horizon), nl=False)
+
+
+@app.command("teams-intersect")
+def teams_intersect(
+    trials: Annotated[int, typer.Option(help="trials per cell (each played under both contact rules)")] = 4,
+    horizon: Annotated[float, typer.Option(help="game duration")] = 300.0,
+    periods: Annotated[str, typer.Option(help="comma-separated periods T of the scenario's cells")] = "1,2,4,8",
+    scenario: Annotated[Path | None, typer.Option(help="a team scenario (default: team-periodic.yaml)")] = None,
+) -> None:
+    """How often `contact: intersect` changes a fate: each team cell played under the pair rule and the
+    intersection of discs, paired by trial, with the contacts the intersection decided."""
+    from tdsim.io.scenario import ScenarioError
+    from tdsim.studies.intersect_fates import SCENARIO, fates_text, intersect_fates
+
+    if trials < 1:
+        _fail(f"--trials={trials}: must be >= 1")
+    try:
+        chosen = tuple(float(x) for x in periods.split(","))
+    except ValueError:
+        _fail(f"--periods={periods!r}: give comma-separated numbers, e.g. 1,2,4,8")
+    path = scenario or SCENARIO
+    try:
+        table = intersect_fates(trials, horizon, chosen, path)
+        seed = _load(path).scenario.run.seed
+    except ScenarioError as exc:
+        _fail(str(exc))
+    typer.echo(fates_text(table, path, trials, horizon, seed), nl=False)
 
 
 # -- see a game: the replay page and the animation --------------------------------------------

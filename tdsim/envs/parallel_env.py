@@ -32,7 +32,7 @@ alone (the intruders' ``captured_by``) while every breach and escape is charged 
 loss as well). Reset, termination at the horizon, ``info["dt"]``, ``info["events"]`` and the final
 ``info["summary"]`` are as in `tdsim.envs.TargetDefenseEnv`. `engine_actions` gives the actions
 that follow the scenario's own rules (its strategy and ``team.assignment``): with them the trial
-is the one `tdsim run` plays (tests/test_envs_teams.py).
+is the one `tdsim run` plays (tests/envs/test_envs_teams.py).
 """
 
 from __future__ import annotations
@@ -50,7 +50,7 @@ from tdsim.envs.drawing import draw_frame
 from tdsim.envs.episode import Counts, Episode, ScenarioSource, load_cell
 from tdsim.envs.gym_env import check_weights, reward_of, warn_unknown_options
 from tdsim.envs.observation import build, observation_bounds, ordered, radial_candidates
-from tdsim.io.runner import trial_rng
+from tdsim.io.trial_specs import trial_rng
 
 Observation = NDArray[np.float64]
 AgentID = str
