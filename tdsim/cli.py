@@ -262,13 +262,27 @@ def bound(
 def plot(
     results: Annotated[Path, typer.Argument(help="a run's output folder")],
     out: Annotated[Path | None, typer.Option(help="figure folder (default <results>/figures)")] = None,
+    start: Annotated[
+        float | None, typer.Option(help="trajectory figures: game time the window opens (default 0)")
+    ] = None,
+    end: Annotated[
+        float | None,
+        typer.Option(
+            help="trajectory figures: game time the window closes (default: ten arrival periods after "
+            "--start, at most the horizon)"
+        ),
+    ] = None,
 ) -> None:
     """Draw the figures a run's tables support (PNG and PDF)."""
     from tdsim.viz import plot_run
+    from tdsim.viz.trajectories import WindowError
 
     if not (results / "trials").exists():
         _fail(f"{str(results)!r}: not a tdsim results folder (no trials table)")
-    files = plot_run(results, out or results / "figures")
+    try:
+        files = plot_run(results, out or results / "figures", start=start, end=end)
+    except WindowError as exc:
+        _fail(str(exc))
     for f in files:
         typer.echo(str(f))
 

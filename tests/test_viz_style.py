@@ -33,12 +33,39 @@ def test_colours_off_the_paper_palette() -> None:
     assert style.weight_colour("earliest_engagement", float("nan"), index=6) == first
 
 
-def test_coincide_needs_two_equal_curves() -> None:
+def test_coincidence_note_names_the_curves_that_coincide() -> None:
     a = np.array([[1.0, 0.5], [2.0, np.nan]])
-    assert not style._coincide([a])
-    assert style._coincide([a, a.copy()])  # NaN equals NaN
-    assert not style._coincide([a, a + np.array([0.0, 1e-9])])
-    assert not style._coincide([a, a[:1]])
+    b = np.array([[1.0, 0.9], [2.0, 0.1]])
+    assert style.coincidence_note({"A": a}, 1.0) is None  # one curve: nothing can coincide
+    assert style.coincidence_note({"A": a, "B": b}, 1.0) is None  # distinct curves: no note
+    assert style.coincidence_note({"A": a, "B": a.copy()}, 1.0) == "identical curves: A and B"  # NaN equals NaN
+    assert style.coincidence_note({"A": a, "B": a[:1]}, 1.0) is None  # other x: not the same curve
+    near = a + np.array([0.0, 0.004])
+    note = style.coincidence_note({"A": a, "B": b, "C": near}, 1.0)
+    assert note == "curves within plotting resolution (≤ 0.004): A and C"  # 0.004 < 1/200 of the span
+    assert style.coincidence_note({"A": a, "C": near}, 0.5) is None  # on a half-size span they part
+    four = {"A": a, "B": a.copy(), "C": near, "D": near.copy(), "E": b}
+    assert style.coincidence_note(four, 1.0) == (
+        "curves within plotting resolution (≤ 0.004): A, B, C and D\n"
+        "  of which identical: A and B\n"
+        "  of which identical: C and D"
+    )
+    same = {k: a.copy() for k in "ABCD"}
+    assert style.coincidence_note(same, 1.0, what="series") == "all 4 series are identical"
+
+
+def test_fit_legend_stays_inside_the_figure() -> None:
+    from matplotlib.lines import Line2D
+
+    fig = style._new_figure(4.0, 3.0)
+    fig.add_subplot().plot([0, 1], [0, 1])
+    handles = [Line2D([], [], label=f"WWWWWWW{k}") for k in range(6)]  # wider letters than the estimate's
+    guess = style._legend_columns(fig, [h.get_label() for h in handles], 9.0)
+    leg = style._fit_legend(fig, handles, fontsize=9.0, most=5)
+    box = leg.get_window_extent()
+    assert box.x0 >= fig.bbox.x0 - 0.5 and box.x1 <= fig.bbox.x1 + 0.5
+    assert leg._ncols < guess  # the estimate's columns did not fit: fewer were taken
+    assert len(fig.legends) == 1  # the legends that did not fit were removed
 
 
 def test_dodge_step_and_trial_counts() -> None:

@@ -1,6 +1,7 @@
 """Paper Fig. 4: capture fraction up to time t against the game duration t, from the intruders table.
 
 One line per weight (log time axis) with a 95% band over trials; one panel per arrival period.
+Curves that lie on top of each other are named in a note on their panel (`style.coincidence_note`).
 """
 
 from __future__ import annotations
@@ -14,7 +15,16 @@ from matplotlib.lines import Line2D
 
 from tdsim.analysis import summaries as analysis
 from tdsim.viz.series import _cell_attrs, _Series
-from tdsim.viz.style import _coincide, _legend_columns, _log_time_axis, _new_figure, _ntrials_text, _save
+from tdsim.viz.style import (
+    _fit_legend,
+    _log_time_axis,
+    _new_figure,
+    _note,
+    _ntrials_text,
+    _save,
+    _wrap,
+    coincidence_note,
+)
 
 
 def fig_capture_vs_duration(
@@ -39,15 +49,15 @@ def fig_capture_vs_duration(
     fig = _new_figure(6.4 if single else 3.6 * ncols, 4.4 if single else 2.9 * nrows + 0.9)
     axes = fig.subplots(nrows, ncols, squeeze=False, sharey=True)
     handles: dict[str, Line2D] = {}
-    same = True
+    means_by_panel: list[dict[str, np.ndarray]] = []
     for ax, period in zip(axes.flat, periods, strict=False):
         sub = summ[summ["period"] == period]
-        means: list[np.ndarray] = []
+        means: dict[str, np.ndarray] = {}
         for key in series.keys:
             s = series.select(sub, key).sort_values("t")
             if s.empty:
                 continue
-            means.append(s[["t", "mean"]].to_numpy(dtype=float))
+            means[series.label(key)] = s[["t", "mean"]].to_numpy(dtype=float)
             st = series.style(key)
             st.pop("marker")
             (line,) = ax.plot(s["t"], s["mean"], lw=1.6, drawstyle="steps-post", label=series.label(key), **st)
@@ -55,7 +65,7 @@ def fig_capture_vs_duration(
                 ax.fill_between(s["t"], s["lo"], s["hi"], color=st["color"], alpha=0.18, lw=0, step="post")
             handles.setdefault(series.label(key), line)
         _log_time_axis(ax, float(sub["t"].min()), float(sub["t"].max()))
-        same = same and _coincide(means)
+        means_by_panel.append(means)
         if not single:
             ax.set_title(f"T = {period:g}", fontsize=10)
     for ax in axes.flat[len(periods) :]:
@@ -68,18 +78,11 @@ def fig_capture_vs_duration(
         ax.set_xlabel("game duration t")
     for ax in axes[:, 0]:
         ax.set_ylabel("capture fraction up to t")
-    if same and len(series.keys) > 1:
-        axes[0, 0].text(
-            0.02,
-            0.97,
-            "all strategies give identical curves",
-            transform=axes[0, 0].transAxes,
-            ha="left",
-            va="top",
-            fontsize=8,
-            color="0.3",
-            style="italic",
-        )
+    notes = [coincidence_note(means, top, what="curves") for means in means_by_panel]
+    shared = notes[0] if not single and len(set(notes)) == 1 else None  # said once, under the title
+    if shared is None:
+        for ax, note in zip(axes.flat, notes, strict=False):
+            _note(ax, note)
     horizon = float(summ["t"].max())
     ntr = _ntrials_text(analysis.load(out, "trials").groupby("cell").size())
     if summ["ci95"].notna().any():
@@ -89,11 +92,9 @@ def fig_capture_vs_duration(
         axes[0, 0].set_title(title, fontsize=10)
         axes[0, 0].legend(handles=list(handles.values()), fontsize=8, loc="lower right", framealpha=0.9)
     else:
-        fig.suptitle(f"Capture fraction vs game duration, horizon {horizon:g} ({ntr})", fontsize=11)
-        fig.legend(
-            handles=list(handles.values()),
-            loc="outside lower center",
-            ncols=_legend_columns(fig, list(handles), 8.0),
-            fontsize=8,
-        )
+        head = f"Capture fraction vs game duration, horizon {horizon:g} ({ntr})"
+        if shared:
+            head += "\nin every panel: " + _wrap(shared, fig.get_figwidth(), 9.0)
+        fig.suptitle(head, fontsize=11 if not shared else 10)
+        _fit_legend(fig, list(handles.values()), fontsize=8.0)
     return _save(fig, dest, stem)

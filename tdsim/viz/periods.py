@@ -3,7 +3,8 @@
 `fig_capture_vs_period` draws the means per weight with 95% error bars and the Lemma 1/2
 lower bound of `tdsim.model.bounds` (both arc-probability readings);
 `fig_differences_vs_period` draws each strategy minus Earliest Breach, paired by trial.
-Series at one period are dodged sideways so that their error bars do not overlap.
+Series at one period are dodged sideways so that their error bars do not overlap; series whose
+means coincide are named in a note (`style.coincidence_note`).
 """
 
 from __future__ import annotations
@@ -20,13 +21,15 @@ from tdsim.model.params import GameParams
 from tdsim.viz.series import _cell_attrs, _Series
 from tdsim.viz.style import (
     BOUND_COLOUR,
-    _coincide,
     _dodge_step,
     _errorbar_by_period,
+    _fit_legend,
     _new_figure,
+    _note,
     _ntrials_text,
     _save,
     arrival_kind,
+    coincidence_note,
 )
 
 
@@ -76,12 +79,12 @@ def fig_capture_vs_period(
     dodge = _dodge_step(periods, nser, 0.12)
     fig = _new_figure(7.2, 4.8)
     ax = fig.add_subplot()
-    means: list[np.ndarray] = []
+    means: dict[str, np.ndarray] = {}
     for i, key in enumerate(series.keys):
         s = series.select(ps, key).sort_values("period")
         if s.empty:
             continue
-        means.append(s[["period", "mean"]].to_numpy(dtype=float))
+        means[series.label(key)] = s[["period", "mean"]].to_numpy(dtype=float)
         _errorbar_by_period(ax, s, (i - (nser - 1) / 2.0) * dodge, series.style(key, fig5=True), series.label(key), 1.3)
     if bound:
         params = analysis.game_parameters(out)
@@ -117,19 +120,8 @@ def fig_capture_vs_period(
         f"Capture fraction vs arrival period (horizon {horizon:g}, {_ntrials_text(ps['n'])}, mean ± 95% CI)",
         fontsize=10,
     )
-    if _coincide(means):
-        ax.text(
-            0.99,
-            0.02,
-            "all strategies give identical values",
-            transform=ax.transAxes,
-            ha="right",
-            va="bottom",
-            fontsize=8,
-            color="0.3",
-            style="italic",
-        )
-    fig.legend(loc="outside lower center", ncols=2, fontsize=7.5)
+    _note(ax, coincidence_note(means, 1.05, what="series"), corner="lower right")
+    _fit_legend(fig, ax.get_legend_handles_labels()[0], fontsize=7.5, most=2)
     return _save(fig, dest, stem)
 
 
@@ -153,9 +145,15 @@ def fig_differences_vs_period(out: str | Path, dest: str | Path, stem: str = "fi
     drawn = [k for k in series.keys if not series.select(diff, k).empty]
     nser = len(drawn)
     dodge = _dodge_step(periods, nser, 0.3)
+    curves: dict[str, np.ndarray] = {}
     for i, key in enumerate(drawn):
         s = series.select(diff, key).sort_values("period")
         _errorbar_by_period(ax, s, (i - (nser - 1) / 2.0) * dodge, series.style(key, fig5=True), series.label(key), 1.1)
+        curves[series.label(key)] = s[["period", "mean"]].to_numpy(dtype=float)
+    if curves:  # a strategy whose differences are all zero lies on the reference line
+        ref = next(iter(curves.values())).copy()
+        ref[:, 1] = 0.0
+        curves = {"Earliest Breach (reference)": ref, **curves}
     ax.set_xlabel("arrival period T")
     ax.set_ylabel("capture fraction minus Earliest Breach's")
     if len(periods) <= 20:
@@ -164,5 +162,7 @@ def fig_differences_vs_period(out: str | Path, dest: str | Path, stem: str = "fi
     ax.grid(True, alpha=0.35)
     n = _ntrials_text(diff["n"])
     ax.set_title(f"Paired differences against Earliest Breach\n({n}, same arrivals, mean ± 95% CI)", fontsize=10)
-    fig.legend(loc="outside lower center", ncols=2, fontsize=7.5)
+    lo, hi = ax.get_ylim()
+    _note(ax, coincidence_note(curves, hi - lo, what="series"), corner="lower right")
+    _fit_legend(fig, ax.get_legend_handles_labels()[0], fontsize=7.5, most=2)
     return _save(fig, dest, stem)

@@ -128,12 +128,131 @@ def _log_time_axis(ax: Axes, t0: float, t1: float) -> None:
     ax.grid(True, which="major", alpha=0.35)
 
 
-def _coincide(curves: list[np.ndarray]) -> bool:
-    """Do at least two curves exist and agree exactly (same x, same y, NaN equal to NaN)?"""
-    if len(curves) < 2:
-        return False
-    a = curves[0]
-    return all(c.shape == a.shape and np.allclose(c, a, rtol=0.0, atol=1e-12, equal_nan=True) for c in curves[1:])
+PLOT_RESOLUTION = 1.0 / 200.0
+"""Two curves closer than this share of their axis' span (about 2.5 pixels on a 500-pixel axis,
+less than a drawn line's width) coincide on the page."""
+
+_EXACT = 1e-12
+
+
+def _gap(a: np.ndarray, b: np.ndarray) -> float:
+    """The largest difference between two curves (inf when their shapes or NaNs differ)."""
+    if a.shape != b.shape or not np.array_equal(np.isnan(a), np.isnan(b)):
+        return math.inf
+    d = np.abs(a - b)[~np.isnan(a)]
+    return float(d.max()) if d.size else 0.0
+
+
+def _linked_groups(names: list[str], close: np.ndarray) -> list[list[str]]:
+    """Groups of two or more names joined by ``close[i, j]`` (single linkage), in first-name order."""
+    parent = list(range(len(names)))
+
+    def root(i: int) -> int:
+        while parent[i] != i:
+            i = parent[i]
+        return i
+
+    for i in range(len(names)):
+        for j in range(i + 1, len(names)):
+            if close[i, j]:
+                parent[root(j)] = root(i)
+    groups: dict[int, list[str]] = {}
+    for i, n in enumerate(names):
+        groups.setdefault(root(i), []).append(n)
+    return [g for g in groups.values() if len(g) > 1]
+
+
+def _and(names: list[str]) -> str:
+    return names[0] if len(names) == 1 else ", ".join(names[:-1]) + " and " + names[-1]
+
+
+def coincidence_note(curves: dict[str, np.ndarray], span: float, *, what: str = "curves") -> str | None:
+    """Which curves coincide, as a note for the figure (None when no two do).
+
+    ``curves`` maps a legend label to its drawn values (x and y stacked; NaN where nothing is
+    drawn). Curves within ``PLOT_RESOLUTION * span`` of each other everywhere coincide on the page;
+    the note says which are identical (to 1e-12) and which agree only within that resolution, so a
+    reader who sees fewer lines than the legend lists knows which lie on top of which.
+    """
+    names = list(curves)
+    if len(names) < 2:
+        return None
+    arrays = [np.asarray(curves[n], dtype=float) for n in names]
+    gaps = np.array([[_gap(a, b) for b in arrays] for a in arrays])
+    tol = PLOT_RESOLUTION * span
+    near = _linked_groups(names, gaps <= tol)
+    if not near:
+        return None
+    exact = _linked_groups(names, gaps <= _EXACT)
+    if len(names) > 3 and len(exact) == 1 and len(exact[0]) == len(names):
+        return f"all {len(names)} {what} are identical"
+    lines = []
+    for group in near:
+        inside = [e for e in exact if set(e) <= set(group)]
+        if len(inside) == 1 and len(inside[0]) == len(group):
+            lines.append(f"identical {what}: {_and(group)}")
+            continue
+        idx = [names.index(n) for n in group]
+        largest = max(gaps[i, j] for i in idx for j in idx if i != j and gaps[i, j] <= tol)
+        lines.append(f"{what} within plotting resolution (≤ {largest:.2g}): {_and(group)}")
+        lines += [f"  of which identical: {_and(e)}" for e in inside]
+    return "\n".join(lines)
+
+
+def _wrap(text: str, width_inches: float, fontsize: float) -> str:
+    """Wrap each line of ``text`` to about ``width_inches`` at ``fontsize`` (rough text metrics)."""
+    import textwrap
+
+    chars = max(20, int(width_inches * 72.0 / (0.5 * fontsize)))
+    return "\n".join(
+        textwrap.fill(line, chars, subsequent_indent="  ", drop_whitespace=False) if len(line) > chars else line
+        for line in text.split("\n")
+    )
+
+
+def _note(ax: Axes, text: str | None, *, corner: str = "upper left", fontsize: float = 7.5) -> None:
+    """Write a coincidence note in a corner of the axes (nothing when ``text`` is None).
+
+    Wrapped to the axes' width and kept out of the layout, so a long note never squeezes the panels.
+    """
+    if not text:
+        return
+    top = corner.startswith("upper")
+    left = corner.endswith("left")
+    fig = ax.get_figure(root=True)
+    width = 0.92 * ax.get_position().width * (fig.get_figwidth() if fig is not None else 6.4)
+    ax.text(
+        0.02 if left else 0.98,
+        0.97 if top else 0.03,
+        _wrap(text, width, fontsize),
+        transform=ax.transAxes,
+        ha="left" if left else "right",
+        va="top" if top else "bottom",
+        fontsize=fontsize,
+        color="0.25",
+        style="italic",
+        bbox={"boxstyle": "round,pad=0.3", "fc": "white", "ec": "0.8", "alpha": 0.85},
+        zorder=20,
+        in_layout=False,
+    )
+
+
+def _fit_legend(fig: Figure, handles: list[Any], *, fontsize: float, most: int = 5, **kw: Any) -> Any:
+    """A figure legend below the axes with as many columns (at most ``most``) as fit the figure's width.
+
+    The legend is drawn and measured: a column count whose legend is wider than the figure is
+    dropped for one column fewer, so no entry is clipped at the figure's edges.
+    """
+    labels = [h.get_label() for h in handles]
+    ncols = _legend_columns(fig, labels, fontsize, most)
+    while True:
+        leg = fig.legend(handles=handles, loc="outside lower center", ncols=ncols, fontsize=fontsize, **kw)
+        fig.canvas.draw()
+        box, frame = leg.get_window_extent(), fig.bbox
+        if ncols == 1 or (box.x0 >= frame.x0 - 0.5 and box.x1 <= frame.x1 + 0.5):
+            return leg
+        leg.remove()
+        ncols -= 1
 
 
 def _ntrials_text(ns: Iterable[int]) -> str:
