@@ -135,3 +135,39 @@ def test_browser_real_run_state_equals_positions(real: Path, tmp_path: Path) -> 
         state = json.loads(got.output("state"))
         _assert_state_equals_positions(state, real, t)
         assert len(state["intruders"]) > 0
+
+
+def _expected_fates(out: Path, t: float, trail: float) -> dict[str, str]:
+    """The fates the page shows at t: every intruder that ended in (t - trail, t) as captured, breached or escaped."""
+    intr = analysis.load(out, "intruders")
+    glyphs = {"captured": "cross", "breached": "ring", "escaped": "square"}
+    recent = intr[(intr["t_end"] < t) & (t - intr["t_end"] <= trail) & intr["outcome"].isin(list(glyphs))]
+    return {str(int(r.intruder)): glyphs[str(r.outcome)] for r in recent.itertuples()}
+
+
+@pytest.mark.browser
+@browser
+def test_browser_live_intruders_and_fates_have_distinct_glyphs(real: Path, tmp_path: Path) -> None:
+    """A live intruder is a filled dot; a breach a ring, a capture a cross, an escape a square (never a dot)."""
+    page = write_replay(real, tmp_path / "r.html")
+    paths = analysis.load_paths(real)
+    trail = 2 * paths.params.tsr_width / paths.params.speed_ratio
+    intr = analysis.load(real, "intruders")
+    breach = float(intr[intr["outcome"] == "breached"]["t_end"].sort_values().iloc[3])
+    capture = float(intr[intr["outcome"] == "captured"]["t_end"].sort_values().iloc[1])
+    seen: set[str] = set()
+    for t in (breach + 0.5, capture + 0.25):
+        got = headless.dump_dom(page, f"t={t!r}")
+        assert got.console == [], got.console
+        drawn = json.loads(got.output("drawn"))
+        state = json.loads(got.output("state"))
+        assert drawn["t"] == t
+        assert set(drawn["intruders"]) == set(state["intruders"]) and drawn["intruders"], t
+        assert {d["glyph"] for d in drawn["intruders"].values()} == {"dot"}
+        for i, d in drawn["intruders"].items():
+            assert d["xy"] == state["intruders"][i]
+        fates = {i: d["glyph"] for i, d in drawn["fates"].items()}
+        assert fates == _expected_fates(real, t, trail), t
+        assert "dot" not in fates.values()
+        seen |= set(fates.values())
+    assert {"ring", "cross"} <= seen  # both kinds of fate were on the page

@@ -1,10 +1,12 @@
 """Animations of one trial (GIF with Pillow, MP4 through an ffmpeg), drawn exactly at each frame.
 
 Each frame is the game at one instant, drawn from the recorded segments (`analysis.positions`'
-rules): the target, the TSR, the capture circle, each body at its exact position with its trail
-(the exact path flown over the last ``trail`` time units), every intruder's sensing disc, fate
-markers (fading over the trail's span), the clock and the counts. `snapshot` draws the same
-picture at one instant as a PNG, so frame k of an animation is ``snapshot`` at its time.
+rules): the target, the TSR, the capture circle, the guaranteed radius (Lemma 2), each body at
+its exact position with its trail (the exact path flown over the last ``trail`` time units),
+every intruder's sensing disc, fate markers (fading over the trail's span; a live intruder is a
+dot, a breach a ring, a capture a cross, an escape a square), the clock, the counts and a legend
+below the arena. `snapshot` draws the same picture at one instant as a PNG, so frame k of an
+animation is ``snapshot`` at its time.
 
 Frame k shows time ``start + k * speed / fps`` for k = 0 .. floor((end - start) fps / speed):
 ``speed`` is game time per second of video. Figures are bare `matplotlib.figure.Figure`
@@ -24,6 +26,7 @@ import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.collections import LineCollection
 from matplotlib.figure import Figure
+from matplotlib.lines import Line2D
 from matplotlib.patches import Circle
 
 from tdsim.analysis.positions import Paths, load_paths
@@ -37,9 +40,15 @@ INTRUDER_COLOURS = (
 )  # fmt: skip
 """By intruder id; no blue (the defender's colour) and no grey (the capture circle's), as on the replay page."""
 FATE_MARKERS = {"captured": "x", "breached": "o", "escaped": "s"}
+HOLLOW_FATES = frozenset({"breached"})
+"""Fates drawn as an outline only: a breach is a ring, never the filled dot of a live intruder."""
+GUARANTEED_COLOUR = "0.45"
+GUARANTEED_STYLE = (0, (1.5, 2.5))
 MAX_GIF_FRAMES = 3000
 """A GIF holds every frame in memory before it is written; longer windows go to MP4 or get shorter."""
-SIZE_INCHES = (6.4, 6.8)
+SIZE_INCHES = (6.4, 7.6)
+ARENA_BOX = (0.02, 0.14, 0.96, 0.81)
+"""The arena's axes in figure fractions; the legend fills the strip below it."""
 DPI = 100
 
 
@@ -72,13 +81,25 @@ class Scene:
         self.trail = default_trail(paths) if trail is None else float(trail)
         self.fig = Figure(figsize=SIZE_INCHES, dpi=DPI)
         FigureCanvasAgg(self.fig)
-        self.ax = self.fig.add_axes((0.02, 0.02, 0.96, 0.91))  # fixed: a layout engine would cost a pass per frame
+        self.ax = self.fig.add_axes(ARENA_BOX)  # fixed: a layout engine would cost a pass per frame
         self._dynamic: list[Any] = []
         self._static()
 
     def _static(self) -> None:
         ax, p, row = self.ax, self.paths.params, self.paths.trial_row
-        _draw_arena(ax, p)  # the trajectory figure's target, TSR and capture circle
+        handles = _draw_arena(ax, p)  # the trajectory figure's target, TSR and capture circle
+        if p.guaranteed_radius > 0:
+            ax.add_patch(
+                Circle(
+                    (0, 0), p.guaranteed_radius, fill=False, ec=GUARANTEED_COLOUR, lw=1.2, ls=GUARANTEED_STYLE, zorder=2
+                )
+            )
+            handles.append(
+                Line2D(
+                    [], [], color=GUARANTEED_COLOUR, lw=1.2, ls=GUARANTEED_STYLE, label="guaranteed radius (Lemma 2)"
+                )
+            )
+        self._legend(handles)
         lim = 1.06 * p.spawn_radius
         ax.set_xlim(-lim, lim)
         ax.set_ylim(-lim, lim)
@@ -95,6 +116,27 @@ class Scene:
             0.01, 0.99, "", transform=ax.transAxes, ha="left", va="top", fontsize=10, family="monospace"
         )
         self.tally = ax.text(0.01, 0.01, "", transform=ax.transAxes, ha="left", va="bottom", fontsize=8.5)
+
+    def _legend(self, arena: list[Any]) -> None:
+        grey = "0.35"
+        bodies = [
+            Line2D([], [], color=DEFENDER_COLOUR, lw=2.0, marker="o", mec="k", ms=7, label="defender (trail)"),
+            Line2D([], [], color=grey, lw=1.2, marker="o", ms=5, label="intruder in play (trail)"),
+            Line2D([], [], color=grey, lw=0.8, ls=(0, (4, 3)), label="its sensing disc"),
+            Line2D([], [], color=grey, marker="x", mew=2.0, ms=7, ls="none", label="captured"),
+            Line2D([], [], color=grey, marker="o", mfc="none", mew=1.8, ms=7, ls="none", label="breached"),
+            Line2D([], [], color=grey, marker="s", ms=6, ls="none", label="escaped"),
+        ]
+        self.legend = self.fig.legend(
+            handles=[*bodies, *arena],
+            loc="lower center",
+            bbox_to_anchor=(0.5, 0.005),
+            ncols=3,
+            fontsize=8.5,
+            frameon=False,
+            title=f"fates fade over {self.trail:.3g} time units",
+            title_fontsize=8.5,
+        )
 
     def draw(self, t: float, clock_decimals: int = 2) -> None:
         """Redraw every moving part at time t (exact positions and paths)."""
@@ -134,10 +176,11 @@ class Scene:
                 alpha = 1.0 - 0.7 * np.asarray(ages)
                 rgba = [(*_rgb(c), a) for c, a in zip(cs, alpha, strict=True)]
                 mk = FATE_MARKERS[kind]
-                self._dynamic.append(
-                    ax.scatter(xy[:, 0], xy[:, 1], s=42, marker=mk, c=rgba, linewidths=2.0 if mk == "x" else 0.8,
-                               zorder=6)
-                )  # fmt: skip
+                if kind in HOLLOW_FATES:
+                    dots_kw: dict[str, Any] = {"facecolors": "none", "edgecolors": rgba, "linewidths": 1.8}
+                else:
+                    dots_kw = {"c": rgba, "linewidths": 2.0 if mk == "x" else 0.8}
+                self._dynamic.append(ax.scatter(xy[:, 0], xy[:, 1], s=42, marker=mk, zorder=6, **dots_kw))
         for d, seg in enumerate(paths.defenders):
             tr = seg.polyline(t - trail, t)
             (ln,) = ax.plot(tr[:, 0], tr[:, 1], color=DEFENDER_COLOUR, lw=2.0, alpha=0.9, zorder=7)

@@ -5,7 +5,11 @@ draws the game on a canvas by evaluating them exactly at the clock's time, with 
 `tdsim.analysis.positions` (same formula, same doubles: JSON numbers round-trip exactly). No
 server, no network: it opens with ``file://``. ``#t=12.5`` in the URL opens it at that time.
 At every drawn time it writes ``{"t": ..., "defenders": [[x, y], ...], "intruders": {"id":
-[x, y], ...}}`` into ``<output id="state">``, and any script error into ``<output id="errors">``.
+[x, y], ...}}`` into ``<output id="state">``, what it drew into ``<output id="drawn">`` (``{"t": ...,
+"intruders": {"id": {"glyph": "dot", "xy": [x, y], "px": [X, Y]}}, "fates": {"id": {"glyph":
+"cross" | "ring" | "square", "fate": ..., "xy": ..., "px": ...}}}``: a live intruder is a filled
+dot, a recent breach a ring, a capture a cross, an escape a square; ``px`` in CSS pixels of the
+canvas) and any script error into ``<output id="errors">``.
 
 The capturable set of the defender (a toggle) is the paper's straight-reach set, Eq. (6)-(8)
 (`geometry.max_angular_separation`), tabulated here on a grid of defender and intruder radii
