@@ -87,3 +87,47 @@ def test_animate_command(synthetic: Path, tmp_path: Path) -> None:
     assert "3 frames, t = 6 .. 7" in res.stdout
     with Image.open(gif) as im:
         assert im.n_frames == 3
+
+
+def test_scene_has_a_legend_inside_and_the_guaranteed_radius(synthetic: Path) -> None:
+    from matplotlib.patches import Circle
+
+    scene = anim.Scene(anim.load_paths(synthetic))
+    p = scene.paths.params
+    radii = [c.get_radius() for c in scene.ax.patches if isinstance(c, Circle)]
+    assert p.guaranteed_radius == pytest.approx(5.0 / 0.75 - 4.0)
+    assert p.guaranteed_radius in radii and p.capture_radius in radii
+    labels = [t.get_text() for t in scene.legend.get_texts()]
+    for want in ("defender (trail)", "intruder in play (trail)", "its sensing disc", "captured", "breached",
+                 "escaped", "target", "TSR boundary", "capture circle", "guaranteed radius (Lemma 2)"):  # fmt: skip
+        assert want in labels
+    scene.draw(9.0)
+    scene.rgb()
+    box, frame = scene.legend.get_window_extent(), scene.fig.bbox
+    assert frame.x0 <= box.x0 and box.x1 <= frame.x1 and frame.y0 <= box.y0 and box.y1 <= frame.y1
+    assert box.y1 <= scene.ax.get_window_extent().y0  # below the arena, covering none of it
+
+
+def test_a_breach_is_a_ring_and_a_live_intruder_a_dot(synthetic: Path) -> None:
+    """At t = 9 intruder 1 has just breached (t = 8.67) and intruder 2 is in play."""
+    from matplotlib.collections import PathCollection
+
+    scene = anim.Scene(anim.load_paths(synthetic))
+    scene.draw(9.0)
+    dots = [a for a in scene._dynamic if isinstance(a, PathCollection)]
+    assert len(dots) == 3  # live intruders, the capture (t = 8), the breach
+    live, fates = dots[0], dots[1:]
+    assert np.all(live.get_facecolors()[:, 3] == 1.0)  # filled
+    hollow = [f for f in fates if f.get_facecolors().size == 0 or np.all(f.get_facecolors()[:, 3] == 0.0)]
+    assert len(hollow) == 1  # the breach: an outline only
+    ring = hollow[0]
+    assert np.allclose(ring.get_offsets(), [[0.0, 4.0]], atol=1e-9)  # where intruder 1 breached
+    assert np.allclose(ring.get_edgecolors()[0, :3], anim._rgb(anim.INTRUDER_COLOURS[1]))
+
+
+def test_gif_frames_carry_the_legend(synthetic: Path, tmp_path: Path) -> None:
+    gif = tmp_path / "legend.gif"
+    anim.animate(synthetic, gif, start=9.0, end=9.0, progress=False)
+    frame = _frame(gif, 0)
+    strip = frame[int(frame.shape[0] * (1 - anim.ARENA_BOX[1])) + 2 :, :, :]  # below the arena
+    assert (strip.min(axis=2) < 128).sum() > 500  # the legend's text and glyphs

@@ -46,8 +46,8 @@ GUARANTEED_COLOUR = "0.45"
 GUARANTEED_STYLE = (0, (1.5, 2.5))
 MAX_GIF_FRAMES = 3000
 """A GIF holds every frame in memory before it is written; longer windows go to MP4 or get shorter."""
-SIZE_INCHES = (6.4, 7.6)
-ARENA_BOX = (0.02, 0.14, 0.96, 0.81)
+SIZE_INCHES = (6.4, 7.8)
+ARENA_BOX = (0.02, 0.155, 0.96, 0.795)
 """The arena's axes in figure fractions; the legend fills the strip below it."""
 DPI = 100
 
