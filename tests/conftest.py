@@ -48,6 +48,14 @@ defender: {strategy: weighted_distance, weight: [0.25, 0.5]}
 run: {horizon: 30, trials: 2, seed: 5}
 """
 
+VIZ_GAMES = """
+name: test-plotting-games
+game: {target_radius: 4, sensing_radius: 1, tsr_width: 5, speed_ratio: [0.75, 0.5]}
+arrivals: {process: periodic, period: [2, 4]}
+defender: {strategy: nearest_agent}
+run: {horizon: 30, trials: 2, seed: 5}
+"""
+
 
 def _viz_execute(text: str, out: Path) -> Path:
     from tdsim.io.runner import execute
@@ -67,3 +75,9 @@ def viz_run(tmp_path_factory: pytest.TempPathFactory) -> Path:
 def viz_single(tmp_path_factory: pytest.TempPathFactory) -> Path:
     """One period, two weights, the trials and intruders tables only (no Earliest Breach)."""
     return _viz_execute(VIZ_SINGLE, tmp_path_factory.mktemp("viz") / "single")
+
+
+@pytest.fixture(scope="session")
+def viz_games(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """Two periods, one strategy in two games (nu = 0.75 and 0.5): curves that differ."""
+    return _viz_execute(VIZ_GAMES, tmp_path_factory.mktemp("viz") / "games")

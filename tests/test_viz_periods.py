@@ -6,10 +6,11 @@ import warnings
 from pathlib import Path
 
 import pytest
-from figure_checks import check_files
+from figure_checks import capture_saved, check_files
 
 from tdsim.model import bounds
 from tdsim.model.params import PAPER_PARAMS
+from tdsim.viz import periods
 from tdsim.viz.periods import _bound_curves, fig_capture_vs_period, fig_differences_vs_period
 
 
@@ -47,3 +48,23 @@ def test_paired_differences_figure_needs_a_reference(viz_single: Path, tmp_path:
     """Without Earliest Breach among the strategies there is nothing to pair against."""
     assert fig_differences_vs_period(viz_single, tmp_path) == []
     assert list(tmp_path.iterdir()) == []
+
+
+def test_coinciding_series_are_named(viz_run: Path, tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    seen = capture_saved(monkeypatch, periods)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        fig_capture_vs_period(viz_run, tmp_path)
+        fig_differences_vs_period(viz_run, tmp_path)
+    means, diffs = seen
+    assert means["legends_inside"] and diffs["legends_inside"]
+    assert means["texts"] == ["identical series: w = 0 (Earliest Breach) and w = 1 (Nearest Agent)"]
+    # zero differences lie on the reference line
+    assert diffs["texts"] == ["identical series: Earliest Breach (reference) and w = 1 (Nearest Agent)"]
+
+
+def test_distinct_series_get_no_note(viz_games: Path, tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    seen = capture_saved(monkeypatch, periods)
+    fig_capture_vs_period(viz_games, tmp_path, bound=False)
+    (fig,) = seen
+    assert fig["legends_inside"] and fig["texts"] == []
