@@ -80,9 +80,6 @@ def fig_capture_vs_duration(
         ax.set_ylabel("capture fraction up to t")
     notes = [coincidence_note(means, top, what="curves") for means in means_by_panel]
     shared = notes[0] if not single and len(set(notes)) == 1 else None  # said once, under the title
-    if shared is None:
-        for ax, note in zip(axes.flat, notes, strict=False):
-            _note(ax, note)
     horizon = float(summ["t"].max())
     ntr = _ntrials_text(analysis.load(out, "trials").groupby("cell").size())
     if summ["ci95"].notna().any():
@@ -97,4 +94,7 @@ def fig_capture_vs_duration(
             head += "\nin every panel: " + _wrap(shared, fig.get_figwidth(), 9.0)
         fig.suptitle(head, fontsize=11 if not shared else 10)
         _fit_legend(fig, list(handles.values()), fontsize=8.0)
+    if shared is None:
+        for ax, note in zip(axes.flat, notes, strict=False):
+            _note(ax, note)  # after the legend: the note takes the emptiest corner
     return _save(fig, dest, stem)

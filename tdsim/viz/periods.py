@@ -120,7 +120,7 @@ def fig_capture_vs_period(
         f"Capture fraction vs arrival period (horizon {horizon:g}, {_ntrials_text(ps['n'])}, mean ± 95% CI)",
         fontsize=10,
     )
-    _note(ax, coincidence_note(means, 1.05, what="series"), corner="lower right")
+    _note(ax, coincidence_note(means, 1.05, what="series"))
     _fit_legend(fig, ax.get_legend_handles_labels()[0], fontsize=7.5, most=2)
     return _save(fig, dest, stem)
 
@@ -163,6 +163,6 @@ def fig_differences_vs_period(out: str | Path, dest: str | Path, stem: str = "fi
     n = _ntrials_text(diff["n"])
     ax.set_title(f"Paired differences against Earliest Breach\n({n}, same arrivals, mean ± 95% CI)", fontsize=10)
     lo, hi = ax.get_ylim()
-    _note(ax, coincidence_note(curves, hi - lo, what="series"), corner="lower right")
+    _note(ax, coincidence_note(curves, hi - lo, what="series"))
     _fit_legend(fig, ax.get_legend_handles_labels()[0], fontsize=7.5, most=2)
     return _save(fig, dest, stem)

@@ -1,15 +1,18 @@
-"""The issue-17 study figure: capture fraction against the period for Earliest Breach, the tuned
+"""The study figure: capture fraction against the period for Earliest Breach, the tuned
 waiting radius, the tuned declining threshold and rollout (95% error bars), with the chain upper
-bound and the Lemma 1-2 lower bound."""
+bound and the Lemma 1-2 lower bound; policies whose means coincide are named in a note."""
 
 from __future__ import annotations
 
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 import pandas as pd
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
+
+from tdsim.viz.style import _note, coincidence_note
 
 
 def fig_study_periods(tables: dict[str, Any], path: Path) -> Path:
@@ -24,11 +27,13 @@ def fig_study_periods(tables: dict[str, Any], path: Path) -> Path:
         ("rollout", "rollout", 0.2),
     )
     periodic: dict[str, pd.DataFrame] = tables["periodic"]
+    drawn: dict[str, np.ndarray] = {}
     for key, label, dx in series:
         tab = periodic.get(key)
         if tab is None or tab.empty:
             continue
         ax.errorbar(tab["period"] + dx, tab["mean"], yerr=tab["ci95"], marker="o", ms=3, capsize=2, label=label)
+        drawn[label] = tab[["period", "mean"]].to_numpy(dtype=float)
     up = periodic.get("upper_bound")
     if up is not None and not up.empty:
         ax.errorbar(up["period"], up["mean"], yerr=up["ci95"], fmt="k:", lw=1, capsize=2, label="upper bound (chain)")
@@ -39,6 +44,7 @@ def fig_study_periods(tables: dict[str, Any], path: Path) -> Path:
     ax.set_ylim(0, 1.02)
     ax.grid(alpha=0.3)
     ax.legend(loc="lower right", fontsize=8)
+    _note(ax, coincidence_note(drawn, 1.02, what="policies"))
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path, dpi=120, bbox_inches="tight")
     return path

@@ -210,31 +210,76 @@ def _wrap(text: str, width_inches: float, fontsize: float) -> str:
     )
 
 
-def _note(ax: Axes, text: str | None, *, corner: str = "upper left", fontsize: float = 7.5) -> None:
+_CORNERS = ("upper left", "upper right", "lower left", "lower right")
+
+
+def _drawn_points(ax: Axes) -> np.ndarray:
+    """Points along every line of the axes (and the legend's corners), in axes fractions."""
+    to_axes = ax.transData + ax.transAxes.inverted()
+    pts = []
+    for line in ax.lines:
+        xy = np.asarray(line.get_xydata(), dtype=float)
+        xy = xy[np.isfinite(xy).all(axis=1)]
+        if len(xy) == 0:
+            continue
+        if ax.get_xscale() == "log":
+            xy = xy[xy[:, 0] > 0]
+        a = to_axes.transform(xy) if len(xy) else np.zeros((0, 2))
+        if len(a) > 1:  # sample along each segment: a line may cross a corner between its points
+            u = np.linspace(0.0, 1.0, 24)[:, None, None]
+            a = (a[:-1][None] * (1 - u) + a[1:][None] * u).reshape(-1, 2)
+        pts.append(a)
+    legend = ax.get_legend()
+    if legend is not None:
+        renderer = ax.get_figure(root=True).canvas.get_renderer()  # type: ignore[union-attr]
+        box = legend.get_window_extent(renderer).transformed(ax.transAxes.inverted())
+        gx, gy = np.meshgrid(np.linspace(box.x0, box.x1, 12), np.linspace(box.y0, box.y1, 6))
+        pts.append(np.column_stack([gx.ravel(), gy.ravel()]))
+    return np.concatenate(pts) if pts else np.zeros((0, 2))
+
+
+def _note(ax: Axes, text: str | None, *, corner: str = "auto", fontsize: float = 7.5) -> None:
     """Write a coincidence note in a corner of the axes (nothing when ``text`` is None).
 
-    Wrapped to the axes' width and kept out of the layout, so a long note never squeezes the panels.
+    ``corner="auto"``: the corner whose note would cover the fewest points of the drawn lines and
+    of the axes' legend. Wrapped to the axes' width and kept out of the layout, so a long note never
+    squeezes the panels. Call it after the lines and the legend are drawn.
     """
     if not text:
         return
-    top = corner.startswith("upper")
-    left = corner.endswith("left")
     fig = ax.get_figure(root=True)
     width = 0.92 * ax.get_position().width * (fig.get_figwidth() if fig is not None else 6.4)
-    ax.text(
-        0.02 if left else 0.98,
-        0.97 if top else 0.03,
-        _wrap(text, width, fontsize),
-        transform=ax.transAxes,
-        ha="left" if left else "right",
-        va="top" if top else "bottom",
-        fontsize=fontsize,
-        color="0.25",
-        style="italic",
-        bbox={"boxstyle": "round,pad=0.3", "fc": "white", "ec": "0.8", "alpha": 0.85},
-        zorder=20,
-        in_layout=False,
-    )
+    wrapped = _wrap(text, width, fontsize)
+    points = _drawn_points(ax) if corner == "auto" else np.zeros((0, 2))
+    best: tuple[int, Any] | None = None
+    for where in _CORNERS if corner == "auto" else (corner,):
+        top, left = where.startswith("upper"), where.endswith("left")
+        note = ax.text(
+            0.02 if left else 0.98,
+            0.97 if top else 0.03,
+            wrapped,
+            transform=ax.transAxes,
+            ha="left" if left else "right",
+            va="top" if top else "bottom",
+            fontsize=fontsize,
+            color="0.25",
+            style="italic",
+            bbox={"boxstyle": "round,pad=0.3", "fc": "white", "ec": "0.8", "alpha": 0.85},
+            zorder=20,
+            in_layout=False,
+        )
+        if corner != "auto":
+            return
+        renderer = fig.canvas.get_renderer()  # type: ignore[union-attr]
+        box = note.get_window_extent(renderer).transformed(ax.transAxes.inverted()).expanded(1.15, 1.25)
+        x, y = points[:, 0], points[:, 1]
+        inside = int(((x >= box.x0) & (x <= box.x1) & (y >= box.y0) & (y <= box.y1)).sum())
+        if best is None or inside < best[0]:
+            if best is not None:
+                best[1].remove()
+            best = (inside, note)
+        else:
+            note.remove()
 
 
 def _fit_legend(fig: Figure, handles: list[Any], *, fontsize: float, most: int = 5, **kw: Any) -> Any:

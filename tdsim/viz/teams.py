@@ -25,7 +25,7 @@ from matplotlib.axes import Axes
 from tdsim.analysis import teams
 from tdsim.model import ring
 from tdsim.model.params import GameParams
-from tdsim.viz.style import _new_figure, _save
+from tdsim.viz.style import _new_figure, _note, _save, coincidence_note
 
 SIZE_COLOURS = ("#00b4c8", "#2ca02c", "#e0a800", "#d62728", "#9467bd", "#8c564b", "#e377c2", "#7f7f7f")
 ASSIGNMENT_STYLES = {"independent": ("--", "o"), "optimal": ("-", "s")}
@@ -67,8 +67,10 @@ def fig_team_capture_vs_period(
     fig = _new_figure(7.4 * len(contacts), 5.0)
     axes = fig.subplots(1, len(contacts), squeeze=False)[0]
     periods = sorted(cap["period"].unique())
+    notes: list[tuple[Axes, str | None]] = []
     for ax, contact in zip(axes, contacts, strict=True):
         d = cap[cap["contact"] == contact]
+        drawn: dict[str, np.ndarray] = {}
         for (size, assignment), s in d.groupby(["team_size", "assignment"], sort=True):
             s = s.sort_values("period")
             ls, mk = _style(str(assignment))
@@ -76,12 +78,16 @@ def fig_team_capture_vs_period(
             half = s["ci95"].fillna(0.0).to_numpy(float)
             label = f"{_team(size)}, {assignment}"
             ax.plot(x, m, color=_colour(size), ls=ls, marker=mk, ms=3.5, lw=1.3, label=label)
+            drawn[label] = np.column_stack([x, m])
             ax.fill_between(x, m - half, np.minimum(m + half, 1.0), color=_colour(size), alpha=0.15, lw=0)
         _period_axis(ax, periods)
         ax.set_ylim(0.0, 1.03)
         ax.set_ylabel(f"capture fraction at t = {float(d['horizon'].max()):g}")
         ax.set_title(f"contact: {contact} ({_trials_text(d['n'])} per cell, mean and 95% band)", fontsize=10)
+        notes.append((ax, coincidence_note(drawn, 1.03, what="lines")))
     axes[0].legend(loc="lower right", fontsize=7.5, ncols=2)
+    for ax, note in notes:
+        _note(ax, note)
     return _save(fig, dest, stem)
 
 
@@ -102,6 +108,7 @@ def fig_team_differences(
         periods = sorted(d["period"].unique())
         groups = list(d.groupby(["team_size", other], sort=True))
         step = 0.5 / max(1, len(groups))
+        drawn = {}
         for k, ((size, level), s) in enumerate(groups):
             s = s.sort_values("period")
             ls, mk = _style(str(level)) if other == "assignment" else ("-", "o")
@@ -119,11 +126,18 @@ def fig_team_differences(
                 elinewidth=0.8,
                 label=f"{_team(size)}, {other} {level}",
             )
+            drawn[f"{_team(size)}, {other} {level}"] = s[["period", "mean"]].to_numpy(float)
         ax.axhline(0.0, color="0.35", lw=0.9)
         _period_axis(ax, periods)
         ax.set_ylabel(f"capture fraction, {title}")
         ax.set_title(f"{title}, paired by trial ({_trials_text(d['n'])}, mean ± 95% CI)", fontsize=10)
         ax.legend(loc="best", fontsize=7.5)
+        if drawn:  # a difference of zero everywhere lies on the zero line
+            zero = next(iter(drawn.values())).copy()
+            zero[:, 1] = 0.0
+            lo, hi = ax.get_ylim()
+            note = coincidence_note({"zero (no difference)": zero, **drawn}, hi - lo, what="series")
+            _note(ax, note)
     return _save(fig, dest, stem)
 
 
@@ -204,6 +218,7 @@ def fig_fast_share(
     axes = fig.subplots(1, len(periods), squeeze=False)[0]
     for ax, period in zip(axes, periods, strict=True):
         d = s[s["period"] == period]
+        drawn = {}
         for (size, assignment), g in d.groupby(["team_size", "assignment"], sort=True):
             g = g.sort_values("share")
             ls, mk = _style(str(assignment))
@@ -211,12 +226,14 @@ def fig_fast_share(
                 g["share"], g["mean"], yerr=g["ci95"].fillna(0.0), color=_colour(size), ls=ls, marker=mk,
                 ms=4, lw=1.2, capsize=2.0, label=f"{_team(size)}, {assignment}",
             )  # fmt: skip
+            drawn[f"{_team(size)}, {assignment}"] = g[["share", "mean"]].to_numpy(float)
         ax.set_xlabel("share of fast intruders")
         ax.set_ylabel("capture fraction")
         ax.set_ylim(0.0, 1.03)
         ax.grid(True, alpha=0.35)
         ax.set_title(f"T = {period:g} ({_trials_text(d['n'])} per point, mean ± 95% CI)", fontsize=10)
         ax.legend(loc="lower left", fontsize=7.5)
+        _note(ax, coincidence_note(drawn, 1.03, what="series"))
     return _save(fig, dest, stem)
 
 
