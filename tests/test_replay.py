@@ -171,3 +171,35 @@ def test_browser_live_intruders_and_fates_have_distinct_glyphs(real: Path, tmp_p
         assert "dot" not in fates.values()
         seen |= set(fates.values())
     assert {"ring", "cross"} <= seen  # both kinds of fate were on the page
+
+
+@pytest.mark.browser
+@browser
+def test_browser_glyphs_differ_on_the_canvas(real: Path, tmp_path: Path) -> None:
+    """On the canvas a live intruder's centre has its colour (a filled dot); a breach's centre does not,
+    while its rim does (a ring)."""
+    page = write_replay(real, tmp_path / "r.html")
+    intr = analysis.load(real, "intruders")
+    breach = float(intr[intr["outcome"] == "breached"]["t_end"].sort_values().iloc[3])
+    got = headless.dump_dom(page, f"t={breach + 0.5!r}&sensing=0&trails=0&probe=1")  # nothing but the glyphs
+    assert got.console == [], got.console
+    drawn = json.loads(got.output("drawn"))
+    colours = re.search(r"const COLOURS = (\[.*?\]);", page.read_text())
+    assert colours is not None
+    palette = [np.array([int(c[k : k + 2], 16) for k in (1, 3, 5)], dtype=float) for c in json.loads(colours.group(1))]
+
+    def off(pixel: list[int], colour: np.ndarray) -> float:
+        return float(np.abs(np.asarray(pixel, dtype=float) - colour).max())
+
+    live = drawn["intruders"]
+    rings = {i: g for i, g in drawn["fates"].items() if g["glyph"] == "ring"}
+    assert live and rings
+    for i, g in live.items():
+        colour = palette[int(i) % len(palette)]
+        assert off(g["row"][6], colour) < 8, (i, g["row"][6])  # filled: its colour at the centre
+    for i, g in rings.items():
+        colour = palette[int(i) % len(palette)]
+        centre = off(g["row"][6], colour)
+        rim = min(off(p, colour) for p in g["row"][:5] + g["row"][8:])  # the stroke, antialiased, 4-5 pixels out
+        assert centre > 60, (i, g["row"])  # hollow
+        assert rim < centre - 40, (i, g["row"])  # ...inside a rim of its colour
