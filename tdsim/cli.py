@@ -283,6 +283,12 @@ def plot(
         files = plot_run(results, out or results / "figures", start=start, end=end)
     except WindowError as exc:
         _fail(str(exc))
+    if (start is not None or end is not None) and not any(f.stem.startswith("fig6_trajectories") for f in files):
+        typer.echo(
+            "note: --start/--end choose the trajectory figures' window; this run has none "
+            "(they need the defender_path and intruders tables in the scenario's record list)",
+            err=True,
+        )
     for f in files:
         typer.echo(str(f))
 

@@ -168,3 +168,13 @@ def test_plot_command_window_options(viz_run: Path, tmp_path: Path, monkeypatch:
     assert good.exit_code == 0, good.stderr
     assert calls == [{"start": 4.0, "end": 12.0}]
     assert str(dest / "x.png") in good.stdout
+
+
+def test_plot_command_says_when_the_window_has_nothing_to_choose(viz_single: Path, tmp_path: Path) -> None:
+    from typer.testing import CliRunner
+
+    from tdsim.cli import app
+
+    res = CliRunner().invoke(app, ["plot", str(viz_single), "--out", str(tmp_path), "--end", "10"])
+    assert res.exit_code == 0, res.stderr
+    assert "note: --start/--end choose the trajectory figures' window; this run has none" in res.stderr
