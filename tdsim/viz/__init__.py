@@ -7,7 +7,7 @@ written paths. One module per figure family:
   time t against t;
 * `tdsim.viz.periods`: `fig_capture_vs_period` (Fig. 5, with the Lemma 1/2 lower bound) and
   `fig_differences_vs_period` (each strategy minus Earliest Breach, paired by trial);
-* `tdsim.viz.trajectories`: `fig_trajectories` (Fig. 6), one trial's paths;
+* `tdsim.viz.trajectories`: `fig_trajectories` (Fig. 6), one trial's paths over a time window;
 * `tdsim.viz.geometry`: `fig_geometry` (Figs. 2 and 3), the engagement surface and Omega_cap;
 * `tdsim.viz.capturable`: `fig_capturable_disagreement`, Omega_cap as Eq. (7)'s interval against
   the solvers' capturability;
@@ -22,6 +22,7 @@ frame at its exact instant) and `tdsim.viz.replay` (``tdsim replay``: the self-c
 
 Shared helpers: `tdsim.viz.style` (colours, labels, figure creation and saving, axes),
 `tdsim.viz.series` (the lines of a result figure), `tdsim.viz.arena` (target, TSR, capture circle).
+A figure whose curves coincide says which (`tdsim.viz.style.coincidence_note`).
 """
 
 from tdsim.viz.capturable import fig_capturable_disagreement

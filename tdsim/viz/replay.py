@@ -9,7 +9,8 @@ At every drawn time it writes ``{"t": ..., "defenders": [[x, y], ...], "intruder
 "intruders": {"id": {"glyph": "dot", "xy": [x, y], "px": [X, Y]}}, "fates": {"id": {"glyph":
 "cross" | "ring" | "square", "fate": ..., "xy": ..., "px": ...}}}``: a live intruder is a filled
 dot, a recent breach a ring, a capture a cross, an escape a square; ``px`` in canvas pixels;
-with ``#probe=1`` also ``row``, the canvas' RGB pixels through the centre, 6 either side) and any script error into ``<output id="errors">``.
+with ``#probe=1`` also ``row``, the canvas' RGB pixels through the centre, 6 either side) and
+any script error into ``<output id="errors">``.
 
 The capturable set of the defender (a toggle) is the paper's straight-reach set, Eq. (6)-(8)
 (`geometry.max_angular_separation`), tabulated here on a grid of defender and intruder radii
