@@ -135,3 +135,71 @@ def test_browser_real_run_state_equals_positions(real: Path, tmp_path: Path) -> 
         state = json.loads(got.output("state"))
         _assert_state_equals_positions(state, real, t)
         assert len(state["intruders"]) > 0
+
+
+def _expected_fates(out: Path, t: float, trail: float) -> dict[str, str]:
+    """The fates the page shows at t: every intruder that ended in (t - trail, t) as captured, breached or escaped."""
+    intr = analysis.load(out, "intruders")
+    glyphs = {"captured": "cross", "breached": "ring", "escaped": "square"}
+    recent = intr[(intr["t_end"] < t) & (t - intr["t_end"] <= trail) & intr["outcome"].isin(list(glyphs))]
+    return {str(int(r.intruder)): glyphs[str(r.outcome)] for r in recent.itertuples()}
+
+
+@pytest.mark.browser
+@browser
+def test_browser_live_intruders_and_fates_have_distinct_glyphs(real: Path, tmp_path: Path) -> None:
+    """A live intruder is a filled dot; a breach a ring, a capture a cross, an escape a square (never a dot)."""
+    page = write_replay(real, tmp_path / "r.html")
+    paths = analysis.load_paths(real)
+    trail = 2 * paths.params.tsr_width / paths.params.speed_ratio
+    intr = analysis.load(real, "intruders")
+    breach = float(intr[intr["outcome"] == "breached"]["t_end"].sort_values().iloc[3])
+    capture = float(intr[intr["outcome"] == "captured"]["t_end"].sort_values().iloc[1])
+    seen: set[str] = set()
+    for t in (breach + 0.5, capture + 0.25):
+        got = headless.dump_dom(page, f"t={t!r}")
+        assert got.console == [], got.console
+        drawn = json.loads(got.output("drawn"))
+        state = json.loads(got.output("state"))
+        assert drawn["t"] == t
+        assert set(drawn["intruders"]) == set(state["intruders"]) and drawn["intruders"], t
+        assert {d["glyph"] for d in drawn["intruders"].values()} == {"dot"}
+        for i, d in drawn["intruders"].items():
+            assert d["xy"] == state["intruders"][i]
+        fates = {i: d["glyph"] for i, d in drawn["fates"].items()}
+        assert fates == _expected_fates(real, t, trail), t
+        assert "dot" not in fates.values()
+        seen |= set(fates.values())
+    assert {"ring", "cross"} <= seen  # both kinds of fate were on the page
+
+
+@pytest.mark.browser
+@browser
+def test_browser_glyphs_differ_on_the_canvas(real: Path, tmp_path: Path) -> None:
+    """On the canvas a live intruder's centre has its colour (a filled dot); a breach's centre does not,
+    while its rim does (a ring)."""
+    page = write_replay(real, tmp_path / "r.html")
+    intr = analysis.load(real, "intruders")
+    breach = float(intr[intr["outcome"] == "breached"]["t_end"].sort_values().iloc[3])
+    got = headless.dump_dom(page, f"t={breach + 0.5!r}&sensing=0&trails=0&probe=1")  # nothing but the glyphs
+    assert got.console == [], got.console
+    drawn = json.loads(got.output("drawn"))
+    colours = re.search(r"const COLOURS = (\[.*?\]);", page.read_text())
+    assert colours is not None
+    palette = [np.array([int(c[k : k + 2], 16) for k in (1, 3, 5)], dtype=float) for c in json.loads(colours.group(1))]
+
+    def off(pixel: list[int], colour: np.ndarray) -> float:
+        return float(np.abs(np.asarray(pixel, dtype=float) - colour).max())
+
+    live = drawn["intruders"]
+    rings = {i: g for i, g in drawn["fates"].items() if g["glyph"] == "ring"}
+    assert live and rings
+    for i, g in live.items():
+        colour = palette[int(i) % len(palette)]
+        assert off(g["row"][6], colour) < 8, (i, g["row"][6])  # filled: its colour at the centre
+    for i, g in rings.items():
+        colour = palette[int(i) % len(palette)]
+        centre = off(g["row"][6], colour)
+        rim = min(off(p, colour) for p in g["row"][:5] + g["row"][8:])  # the stroke, antialiased, 4-5 pixels out
+        assert centre > 60, (i, g["row"])  # hollow
+        assert rim < centre - 40, (i, g["row"])  # ...inside a rim of its colour
