@@ -3,6 +3,14 @@ PY ?= python3.11
 VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
+# WORKERS=N: worker processes of every target that runs work (tdsim --workers, pytest -n); default: all cores
+WORKERS ?=
+ifneq ($(WORKERS),)
+ifeq ($(shell echo '$(WORKERS)' | grep -Ex '[1-9][0-9]*'),)
+$(error WORKERS=$(WORKERS): must be a whole number >= 1 (or unset: all cores))
+endif
+endif
+W := $(if $(WORKERS),--workers $(WORKERS))
 
 .PHONY: venv demo test lint bench bench-teams teams teams-quick paper paper-quick sequential study study-medium study-quick clean
 
@@ -16,11 +24,12 @@ $(STAMP): pyproject.toml
 	@touch $(STAMP)
 
 demo: venv
-	$(BIN)/tdsim run scenarios/quickstart.yaml
+	$(BIN)/tdsim warm
+	$(BIN)/tdsim run scenarios/quickstart.yaml $(W)
 	$(BIN)/tdsim replay results/quickstart --trial 0 -o results/quickstart/replay.html
 
 test: venv   # the suite runs on every core (pytest-xdist): about 2.5 minutes on 2 cores
-	$(BIN)/python -m pytest -q -n auto
+	$(BIN)/python -m pytest -q -n $(or $(WORKERS),auto)
 
 lint: venv
 	$(BIN)/ruff check tdsim tests benchmarks
@@ -39,28 +48,28 @@ bench-teams: venv
 	$(BIN)/python benchmarks/bench_teams.py
 
 teams: venv   # the team study into results/teams/ (TEAMS.md, figures/); resumes if interrupted
-	$(BIN)/tdsim teams --out results/teams
+	$(BIN)/tdsim teams --out results/teams $(W)
 
 teams-quick: venv   # the same at reduced size (3 trials x 300), a few minutes
-	$(BIN)/tdsim teams --out results/teams-quick --quick
+	$(BIN)/tdsim teams --out results/teams-quick --quick $(W)
 
 paper: venv
-	$(BIN)/tdsim paper --out results/paper
+	$(BIN)/tdsim paper --out results/paper $(W)
 
 paper-quick: venv
-	$(BIN)/tdsim paper --out results/paper-quick --quick
+	$(BIN)/tdsim paper --out results/paper-quick --quick $(W)
 
 sequential: venv   # the sequential-arrivals paper's Fig. 5 against eq. 13 (about a minute)
 	PYTHONPATH=. $(BIN)/python benchmarks/sequential_fig5.py
 
 study: venv
-	$(BIN)/tdsim study --out results/study
+	$(BIN)/tdsim study --out results/study $(W)
 
 study-medium: venv   # a mid-size run (about 19 min here) between --quick and the full study
-	$(BIN)/tdsim study --out results/study-medium --size medium
+	$(BIN)/tdsim study --out results/study-medium --size medium $(W)
 
 study-quick: venv
-	$(BIN)/tdsim study --out results/study-quick --quick
+	$(BIN)/tdsim study --out results/study-quick --quick $(W)
 
 clean:
 	rm -rf $(VENV) build *.egg-info

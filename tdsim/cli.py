@@ -10,6 +10,8 @@ from __future__ import annotations
 
 import math
 import sys
+from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
 from typing import TYPE_CHECKING, Annotated
 
@@ -21,9 +23,52 @@ if TYPE_CHECKING:
 app = typer.Typer(add_completion=False, no_args_is_help=True, help="tdsim: exact event-driven target-defense simulator")
 
 
+def _version() -> str:
+    """The installed distribution's version (its metadata), or the package's own when it is not installed."""
+    from importlib.metadata import PackageNotFoundError, version
+
+    try:
+        return version("tdsim")
+    except PackageNotFoundError:
+        from tdsim import __version__
+
+        return __version__
+
+
+def _print_version(value: bool) -> None:
+    if value:
+        typer.echo(f"tdsim {_version()}")
+        raise typer.Exit()
+
+
+@app.callback()
+def _options(
+    version: Annotated[
+        bool, typer.Option("--version", callback=_print_version, is_eager=True, help="print the version and exit")
+    ] = False,
+) -> None:
+    """tdsim: exact event-driven target-defense simulator"""
+
+
 def _fail(msg: str, code: int = 2) -> None:
     typer.echo(f"error: {msg}", err=True)
     raise typer.Exit(code)
+
+
+@contextmanager
+def _interruptible(out: Path) -> Iterator[None]:
+    """SIGINT or SIGTERM anywhere in the block (in a run, between runs, in a worker) ends the command with the
+    resume message and exit 128 + the signal's number (130, 143), as `run` does."""
+    from tdsim.io.runner import RunInterrupted, signals_interrupt
+
+    resume = f"completed chunks in {out}/ are kept: rerun the same command to resume"
+    try:
+        with signals_interrupt():
+            yield
+    except RunInterrupted as exc:
+        _fail(f"interrupted by {exc}; {resume}", 128 + exc.signum)
+    except KeyboardInterrupt:
+        _fail(f"interrupted; {resume}", 130)
 
 
 def _load(  # type: ignore[no-untyped-def]
@@ -217,6 +262,16 @@ def _sequential_bound(params: GameParams, counts: str) -> None:
 
 
 @app.command()
+def warm() -> None:
+    """Compile the solver kernels now (once per machine and tdsim version), so that the first run starts at once."""
+    from tdsim.model import jit
+
+    seconds = jit.warm()
+    where = jit.CACHE_DIRECTORY or "no cache folder: every run compiles again"
+    typer.echo(f"solver kernels ready in {seconds:.1f} s ({where})")
+
+
+@app.command()
 def bound(
     periods: Annotated[str, typer.Option(help="periods: comma list or a:b range")] = "1:15",
     target_radius: float = 4.0,
@@ -285,7 +340,8 @@ def paper(
     """Regenerate every table and figure of the paper's section VI (resumes an interrupted run)."""
     from tdsim.studies.paper import reproduce
 
-    reproduce(out, quick=quick, workers=workers, allow_code_change=allow_code_change)
+    with _interruptible(out):
+        reproduce(out, quick=quick, workers=workers, allow_code_change=allow_code_change)
 
 
 @app.command()
@@ -311,9 +367,10 @@ def study(
 
     # the linear policy trained in the environment
     learned: dict[str, StrategyFactory] = {"learned": learned_factory}
-    path = run_study(
-        out, quick=quick, workers=workers, allow_code_change=allow_code_change, size=size, policies=learned
-    )
+    with _interruptible(out):
+        path = run_study(
+            out, quick=quick, workers=workers, allow_code_change=allow_code_change, size=size, policies=learned
+        )
     typer.echo(str(path))
 
 
@@ -330,7 +387,9 @@ def teams(
     OUT/TEAMS.md and figures (resumes an interrupted run)."""
     from tdsim.studies.teams import run_teams
 
-    typer.echo(str(run_teams(out, quick=quick, workers=workers, allow_code_change=allow_code_change)))
+    with _interruptible(out):
+        path = run_teams(out, quick=quick, workers=workers, allow_code_change=allow_code_change)
+    typer.echo(str(path))
 
 
 @app.command("teams-report")

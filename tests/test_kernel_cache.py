@@ -4,6 +4,7 @@ model's sources and chosen among writable bases only, `warm` before worker proce
 from __future__ import annotations
 
 import os
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -70,12 +71,30 @@ def test_cache_folder_is_the_first_writable_base(tmp_path: Path) -> None:
 
 
 def test_cache_bases(monkeypatch: pytest.MonkeyPatch, tmp_path: Path) -> None:
+    """NUMBA_CACHE_DIR when set, else the user's cache folder (an absolute XDG_CACHE_HOME, else ~/.cache)."""
     monkeypatch.delenv("NUMBA_CACHE_DIR", raising=False)
+    monkeypatch.delenv("XDG_CACHE_HOME", raising=False)
     monkeypatch.setenv("HOME", str(tmp_path))
-    in_tree = Path(jit.__file__).resolve().parent / "__pycache__"
-    assert jit.cache_bases() == [in_tree, tmp_path / ".cache" / "tdsim"]
+    assert jit.cache_bases() == [tmp_path / ".cache" / "tdsim"]
+    monkeypatch.setenv("XDG_CACHE_HOME", "relative/cache")  # the XDG rules: a relative path is ignored
+    assert jit.cache_bases() == [tmp_path / ".cache" / "tdsim"]
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path / "xdg"))
+    assert jit.cache_bases() == [tmp_path / "xdg" / "tdsim"]
     monkeypatch.setenv("NUMBA_CACHE_DIR", str(tmp_path / "numba"))
     assert jit.cache_bases() == [tmp_path / "numba"]
+
+
+def test_the_cache_is_never_inside_the_package(monkeypatch: pytest.MonkeyPatch, tmp_path: Path) -> None:
+    package = Path(jit.__file__).resolve().parents[1]
+    monkeypatch.delenv("NUMBA_CACHE_DIR", raising=False)
+    for xdg in (None, str(tmp_path / "xdg")):
+        if xdg is None:
+            monkeypatch.delenv("XDG_CACHE_HOME", raising=False)
+        else:
+            monkeypatch.setenv("XDG_CACHE_HOME", xdg)
+        bases = jit.cache_bases()
+        assert bases and not [b for b in bases if b.resolve().is_relative_to(package)], bases
+    assert jit.CACHE_DIRECTORY is not None and not Path(jit.CACHE_DIRECTORY).resolve().is_relative_to(package)
 
 
 PROBE = """
@@ -83,6 +102,54 @@ import numba
 from tdsim.model import brent, jit
 print(jit.CACHE_DIRECTORY, type(brent.brent_start._cache).__name__, numba.config.CACHE_DIR)
 """
+
+
+def _probe(code: str, env: dict[str, str]) -> subprocess.CompletedProcess[str]:
+    """Python ``code`` in a fresh process importing this checkout's tdsim, with ``env`` added."""
+    full = {**os.environ, **env}
+    root = str(Path(jit.__file__).resolve().parents[2])
+    full["PYTHONPATH"] = root + os.pathsep + full.get("PYTHONPATH", "")
+    return subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=full, check=True)
+
+
+def test_numba_cache_dir_is_honoured(tmp_path: Path) -> None:
+    out = _probe(PROBE, {"NUMBA_CACHE_DIR": str(tmp_path / "numba")})
+    directory, cache_kind, numba_dir = out.stdout.split()
+    assert Path(directory).parent == tmp_path / "numba" and Path(directory).name.startswith("kernels-")
+    assert numba_dir == directory and cache_kind != "NullCache"
+
+
+def test_compile_notice_once_per_cache_folder(
+    monkeypatch: pytest.MonkeyPatch, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """The first warm-up in a cache folder says on stderr, in one line, that it compiles (what, once per
+    machine, about how long); a later process (a fresh warm state) finds the folder warm and says nothing;
+    a second warm in one process does no work. (In this process the kernels are compiled already: only the
+    notice's logic is timed here, not a real compile.)"""
+    monkeypatch.setattr(jit, "CACHE_DIRECTORY", str(tmp_path))
+    monkeypatch.setattr(jit, "_warm_state", {"seconds": None})
+    jit.warm()
+    lines = capsys.readouterr().err.splitlines()
+    assert len(lines) == 1, lines
+    assert re.fullmatch(
+        r"tdsim: compiling the solver kernels, once per machine and tdsim version \(about \d+ s\); "
+        r"later runs load them from .*",
+        lines[0],
+    ), lines[0]
+    assert str(tmp_path) in lines[0] and (tmp_path / jit.WARM_MARKER).exists()
+    assert jit.warm() == 0.0 and capsys.readouterr().err == ""
+    monkeypatch.setattr(jit, "_warm_state", {"seconds": None})  # as a new process
+    jit.warm()
+    assert capsys.readouterr().err == ""
+
+
+def test_compile_notice_text(tmp_path: Path) -> None:
+    assert jit._compile_notice(str(tmp_path)) == jit.COMPILE_NOTICE.format(
+        seconds=jit.COMPILE_SECONDS, where=str(tmp_path)
+    )
+    (tmp_path / jit.WARM_MARKER).write_text("20.0\n")
+    assert jit._compile_notice(str(tmp_path)) is None
+    assert "every run compiles" in str(jit._compile_notice(None))
 
 
 def test_no_writable_base_compiles_without_a_cache(tmp_path: Path) -> None:

@@ -50,6 +50,7 @@ from tdsim.engine.specification import TIME_TOL, TrialResult, TrialSpec
 from tdsim.engine.team_epochs import PendingTeamDecision, decide_team, publish_team
 from tdsim.model import engagement as eng
 from tdsim.model import geometry as geo
+from tdsim.model import jit
 from tdsim.model.arrivals import Arrival
 from tdsim.model.defender_speed import at_defender_speed, check_pairs, pair_params
 from tdsim.model.engagement import Engagement, Leg
@@ -96,6 +97,7 @@ class Game:
         members: Sequence[Strategy] | None = None,
         outside: bool = False,
     ):
+        jit.warm_if_compiled()  # compile (or load) the kernels now, before any clock of this game starts
         self.spec = spec
         self.members: list[Strategy] = [spec.strategy] if members is None else list(members)
         self.member_solves = [0] * len(self.members)

@@ -40,7 +40,7 @@ from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
 from types import FrameType
-from typing import Any
+from typing import Any, TypeVar
 
 import numpy as np
 
@@ -58,6 +58,7 @@ NO_WORKER_SECONDS = 60.0
 """A Dask run fails when the cluster has had no worker for this long."""
 
 __all__ = ["LOCK", "MANIFEST", "RunError", "RunInterrupted", "execute", "pending", "prepare_output", "tasks"]
+__all__ += ["run_in_worker", "signals_interrupt"]
 
 
 class RunError(RuntimeError):
@@ -65,11 +66,17 @@ class RunError(RuntimeError):
 
 
 class RunInterrupted(KeyboardInterrupt):
-    """The driver got SIGINT or SIGTERM; completed chunks are kept."""
+    """A run got SIGINT or SIGTERM (in the driver or in a worker); completed chunks are kept.
+
+    Its only argument is the signal's number, so that it can be rebuilt from its arguments, as
+    pickling (from a worker) and SimPy (re-raising an exception of a process) rebuild it."""
 
     def __init__(self, signum: int) -> None:
-        super().__init__(signal.Signals(signum).name)
-        self.signum = signum
+        super().__init__(int(signum))
+        self.signum = int(signum)
+
+    def __str__(self) -> str:
+        return signal.Signals(self.signum).name
 
 
 @dataclass(frozen=True)
@@ -422,6 +429,38 @@ def _die_with_parent(parent: int) -> None:
     threading.Thread(target=watch, name="tdsim-parent-watch", daemon=True).start()
 
 
+_worker_state = {"in_batch": False}
+
+
+def _worker_signal(signum: int, frame: FrameType | None) -> None:
+    """A pool worker's SIGINT/SIGTERM: a running batch ends with RunInterrupted (sent back to the driver,
+    which reports it); an idle worker ends quietly (no traceback: the driver reports the interruption)."""
+    if _worker_state["in_batch"]:
+        raise RunInterrupted(signum)
+    raise SystemExit(128 + signum)
+
+
+def _start_worker(parent: int) -> None:
+    """Pool worker initializer: end with the driver (`_die_with_parent`), and answer SIGINT and SIGTERM
+    as the driver does (a terminal signals the whole process group: workers often see a signal first)."""
+    _die_with_parent(parent)
+    for s in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(s, _worker_signal)
+
+
+_R = TypeVar("_R")
+
+
+def run_in_worker(fn: Callable[..., _R], *args: Any) -> _R:
+    """``fn(*args)`` in a worker of `make_executor`'s process pool, marked as running for `_worker_signal`
+    (submit work as ``pool.executor.submit(run_in_worker, fn, *args)``)."""
+    _worker_state["in_batch"] = True
+    try:
+        return fn(*args)
+    finally:
+        _worker_state["in_batch"] = False
+
+
 @dataclass
 class _Pool:
     """An executor (None: run in this process), how to end it, and how many workers it has now."""
@@ -448,7 +487,7 @@ def make_executor(kind: str, workers: int | None, scheduler: str | None, n_batch
         if n <= 1:
             return _Pool(None)
         _warm_kernels()
-        ex = ProcessPoolExecutor(max_workers=n, initializer=_die_with_parent, initargs=(os.getpid(),))
+        ex = ProcessPoolExecutor(max_workers=n, initializer=_start_worker, initargs=(os.getpid(),))
 
         def close(abort: bool) -> None:
             if abort:  # do not wait for running chunks: they are re-run on resume
@@ -497,8 +536,9 @@ def make_executor(kind: str, workers: int | None, scheduler: str | None, n_batch
 
 
 @contextmanager
-def _signals_interrupt() -> Iterator[None]:
-    """SIGTERM (and SIGINT) raise RunInterrupted in the driver, so that it ends its workers."""
+def signals_interrupt() -> Iterator[None]:
+    """SIGTERM (and SIGINT) raise RunInterrupted in the driver, so that it ends its workers
+    (only in the main thread, where Python runs signal handlers; the previous handlers return after)."""
     if threading.current_thread() is not threading.main_thread():
         yield
         return
@@ -560,7 +600,7 @@ def execute(
     except OSError as exc:
         raise _unwritable(out, exc) from None
     try:
-        with _signals_interrupt():
+        with signals_interrupt():
             return _execute_locked(
                 plan, out, workers, executor, scheduler, overwrite, progress, lockstep, allow_code_change,
                 no_worker_seconds, say, tqdm,
@@ -624,7 +664,7 @@ def _execute_locked(
                 bar.update(b.n_trials)
                 ran += b.n_trials
         else:
-            futs: dict[Future[Any], Batch] = {pool.executor.submit(run_batch, b, *args): b for b in work}
+            futs: dict[Future[Any], Batch] = {pool.executor.submit(run_in_worker, run_batch, b, *args): b for b in work}
             waiting = set(futs)
             no_workers_since: float | None = None
             while waiting:

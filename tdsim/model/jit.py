@@ -10,15 +10,18 @@ numba checks a cached kernel only against its own source file, not against the k
 constants it calls from other files (a kernel of `safe_search` inlines `brent`'s), so the cache
 lives in a folder named after a hash of every model source file and the numba version,
 ``<base>/kernels-<hash>``: an edit anywhere in the model starts a fresh cache instead of loading
-stale machine code. The base is the first writable one of ``tdsim/model/__pycache__`` and
-``~/.cache/tdsim`` (``NUMBA_CACHE_DIR`` alone when that is set); when none is writable the kernels
-are compiled without a cache (said once on stderr), never cached elsewhere without the hash. This
-sets numba's process-wide cache directory (tdsim is its only user in a tdsim process).
+stale machine code. The base is ``NUMBA_CACHE_DIR`` when that is set, else the user's cache folder
+(``$XDG_CACHE_HOME/tdsim``, ``~/.cache/tdsim``; ``%LOCALAPPDATA%\\tdsim`` on Windows), never a folder
+of the installed package; when it is not writable the kernels are compiled without a cache (said
+once on stderr), never cached elsewhere without the hash. This sets numba's process-wide cache
+directory (tdsim is its only user in a tdsim process).
 
 numba saves cache entries without a lock, and two processes saving two signatures of one kernel at
 once can give both the same file; so every kernel has exactly one signature (no literal or omitted
 arguments; tests/test_kernel_cache.py checks), and `warm` compiles them all once, under a file lock,
-before worker processes start (the runner and the test session's controller call it).
+before worker processes start (the runner and the test session's controller call it) and before any
+trial's clock starts (`warm_if_compiled`, called when a game is built): compile time is never part
+of a trial's ``wall_seconds``. The first compile in a cache folder says so on stderr (`COMPILE_NOTICE`).
 
 `libm_pow`: the C library's ``pow``, which is what Python's ``float ** 2`` calls. numba (and
 LLVM) turn ``x ** 2`` into ``x * x``, which differs from ``pow(x, 2.0)`` in the last bit for
@@ -104,14 +107,20 @@ def _kernels_folder_name() -> str:
 
 
 def cache_bases() -> list[Path]:
-    """Where the kernels' cache may live, in order: ``NUMBA_CACHE_DIR`` alone when it is set, else
-    ``tdsim/model/__pycache__`` then ``~/.cache/tdsim``."""
+    """Where the kernels' cache may live: ``NUMBA_CACHE_DIR`` when it is set, else the user's cache folder,
+    ``$XDG_CACHE_HOME/tdsim`` (an absolute XDG_CACHE_HOME only, as the XDG rules say), ``%LOCALAPPDATA%\\tdsim``
+    on Windows, else ``~/.cache/tdsim``. Never a folder of the package: an installed package's folder may be
+    shared, read-only, or wiped by a reinstall. Empty when there is no home directory to find."""
     if os.environ.get("NUMBA_CACHE_DIR"):
         return [Path(os.environ["NUMBA_CACHE_DIR"])]
-    bases = [Path(__file__).resolve().parent / "__pycache__"]
+    xdg = os.environ.get("XDG_CACHE_HOME", "")
+    if xdg and os.path.isabs(xdg):
+        return [Path(xdg) / "tdsim"]
+    if os.name == "nt" and os.environ.get("LOCALAPPDATA"):
+        return [Path(os.environ["LOCALAPPDATA"]) / "tdsim"]
     with suppress(RuntimeError):  # no home directory to find
-        bases.append(Path.home() / ".cache" / "tdsim")
-    return bases
+        return [Path.home() / ".cache" / "tdsim"]
+    return []
 
 
 def choose_cache_directory(bases: Sequence[Path], name: str) -> str | None:
@@ -167,23 +176,65 @@ def _compile_lock() -> Iterator[None]:
             fcntl.flock(handle, fcntl.LOCK_UN)
 
 
+COMPILE_SECONDS = 25
+"""About how long the first compile takes (seconds; measured on a 2-core machine): said in `COMPILE_NOTICE`."""
+
+COMPILE_NOTICE = (
+    "tdsim: compiling the solver kernels, once per machine and tdsim version (about {seconds} s); "
+    "later runs load them from {where}"
+)
+NO_CACHE_COMPILE_NOTICE = "tdsim: compiling the solver kernels (about {seconds} s; no cache folder: every run compiles)"
+
+WARM_MARKER = "warm.done"
+"""A file of the cache folder, written after a complete warm-up: its absence means the next warm compiles."""
+
+_warm_state: dict[str, float | None] = {"seconds": None}
+
+
+def _compile_notice(directory: str | None) -> str | None:
+    """The line to print before warming (None: the kernels are in the cache folder already)."""
+    if directory is None:
+        return NO_CACHE_COMPILE_NOTICE.format(seconds=COMPILE_SECONDS)
+    if os.path.exists(os.path.join(directory, WARM_MARKER)):
+        return None
+    return COMPILE_NOTICE.format(seconds=COMPILE_SECONDS, where=directory)
+
+
 def warm() -> float:
-    """Compile every kernel once (or load it from the cache) in this process, by one tiny solve on the
-    compiled path; returns the seconds it took. Call it before starting worker processes, so that they
-    load the cache instead of all compiling (and saving) at once."""
+    """Compile every kernel (or load it from the cache) in this process, by one tiny solve on the compiled
+    path; returns the seconds it took (0.0 once this process has warmed). Call it before starting worker
+    processes, so that they load the cache instead of all compiling (and saving) at once, and before
+    timing anything. When the cache folder has not been warmed yet, says on stderr that it compiles."""
+    if _warm_state["seconds"] is not None:
+        return 0.0
     from tdsim.model import brent, engagement  # here: both import this module
     from tdsim.model.params import PAPER_PARAMS
 
     start = time.perf_counter()
     with _compile_lock(), solver_path(True):
+        notice = _compile_notice(CACHE_DIRECTORY)  # under the lock: a process that waited finds the cache warm
+        if notice is not None:
+            print(notice, file=sys.stderr, flush=True)
         # a detour plan (the sensing-safe solve with the quartic's breaks, the polygon search, the plan's
         # legs), the Eq. (8) solve, and Brent's method called from Python
         plan = engagement.earliest_engagement(PAPER_PARAMS, _WARM_DEFENDER, _WARM_INTRUDER)
         engagement.eq8_engagement(PAPER_PARAMS, _WARM_DEFENDER, _WARM_INTRUDER)
         brent.brentq(lambda x: x - 1.5, 1.0, 3.0)
-    if plan is None:
-        raise AssertionError("jit.warm: the warm-up problem has no engagement (it must reach every kernel)")
-    return time.perf_counter() - start
+        if plan is None:
+            raise AssertionError("jit.warm: the warm-up problem has no engagement (it must reach every kernel)")
+        if CACHE_DIRECTORY is not None and notice is not None:
+            with suppress(OSError):  # no marker: the next process says it compiles, and loads the cache
+                Path(CACHE_DIRECTORY, WARM_MARKER).write_text(f"{time.perf_counter() - start:.1f}\n")
+    seconds = time.perf_counter() - start
+    _warm_state["seconds"] = seconds
+    return seconds
+
+
+def warm_if_compiled() -> None:
+    """`warm` when the compiled path is selected (the pure-Python path compiles nothing); the engine calls
+    it before a game's clock starts, so compile time never counts in ``wall_seconds``."""
+    if _state["compiled"] and _warm_state["seconds"] is None:
+        warm()
 
 
 _WARM_DEFENDER, _WARM_INTRUDER = (4.5, 0.0), (6.0, 2.0)

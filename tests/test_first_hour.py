@@ -1,0 +1,265 @@
+"""What a user meets in the first hour: `tdsim --version`, a signal to the whole process group (as a
+terminal's Ctrl-C sends it) ends every run with the resume message and 130 / 143, compile time never
+counted in ``wall_seconds``, ``WORKERS=N`` in every make target that runs work, the LICENSE."""
+
+from __future__ import annotations
+
+import os
+import pickle
+import re
+import shutil
+import signal
+import subprocess
+import sys
+import time
+import tomllib
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+
+from tdsim.model import jit
+
+ROOT = Path(__file__).resolve().parents[1]
+TDSIM = [sys.executable, "-m", "tdsim"]
+
+SLOW = """\
+name: slow
+arrivals: {process: periodic, period: 1}
+defender: {strategy: earliest_breach}
+run: {horizon: 400, trials: 16, seed: 3, chunk: 1}
+record: [trials]
+"""
+
+
+def test_version_is_the_distributions() -> None:
+    from importlib.metadata import version
+
+    from typer.testing import CliRunner
+
+    from tdsim.cli import app
+
+    r = CliRunner().invoke(app, ["--version"])
+    assert r.exit_code == 0 and r.stdout == f"tdsim {version('tdsim')}\n"
+
+
+def test_run_interrupted_is_rebuilt_from_its_arguments() -> None:
+    """Pickling (a worker's exception) and SimPy (re-raising a process's exception) rebuild an exception
+    as ``type(exc)(*exc.args)``: the signal's number must survive that."""
+    from tdsim.io.runner import RunInterrupted
+
+    for sig in (signal.SIGINT, signal.SIGTERM):
+        exc = RunInterrupted(sig)
+        for again in (pickle.loads(pickle.dumps(exc)), type(exc)(*exc.args)):
+            assert isinstance(again, RunInterrupted) and again.signum == sig and str(again) == sig.name
+
+
+def _started(scn: Path, out: Path, workers: int) -> subprocess.Popen[str]:
+    """A run in its own session (process group), as a shell starts a command in a terminal."""
+    return subprocess.Popen(
+        [*TDSIM, "run", str(scn), "--out", str(out), "--workers", str(workers), "--no-progress"],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        start_new_session=True,
+    )
+
+
+@pytest.mark.skipif(sys.platform == "win32", reason="process groups and POSIX signals")
+@pytest.mark.parametrize("workers", [1, 2])
+@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM])
+def test_signal_to_the_process_group_ends_with_the_resume_message(
+    tmp_path: Path, workers: int, sig: signal.Signals
+) -> None:
+    scn = tmp_path / "slow.yaml"
+    scn.write_text(SLOW)
+    out = tmp_path / "out"
+    proc = _started(scn, out, workers)
+    deadline = time.monotonic() + 120
+    while time.monotonic() < deadline and proc.poll() is None:  # mid-run: after the first chunk
+        if (out / "trials").is_dir() and any((out / "trials").glob("*.parquet")):
+            break
+        time.sleep(0.005)
+    assert proc.poll() is None, "the run ended before its first chunk was seen"
+    os.killpg(proc.pid, sig)  # driver and workers at once, as a terminal does
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode == 128 + sig, err
+    lines = err.strip().splitlines()
+    assert lines[-1] == (
+        f"error: interrupted by {sig.name}; completed chunks in {out}/ are kept: rerun the same command to resume"
+    ), err
+    assert "Traceback" not in err and "failed" not in err, err
+
+
+def test_interrupted_study_commands_end_with_the_resume_message(
+    monkeypatch: pytest.MonkeyPatch, tmp_path: Path
+) -> None:
+    """`paper`, `study` and `teams` answer an interruption as `run` does (typer alone exits 130 silently,
+    also for SIGTERM)."""
+    from typer.testing import CliRunner
+
+    from tdsim import cli
+    from tdsim.io.runner import RunInterrupted
+    from tdsim.studies import paper, study, teams
+
+    def interrupted(*args: Any, **kwargs: Any) -> None:
+        raise RunInterrupted(signal.SIGTERM)
+
+    monkeypatch.setattr(paper, "reproduce", interrupted)
+    monkeypatch.setattr(study, "run_study", interrupted)
+    monkeypatch.setattr(teams, "run_teams", interrupted)
+    for command in ("paper", "study", "teams"):
+        r = CliRunner().invoke(cli.app, [command, "--out", str(tmp_path / command)])
+        assert r.exit_code == 143, (command, r.output)
+        assert f"error: interrupted by SIGTERM; completed chunks in {tmp_path / command}/ are kept" in r.stderr
+
+
+class _Clock:
+    """A fake ``time`` module for the engine: each reading advances a microsecond; `jump` adds more."""
+
+    def __init__(self) -> None:
+        self.now = 0.0
+
+    def perf_counter(self) -> float:
+        self.now += 1e-6
+        return self.now
+
+    def jump(self, seconds: float) -> None:
+        self.now += seconds
+
+
+def test_compile_time_is_not_charged_to_wall_seconds(monkeypatch: pytest.MonkeyPatch) -> None:
+    """A compile of 100 s (a fake warm-up that moves the engine's clock) falls before every trial's clock
+    starts: run_trial, lockstep and the driver all build the game (and warm) before timing it."""
+    from tdsim.engine import Driver, TrialSpec, game, lockstep, run_lockstep, run_trial
+    from tdsim.engine import driver as driver_module
+    from tdsim.model.arrivals import PeriodicArrivals
+    from tdsim.model.params import PAPER_PARAMS
+    from tdsim.strategies import make_strategy
+
+    clock = _Clock()
+    for module in (game, lockstep, driver_module):
+        monkeypatch.setattr(module, "_time", clock)
+
+    def slow_warm() -> float:
+        clock.jump(100.0)
+        jit._warm_state["seconds"] = 100.0
+        return 100.0
+
+    def spec(strategy: str) -> TrialSpec:
+        return TrialSpec(PAPER_PARAMS, PeriodicArrivals(2.0), make_strategy(strategy), 30.0)
+
+    monkeypatch.setattr(jit, "warm", slow_warm)
+    runs = {
+        "run_trial": lambda: [run_trial(spec("earliest_breach"), np.random.default_rng(1))],
+        "lockstep": lambda: run_lockstep(
+            [spec("earliest_breach"), spec("nearest_agent")], lambda: np.random.default_rng(1)
+        ),
+        "driver": lambda: [Driver(spec("earliest_breach"), np.random.default_rng(1)).result()],
+    }
+    with jit.solver_path(True):
+        for how, play in runs.items():
+            monkeypatch.setattr(jit, "_warm_state", {"seconds": None})  # as a fresh process
+            before = clock.now
+            results = play()
+            assert clock.now - before > 100.0, f"{how}: the warm-up did not run"
+            for res in results:
+                assert 0.0 < res.summary["wall_seconds"] < 1.0, (how, res.summary["wall_seconds"])
+
+
+def test_the_python_path_compiles_nothing(monkeypatch: pytest.MonkeyPatch) -> None:
+    calls: list[str] = []
+    monkeypatch.setattr(jit, "warm", lambda: calls.append("warm") or 0.0)
+    monkeypatch.setattr(jit, "_warm_state", {"seconds": None})
+    with jit.solver_path(False):
+        jit.warm_if_compiled()
+    with jit.solver_path(True):
+        jit.warm_if_compiled()
+    assert calls == ["warm"]
+
+
+def test_warm_command(tmp_path: Path) -> None:
+    from typer.testing import CliRunner
+
+    from tdsim.cli import app
+
+    r = CliRunner().invoke(app, ["warm"])
+    assert r.exit_code == 0 and re.fullmatch(r"solver kernels ready in \d+\.\d s \(.+\)\n", r.stdout), r.stdout
+
+
+# -- make ---------------------------------------------------------------------------------
+
+
+def _make_dry_run(*args: str) -> str:
+    """``make -n`` with the venv stamp seen as fresh (nothing is built, nothing runs)."""
+    stamp = ["-o", ".venv/.installed", "-o", "venv"]
+    res = subprocess.run(
+        ["make", "-n", *stamp, *args], cwd=ROOT, capture_output=True, text=True, check=True, timeout=60
+    )
+    return res.stdout
+
+
+WORK_TARGETS = ("demo", "paper", "paper-quick", "study", "study-medium", "study-quick", "teams", "teams-quick")
+
+
+@pytest.mark.skipif(shutil.which("make") is None, reason="no make")
+@pytest.mark.parametrize("target", WORK_TARGETS)
+def test_make_targets_pass_workers(target: str) -> None:
+    text = _make_dry_run(target, "WORKERS=3")
+    commands = [line for line in text.splitlines() if re.search(r"tdsim (run|paper|study|teams)\b", line)]
+    assert commands, text
+    for line in commands:
+        assert "--workers 3" in line, line
+
+
+@pytest.mark.skipif(shutil.which("make") is None, reason="no make")
+def test_make_test_passes_workers_to_pytest() -> None:
+    assert "pytest -q -n 3" in _make_dry_run("test", "WORKERS=3")
+    assert "pytest -q -n auto" in _make_dry_run("test")
+
+
+def test_every_command_a_make_target_runs_takes_workers() -> None:
+    from typer.testing import CliRunner
+
+    from tdsim.cli import app
+
+    for command in ("run", "paper", "study", "teams"):
+        r = CliRunner().invoke(app, [command, "--help"], env={"COLUMNS": "200"})
+        assert "--workers" in r.stdout, (command, r.stdout)
+
+
+@pytest.mark.skipif(shutil.which("make") is None, reason="no make")
+def test_make_workers_default_is_every_core_and_demo_warms() -> None:
+    """Without WORKERS no --workers is passed: tdsim's default, every core."""
+    text = _make_dry_run("demo")
+    assert "--workers" not in text, text
+    lines = text.splitlines()
+    warm = [i for i, line in enumerate(lines) if re.search(r"tdsim warm\b", line)]
+    run = [i for i, line in enumerate(lines) if re.search(r"tdsim run\b", line)]
+    assert warm and run and warm[0] < run[0], text
+
+
+@pytest.mark.skipif(shutil.which("make") is None, reason="no make")
+def test_make_rejects_a_bad_worker_count() -> None:
+    res = subprocess.run(
+        ["make", "-n", "-o", ".venv/.installed", "-o", "venv", "demo", "WORKERS=zero"],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        check=False,
+        timeout=60,
+    )
+    assert res.returncode != 0 and "WORKERS=zero: must be a whole number >= 1" in res.stderr, res.stderr
+
+
+# -- the licence ------------------------------------------------------------------------------
+
+
+def test_license_file_matches_pyproject() -> None:
+    project = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]
+    assert project["license"] == "MIT"
+    assert project["license-files"] == ["LICENSE"]
+    text = (ROOT / "LICENSE").read_text()
+    assert text.startswith("MIT License\n")
+    assert "Permission is hereby granted, free of charge" in text and 'THE SOFTWARE IS PROVIDED "AS IS"' in text
