@@ -328,6 +328,12 @@ def plot(
         typer.echo(str(f))
 
 
+VerboseOption = Annotated[bool, typer.Option("--verbose", help="also print every run's per-cell table")]
+ProgressOption = Annotated[
+    bool | None, typer.Option("--progress/--no-progress", help="progress bars (default: on a terminal)")
+]
+
+
 @app.command()
 def paper(
     out: Annotated[Path, typer.Option(help="output folder")] = Path("results/paper"),
@@ -336,12 +342,16 @@ def paper(
     allow_code_change: Annotated[
         bool, typer.Option("--allow-code-change", help="resume folders written by other code (other tdsim or plug-in)")
     ] = False,
+    verbose: VerboseOption = False,
+    progress: ProgressOption = None,
 ) -> None:
     """Regenerate every table and figure of the paper's section VI (resumes an interrupted run)."""
     from tdsim.studies.paper import reproduce
 
     with _interruptible(out):
-        reproduce(out, quick=quick, workers=workers, allow_code_change=allow_code_change)
+        reproduce(
+            out, quick=quick, workers=workers, allow_code_change=allow_code_change, verbose=verbose, progress=progress
+        )
 
 
 @app.command()
@@ -355,6 +365,8 @@ def study(
     allow_code_change: Annotated[
         bool, typer.Option("--allow-code-change", help="resume folders written by other code (other tdsim or plug-in)")
     ] = False,
+    verbose: Annotated[bool, typer.Option("--verbose", help="also print a line per task and per instance")] = False,
+    progress: ProgressOption = None,
 ) -> None:
     """Better policies and yardsticks; writes OUT/STUDY.md (resumes an interrupted run)."""
     from tdsim.studies.study import SIZES, run_study
@@ -369,7 +381,14 @@ def study(
     learned: dict[str, StrategyFactory] = {"learned": learned_factory}
     with _interruptible(out):
         path = run_study(
-            out, quick=quick, workers=workers, allow_code_change=allow_code_change, size=size, policies=learned
+            out,
+            quick=quick,
+            workers=workers,
+            allow_code_change=allow_code_change,
+            size=size,
+            policies=learned,
+            verbose=verbose,
+            progress=progress,
         )
     typer.echo(str(path))
 
@@ -382,13 +401,17 @@ def teams(
     allow_code_change: Annotated[
         bool, typer.Option("--allow-code-change", help="resume folders written by other code (other tdsim or plug-in)")
     ] = False,
+    verbose: VerboseOption = False,
+    progress: ProgressOption = None,
 ) -> None:
     """The team study (team sizes x assignment x T, fast-intruder shares), then its report
     OUT/TEAMS.md and figures (resumes an interrupted run)."""
     from tdsim.studies.teams import run_teams
 
     with _interruptible(out):
-        path = run_teams(out, quick=quick, workers=workers, allow_code_change=allow_code_change)
+        path = run_teams(
+            out, quick=quick, workers=workers, allow_code_change=allow_code_change, verbose=verbose, progress=progress
+        )
     typer.echo(str(path))
 
 

@@ -263,3 +263,33 @@ def test_license_file_matches_pyproject() -> None:
     text = (ROOT / "LICENSE").read_text()
     assert text.startswith("MIT License\n")
     assert "Permission is hereby granted, free of charge" in text and 'THE SOFTWARE IS PROVIDED "AS IS"' in text
+
+
+# -- quiet by default ---------------------------------------------------------------------------
+
+
+def test_theta_max_with_one_reachable_sample_warns_nothing() -> None:
+    """The bounded search around the one reachable sample has an unreachable end (objective +inf): scipy
+    falls back to a golden-section step and used to print a RuntimeWarning; the value is unchanged."""
+    import warnings
+
+    from tdsim.model import geometry as geo
+    from tdsim.model.params import PAPER_PARAMS
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        got = geo.max_angular_separation(PAPER_PARAMS, 7.428571428571421, 6.63724073638042, 513)
+    assert got == 0.08764937870910981  # as before the warning was silenced (a game of the interval hypothesis)
+
+
+def test_reporter_is_quiet_unless_verbose(capsys: pytest.CaptureFixture[str]) -> None:
+    from tdsim.studies.progress import Reporter
+
+    for verbose in (False, True):
+        with Reporter("steps", 2, verbose=verbose, progress=False) as report:
+            report.start("one")
+            report.done("one: done")
+            report.detail("a per-cell table")
+            report.done()
+        err = capsys.readouterr().err
+        assert err == ("one: done\na per-cell table\n" if verbose else "one: done\n"), err

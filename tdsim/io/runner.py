@@ -647,6 +647,7 @@ def _execute_locked(
         dynamic_ncols=True,
         desc=sc.name,
         file=sys.stderr,
+        leave=None,  # kept when it is the only bar; gone when it runs under a study's bar of steps
     )
     args = (sc.name, sc.run.seed, sc.run.horizon, tables, str(out), metadata)
     ran = 0
@@ -664,7 +665,9 @@ def _execute_locked(
                 bar.update(b.n_trials)
                 ran += b.n_trials
         else:
-            futs: dict[Future[Any], Batch] = {pool.executor.submit(run_in_worker, run_batch, b, *args): b for b in work}
+            futs: dict[Future[Any], Batch] = {
+                pool.executor.submit(run_in_worker, functools.partial(run_batch, b, *args)): b for b in work
+            }
             waiting = set(futs)
             no_workers_since: float | None = None
             while waiting:

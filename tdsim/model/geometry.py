@@ -485,12 +485,16 @@ def max_angular_separation(
         return math.pi
     a_, b_ = phi[max(i - 1, 0)], phi[min(i + 1, samples - 1)]
     if b_ > a_:
-        res = minimize_scalar(
-            lambda p: -float(_reach_angle(params, r_defender, np.array([p]), r_intruder)[0]),
-            bounds=(float(a_), float(b_)),
-            method="bounded",
-            options={"xatol": 1e-13},
-        )
+        # The bracket's ends may lie where the defender reaches nothing (the objective is +inf there, e.g. when
+        # one sample alone is reachable): Brent's parabolic step then computes 0 * inf = NaN, and the method
+        # takes a golden-section step instead, as it is meant to. Only numpy's report of that NaN is silenced.
+        with np.errstate(invalid="ignore"):
+            res = minimize_scalar(
+                lambda p: -float(_reach_angle(params, r_defender, np.array([p]), r_intruder)[0]),
+                bounds=(float(a_), float(b_)),
+                method="bounded",
+                options={"xatol": 1e-13},
+            )
         best = max(best, -float(res.fun))
     return min(best, math.pi)
 

@@ -12,9 +12,14 @@ Interrupted runs resume where they stopped.
 
 from __future__ import annotations
 
-import sys
 import time
 from pathlib import Path
+from typing import TYPE_CHECKING
+
+from tdsim.studies.progress import Reporter
+
+if TYPE_CHECKING:
+    from tdsim.io.scenario import Plan
 
 SCENARIOS = Path(__file__).resolve().parents[2] / "scenarios"
 
@@ -36,10 +41,6 @@ QUICK: dict[str, dict[str, float]] = {
 }
 
 
-def _log(msg: str) -> None:
-    print(msg, file=sys.stderr, flush=True)
-
-
 def reproduce(
     out: Path,
     quick: bool = False,
@@ -49,6 +50,8 @@ def reproduce(
     allow_code_change: bool = False,
     stages: dict[str, dict[str, float]] | None = None,
     figures: bool = True,
+    verbose: bool = False,
+    progress: bool | None = None,
 ) -> dict[str, float]:
     """Run everything; returns the wall time of each step in seconds.
 
@@ -58,9 +61,9 @@ def reproduce(
     own when it runs).
     Writes per scenario ``OUT/<name>/`` and its ``summary.txt``, then ``bound-*.csv``,
     ``figures/``, ``tables.md`` (`tdsim.report`) and ``wall_times.txt``.
+    Says one line per step on stderr, with a progress bar on a terminal (``progress``: True / False to
+    force it); ``verbose`` adds each scenario's per-cell table and every figure file.
     """
-    from tdsim.analysis.summaries import cell_summary, format_summary, load
-    from tdsim.io.runner import execute
     from tdsim.io.scenario import load_scenario
     from tdsim.studies import paper_stages
 
@@ -79,24 +82,57 @@ def reproduce(
         path = src / f"{name}.yaml"
         plans[name] = load_scenario(path, over)
     t_all = time.perf_counter()
+    with Reporter("paper", len(plans) + len(stage_set) + 1, verbose, progress) as report:
+        _run_everything(out, plans, stage_set, workers, allow_code_change, figures, report, times, counts)
+        times["total"] = time.perf_counter() - t_all
+        record = _wall_times(out / "wall_times.txt", times, counts)
+        (out / "wall_times.txt").write_text(record)
+        from tdsim.analysis.report import reproduction_tables
+
+        (out / "tables.md").write_text(reproduction_tables(out) + "\n" + paper_stages.markdown(out))
+        report.detail(record.rstrip("\n"))
+        report.done(f"tables {out / 'tables.md'}; wall times {out / 'wall_times.txt'} ({times['total']:.0f} s in all)")
+    return times
+
+
+def _run_everything(
+    out: Path,
+    plans: dict[str, Plan],
+    stage_set: dict[str, dict[str, float]],
+    workers: int | None,
+    allow_code_change: bool,
+    figures: bool,
+    report: Reporter,
+    times: dict[str, float],
+    counts: dict[str, tuple[int, int]],
+) -> None:
+    """The scenarios, the stages, the bound table and the figures (`reproduce`'s steps but the last)."""
+    from tdsim.analysis.summaries import cell_summary, format_summary, load
+    from tdsim.io.runner import execute
+    from tdsim.studies import paper_stages
+
     for name, plan in plans.items():
         t0 = time.perf_counter()
-        _log(
-            f"== {name}: {len(plan.cells)} cell(s) x {plan.scenario.run.trials} trial(s), "
-            f"horizon {plan.scenario.run.horizon:g}"
-        )
+        report.start(name)
         stats = execute(plan, out / name, workers=workers, allow_code_change=allow_code_change)
         times[name] = time.perf_counter() - t0
         counts[name] = (int(stats["trials_run"]), int(stats["trials_skipped"]))
         summary = format_summary(cell_summary(load(out / name, "trials")))
         (out / name / "summary.txt").write_text(summary + "\n")
-        _log(summary)
+        report.done(
+            f"{name}: {len(plan.cells)} cell(s) x {plan.scenario.run.trials} trial(s), horizon "
+            f"{plan.scenario.run.horizon:g}: {times[name]:.1f} s ({counts[name][0]} trial(s) run, "
+            f"{counts[name][1]} resumed); table {out / name / 'summary.txt'}"
+        )
+        report.detail(summary)
     for name, size in stage_set.items():
-        _log(f"== {name}: {', '.join(f'{k} {v:g}' for k, v in size.items())}")
+        report.start(name)
         secs, played, resumed = paper_stages.run_stage(name, size, out)
         times[name] = secs
         counts[name] = (played, int(resumed))
-        _log(f"{name}: resumed" if resumed else f"{name}: {secs:.1f} s")
+        detail = ", ".join(f"{k} {v:g}" for k, v in size.items())
+        report.done(f"{name} ({detail}): resumed" if resumed else f"{name} ({detail}): {secs:.1f} s")
+    report.start("tables and figures")
     t0 = time.perf_counter()
     try:
         from tdsim.model.bounds import bound_table
@@ -106,37 +142,30 @@ def reproduce(
         for reading in ("full", "literal"):
             bound_table(PAPER_PARAMS, periods, reading=reading).to_csv(out / f"bound-{reading}.csv", index=False)
     except ImportError:  # pragma: no cover - bounds are part of the package
-        _log("tdsim.bounds not available: no bound table")
+        report.say("tdsim.bounds not available: no bound table")
     if figures:
-        _draw_figures(out, list(plans))
+        drawn = _draw_figures(out, list(plans), report)
+        report.say(f"figures: {drawn} file(s) in {out / 'figures'}")
     else:
-        _log("figures not redrawn (figures=False)")
+        report.say("figures not redrawn (figures=False)")
     times["tables_and_figures"] = time.perf_counter() - t0
-    times["total"] = time.perf_counter() - t_all
-    record = _wall_times(out / "wall_times.txt", times, counts)
-    (out / "wall_times.txt").write_text(record)
-    from tdsim.analysis.report import reproduction_tables
-
-    (out / "tables.md").write_text(reproduction_tables(out) + "\n" + paper_stages.markdown(out))
-    _log(f"tables {out / 'tables.md'}")
-    _log(record)
-    return times
 
 
-def _draw_figures(out: Path, scenarios: list[str]) -> None:
-    """Every scenario's figures (`viz.plot_run`) and the geometry figures, into ``out/figures``."""
+def _draw_figures(out: Path, scenarios: list[str], report: Reporter) -> int:
+    """Every scenario's figures (`viz.plot_run`) and the geometry figures, into ``out/figures``; returns
+    how many files were written."""
     try:
         from tdsim.model.params import PAPER_PARAMS
         from tdsim.viz import fig_geometry, plot_run
     except ImportError:  # pragma: no cover
-        _log("tdsim.viz not available: no figures")
-        return
+        report.say("tdsim.viz not available: no figures")
+        return 0
     figs = out / "figures"
-    for name in scenarios:
-        for f in plot_run(out / name, figs / name):
-            _log(f"figure {f}")
-    for f in fig_geometry(PAPER_PARAMS, figs / "geometry"):
-        _log(f"figure {f}")
+    files = [f for name in scenarios for f in plot_run(out / name, figs / name)]
+    files += fig_geometry(PAPER_PARAMS, figs / "geometry")
+    for f in files:
+        report.detail(f"figure {f}")
+    return len(files)
 
 
 def _wall_times(path: Path, times: dict[str, float], counts: dict[str, tuple[int, int]]) -> str:

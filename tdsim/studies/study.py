@@ -26,11 +26,13 @@ import functools
 import math
 import sys
 import time
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
 import pandas as pd
 
+from tdsim.studies.progress import Reporter
 from tdsim.studies.study_rows import Row, StrategyFactory, evaluate_rows, rollout_factory
 
 SCENARIOS = Path(__file__).resolve().parents[2] / "scenarios"
@@ -99,13 +101,31 @@ def run_study(
     allow_code_change: bool = False,
     size: dict[str, Any] | str | None = None,
     policies: dict[str, StrategyFactory] | None = None,
+    verbose: bool = False,
+    progress: bool | None = None,
 ) -> Path:
     """Run everything (resuming what exists) and write ``OUT/STUDY.md``; returns its path.
 
     ``size``: a name of `SIZES` or a dict shaped like `FULL` (default: QUICK if ``quick`` else
     FULL). ``policies``: extra single-defender policies evaluated like rollout (label -> picklable
     factory ``period -> Strategy``): the hook for the learned policy.
+    Says one line per step on stderr, with progress bars on a terminal (``progress``: True / False to
+    force them); ``verbose`` adds a line per task and per clairvoyant instance.
     """
+    with Reporter("study", len(NAMES) + 4, verbose, progress) as report:
+        return _run_study(out, workers, allow_code_change, size, quick, policies, report)
+
+
+def _run_study(
+    out: Path,
+    workers: int | None,
+    allow_code_change: bool,
+    size: dict[str, Any] | str | None,
+    quick: bool,
+    policies: dict[str, StrategyFactory] | None,
+    report: Reporter,
+) -> Path:
+    """`run_study`'s steps, each reported to ``report``."""
     from tdsim.io.runner import execute
     from tdsim.io.scenario import load_scenario
 
@@ -122,8 +142,13 @@ def run_study(
     over = {**size["tune"], "run.seed": TUNE_SEED, "arrivals.period": periods}
     for scenario in NAMES:
         plan = load_scenario(SCENARIOS / f"{scenario}.yaml", over)
-        _log(f"== tune {scenario}: {len(plan.cells)} cell(s) x {plan.scenario.run.trials} trial(s)")
-        execute(plan, out / "tune" / scenario, workers=workers, allow_code_change=allow_code_change)
+        report.start(f"tune {scenario}")
+        t1 = time.perf_counter()
+        stats = execute(plan, out / "tune" / scenario, workers=workers, allow_code_change=allow_code_change)
+        report.done(
+            f"tune {scenario}: {len(plan.cells)} cell(s) x {plan.scenario.run.trials} trial(s): "
+            f"{time.perf_counter() - t1:.1f} s ({stats['trials_run']} trial(s) run, {stats['trials_skipped']} resumed)"
+        )
     tune = tuning_tables(out / "tune")
     t_tune = time.perf_counter() - t0
 
@@ -139,17 +164,32 @@ def run_study(
         "rollout": size["rollout"]["trials"],
     }
     t1 = time.perf_counter()
-    evaluation = evaluate_rows(out / "rows.csv", rows, trials, float(ev["horizon"]), SEED, workers, _log)
+    report.start("evaluation")
+    evaluation = evaluate_rows(
+        out / "rows.csv", rows, trials, float(ev["horizon"]), SEED, workers, report.detail, report.progress
+    )
     t_eval = time.perf_counter() - t1
+    report.done(f"evaluation: {len(rows)} row(s): {t_eval:.1f} s; rows {out / 'rows.csv'}")
 
     t2 = time.perf_counter()
     cv_size = size["clairvoyant"]
-    cv = clairvoyant_table(out / "clairvoyant.csv", **cv_size)
+    report.start("clairvoyant")
+    cv = clairvoyant_table(out / "clairvoyant.csv", **cv_size, log=report.detail)
+    report.done(f"clairvoyant: {len(cv)} instance(s): {time.perf_counter() - t2:.1f} s")
     cv_rows = [r for r in study_rows(cv_size["periods"], picks, size["rollout"], policies or {}, cv=True)]
+    report.start("policies on the clairvoyant instances")
     cv_policies = evaluate_rows(
-        out / "clairvoyant_rows.csv", cv_rows, cv_size["trials"], float(cv_size["horizon"]), SEED, workers, _log
+        out / "clairvoyant_rows.csv",
+        cv_rows,
+        cv_size["trials"],
+        float(cv_size["horizon"]),
+        SEED,
+        workers,
+        report.detail,
+        report.progress,
     )
     t_cv = time.perf_counter() - t2
+    report.done(f"policies on the clairvoyant instances: {len(cv_rows)} row(s); rows {out / 'clairvoyant_rows.csv'}")
 
     from tdsim.studies.study_report import study_markdown
 
@@ -159,7 +199,7 @@ def run_study(
     text = study_markdown(tables, tune, cv, cv_policies, name, size, seconds, figs)
     path = out / "STUDY.md"
     path.write_text(text)
-    _log(f"study {path} ({sum(seconds.values()):.0f} s)")
+    report.done(f"study {path} ({sum(seconds.values()):.0f} s)")
     return path
 
 
@@ -357,12 +397,21 @@ def bound_check(evaluation: pd.DataFrame) -> pd.DataFrame:
     return pd.concat([m, t], ignore_index=True)[cols]
 
 
-def clairvoyant_table(path: Path, periods: list[float], horizon: float, trials: int, limit: float) -> pd.DataFrame:
+def clairvoyant_table(
+    path: Path,
+    periods: list[float],
+    horizon: float,
+    trials: int,
+    limit: float,
+    log: Callable[[str], None] | None = None,
+) -> pd.DataFrame:
     """Clairvoyant captures against Earliest Breach's on the same arrivals and horizon, per trial,
     with the chain bound of the same instance.
 
     Rows already in ``path`` (same period, trial, horizon, limit) are kept, so a rerun resumes.
+    ``log`` receives a line per instance (default: stderr).
     """
+    say = log or _log
     from tdsim.engine import EngineOptions, TrialSpec, run_trial
     from tdsim.io.runner import trial_rng
     from tdsim.model.arrivals import PeriodicArrivals
@@ -402,7 +451,7 @@ def clairvoyant_table(path: Path, periods: list[float], horizon: float, trials: 
                     "seconds": res.seconds,
                 }
             )
-            _log(
+            say(
                 f"clairvoyant T={period:g} trial {trial}: online {online}, clairvoyant {res.captures} "
                 f"({'proven' if res.proven else f'not proven, bound {res.bound}'}, {res.seconds:.1f} s), "
                 f"chain bound {chain}"

@@ -23,12 +23,13 @@ import os
 import sys
 import time
 from collections.abc import Callable, Iterable
-from concurrent.futures import ProcessPoolExecutor, as_completed
+from concurrent.futures import as_completed
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 import pandas as pd
+from tqdm import tqdm
 
 from tdsim.io.integrity import write_text_atomic
 from tdsim.strategies.registry import Strategy
@@ -148,9 +149,11 @@ def evaluate_rows(
     seed: int,
     workers: int | None = None,
     log: Callable[[str], None] | None = None,
+    progress: bool | None = None,
 ) -> pd.DataFrame:
     """Play every row's trials 0..trials-1 (``trials``: a number, or label -> number, default key
-    ``'*'``), resuming what ``path`` already holds; returns the rows asked for."""
+    ``'*'``), resuming what ``path`` already holds; returns the rows asked for. ``log`` receives
+    what is done (default: stderr); a bar of tasks shows on a terminal (``progress``: True / False to force it)."""
     say = log or (lambda msg: print(msg, file=sys.stderr, flush=True))
     rows = list(rows)
     old = pd.read_csv(path) if path.exists() else pd.DataFrame(columns=[*KEYS, "kind", "bound_rule"])
@@ -182,19 +185,39 @@ def evaluate_rows(
         n_workers = max(1, min(workers or os.cpu_count() or 1, len(tasks)))
         say(f"study rows: {len(tasks)} task(s) on {n_workers} worker(s) -> {path}")
         t0 = time.perf_counter()
+        bar = tqdm(
+            total=len(tasks),
+            desc=path.stem,
+            unit="task",
+            disable=None if progress is None else not progress,
+            dynamic_ncols=True,
+            file=sys.stderr,
+            leave=None,
+        )
         if n_workers == 1:
             done: Iterable[list[dict[str, Any]]] = (_play(r, t, horizon, seed) for r, t in tasks)
             for part in done:
                 records += part
                 _write_atomically(pd.DataFrame(records), path)
+                bar.update(1)
         else:
-            with ProcessPoolExecutor(n_workers) as pool:
-                futures = [pool.submit(_play, r, t, horizon, seed) for r, t in tasks]
-                for i, fut in enumerate(as_completed(futures), 1):
+            # the runner's pool: warmed kernels, workers that end with the driver and answer a signal as it does
+            from tdsim.io.runner import make_executor, run_in_worker
+
+            pool = make_executor("process", n_workers, None, len(tasks))
+            assert pool.executor is not None  # n_workers >= 2 and as many tasks
+            aborted = True
+            try:
+                futures = [pool.executor.submit(run_in_worker, _play, r, t, horizon, seed) for r, t in tasks]
+                for fut in as_completed(futures):
                     records += fut.result()
                     _write_atomically(pd.DataFrame(records), path)
-                    if i % 20 == 0 or i == len(futures):
-                        say(f"  {i}/{len(futures)} tasks, {time.perf_counter() - t0:.0f} s")
+                    bar.update(1)
+                aborted = False
+            finally:
+                pool.close(aborted)  # on an interruption or a failure: no queued task is left to run
+        bar.close()
+        say(f"study rows: {len(tasks)} task(s) in {time.perf_counter() - t0:.0f} s")
     df = pd.DataFrame(records)
     if df.empty:
         return df

@@ -18,12 +18,16 @@ also be a single team run's folder (one with a trials table): then only its tabl
 from __future__ import annotations
 
 import math
-import sys
 import time
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import pandas as pd
+
+from tdsim.studies.progress import Reporter
+
+if TYPE_CHECKING:
+    from tdsim.io.scenario import Plan
 
 SCENARIOS = Path(__file__).resolve().parents[2] / "scenarios"
 PERIODIC = "team-periodic"
@@ -41,10 +45,6 @@ QUICK: dict[str, Any] = {
 }
 
 
-def _log(msg: str) -> None:
-    print(msg, file=sys.stderr, flush=True)
-
-
 def share_folder(out: Path, share: float) -> Path:
     return out / HETEROGENEOUS / f"share-{share:g}"
 
@@ -55,40 +55,53 @@ def run_teams(
     workers: int | None = None,
     allow_code_change: bool = False,
     size: dict[str, Any] | None = None,
+    verbose: bool = False,
+    progress: bool | None = None,
 ) -> Path:
     """Run the periodic sweep and the heterogeneous shares (resuming what exists), then the report.
 
     ``size``: replaces `FULL` / `QUICK` (scenario name -> dotted overrides). Returns ``OUT/TEAMS.md``.
+    Says one line per run on stderr, with progress bars on a terminal (``progress``: True / False to
+    force them); ``verbose`` adds each run's per-cell table.
     """
+    from tdsim.analysis.summaries import cell_summary, format_summary, load
     from tdsim.io.runner import execute
     from tdsim.io.scenario import load_scenario
 
     if size is None:
         size = QUICK if quick else FULL
     out.mkdir(parents=True, exist_ok=True)
-    walls: list[str] = []
-    t0 = time.perf_counter()
-    plan = load_scenario(SCENARIOS / f"{PERIODIC}.yaml", size.get(PERIODIC, {}))
-    _log(f"== {PERIODIC}: {len(plan.cells)} cell(s) x {plan.scenario.run.trials} trial(s)")
-    execute(plan, out / PERIODIC, workers=workers, allow_code_change=allow_code_change)
-    walls.append(f"{PERIODIC}: {time.perf_counter() - t0:.1f} s")
+    runs: list[tuple[str, Path, Plan]] = [
+        (PERIODIC, out / PERIODIC, load_scenario(SCENARIOS / f"{PERIODIC}.yaml", size.get(PERIODIC, {})))
+    ]
     if INTERSECT in size:
-        t1 = time.perf_counter()
-        plan = load_scenario(SCENARIOS / f"{INTERSECT}.yaml", size[INTERSECT])
-        _log(f"== {INTERSECT}: {len(plan.cells)} cell(s) x {plan.scenario.run.trials} trial(s)")
-        execute(plan, out / INTERSECT, workers=workers, allow_code_change=allow_code_change)
-        walls.append(f"{INTERSECT}: {time.perf_counter() - t1:.1f} s")
+        runs.append((INTERSECT, out / INTERSECT, load_scenario(SCENARIOS / f"{INTERSECT}.yaml", size[INTERSECT])))
     for share in SHARES:
-        t1 = time.perf_counter()
         speeds = {"distribution": "choice", "values": [SLOW, FAST], "p": [1.0 - share, share]}
         over = {**size.get(HETEROGENEOUS, {}), "intruders.speed_ratio": speeds}
         plan = load_scenario(SCENARIOS / f"{HETEROGENEOUS}.yaml", over)
-        _log(f"== {HETEROGENEOUS}, share {share:g}: {len(plan.cells)} cell(s) x {plan.scenario.run.trials} trial(s)")
-        execute(plan, share_folder(out, share), workers=workers, allow_code_change=allow_code_change)
-        walls.append(f"{HETEROGENEOUS} share {share:g}: {time.perf_counter() - t1:.1f} s")
-    walls.append(f"total runs: {time.perf_counter() - t0:.1f} s")
-    (out / "wall_times.txt").write_text("\n".join(walls) + "\n")
-    return write_teams_report(out)
+        runs.append((f"{HETEROGENEOUS} share {share:g}", share_folder(out, share), plan))
+    walls: list[str] = []
+    t0 = time.perf_counter()
+    with Reporter("teams", len(runs) + 1, verbose, progress) as report:
+        for label, folder, plan in runs:
+            t1 = time.perf_counter()
+            report.start(label)
+            stats = execute(plan, folder, workers=workers, allow_code_change=allow_code_change)
+            walls.append(f"{label}: {time.perf_counter() - t1:.1f} s")
+            report.done(
+                f"{label}: {len(plan.cells)} cell(s) x {plan.scenario.run.trials} trial(s): "
+                f"{time.perf_counter() - t1:.1f} s ({stats['trials_run']} trial(s) run, "
+                f"{stats['trials_skipped']} resumed)"
+            )
+            if verbose:
+                report.detail(format_summary(cell_summary(load(folder, "trials"))))
+        walls.append(f"total runs: {time.perf_counter() - t0:.1f} s")
+        (out / "wall_times.txt").write_text("\n".join(walls) + "\n")
+        report.start("report")
+        path = write_teams_report(out)
+        report.done(f"report {path}")
+    return path
 
 
 # --------------------------------------------------------------------------------------
