@@ -71,6 +71,11 @@ def _interruptible(out: Path) -> Iterator[None]:
         _fail(f"interrupted; {resume}", 130)
 
 
+def _check_workers(workers: int | None) -> None:
+    if workers is not None and workers < 1:
+        _fail(f"--workers={workers}: must be >= 1")
+
+
 def _load(  # type: ignore[no-untyped-def]
     path: Path,
     trials: int | None = None,
@@ -204,9 +209,14 @@ def run(
         f"scenario {sc.name!r}: {len(plan.cells)} cell(s) x {sc.run.trials} trial(s), "
         f"horizon {sc.run.horizon:g}, seed {sc.run.seed}"
     )
+    compiled = (
+        f", after {stats['compile_seconds']:.1f} s compiling the solver kernels"
+        if stats.get("compile_seconds", 0.0) >= 0.5
+        else ""
+    )
     typer.echo(
         f"ran {stats['trials_run']} trial(s) in {stats['wall_seconds']:.2f} s "
-        f"({stats['trials_skipped']} already complete); results in {dest}/"
+        f"({stats['trials_skipped']} already complete{compiled}); results in {dest}/"
     )
     typer.echo(format_summary(cell_summary(trials_df)))
 
@@ -338,7 +348,7 @@ ProgressOption = Annotated[
 def paper(
     out: Annotated[Path, typer.Option(help="output folder")] = Path("results/paper"),
     quick: Annotated[bool, typer.Option(help="reduced trials and horizon for a check in minutes")] = False,
-    workers: Annotated[int | None, typer.Option(help="worker processes")] = None,
+    workers: Annotated[int | None, typer.Option(help="worker processes (default: all cores)")] = None,
     allow_code_change: Annotated[
         bool, typer.Option("--allow-code-change", help="resume folders written by other code (other tdsim or plug-in)")
     ] = False,
@@ -348,6 +358,7 @@ def paper(
     """Regenerate every table and figure of the paper's section VI (resumes an interrupted run)."""
     from tdsim.studies.paper import reproduce
 
+    _check_workers(workers)
     with _interruptible(out):
         reproduce(
             out, quick=quick, workers=workers, allow_code_change=allow_code_change, verbose=verbose, progress=progress
@@ -361,7 +372,7 @@ def study(
     size: Annotated[
         str | None, typer.Option(help="quick, medium or full (default: full, or quick with --quick)")
     ] = None,
-    workers: Annotated[int | None, typer.Option(help="worker processes")] = None,
+    workers: Annotated[int | None, typer.Option(help="worker processes (default: all cores)")] = None,
     allow_code_change: Annotated[
         bool, typer.Option("--allow-code-change", help="resume folders written by other code (other tdsim or plug-in)")
     ] = False,
@@ -371,6 +382,7 @@ def study(
     """Better policies and yardsticks; writes OUT/STUDY.md (resumes an interrupted run)."""
     from tdsim.studies.study import SIZES, run_study
 
+    _check_workers(workers)
     if size is not None and size not in SIZES:
         raise typer.BadParameter(f"--size {size!r}: give one of {', '.join(SIZES)}")
     if size is not None and quick and size != "quick":
@@ -397,7 +409,7 @@ def study(
 def teams(
     out: Annotated[Path, typer.Option(help="output folder")] = Path("results/teams"),
     quick: Annotated[bool, typer.Option(help="reduced trials and horizons for a check in minutes")] = False,
-    workers: Annotated[int | None, typer.Option(help="worker processes")] = None,
+    workers: Annotated[int | None, typer.Option(help="worker processes (default: all cores)")] = None,
     allow_code_change: Annotated[
         bool, typer.Option("--allow-code-change", help="resume folders written by other code (other tdsim or plug-in)")
     ] = False,
@@ -408,6 +420,7 @@ def teams(
     OUT/TEAMS.md and figures (resumes an interrupted run)."""
     from tdsim.studies.teams import run_teams
 
+    _check_workers(workers)
     with _interruptible(out):
         path = run_teams(
             out, quick=quick, workers=workers, allow_code_change=allow_code_change, verbose=verbose, progress=progress

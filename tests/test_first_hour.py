@@ -293,3 +293,43 @@ def test_reporter_is_quiet_unless_verbose(capsys: pytest.CaptureFixture[str]) ->
             report.done()
         err = capsys.readouterr().err
         assert err == ("one: done\na per-cell table\n" if verbose else "one: done\n"), err
+
+
+def test_a_run_warms_before_its_clock_and_says_what_compiling_cost(
+    monkeypatch: pytest.MonkeyPatch, tmp_path: Path
+) -> None:
+    from typer.testing import CliRunner
+
+    from tdsim.cli import app
+
+    scn = tmp_path / "tiny.yaml"
+    scn.write_text(
+        "name: tiny\narrivals: {process: periodic, period: 2}\ndefender: {strategy: earliest_breach}\n"
+        "run: {horizon: 20, trials: 1, seed: 1}\nrecord: [trials]\n"
+    )
+    calls: list[str] = []
+
+    def fake_warm() -> float:
+        calls.append("warm")
+        jit._warm_state["seconds"] = 7.0
+        return 7.0
+
+    monkeypatch.setattr(jit, "warm", fake_warm)
+    monkeypatch.setattr(jit, "_warm_state", {"seconds": None})
+    with jit.solver_path(True):
+        args = ["run", str(scn), "--out", str(tmp_path / "out"), "--workers", "1", "--no-progress"]
+        r = CliRunner().invoke(app, args)
+    assert r.exit_code == 0, r.output
+    assert calls == ["warm"]  # once: the games built later find the kernels warm
+    assert "(0 already complete, after 7.0 s compiling the solver kernels); results in" in r.stdout, r.stdout
+
+
+@pytest.mark.parametrize("command", ["paper", "study", "teams"])
+def test_study_commands_refuse_a_bad_worker_count(command: str, tmp_path: Path) -> None:
+    from typer.testing import CliRunner
+
+    from tdsim.cli import app
+
+    r = CliRunner().invoke(app, [command, "--out", str(tmp_path / "out"), "--workers", "0"])
+    assert r.exit_code == 2 and "error: --workers=0: must be >= 1" in r.stderr
+    assert not (tmp_path / "out").exists()  # before any work

@@ -471,11 +471,12 @@ class _Pool:
     workers_alive: Callable[[], int | None] = field(default=lambda: None)
 
 
-def _warm_kernels() -> None:
+def _warm_kernels() -> float:
     """Compile the kernels here, once, before workers start: they then load the cache instead of all
-    compiling and saving it at once (numba saves without a lock)."""
+    compiling and saving it at once (numba saves without a lock). Returns the seconds it took."""
     if jit.compiled_enabled():
-        jit.warm()
+        return jit.warm()
+    return 0.0
 
 
 def make_executor(kind: str, workers: int | None, scheduler: str | None, n_batches: int | None = None) -> _Pool:
@@ -638,6 +639,9 @@ def _execute_locked(
     metadata = run_metadata(plan.text, __version__)
     tables = tuple(sc.record)
     total = plan.n_trials
+    # compile (or load) the kernels before the bar and the clock: the notice of a first compile is not drawn
+    # over by the bar, and the run's wall time is its trials'
+    compile_seconds = _warm_kernels() if work else 0.0
     t0 = time.perf_counter()
     bar = tqdm(
         total=total,
@@ -698,6 +702,7 @@ def _execute_locked(
         "trials_run": ran,
         "trials_skipped": done,
         "wall_seconds": time.perf_counter() - t0,
+        "compile_seconds": compile_seconds,
         "tasks": len(todo),
         "batches": len(work),
         "workers": pool.workers,
