@@ -311,11 +311,11 @@ def test_a_run_warms_before_its_clock_and_says_what_compiling_cost(
 
     def fake_warm() -> float:
         calls.append("warm")
-        jit._warm_state["seconds"] = 7.0
+        jit._warm_state.update(seconds=7.0, compiled=1.0)
         return 7.0
 
     monkeypatch.setattr(jit, "warm", fake_warm)
-    monkeypatch.setattr(jit, "_warm_state", {"seconds": None})
+    monkeypatch.setattr(jit, "_warm_state", {"seconds": None, "compiled": None})
     with jit.solver_path(True):
         args = ["run", str(scn), "--out", str(tmp_path / "out"), "--workers", "1", "--no-progress"]
         r = CliRunner().invoke(app, args)
@@ -333,3 +333,25 @@ def test_study_commands_refuse_a_bad_worker_count(command: str, tmp_path: Path) 
     r = CliRunner().invoke(app, [command, "--out", str(tmp_path / "out"), "--workers", "0"])
     assert r.exit_code == 2 and "error: --workers=0: must be >= 1" in r.stderr
     assert not (tmp_path / "out").exists()  # before any work
+
+
+def test_loading_a_warm_cache_is_not_called_compiling(monkeypatch: pytest.MonkeyPatch, tmp_path: Path) -> None:
+    from typer.testing import CliRunner
+
+    from tdsim.cli import app
+
+    scn = tmp_path / "tiny.yaml"
+    scn.write_text(
+        "name: tiny\narrivals: {process: periodic, period: 2}\ndefender: {strategy: earliest_breach}\n"
+        "run: {horizon: 20, trials: 1, seed: 1}\nrecord: [trials]\n"
+    )
+
+    def loading_warm() -> float:
+        jit._warm_state.update(seconds=0.9, compiled=0.0)
+        return 0.9
+
+    monkeypatch.setattr(jit, "warm", loading_warm)
+    monkeypatch.setattr(jit, "_warm_state", {"seconds": None, "compiled": None})
+    with jit.solver_path(True):
+        r = CliRunner().invoke(app, ["run", str(scn), "--out", str(tmp_path / "out"), "--workers", "1"])
+    assert r.exit_code == 0 and "(0 already complete); results in" in r.stdout, r.stdout

@@ -641,7 +641,8 @@ def _execute_locked(
     total = plan.n_trials
     # compile (or load) the kernels before the bar and the clock: the notice of a first compile is not drawn
     # over by the bar, and the run's wall time is its trials'
-    compile_seconds = _warm_kernels() if work else 0.0
+    warm_seconds = _warm_kernels() if work else 0.0
+    compile_seconds = warm_seconds if jit.warm_compiled() else 0.0  # loading a warm cache is not compiling
     t0 = time.perf_counter()
     bar = tqdm(
         total=total,

@@ -188,7 +188,7 @@ NO_CACHE_COMPILE_NOTICE = "tdsim: compiling the solver kernels (about {seconds} 
 WARM_MARKER = "warm.done"
 """A file of the cache folder, written after a complete warm-up: its absence means the next warm compiles."""
 
-_warm_state: dict[str, float | None] = {"seconds": None}
+_warm_state: dict[str, float | None] = {"seconds": None, "compiled": None}
 
 
 def _compile_notice(directory: str | None) -> str | None:
@@ -226,8 +226,13 @@ def warm() -> float:
             with suppress(OSError):  # no marker: the next process says it compiles, and loads the cache
                 Path(CACHE_DIRECTORY, WARM_MARKER).write_text(f"{time.perf_counter() - start:.1f}\n")
     seconds = time.perf_counter() - start
-    _warm_state["seconds"] = seconds
+    _warm_state["seconds"], _warm_state["compiled"] = seconds, float(notice is not None)
     return seconds
+
+
+def warm_compiled() -> bool:
+    """Did this process's `warm` compile the kernels (True), or load them from a warm cache folder (False)?"""
+    return bool(_warm_state.get("compiled"))
 
 
 def warm_if_compiled() -> None:
