@@ -92,6 +92,36 @@ def test_signal_to_the_process_group_ends_with_the_resume_message(
     assert "Traceback" not in err and "failed" not in err, err
 
 
+@pytest.mark.skipif(sys.platform == "win32", reason="process groups and POSIX signals")
+@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM])
+def test_a_signal_while_the_kernels_compile(tmp_path: Path, sig: signal.Signals) -> None:
+    """The first run's compile (about 25 s) is where a new user presses Ctrl-C: the run ends at once with the
+    resume message (a signal inside numba's compiler would leave it broken, with a traceback)."""
+    scn = tmp_path / "slow.yaml"
+    scn.write_text(SLOW)
+    out = tmp_path / "out"
+    root = str(ROOT)
+    env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path / "cold-cache")}
+    env["PYTHONPATH"] = os.pathsep.join(p for p in (root, os.environ.get("PYTHONPATH")) if p)
+    proc = subprocess.Popen(
+        [*TDSIM, "run", str(scn), "--out", str(out), "--workers", "2", "--no-progress"],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        start_new_session=True,
+        env=env,
+    )
+    assert proc.stderr is not None
+    notice = proc.stderr.readline()
+    assert notice.startswith("tdsim: compiling the solver kernels, once per machine"), notice
+    time.sleep(1.0)  # well inside the compile
+    os.killpg(proc.pid, sig)
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode == 128 + sig, err
+    assert err.strip().splitlines()[-1].startswith(f"error: interrupted by {sig.name}; completed chunks in"), err
+    assert "Traceback" not in err and "Exception ignored" not in err, err
+
+
 def test_interrupted_study_commands_end_with_the_resume_message(
     monkeypatch: pytest.MonkeyPatch, tmp_path: Path
 ) -> None:

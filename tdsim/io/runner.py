@@ -429,13 +429,13 @@ def _die_with_parent(parent: int) -> None:
     threading.Thread(target=watch, name="tdsim-parent-watch", daemon=True).start()
 
 
-_worker_state = {"in_batch": False}
+_worker_state = {"running": False}
 
 
 def _worker_signal(signum: int, frame: FrameType | None) -> None:
     """A pool worker's SIGINT/SIGTERM: a running batch ends with RunInterrupted (sent back to the driver,
     which reports it); an idle worker ends quietly (no traceback: the driver reports the interruption)."""
-    if _worker_state["in_batch"]:
+    if _worker_state["running"]:
         raise RunInterrupted(signum)
     raise SystemExit(128 + signum)
 
@@ -454,11 +454,11 @@ _R = TypeVar("_R")
 def run_in_worker(fn: Callable[..., _R], *args: Any) -> _R:
     """``fn(*args)`` in a worker of `make_executor`'s process pool, marked as running for `_worker_signal`
     (submit work as ``pool.executor.submit(run_in_worker, fn, *args)``)."""
-    _worker_state["in_batch"] = True
+    _worker_state["running"] = True
     try:
         return fn(*args)
     finally:
-        _worker_state["in_batch"] = False
+        _worker_state["running"] = False
 
 
 @dataclass
@@ -471,12 +471,46 @@ class _Pool:
     workers_alive: Callable[[], int | None] = field(default=lambda: None)
 
 
+_COMPILE_CHILD = """
+import os, signal
+for s in (signal.SIGINT, signal.SIGTERM):  # the parent reports an interruption; end at once, quietly
+    signal.signal(s, lambda signum, frame: os._exit(128 + signum))
+from tdsim.model import jit
+jit.warm()
+"""
+
+
+def _compile_in_child() -> None:
+    """Compile the kernels into the cache folder in a child process, waiting for it here. A signal then
+    reaches the driver while it waits, not inside numba's compiler (where an exception raised by a signal
+    handler is lost in a callback and leaves the compiler broken); the child ends at once, and what it
+    saved stays valid (numba writes each cache file whole). Failures are left to the in-process warm-up."""
+    import subprocess
+
+    root = str(Path(jit.__file__).resolve().parents[2])  # the child imports this tdsim, not another one
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join(p for p in (root, os.environ.get("PYTHONPATH")) if p)}
+    child = subprocess.Popen([sys.executable, "-c", _COMPILE_CHILD], env=env)
+    try:
+        child.wait()
+    finally:
+        if child.poll() is None:  # the driver alone was signalled: the child must not outlive the run
+            child.kill()
+            child.wait()
+
+
 def _warm_kernels() -> float:
     """Compile the kernels here, once, before workers start: they then load the cache instead of all
-    compiling and saving it at once (numba saves without a lock). Returns the seconds it took."""
-    if jit.compiled_enabled():
-        return jit.warm()
-    return 0.0
+    compiling and saving it at once (numba saves without a lock). Returns the seconds spent compiling
+    (0.0 when they were loaded from a warm cache, or the pure-Python path runs)."""
+    if not jit.compiled_enabled():
+        return 0.0
+    in_child = 0.0
+    if jit.compile_needed() and threading.current_thread() is threading.main_thread():
+        start = time.perf_counter()
+        _compile_in_child()
+        in_child = time.perf_counter() - start
+    seconds = jit.warm()  # loads what the child saved (or compiles, if it could not)
+    return in_child + seconds if in_child or jit.warm_compiled() else 0.0
 
 
 def make_executor(kind: str, workers: int | None, scheduler: str | None, n_batches: int | None = None) -> _Pool:
@@ -641,8 +675,7 @@ def _execute_locked(
     total = plan.n_trials
     # compile (or load) the kernels before the bar and the clock: the notice of a first compile is not drawn
     # over by the bar, and the run's wall time is its trials'
-    warm_seconds = _warm_kernels() if work else 0.0
-    compile_seconds = warm_seconds if jit.warm_compiled() else 0.0  # loading a warm cache is not compiling
+    compile_seconds = _warm_kernels() if work else 0.0
     t0 = time.perf_counter()
     bar = tqdm(
         total=total,

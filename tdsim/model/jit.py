@@ -230,6 +230,13 @@ def warm() -> float:
     return seconds
 
 
+def compile_needed() -> bool:
+    """Would `warm` compile (this process has not warmed, and its cache folder has not been warmed yet)?"""
+    if _warm_state["seconds"] is not None or CACHE_DIRECTORY is None:
+        return False
+    return _compile_notice(CACHE_DIRECTORY) is not None
+
+
 def warm_compiled() -> bool:
     """Did this process's `warm` compile the kernels (True), or load them from a warm cache folder (False)?"""
     return bool(_warm_state.get("compiled"))
