@@ -274,11 +274,20 @@ def _sequential_bound(params: GameParams, counts: str) -> None:
 @app.command()
 def warm() -> None:
     """Compile the solver kernels now (once per machine and tdsim version), so that the first run starts at once."""
+    from tdsim.io.runner import RunInterrupted, signals_interrupt, warm_kernels
     from tdsim.model import jit
 
-    seconds = jit.warm()
+    if not jit.compiled_enabled():
+        typer.echo(f"{jit.ENV_VAR}=python: the pure-Python solver runs, nothing to compile")
+        return
+    try:
+        with signals_interrupt():
+            seconds = warm_kernels()
+    except RunInterrupted as exc:
+        _fail(f"interrupted by {exc}; run `tdsim warm` again to finish compiling", 128 + exc.signum)
     where = jit.CACHE_DIRECTORY or "no cache folder: every run compiles again"
-    typer.echo(f"solver kernels ready in {seconds:.1f} s ({where})")
+    done = f"compiled in {seconds:.1f} s" if seconds else "already compiled"
+    typer.echo(f"solver kernels {done} ({where})")
 
 
 @app.command()

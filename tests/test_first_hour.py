@@ -214,8 +214,23 @@ def test_warm_command(tmp_path: Path) -> None:
 
     from tdsim.cli import app
 
-    r = CliRunner().invoke(app, ["warm"])
-    assert r.exit_code == 0 and re.fullmatch(r"solver kernels ready in \d+\.\d s \(.+\)\n", r.stdout), r.stdout
+    r = CliRunner().invoke(app, ["warm"])  # this session's kernels are warm already
+    assert r.exit_code == 0 and r.stdout == f"solver kernels already compiled ({jit.CACHE_DIRECTORY})\n", r.stdout
+
+
+def test_warm_command_says_what_compiling_took(monkeypatch: pytest.MonkeyPatch) -> None:
+    from typer.testing import CliRunner
+
+    from tdsim.cli import app
+    from tdsim.io import runner
+
+    monkeypatch.setattr(runner, "warm_kernels", lambda: 12.34)
+    with jit.solver_path(True):
+        r = CliRunner().invoke(app, ["warm"])
+    assert r.exit_code == 0 and r.stdout == f"solver kernels compiled in 12.3 s ({jit.CACHE_DIRECTORY})\n", r.stdout
+    with jit.solver_path(False):
+        r = CliRunner().invoke(app, ["warm"])
+    assert r.exit_code == 0 and "nothing to compile" in r.stdout
 
 
 # -- make ---------------------------------------------------------------------------------

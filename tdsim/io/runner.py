@@ -58,7 +58,7 @@ NO_WORKER_SECONDS = 60.0
 """A Dask run fails when the cluster has had no worker for this long."""
 
 __all__ = ["LOCK", "MANIFEST", "RunError", "RunInterrupted", "execute", "pending", "prepare_output", "tasks"]
-__all__ += ["run_in_worker", "signals_interrupt"]
+__all__ += ["run_in_worker", "signals_interrupt", "warm_kernels"]
 
 
 class RunError(RuntimeError):
@@ -498,10 +498,11 @@ def _compile_in_child() -> None:
             child.wait()
 
 
-def _warm_kernels() -> float:
+def warm_kernels() -> float:
     """Compile the kernels here, once, before workers start: they then load the cache instead of all
     compiling and saving it at once (numba saves without a lock). Returns the seconds spent compiling
-    (0.0 when they were loaded from a warm cache, or the pure-Python path runs)."""
+    (0.0 when they were loaded from a warm cache, or the pure-Python path runs). A signal while they
+    compile raises RunInterrupted when `signals_interrupt` is in force (the compile runs in a child)."""
     if not jit.compiled_enabled():
         return 0.0
     in_child = 0.0
@@ -521,7 +522,7 @@ def make_executor(kind: str, workers: int | None, scheduler: str | None, n_batch
             n = min(n, n_batches)
         if n <= 1:
             return _Pool(None)
-        _warm_kernels()
+        warm_kernels()
         ex = ProcessPoolExecutor(max_workers=n, initializer=_start_worker, initargs=(os.getpid(),))
 
         def close(abort: bool) -> None:
@@ -538,7 +539,7 @@ def make_executor(kind: str, workers: int | None, scheduler: str | None, n_batch
             raise RunError("--executor dask needs the optional extra: pip install 'tdsim[dask]'") from exc
         address = scheduler or os.environ.get("DASK_SCHEDULER_ADDRESS")
         cluster = None
-        _warm_kernels()
+        warm_kernels()
         try:
             if address:
                 client = Client(address, timeout="5s")
@@ -675,7 +676,7 @@ def _execute_locked(
     total = plan.n_trials
     # compile (or load) the kernels before the bar and the clock: the notice of a first compile is not drawn
     # over by the bar, and the run's wall time is its trials'
-    compile_seconds = _warm_kernels() if work else 0.0
+    compile_seconds = warm_kernels() if work else 0.0
     t0 = time.perf_counter()
     bar = tqdm(
         total=total,
