@@ -81,6 +81,9 @@ def reproduce(
     for name, over in plan_set.items():
         path = src / f"{name}.yaml"
         plans[name] = load_scenario(path, over)
+    from tdsim.io.runner import warm_kernels
+
+    warm_kernels()  # before the bars: the notice of a first compile gets a line of its own
     t_all = time.perf_counter()
     with Reporter("paper", len(plans) + len(stage_set) + 1, verbose, progress) as report:
         _run_everything(out, plans, stage_set, workers, allow_code_change, figures, report, times, counts)

@@ -112,6 +112,11 @@ def run_study(
     Says one line per step on stderr, with progress bars on a terminal (``progress``: True / False to
     force them); ``verbose`` adds a line per task and per clairvoyant instance.
     """
+    from tdsim.io.runner import warm_kernels
+
+    if isinstance(size, str) and size not in SIZES:  # before any work
+        raise ValueError(f"size={size!r}: give one of {', '.join(SIZES)}")
+    warm_kernels()  # before the bars: the notice of a first compile gets a line of its own
     with Reporter("study", len(NAMES) + 4, verbose, progress) as report:
         return _run_study(out, workers, allow_code_change, size, quick, policies, report)
 
@@ -133,8 +138,6 @@ def _run_study(
         size = "quick" if quick else "full"
     name = size if isinstance(size, str) else "custom"
     if isinstance(size, str):
-        if size not in SIZES:
-            raise ValueError(f"size={size!r}: give one of {', '.join(SIZES)}")
         size = SIZES[size]
     periods = [float(t) for t in size["periods"]]
     out.mkdir(parents=True, exist_ok=True)

@@ -65,7 +65,7 @@ def run_teams(
     force them); ``verbose`` adds each run's per-cell table.
     """
     from tdsim.analysis.summaries import cell_summary, format_summary, load
-    from tdsim.io.runner import execute
+    from tdsim.io.runner import execute, warm_kernels
     from tdsim.io.scenario import load_scenario
 
     if size is None:
@@ -81,6 +81,7 @@ def run_teams(
         over = {**size.get(HETEROGENEOUS, {}), "intruders.speed_ratio": speeds}
         plan = load_scenario(SCENARIOS / f"{HETEROGENEOUS}.yaml", over)
         runs.append((f"{HETEROGENEOUS} share {share:g}", share_folder(out, share), plan))
+    warm_kernels()  # before the bars: the notice of a first compile gets a line of its own
     walls: list[str] = []
     t0 = time.perf_counter()
     with Reporter("teams", len(runs) + 1, verbose, progress) as report:
