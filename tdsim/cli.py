@@ -10,6 +10,8 @@ from __future__ import annotations
 
 import math
 import sys
+from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
 from typing import TYPE_CHECKING, Annotated
 
@@ -21,9 +23,57 @@ if TYPE_CHECKING:
 app = typer.Typer(add_completion=False, no_args_is_help=True, help="tdsim: exact event-driven target-defense simulator")
 
 
+def _version() -> str:
+    """The installed distribution's version (its metadata), or the package's own when it is not installed."""
+    from importlib.metadata import PackageNotFoundError, version
+
+    try:
+        return version("tdsim")
+    except PackageNotFoundError:
+        from tdsim import __version__
+
+        return __version__
+
+
+def _print_version(value: bool) -> None:
+    if value:
+        typer.echo(f"tdsim {_version()}")
+        raise typer.Exit()
+
+
+@app.callback()
+def _options(
+    version: Annotated[
+        bool, typer.Option("--version", callback=_print_version, is_eager=True, help="print the version and exit")
+    ] = False,
+) -> None:
+    """tdsim: exact event-driven target-defense simulator"""
+
+
 def _fail(msg: str, code: int = 2) -> None:
     typer.echo(f"error: {msg}", err=True)
     raise typer.Exit(code)
+
+
+@contextmanager
+def _interruptible(out: Path) -> Iterator[None]:
+    """SIGINT or SIGTERM anywhere in the block (in a run, between runs, in a worker) ends the command with the
+    resume message and exit 128 + the signal's number (130, 143), as `run` does."""
+    from tdsim.io.runner import RunInterrupted, signals_interrupt
+
+    resume = f"completed chunks in {out}/ are kept: rerun the same command to resume"
+    try:
+        with signals_interrupt():
+            yield
+    except RunInterrupted as exc:
+        _fail(f"interrupted by {exc}; {resume}", 128 + exc.signum)
+    except KeyboardInterrupt:
+        _fail(f"interrupted; {resume}", 130)
+
+
+def _check_workers(workers: int | None) -> None:
+    if workers is not None and workers < 1:
+        _fail(f"--workers={workers}: must be >= 1")
 
 
 def _load(  # type: ignore[no-untyped-def]
@@ -159,9 +209,14 @@ def run(
         f"scenario {sc.name!r}: {len(plan.cells)} cell(s) x {sc.run.trials} trial(s), "
         f"horizon {sc.run.horizon:g}, seed {sc.run.seed}"
     )
+    compiled = (
+        f", after {stats['compile_seconds']:.1f} s compiling the solver kernels"
+        if stats.get("compile_seconds", 0.0) >= 0.5
+        else ""
+    )
     typer.echo(
         f"ran {stats['trials_run']} trial(s) in {stats['wall_seconds']:.2f} s "
-        f"({stats['trials_skipped']} already complete); results in {dest}/"
+        f"({stats['trials_skipped']} already complete{compiled}); results in {dest}/"
     )
     typer.echo(format_summary(cell_summary(trials_df)))
 
@@ -214,6 +269,25 @@ def _sequential_bound(params: GameParams, counts: str) -> None:
     typer.echo(pd.DataFrame(rows, columns=list(seq.SEQUENTIAL_COLUMNS)).to_string(index=False))
     if not a["holds"]:
         typer.echo(f"warning: the two-state chain does not describe this game ({a}); see tdsim.model.sequential")
+
+
+@app.command()
+def warm() -> None:
+    """Compile the solver kernels now (once per machine and tdsim version), so that the first run starts at once."""
+    from tdsim.io.runner import RunInterrupted, signals_interrupt, warm_kernels
+    from tdsim.model import jit
+
+    if not jit.compiled_enabled():
+        typer.echo(f"{jit.ENV_VAR}=python: the pure-Python solver runs, nothing to compile")
+        return
+    try:
+        with signals_interrupt():
+            seconds = warm_kernels()
+    except RunInterrupted as exc:
+        _fail(f"interrupted by {exc}; run `tdsim warm` again to finish compiling", 128 + exc.signum)
+    where = jit.CACHE_DIRECTORY or "no cache folder: every run compiles again"
+    done = f"compiled in {seconds:.1f} s" if seconds else "already compiled"
+    typer.echo(f"solver kernels {done} ({where})")
 
 
 @app.command()
@@ -293,11 +367,17 @@ def plot(
         typer.echo(str(f))
 
 
+VerboseOption = Annotated[bool, typer.Option("--verbose", help="also print every run's per-cell table")]
+ProgressOption = Annotated[
+    bool | None, typer.Option("--progress/--no-progress", help="progress bars (default: on a terminal)")
+]
+
+
 @app.command()
 def paper(
     out: Annotated[Path, typer.Option(help="output folder")] = Path("results/paper"),
     quick: Annotated[bool, typer.Option(help="reduced trials and horizon for a check in minutes")] = False,
-    workers: Annotated[int | None, typer.Option(help="worker processes")] = None,
+    workers: Annotated[int | None, typer.Option(help="worker processes (default: all cores)")] = None,
     allow_code_change: Annotated[
         bool, typer.Option("--allow-code-change", help="resume folders written by other code (other tdsim or plug-in)")
     ] = False,
@@ -316,6 +396,8 @@ def paper(
             help="with --stage: KEY=VALUE replacing a size of the stage (repeatable), e.g. trials=20, horizon=2000",
         ),
     ] = None,
+    verbose: VerboseOption = False,
+    progress: ProgressOption = None,
 ) -> None:
     """Regenerate every table and figure of the paper's section VI (resumes an interrupted run)."""
     if stage_size and not stage:
@@ -337,13 +419,19 @@ def paper(
                 _fail(f"--stage-size={item!r}: give KEY=VALUE with a finite value > 0, e.g. trials=20")
             size[key.strip()] = number
         try:
-            typer.echo(run_stages(out, stage, quick=quick, size=size), nl=False)
+            with _interruptible(out):
+                tables = run_stages(out, stage, quick=quick, size=size)
         except ValueError as exc:
             _fail(str(exc))
+        typer.echo(tables, nl=False)
         return
     from tdsim.studies.paper import reproduce
 
-    reproduce(out, quick=quick, workers=workers, allow_code_change=allow_code_change)
+    _check_workers(workers)
+    with _interruptible(out):
+        reproduce(
+            out, quick=quick, workers=workers, allow_code_change=allow_code_change, verbose=verbose, progress=progress
+        )
 
 
 @app.command()
@@ -353,14 +441,17 @@ def study(
     size: Annotated[
         str | None, typer.Option(help="quick, medium or full (default: full, or quick with --quick)")
     ] = None,
-    workers: Annotated[int | None, typer.Option(help="worker processes")] = None,
+    workers: Annotated[int | None, typer.Option(help="worker processes (default: all cores)")] = None,
     allow_code_change: Annotated[
         bool, typer.Option("--allow-code-change", help="resume folders written by other code (other tdsim or plug-in)")
     ] = False,
+    verbose: Annotated[bool, typer.Option("--verbose", help="also print a line per task and per instance")] = False,
+    progress: ProgressOption = None,
 ) -> None:
     """Better policies and yardsticks; writes OUT/STUDY.md (resumes an interrupted run)."""
     from tdsim.studies.study import SIZES, run_study
 
+    _check_workers(workers)
     if size is not None and size not in SIZES:
         raise typer.BadParameter(f"--size {size!r}: give one of {', '.join(SIZES)}")
     if size is not None and quick and size != "quick":
@@ -369,9 +460,17 @@ def study(
 
     # the linear policy trained in the environment
     learned: dict[str, StrategyFactory] = {"learned": learned_factory}
-    path = run_study(
-        out, quick=quick, workers=workers, allow_code_change=allow_code_change, size=size, policies=learned
-    )
+    with _interruptible(out):
+        path = run_study(
+            out,
+            quick=quick,
+            workers=workers,
+            allow_code_change=allow_code_change,
+            size=size,
+            policies=learned,
+            verbose=verbose,
+            progress=progress,
+        )
     typer.echo(str(path))
 
 
@@ -379,16 +478,23 @@ def study(
 def teams(
     out: Annotated[Path, typer.Option(help="output folder")] = Path("results/teams"),
     quick: Annotated[bool, typer.Option(help="reduced trials and horizons for a check in minutes")] = False,
-    workers: Annotated[int | None, typer.Option(help="worker processes")] = None,
+    workers: Annotated[int | None, typer.Option(help="worker processes (default: all cores)")] = None,
     allow_code_change: Annotated[
         bool, typer.Option("--allow-code-change", help="resume folders written by other code (other tdsim or plug-in)")
     ] = False,
+    verbose: VerboseOption = False,
+    progress: ProgressOption = None,
 ) -> None:
     """The team study (team sizes x assignment x T, fast-intruder shares), then its report
     OUT/TEAMS.md and figures (resumes an interrupted run)."""
     from tdsim.studies.teams import run_teams
 
-    typer.echo(str(run_teams(out, quick=quick, workers=workers, allow_code_change=allow_code_change)))
+    _check_workers(workers)
+    with _interruptible(out):
+        path = run_teams(
+            out, quick=quick, workers=workers, allow_code_change=allow_code_change, verbose=verbose, progress=progress
+        )
+    typer.echo(str(path))
 
 
 @app.command("teams-report")

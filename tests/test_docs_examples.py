@@ -176,15 +176,12 @@ def test_files_named_exist(path: Path) -> None:
     assert not missing, f"{path.name} names files that do not exist: {missing}"
 
 
-COMMANDS_BEING_ADDED = {"warm"}
-"""Commands the prose may name before they land on this branch (kept until they do)."""
-
 
 @pytest.mark.parametrize("path", DOCUMENTS, ids=_ids(DOCUMENTS))
 def test_prose_names_commands_that_exist(path: Path) -> None:
     """Inline code such as `tdsim replay OUT` or `make paper-quick` names a real command or target."""
     text = path.read_text()
-    commands = set(reference_pages().cli_commands()) | COMMANDS_BEING_ADDED
+    commands = set(reference_pages().cli_commands())
     targets = _make_targets()
     named = re.findall(r"`tdsim ([a-z][a-z-]*)", text)
     missing = sorted({c for c in named if c not in commands})

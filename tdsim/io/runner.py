@@ -40,7 +40,7 @@ from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
 from types import FrameType
-from typing import Any
+from typing import Any, TypeVar
 
 from tdsim import __version__
 from tdsim.engine import run_lockstep
@@ -56,6 +56,7 @@ NO_WORKER_SECONDS = 60.0
 """A Dask run fails when the cluster has had no worker for this long."""
 
 __all__ = ["LOCK", "MANIFEST", "RunError", "RunInterrupted", "execute", "pending", "prepare_output", "tasks"]
+__all__ += ["run_in_worker", "signals_interrupt", "warm_kernels"]
 
 
 class RunError(RuntimeError):
@@ -63,11 +64,17 @@ class RunError(RuntimeError):
 
 
 class RunInterrupted(KeyboardInterrupt):
-    """The driver got SIGINT or SIGTERM; completed chunks are kept."""
+    """A run got SIGINT or SIGTERM (in the driver or in a worker); completed chunks are kept.
+
+    Its only argument is the signal's number, so that it can be rebuilt from its arguments, as
+    pickling (from a worker) and SimPy (re-raising an exception of a process) rebuild it."""
 
     def __init__(self, signum: int) -> None:
-        super().__init__(signal.Signals(signum).name)
-        self.signum = signum
+        super().__init__(int(signum))
+        self.signum = int(signum)
+
+    def __str__(self) -> str:
+        return signal.Signals(self.signum).name
 
 
 @dataclass(frozen=True)
@@ -377,6 +384,38 @@ def _die_with_parent(parent: int) -> None:
     threading.Thread(target=watch, name="tdsim-parent-watch", daemon=True).start()
 
 
+_worker_state = {"running": False}
+
+
+def _worker_signal(signum: int, frame: FrameType | None) -> None:
+    """A pool worker's SIGINT/SIGTERM: a running batch ends with RunInterrupted (sent back to the driver,
+    which reports it); an idle worker ends quietly (no traceback: the driver reports the interruption)."""
+    if _worker_state["running"]:
+        raise RunInterrupted(signum)
+    raise SystemExit(128 + signum)
+
+
+def _start_worker(parent: int) -> None:
+    """Pool worker initializer: end with the driver (`_die_with_parent`), and answer SIGINT and SIGTERM
+    as the driver does (a terminal signals the whole process group: workers often see a signal first)."""
+    _die_with_parent(parent)
+    for s in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(s, _worker_signal)
+
+
+_R = TypeVar("_R")
+
+
+def run_in_worker(fn: Callable[..., _R], *args: Any) -> _R:
+    """``fn(*args)`` in a worker of `make_executor`'s process pool, marked as running for `_worker_signal`
+    (submit work as ``pool.executor.submit(run_in_worker, fn, *args)``)."""
+    _worker_state["running"] = True
+    try:
+        return fn(*args)
+    finally:
+        _worker_state["running"] = False
+
+
 @dataclass
 class _Pool:
     """An executor (None: run in this process), how to end it, and how many workers it has now."""
@@ -387,11 +426,47 @@ class _Pool:
     workers_alive: Callable[[], int | None] = field(default=lambda: None)
 
 
-def _warm_kernels() -> None:
+_COMPILE_CHILD = """
+import os, signal
+for s in (signal.SIGINT, signal.SIGTERM):  # the parent reports an interruption; end at once, quietly
+    signal.signal(s, lambda signum, frame: os._exit(128 + signum))
+from tdsim.model import jit
+jit.warm()
+"""
+
+
+def _compile_in_child() -> None:
+    """Compile the kernels into the cache folder in a child process, waiting for it here. A signal then
+    reaches the driver while it waits, not inside numba's compiler (where an exception raised by a signal
+    handler is lost in a callback and leaves the compiler broken); the child ends at once, and what it
+    saved stays valid (numba writes each cache file whole). Failures are left to the in-process warm-up."""
+    import subprocess
+
+    root = str(Path(jit.__file__).resolve().parents[2])  # the child imports this tdsim, not another one
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join(p for p in (root, os.environ.get("PYTHONPATH")) if p)}
+    child = subprocess.Popen([sys.executable, "-c", _COMPILE_CHILD], env=env)
+    try:
+        child.wait()
+    finally:
+        if child.poll() is None:  # the driver alone was signalled: the child must not outlive the run
+            child.kill()
+            child.wait()
+
+
+def warm_kernels() -> float:
     """Compile the kernels here, once, before workers start: they then load the cache instead of all
-    compiling and saving it at once (numba saves without a lock)."""
-    if jit.compiled_enabled():
-        jit.warm()
+    compiling and saving it at once (numba saves without a lock). Returns the seconds spent compiling
+    (0.0 when they were loaded from a warm cache, or the pure-Python path runs). A signal while they
+    compile raises RunInterrupted when `signals_interrupt` is in force (the compile runs in a child)."""
+    if not jit.compiled_enabled():
+        return 0.0
+    in_child = 0.0
+    if jit.compile_needed() and threading.current_thread() is threading.main_thread():
+        start = time.perf_counter()
+        _compile_in_child()
+        in_child = time.perf_counter() - start
+    seconds = jit.warm()  # loads what the child saved (or compiles, if it could not)
+    return in_child + seconds if in_child or jit.warm_compiled() else 0.0
 
 
 def make_executor(kind: str, workers: int | None, scheduler: str | None, n_batches: int | None = None) -> _Pool:
@@ -402,8 +477,8 @@ def make_executor(kind: str, workers: int | None, scheduler: str | None, n_batch
             n = min(n, n_batches)
         if n <= 1:
             return _Pool(None)
-        _warm_kernels()
-        ex = ProcessPoolExecutor(max_workers=n, initializer=_die_with_parent, initargs=(os.getpid(),))
+        warm_kernels()
+        ex = ProcessPoolExecutor(max_workers=n, initializer=_start_worker, initargs=(os.getpid(),))
 
         def close(abort: bool) -> None:
             if abort:  # do not wait for running chunks: they are re-run on resume
@@ -419,7 +494,7 @@ def make_executor(kind: str, workers: int | None, scheduler: str | None, n_batch
             raise RunError("--executor dask needs the optional extra: pip install 'tdsim[dask]'") from exc
         address = scheduler or os.environ.get("DASK_SCHEDULER_ADDRESS")
         cluster = None
-        _warm_kernels()
+        warm_kernels()
         try:
             if address:
                 client = Client(address, timeout="5s")
@@ -452,8 +527,9 @@ def make_executor(kind: str, workers: int | None, scheduler: str | None, n_batch
 
 
 @contextmanager
-def _signals_interrupt() -> Iterator[None]:
-    """SIGTERM (and SIGINT) raise RunInterrupted in the driver, so that it ends its workers."""
+def signals_interrupt() -> Iterator[None]:
+    """SIGTERM (and SIGINT) raise RunInterrupted in the driver, so that it ends its workers
+    (only in the main thread, where Python runs signal handlers; the previous handlers return after)."""
     if threading.current_thread() is not threading.main_thread():
         yield
         return
@@ -515,7 +591,7 @@ def execute(
     except OSError as exc:
         raise _unwritable(out, exc) from None
     try:
-        with _signals_interrupt():
+        with signals_interrupt():
             return _execute_locked(
                 plan, out, workers, executor, scheduler, overwrite, progress, lockstep, allow_code_change,
                 no_worker_seconds, say, tqdm,
@@ -553,6 +629,9 @@ def _execute_locked(
     metadata = run_metadata(plan.text, __version__)
     tables = tuple(sc.record)
     total = plan.n_trials
+    # compile (or load) the kernels before the bar and the clock: the notice of a first compile is not drawn
+    # over by the bar, and the run's wall time is its trials'
+    compile_seconds = warm_kernels() if work else 0.0
     t0 = time.perf_counter()
     bar = tqdm(
         total=total,
@@ -562,6 +641,7 @@ def _execute_locked(
         dynamic_ncols=True,
         desc=sc.name,
         file=sys.stderr,
+        leave=None,  # kept when it is the only bar; gone when it runs under a study's bar of steps
     )
     args = (sc.name, sc.run.seed, sc.run.horizon, tables, str(out), metadata)
     ran = 0
@@ -579,7 +659,9 @@ def _execute_locked(
                 bar.update(b.n_trials)
                 ran += b.n_trials
         else:
-            futs: dict[Future[Any], Batch] = {pool.executor.submit(run_batch, b, *args): b for b in work}
+            futs: dict[Future[Any], Batch] = {
+                pool.executor.submit(run_in_worker, functools.partial(run_batch, b, *args)): b for b in work
+            }
             waiting = set(futs)
             no_workers_since: float | None = None
             while waiting:
@@ -610,6 +692,7 @@ def _execute_locked(
         "trials_run": ran,
         "trials_skipped": done,
         "wall_seconds": time.perf_counter() - t0,
+        "compile_seconds": compile_seconds,
         "tasks": len(todo),
         "batches": len(work),
         "workers": pool.workers,
