@@ -1,7 +1,8 @@
-"""Old import path of `tdsim.model.rootfind`, kept so that user code and scenario files that name it keep working."""
+"""Old import path of the certified search, now `tdsim.model.solver.search`, kept so that user code that names it
+keeps importing."""
 
 import sys
 
-from tdsim.model import rootfind as _module
+from tdsim.model.solver import search as _module
 
 sys.modules[__name__] = _module

@@ -1,4 +1,4 @@
-"""The ported Brent's method (tdsim.model.brent) against scipy's brentq, to the last bit."""
+"""The ported Brent's method (tdsim.model.solver.brent) against scipy's brentq, to the last bit."""
 
 from __future__ import annotations
 
@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 from scipy.optimize import brentq as scipy_brentq
 
-from tdsim.model import brent
+from tdsim.model.solver import brent
 
 
 def _functions(rng: np.random.Generator) -> list[tuple[str, object, float, float]]:

@@ -25,11 +25,10 @@ from hypothesis import strategies as st
 from scipy.integrate import quad, quad_vec
 from strategies import admissible_params, angles, unit_floats
 
-from tdsim.model import detour
 from tdsim.model import engagement as eng
 from tdsim.model import geometry as geo
-from tdsim.model.branch import Branch
 from tdsim.model.jit import solver_path
+from tdsim.model.solver import game, layout, plan
 from tdsim.model.params import PAPER_PARAMS, GameParams
 
 P = PAPER_PARAMS
@@ -564,10 +563,10 @@ def test_executed_plan_matches_brute_force(cfg: tuple[GameParams, Point, Point])
         assert t_mine <= e.tau + 1e-9
         side = 1 if e.phi >= 0 else -1
         qb = (float(q0[0]), side * float(q0[1]))
-        b = Branch(p, r_a, qb, eng.DEFAULT_PLANNER)
         assert e.method in ("straight", "detour-ccw", "detour-cw")
-        kind = eng.Kind(e.method)
-        pts = b.waypoints(abs(e.phi), kind)
+        code = eng.KIND_OF_CODE.index(eng.Kind(e.method))
+        g = game.game_array(p, eng.DEFAULT_PLANNER)
+        pts = plan.waypoints(g, qb[0], qb[1], math.hypot(*qb), abs(e.phi), code).tolist()
         t_way = sum(float(leg_time(q[0] - s[0], q[1] - s[1], p.speed_ratio)) for s, q in itertools.pairwise(pts))
         assert t_way <= e.tau + 1e-9
 
@@ -578,36 +577,42 @@ def test_hopeless_detour_sides_are_skipped_without_changing_the_answer(cfg: tupl
     """The skip of a detour side whose vertex times already exceed tau is exact: the plan is
     the same, to the last bit, as the one the full search of that side gives."""
     p, xd, xa = cfg
-    with_skip = eng.earliest_engagement(p, xd, xa)
-    margin = detour.HOPELESS_MARGIN
-    try:
-        detour.HOPELESS_MARGIN = math.inf  # never skip
-        without = eng.earliest_engagement(p, xd, xa)
-    finally:
-        detour.HOPELESS_MARGIN = margin
+    with solver_path(compiled=False):  # interpreted, the layout reads the margin at call time
+        with_skip = eng.earliest_engagement(p, xd, xa)
+        margin = layout.HOPELESS_MARGIN
+        try:
+            layout.HOPELESS_MARGIN = math.inf  # never skip
+            without = eng.earliest_engagement(p, xd, xa)
+        finally:
+            layout.HOPELESS_MARGIN = margin
     event("none" if with_skip is None else with_skip.method)
     assert repr(with_skip) == repr(without)
 
 
-def test_hopeless_detour_sides_occur_in_the_game(monkeypatch: pytest.MonkeyPatch) -> None:
+def test_hopeless_detour_sides_occur_in_the_game() -> None:
     """The skip is not vacuous: from the capture circle it fires in a good share of the detour searches."""
     fired = searched = 0
-    pieces = Branch.pieces
+    with solver_path(compiled=False):  # interpreted: the search calls layout.polygon_pieces by its name
+        pieces = layout.polygon_pieces
+        margin = layout.HOPELESS_MARGIN
 
-    def counting(self: Branch, kind: eng.Kind, lo: float, hi: float) -> tuple[list[float], list[float], object]:
-        nonlocal fired, searched
-        out = pieces(self, kind, lo, hi)
-        if kind.startswith("detour"):
+        def counting(*args: object) -> int:
+            nonlocal fired, searched
+            out = pieces(*args)
             searched += 1
-            with monkeypatch.context() as m:
-                m.setattr(detour, "HOPELESS_MARGIN", math.inf)
-                fired += bool(pieces(self, kind, lo, hi)[0]) and not out[0]
-        return out
+            layout.HOPELESS_MARGIN = math.inf
+            try:
+                fired += pieces(*args) > 0 and out == 0
+            finally:
+                layout.HOPELESS_MARGIN = margin
+            return out
 
-    monkeypatch.setattr(Branch, "pieces", counting)
-    with solver_path(compiled=False):  # the Python path is the one that calls Branch.pieces
-        for xd, xa in paper_capture_circle_configs(60, 5, spawn=False):
-            eng.earliest_engagement(P, xd, xa)
+        layout.polygon_pieces = counting  # restored inside the block (leaving it rebinds the kernels)
+        try:
+            for xd, xa in paper_capture_circle_configs(60, 5, spawn=False):
+                eng.earliest_engagement(P, xd, xa)
+        finally:
+            layout.polygon_pieces = pieces
     assert searched >= 20 and fired >= searched // 4, (fired, searched)
 
 

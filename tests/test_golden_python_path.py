@@ -1,15 +1,19 @@
 """The golden set on the pure-Python solver path: the stored fingerprints (made on the compiled path)
 must come out to the last bit there too, so "bit-identical on either path" is tested, not claimed.
 
-The cheapest cases that still reach every kind of solve (a short and a long period, the Eq. (8)
-planner, replanning at arrivals, the other engine options); about 1.5 s.
+The pure-Python path runs the solver's own functions interpreted (each kernel's plain function), so
+this checks numba's semantics against Python's on every solve of the cases. The cheapest cases that
+still reach every kind of solve (a short and a long period, the Eq. (8) planner, replanning at
+arrivals, the other engine options).
 """
 
 from __future__ import annotations
 
 import pytest
+from numba.core.registry import CPUDispatcher
 
-from tdsim.model import jit, safe_search
+from tdsim.model import jit
+from tdsim.model.solver import plan
 from tests.golden.cases import CASES, Case, play
 from tests.test_golden import _compare
 
@@ -18,17 +22,21 @@ BY_NAME = {case.name: case for case in CASES}
 
 
 @pytest.mark.parametrize("name", CHEAP)
-def test_golden_case_on_the_python_path(name: str, monkeypatch: pytest.MonkeyPatch) -> None:
+def test_golden_case_on_the_python_path(name: str) -> None:
     case: Case = BY_NAME[name]
-    kernel_calls: list[object] = []
-    compiled_solve = safe_search.solve
-
-    def spy(*args: object) -> tuple[int, float, int, int]:
-        kernel_calls.append(args)
-        return compiled_solve(*args)
-
-    monkeypatch.setattr(safe_search, "solve", spy)
+    calls: list[object] = []
     with jit.solver_path(False):
-        results = play(case, lockstep=True)  # lockstep and alone give the same tables (tests/test_golden.py)
-    assert not kernel_calls  # the Python path answered every solve
+        engage = plan.engage
+        assert not isinstance(engage, CPUDispatcher)  # the plain function, and so are its callees
+
+        def spy(*args: object) -> object:
+            calls.append(args)
+            return engage(*args)
+
+        plan.engage = spy  # restored inside the block: leaving it rebinds the kernels to the compiled path
+        try:
+            results = play(case, lockstep=True)  # lockstep and alone give the same tables (tests/test_golden.py)
+        finally:
+            plan.engage = engage
+    assert calls  # the interpreted solver answered the solves
     _compare(case, results)

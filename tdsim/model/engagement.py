@@ -25,23 +25,18 @@ disc centred at nu u(theta_A):
 
 A surface point p(tau) is feasible iff the minimum safe time to reach it is
 <= tau (the defender may always arrive later by flying the same legs slower).
-The earliest feasible point is found by `rootfind.first_nonnegative`
+The earliest feasible point is found by `solver.search.first_nonnegative`
 (Lipschitz-certified, Brent-polished), never by a grid. Where the
 unconstrained Eq. (8) optimum is already safe it is returned exactly.
 
-This module is the public API (`Engagement`, `Leg`, the solvers) and the assembly of a
-plan from a solution. The rules live in role modules:
-
-* `surface`: the surface radius r'(phi), tau(phi) and the per-game `BranchConstants`;
-* `pieces`: the reach kinds (`Kind`) and the piece functions tau(phi) - T(phi);
-* `detour`: `PlannerConfig`, the polygon, the detour's pieces and waypoints;
-* `branch`: one branch of the surface, its pieces per kind and first feasible offset;
-* `reach`: Eq. (8): the reach quartic's real roots and the sign walk between them.
+This module is the public API (`Engagement`, `Leg`, the solvers) and the assembly of an
+`Engagement` from the solver's answer. The solver itself is `tdsim.model.solver`, one source in
+kernel form: each solve (the reach test, the reach quartic, both branches, the search and the plan's
+legs) is one kernel call, compiled or, with ``TDSIM_KERNELS=python``, the same functions interpreted.
 """
 
 from __future__ import annotations
 
-import itertools
 import math
 from dataclasses import dataclass, replace
 from functools import lru_cache
@@ -50,14 +45,13 @@ from typing import Any, NamedTuple
 import numpy as np
 
 from tdsim.model import geometry as geo
-from tdsim.model import plan_legs, reach, safe_search, surface
-from tdsim.model.branch import Branch
+from tdsim.model import surface
 from tdsim.model.detour import DEFAULT_PLANNER, PlannerConfig
 from tdsim.model.geometry import Point
-from tdsim.model.jit import compiled_enabled
 from tdsim.model.params import GameParams
 from tdsim.model.pieces import KINDS_INF, KINDS_SAFE, Kind
-from tdsim.model.reach import reach_possible
+from tdsim.model.solver import game, plan
+from tdsim.model.solver import solve as solver
 
 __all__ = [
     "DEFAULT_PLANNER",
@@ -187,107 +181,54 @@ def _frame(defender_xy: Point, intruder_xy: Point) -> _Frame:
     )
 
 
+_MODE_OF_KINDS = {KINDS_SAFE: solver.SAFE, (Kind.EQ8,): solver.EQ8_ONLY, KINDS_INF: solver.INFIMUM}
+KIND_OF_CODE = (Kind.EQ8, Kind.STRAIGHT, Kind.DETOUR_CCW, Kind.DETOUR_CW, Kind.INF_CCW, Kind.INF_CW)
+"""The `Kind` of each kind code of the solver kernels (`solver.solve`'s codes)."""
+
+_last_game: list[Any] = [None, None, None]
+"""(params, config, game array) of the last solve: the engine asks one game at a time, and hashing a
+`GameParams` for the cache costs more than the solve of an intruder that cannot be captured."""
+
+
+def _game(params: GameParams, cfg: PlannerConfig) -> np.ndarray:
+    last = _last_game
+    if last[0] is params and last[1] is cfg:
+        return last[2]  # type: ignore[no-any-return]
+    g = game.game_array(params, cfg)
+    last[0], last[1], last[2] = params, cfg, g
+    return g
+
+
+def _failed(status: int) -> None:
+    if status == solver.FAILED:
+        raise RuntimeError(
+            "engagement solver: the certified search could not finish (Brent's method met a NaN or did not"
+            " converge, or a table overflowed); please report the game and positions"
+        )
+
+
+def reach_possible(params: GameParams, r_a: float, q0: Point, r_low: float | None = None) -> bool:
+    """Cheap necessary condition for any surface engagement (straight reach or safe), `solver.reach_possible`.
+
+    ``r_low``: the caller's copy of the surface's lower radius (the game's own is used)."""
+    return bool(solver.reach_possible(_game(params, DEFAULT_PLANNER), float(r_a), float(q0[0]), float(q0[1])))
+
+
 def _solve(
     params: GameParams, fr: _Frame, kinds: tuple[Kind, ...], cfg: PlannerConfig, eq8: str = "quartic"
 ) -> tuple[float, Kind, int] | None:
-    """Earliest (phi >= 0, kind, branch) over both branches (see `_solve_on_branch`)."""
-    sol = _solve_on_branch(params, fr, kinds, cfg, eq8)
-    return None if sol is None else (sol[0], sol[1], sol[2])
-
-
-def _solve_on_branch(
-    params: GameParams, fr: _Frame, kinds: tuple[Kind, ...], cfg: PlannerConfig, eq8: str = "quartic"
-) -> tuple[float, Kind, int, Branch] | None:
-    """Earliest (phi >= 0, kind, branch, the `Branch` it lies on) over both branches.
-
-    The unconstrained Eq. (8) optimum phi_8 of each branch is solved first: no
-    sensing-safe reach is faster than free reach, so nothing before phi_8 is
-    feasible, and a branch without an Eq. (8) solution has no safe one either.
-    ``eq8='quartic'`` finds phi_8 from the roots of `geometry.reach_quartic` (default);
-    ``'certified'`` uses the general certified search (the reference it is tested against).
-    """
-    c = surface.branch_constants(params)
-    if not reach_possible(params, fr.r_a, fr.q0, c.r_low):
-        return None
-    breaks = reach.eq8_breaks(params, fr.r_a, fr.q0, c) if eq8 == "quartic" else None
-    if compiled_enabled() and kinds in (KINDS_SAFE, _EQ8_ONLY):
-        status, compiled = _solve_compiled(params, fr, kinds, cfg, c, breaks)
-        if status != safe_search.FALLBACK:
-            return compiled
-        KERNEL_FALLBACKS[0] += 1
-    # each branch's Eq. (8) optimum first, then the safe search from the more promising one:
-    # the other branch is searched only if its phi_8 can still beat (or tie) the best
-    free: list[tuple[float, int, Branch]] = []
-    for branch in (1, -1):
-        q0 = fr.q0 if branch > 0 else (fr.q0[0], -fr.q0[1])
-        b = Branch(params, fr.r_a, q0, cfg, c)
-        if not b.exists:
-            return None
-        if breaks is not None:
-            p8 = reach.eq8_first(b.eq8_margin, b.phi_lo, breaks, math.pi)
-        else:
-            f8 = b.first((Kind.EQ8,))
-            p8 = None if f8 is None else f8[0]
-        if p8 is not None:
-            free.append((p8, branch, b))
-    free.sort(key=lambda e: (e[0], -e[1]))
-    best: tuple[float, Kind, int, Branch] | None = None
-    for phi8, branch, b in free:
-        cap = math.pi if best is None else best[0]
-        if phi8 > cap:
-            continue
-        if kinds == (Kind.EQ8,):
-            r: tuple[float, Kind] | None = (phi8, Kind.EQ8)
-        elif math.cos(phi8 - b.psi0) * b.rho0 >= b.a:
-            # the Eq. (8) optimum is reached by a safe straight leg: nothing safe is earlier
-            r = (phi8, Kind.STRAIGHT)
-        else:
-            r = b.first(kinds, lo=phi8, hi=cap)
-        if r is not None and (best is None or r[0] < best[0] or (r[0] == best[0] and branch > 0)):
-            best = (r[0], r[1], branch, b)
-    return best
-
-
-_EQ8_ONLY = (Kind.EQ8,)
-_NO_BREAKS = np.empty(0)
-
-KERNEL_FALLBACKS = [0]
-"""How many compiled solves of this process answered FALLBACK (the Python path then answered): a
-one-item list, so benchmarks and tests read (and may reset) it in place; see `kernel_fallbacks`."""
-
-
-def kernel_fallbacks() -> int:
-    """Compiled solves of this process that fell back to the Python path so far."""
-    return KERNEL_FALLBACKS[0]
-
-
-def _solve_compiled(
-    params: GameParams,
-    fr: _Frame,
-    kinds: tuple[Kind, ...],
-    cfg: PlannerConfig,
-    c: surface.BranchConstants,
-    breaks: list[float] | None,
-) -> tuple[int, tuple[float, Kind, int, Branch] | None]:
-    """`_solve_on_branch` after the reach test and the breaks, in one call of `safe_search.solve`:
-    (status, answer); status `safe_search.FALLBACK` asks the caller to run the Python path."""
-    phi_lo = 0.0 if fr.r_a >= c.r_high else geo.surface_phi(params, fr.r_a)
-    nb = -1 if breaks is None else len(breaks)
-    status, phi, code, branch = safe_search.solve(
-        safe_search.game_array(params, cfg),
-        fr.r_a,
-        fr.q0[0],
-        fr.q0[1],
-        math.hypot(*fr.q0),
-        phi_lo,
-        _NO_BREAKS if breaks is None else np.array(breaks),
-        nb,
-        kinds == _EQ8_ONLY,
+    """Earliest (phi >= 0, kind, branch) over both branches (`solver.solve`). ``eq8='quartic'`` finds each
+    branch's Eq. (8) optimum from the reach quartic's breaks (default); ``'certified'`` by the certified
+    search (the reference it is tested against)."""
+    status, phi, code, branch = solver.solve(
+        _game(params, cfg), fr.r_a, fr.q0[0], fr.q0[1], math.hypot(*fr.q0), _MODE_OF_KINDS[kinds], eq8 == "certified"
     )
-    if status != safe_search.FOUND:
-        return status, None
-    q0 = fr.q0 if branch > 0 else (fr.q0[0], -fr.q0[1])
-    return status, (phi, safe_search.KIND_OF_CODE[code], branch, Branch(params, fr.r_a, q0, cfg, c))
+    _failed(status)
+    return (phi, KIND_OF_CODE[code], branch) if status == solver.FOUND else None
+
+
+def _tau_of(params: GameParams, cfg: PlannerConfig, r_a: float, phi: float) -> float:
+    return float(plan.plan_tau(_game(params, cfg), r_a, phi))
 
 
 def _contact_engagement(params: GameParams, fr: _Frame, rule: str) -> Engagement | None:
@@ -302,109 +243,42 @@ def _contact_engagement(params: GameParams, fr: _Frame, rule: str) -> Engagement
     )
 
 
-def _build(
-    params: GameParams,
-    fr: _Frame,
-    phi: float,
-    kind: Kind,
-    branch: int,
-    cfg: PlannerConfig,
-    rule: str,
-    b: Branch | None = None,
-) -> Engagement:
-    """The executed plan of (phi, kind, branch): legs from the waypoints, timed to end at tau.
-
-    ``b``: that branch's `Branch` when the caller has it (it is immutable), else it is rebuilt.
-    """
-    if b is None:
-        b = Branch(params, fr.r_a, fr.q0 if branch > 0 else (fr.q0[0], -fr.q0[1]), cfg)
-    tau = float(b.tau(np.array([phi]))[0])
-    pts = b.waypoints(phi, kind)
-    if branch < 0:
-        pts = [(x, -y) for x, y in pts]
+def _planned(
+    params: GameParams, defender_xy: Point, intruder_xy: Point, cfg: PlannerConfig, mode: int, rule: str
+) -> Engagement | None:
+    """The engagement of ``rule`` (mode `solver.SAFE` or `solver.EQ8_ONLY`): one kernel call solves and plans."""
+    xa_x, xa_y = float(intruder_xy[0]), float(intruder_xy[1])
+    xd_x, xd_y = float(defender_xy[0]), float(defender_xy[1])
+    r_a = math.hypot(xa_x, xa_y)
+    if r_a == 0.0:
+        raise ValueError("intruder at the target centre has no radial direction")
+    c, s = xa_x / r_a, xa_y / r_a
+    dx, dy = xd_x - xa_x, xd_y - xa_y
+    qx, qy = c * dx + s * dy, -s * dx + c * dy
+    rho0 = math.hypot(qx, qy)
+    if rho0 <= params.sensing_radius:
+        return _contact_engagement(params, _frame(defender_xy, intruder_xy), rule)
+    status, phi, code, branch, tau, rows = plan.engage(
+        _game(params, cfg), r_a, c, s, xa_x, xa_y, xd_x, xd_y, qx, qy, rho0, mode, False
+    )
+    if status != solver.FOUND:
+        _failed(status)
+        return None
+    legs = tuple(Leg(*row) for row in rows.tolist())
+    last = legs[-1]
+    start = (last.x1, last.y1)
     nu = params.speed_ratio
-    if compiled_enabled():
-        rows = plan_legs.legs(np.array(pts), tau, nu, fr.cos_t, fr.sin_t, *fr.x_a, *fr.x_d).tolist()
-        legs_c = tuple(Leg(*row) for row in rows)
-        return _finish_plan(params, fr, phi, kind, branch, rule, tau, legs_c, (rows[-1][4], rows[-1][5]))
-    times = [geo.relative_leg_time(q[0] - p[0], q[1] - p[1], nu) for p, q in itertools.pairwise(pts)]
-    total = sum(times)
-    scale = tau / total if total > 0.0 else 0.0
-    legs: list[Leg] = []
-    # ground position at time t of relative waypoint q: x_A(t) + R(theta_A) q
-    va = (-nu * fr.cos_t, -nu * fr.sin_t)
-
-    def ground(q: Point, tt: float) -> Point:
-        off = fr.to_ground_offset(q)
-        return (fr.x_a[0] + va[0] * tt + off[0], fr.x_a[1] + va[1] * tt + off[1])
-
-    # leg times, then ground positions built backwards from the exact engagement point by
-    # each leg's own small displacement: rounding then lands on the first (long) leg, not on
-    # the short ones near the disc, where it would show as speeds above 1
-    # times backwards from tau, each boundary rounded down until the leg after it lasts at least
-    # its scaled minimum time: a short leg near the disc never gets a rounded-short duration
-    # (which would read as a speed above 1); the first leg, the longest, absorbs the rounding
-    n_legs = len(times)
-    ts = [0.0] * (n_legs + 1)
-    ts[n_legs] = tau
-    for i in range(n_legs - 1, 0, -1):
-        need = times[i] * scale
-        t_i = ts[i + 1] - need
-        while ts[i + 1] - t_i < need:
-            t_i = math.nextafter(t_i, -math.inf)
-        ts[i] = max(0.0, t_i)
-    c, s = fr.cos_t, fr.sin_t
-    offs = []  # ground offset of each leg's relative displacement
-    for p, q in itertools.pairwise(pts):
-        dx, dy = q[0] - p[0], q[1] - p[1]
-        offs.append((c * dx - s * dy, s * dx + c * dy))
-    ends = [ground(pts[-1], tau)]
-    for i in range(len(times) - 1, 0, -1):
-        off = offs[i]
-        dt_i = ts[i + 1] - ts[i]
-        e = ends[-1]
-        ends.append((e[0] - off[0] - va[0] * dt_i, e[1] - off[1] - va[1] * dt_i))
-    ends.reverse()  # ends[i] is where leg i ends
-    start = fr.x_d
-    for i in range(len(times)):
-        dt_i = ts[i + 1] - ts[i]
-        if dt_i > 0.0:
-            off = offs[i]
-            vel = (off[0] / dt_i + va[0], off[1] / dt_i + va[1])
-        else:
-            vel = (0.0, 0.0)
-        legs.append(Leg(ts[i], ts[i + 1], start[0], start[1], ends[i][0], ends[i][1], vel[0], vel[1]))
-        start = ends[i]
-    return _finish_plan(params, fr, phi, kind, branch, rule, tau, tuple(legs), start)
-
-
-def _finish_plan(
-    params: GameParams,
-    fr: _Frame,
-    phi: float,
-    kind: Kind,
-    branch: int,
-    rule: str,
-    tau: float,
-    legs: tuple[Leg, ...],
-    start: Point,
-) -> Engagement:
-    """The `Engagement` of a plan whose legs end at ``start`` at tau (its outcome and safety)."""
-    nu = params.speed_ratio
-    va = (-nu * fr.cos_t, -nu * fr.sin_t)
-    x_int = (fr.x_a[0] + va[0] * tau, fr.x_a[1] + va[1] * tau)
+    x_int = (xa_x + (-nu * c) * tau, xa_y + (-nu * s) * tau)
     out = geo.classify_contact(params, x_int, start)
-    method = kind.method
+    kind = KIND_OF_CODE[code]
     if kind is Kind.EQ8:
         # the solver's own visibility criterion (q0 . q1 >= rho_A^2), not a sampled replay
-        q0b = fr.q0 if branch > 0 else (fr.q0[0], -fr.q0[1])
         a = params.sensing_radius
-        safe = geo.straight_is_safe(q0b, (a * math.cos(phi), a * math.sin(phi)), a)
+        safe = geo.straight_is_safe((qx, qy if branch > 0 else -qy), (a * math.cos(phi), a * math.sin(phi)), a)
     else:
         safe = True
-    signed_phi = phi * branch
     return Engagement(
-        tau, start, x_int, out.point, out.duration, legs, signed_phi, method, rule, safe, math.nan, out.outcome
+        tau, start, x_int, out.point, out.duration, legs, phi * branch, kind.method, rule, safe, math.nan, out.outcome
     )
 
 
@@ -448,17 +322,11 @@ def earliest_engagement(
     engagement exists only if that configuration is a capture.
     ``with_infimum`` also solves the tangent-and-arc infimum problem (``tau_infimum``).
     """
-    fr = _frame(defender_xy, intruder_xy)
-    if math.hypot(*fr.q0) <= params.sensing_radius:
-        return _contact_engagement(params, fr, "earliest")
-    sol = _solve_on_branch(params, fr, KINDS_SAFE, config)
-    if sol is None:
-        return None
-    eng = _build(params, fr, sol[0], sol[1], sol[2], config, "earliest", sol[3])
-    if with_infimum:
+    eng = _planned(params, defender_xy, intruder_xy, config, solver.SAFE, "earliest")
+    if with_infimum and eng is not None and eng.method != "contact":
+        fr = _frame(defender_xy, intruder_xy)
         inf = _solve(params, fr, KINDS_INF, config)
-        tau_inf = math.nan if inf is None else float(Branch(params, fr.r_a, fr.q0, config).tau(np.array([inf[0]]))[0])
-        eng = _replace(eng, tau_infimum=tau_inf)
+        eng = _replace(eng, tau_infimum=math.nan if inf is None else _tau_of(params, config, fr.r_a, inf[0]))
     return eng
 
 
@@ -471,7 +339,7 @@ def infimum_tau(params: GameParams, defender_xy: Point, intruder_xy: Point) -> f
     sol = _solve(params, fr, KINDS_INF, DEFAULT_PLANNER)
     if sol is None:
         return None
-    return float(Branch(params, fr.r_a, fr.q0, DEFAULT_PLANNER).tau(np.array([sol[0]]))[0])
+    return _tau_of(params, DEFAULT_PLANNER, fr.r_a, sol[0])
 
 
 def eq8_engagement(params: GameParams, defender_xy: Point, intruder_xy: Point) -> Engagement | None:
@@ -481,13 +349,7 @@ def eq8_engagement(params: GameParams, defender_xy: Point, intruder_xy: Point) -
     stays outside the sensing disc until tau (an ablation: the engine lets the
     physics decide what happens when it does not).
     """
-    fr = _frame(defender_xy, intruder_xy)
-    if math.hypot(*fr.q0) <= params.sensing_radius:
-        return _contact_engagement(params, fr, "eq8")
-    sol = _solve_on_branch(params, fr, (Kind.EQ8,), DEFAULT_PLANNER)
-    if sol is None:
-        return None
-    return _build(params, fr, sol[0], Kind.EQ8, sol[2], DEFAULT_PLANNER, "eq8", sol[3])
+    return _planned(params, defender_xy, intruder_xy, DEFAULT_PLANNER, solver.EQ8_ONLY, "eq8")
 
 
 def is_capturable_safe(
@@ -518,20 +380,20 @@ def first_intruder_engagement(
     fr = _frame(defender_xy, intruder_xy)
     if math.hypot(*fr.q0) <= params.sensing_radius:
         return _contact_engagement(params, fr, "first-intruder")
+    c = surface.branch_constants(params)
+    if fr.r_a < c.r_low:
+        return None
+    phi_lo = float(solver.lowest_offset(_game(params, DEFAULT_PLANNER), fr.r_a))
     best: tuple[float, float, int] | None = None  # (dist, phi, branch)
     for branch in (1, -1):
         q0 = fr.q0 if branch > 0 else (fr.q0[0], -fr.q0[1])
-        b = Branch(params, fr.r_a, q0, DEFAULT_PLANNER)
-        if not b.exists:
-            return None
-        found = _closest_reachable(b, q0, samples, minimize_scalar)
+        found = _closest_reachable(params, fr.r_a, phi_lo, q0, samples, minimize_scalar)
         if found is not None and (best is None or found[0] < best[0] - 1e-15):
             best = (found[0], found[1], branch)
     if best is None:
         return None
     dmin, phi_b, branch = best
-    b = Branch(params, fr.r_a, fr.q0, DEFAULT_PLANNER)
-    tau = float(b.tau(np.array([phi_b]))[0])
+    tau = float(surface.tau(c, fr.r_a, np.array([phi_b]))[0])
     signed = phi_b * branch
     _, xa, xd = geo.surface_point(params, fr.x_a, signed)
     legs = (
@@ -545,18 +407,24 @@ def first_intruder_engagement(
     )
 
 
-def _closest_reachable(b: Branch, q0: Point, samples: int, minimize_scalar: Any) -> tuple[float, float] | None:
-    """(distance, phi) of the surface point of this branch closest to the defender among those
-    it reaches by their tau at speed 1 (dense sample, refined by a bounded scalar search)."""
-    a = b.a
+def _closest_reachable(
+    params: GameParams, r_a: float, phi_lo: float, q0: Point, samples: int, minimize_scalar: Any
+) -> tuple[float, float] | None:
+    """(distance, phi) of the surface point of the upper branch (defender at q0) closest to the defender
+    among those it reaches by their tau at speed 1 (dense sample, refined by a bounded scalar search)."""
+    c = surface.branch_constants(params)
+    a, nu = c.rho_a, c.nu
+
+    def tau(x: np.ndarray) -> np.ndarray:
+        return surface.tau(c, r_a, x)
 
     def dist(x: np.ndarray) -> np.ndarray:
         # ground-frame distance = |q1 + intruder displacement (-nu tau, 0) - q0|
-        return np.hypot(a * np.cos(x) - b.nu * b.tau(x) - q0[0], a * np.sin(x) - q0[1])
+        return np.hypot(a * np.cos(x) - nu * tau(x) - q0[0], a * np.sin(x) - q0[1])
 
-    phi = np.linspace(b.phi_lo, math.pi, samples)
+    phi = np.linspace(phi_lo, math.pi, samples)
     d = dist(phi)
-    feas = d <= b.tau(phi)
+    feas = d <= tau(phi)
     if not feas.any():
         return None
     dd = np.where(feas, d, np.inf)
@@ -568,7 +436,7 @@ def _closest_reachable(b: Branch, q0: Point, samples: int, minimize_scalar: Any)
             lambda x: float(dist(np.array([x]))[0]), bounds=(lo_, hi_), method="bounded", options={"xatol": 1e-12}
         )
         x = float(res.x)
-        if dist(np.array([x]))[0] <= b.tau(np.array([x]))[0]:
+        if dist(np.array([x]))[0] <= tau(np.array([x]))[0]:
             cand.append((float(res.fun), x))
     return min(cand)
 

@@ -1,13 +1,14 @@
 """The switch and the tools of the model's compiled kernels (numba).
 
 ``TDSIM_KERNELS`` selects the solver path at import: ``compiled`` (default) runs the numba
-kernels of `safe_search`; ``python`` runs the pure-Python solver, the reference the compiled
-path is tested against (`use_compiled` switches it inside one process, for paired benchmarks).
+kernels of `tdsim.model.solver`; ``python`` runs the same functions interpreted (`kernel` binds each
+name to its plain function), the reference the compiled path is tested against; `use_compiled`
+switches it inside one process (paired benchmarks, tests).
 
 Every kernel is compiled with ``cache=True``: the machine code is written on first use and loaded
 by every later process, so compilation is paid once per machine, not once per process or worker.
 numba checks a cached kernel only against its own source file, not against the kernels and
-constants it calls from other files (a kernel of `safe_search` inlines `brent`'s), so the cache
+constants it calls from other files (a kernel of `solver.search` inlines `brent`'s), so the cache
 lives in a folder named after a hash of every model source file and the numba version,
 ``<base>/kernels-<hash>``: an edit anywhere in the model starts a fresh cache instead of loading
 stale machine code. The base is the first writable one of ``tdsim/model/__pycache__`` and
@@ -31,6 +32,7 @@ from __future__ import annotations
 import ctypes
 import ctypes.util
 import hashlib
+import math
 import os
 import sys
 import tempfile
@@ -44,7 +46,7 @@ import llvmlite.binding as llvm
 import numba
 from llvmlite import ir
 from numba.core import cgutils
-from numba.extending import intrinsic
+from numba.extending import intrinsic, overload
 
 try:
     import fcntl
@@ -73,9 +75,15 @@ def compiled_enabled() -> bool:
 
 
 def use_compiled(flag: bool) -> bool:
-    """Select the compiled (True) or pure-Python (False) solver path; returns the previous choice."""
+    """Select the compiled (True) or pure-Python (False) solver path; returns the previous choice.
+
+    Every module that defines kernels then holds, under each kernel's name, the compiled dispatcher or
+    its plain function (``py_func``): the same source, run compiled or interpreted, callers and callees
+    alike (see `kernel`)."""
     previous = _state["compiled"]
     _state["compiled"] = bool(flag)
+    if _state["compiled"] != previous:
+        _bind_kernels()
     return previous
 
 
@@ -95,9 +103,9 @@ CACHE_NOTICE = "tdsim: no writable cache folder for the compiled kernels ({tried
 
 
 def _kernels_folder_name() -> str:
-    """``kernels-<hash>``: a hash of every model source file and the numba version."""
+    """``kernels-<hash>``: a hash of every model source file (subfolders included) and the numba version."""
     digest = hashlib.sha256(numba.__version__.encode())
-    for path in sorted(Path(__file__).resolve().parent.glob("*.py")):
+    for path in sorted(Path(__file__).resolve().parent.rglob("*.py")):
         digest.update(path.name.encode())
         digest.update(path.read_bytes())
     return "kernels-" + digest.hexdigest()[:16]
@@ -145,11 +153,53 @@ CACHE_DIRECTORY: str | None = _configure_cache()
 """The folder of the kernels' machine code (``<base>/kernels-<hash>``), or None: compiled without a cache."""
 
 
+_PLAIN: dict[int, Callable[..., Any]] = {}
+"""id of each kernel's dispatcher -> its plain function."""
+_COMPILED: dict[int, Any] = {}
+"""id of each kernel's plain function -> its dispatcher."""
+_NAMESPACES: list[dict[str, Any]] = []
+"""The globals of every module that defines kernels (where `use_compiled` rebinds them)."""
+KERNELS: list[Any] = []
+"""Every kernel's dispatcher, in definition order."""
+
+
 def kernel(fn: _F) -> _F:
     """``numba.njit`` with the project's settings: cached on disk (in `CACHE_DIRECTORY`, when there is one),
-    IEEE arithmetic (no fastmath; x / 0 gives inf or NaN as in C, not an exception)."""
+    IEEE arithmetic (no fastmath; x / 0 gives inf or NaN as in C, not an exception).
+
+    Returns the dispatcher on the compiled path and the plain function itself on the pure-Python path, and
+    `use_compiled` rebinds the name in the defining module when the path changes: a kernel calls the other
+    kernels by their module-level names, so one source runs wholly compiled or wholly interpreted. Python
+    callers name kernels through their module (``module.kernel(...)``), never by a copied reference."""
     cache = CACHE_DIRECTORY is not None
-    return numba.njit(cache=cache, nogil=True, error_model="numpy")(fn)  # type: ignore[return-value]
+    dispatcher = numba.njit(cache=cache, nogil=True, error_model="numpy")(fn)
+    _PLAIN[id(dispatcher)] = fn
+    _COMPILED[id(fn)] = dispatcher
+    KERNELS.append(dispatcher)
+    namespace = sys._getframe(1).f_globals  # the module that defines the kernel
+    if not any(ns is namespace for ns in _NAMESPACES):
+        _NAMESPACES.append(namespace)
+    return cast(_F, dispatcher if _state["compiled"] else fn)
+
+
+def _bind_kernels() -> None:
+    """Bind every kernel name to its dispatcher (compiled path) or its plain function (pure-Python path)."""
+    table = _COMPILED if _state["compiled"] else _PLAIN
+    for namespace in _NAMESPACES:
+        for name, value in list(namespace.items()):
+            other = table.get(id(value))
+            if other is not None:
+                namespace[name] = other
+
+
+def plain(fn: Any) -> Callable[..., Any]:
+    """The plain Python function of a kernel (itself when it is one already)."""
+    return _PLAIN.get(id(fn), fn)
+
+
+def dispatcher(fn: Any) -> Any:
+    """The compiled dispatcher of a kernel (itself when it is one already)."""
+    return _COMPILED.get(id(fn), fn)
 
 
 @contextmanager
@@ -171,15 +221,18 @@ def warm() -> float:
     """Compile every kernel once (or load it from the cache) in this process, by one tiny solve on the
     compiled path; returns the seconds it took. Call it before starting worker processes, so that they
     load the cache instead of all compiling (and saving) at once."""
-    from tdsim.model import brent, engagement  # here: both import this module
+    from tdsim.model import engagement  # here: both import this module
     from tdsim.model.params import PAPER_PARAMS
+    from tdsim.model.solver import brent
 
     start = time.perf_counter()
     with _compile_lock(), solver_path(True):
         # a detour plan (the sensing-safe solve with the quartic's breaks, the polygon search, the plan's
-        # legs), the Eq. (8) solve, and Brent's method called from Python
-        plan = engagement.earliest_engagement(PAPER_PARAMS, _WARM_DEFENDER, _WARM_INTRUDER)
+        # legs) with the infimum's search, the Eq. (8) solve, the reach test alone, and Brent's method
+        # called from Python
+        plan = engagement.earliest_engagement(PAPER_PARAMS, _WARM_DEFENDER, _WARM_INTRUDER, with_infimum=True)
         engagement.eq8_engagement(PAPER_PARAMS, _WARM_DEFENDER, _WARM_INTRUDER)
+        engagement.reach_possible(PAPER_PARAMS, 6.0, (1.0, 1.0))
         brent.brentq(lambda x: x - 1.5, 1.0, 3.0)
     if plan is None:
         raise AssertionError("jit.warm: the warm-up problem has no engagement (it must reach every kernel)")
@@ -215,5 +268,14 @@ def _libm_pow(typingctx: Any, x: Any, y: Any) -> Any:
     return sig, codegen
 
 
-libm_pow = cast(Callable[[float, float], float], _libm_pow)
-"""pow(x, y) of the C library, callable inside kernels (typed for the checker as a plain function)."""
+def libm_pow(x: float, y: float) -> float:
+    """pow(x, y) of the C library: ``math.pow`` interpreted, the same C function inside kernels."""
+    return math.pow(x, y)
+
+
+@overload(libm_pow)
+def _libm_pow_in_kernels(x: Any, y: Any) -> Any:
+    def impl(x: Any, y: Any) -> Any:  # the overload's own annotations (numba compares them)
+        return _libm_pow(x, y)
+
+    return impl

@@ -6,15 +6,14 @@ This module is the one place where the surface radius is written out:
     d r'/d phi = -beta rho_A sin(phi) (1 + beta rho_A cos(phi) / Q(phi)),
 
 and where the constants that every branch of one game's surface needs (`BranchConstants`,
-including the Lipschitz and curvature bounds of the certified search) are computed.
-`geometry.surface_radius` and the solver's piece functions both evaluate these formulas.
+including the Lipschitz and curvature bounds of the certified search) are computed. These are the
+array evaluations (`geometry.surface_radius`, the bounds, the figures); the solver's kernels evaluate
+the same formulas on scalars in `tdsim.model.solver.formulas`.
 
-Scalar and vectorised evaluations: `radius` and `radius_and_slope` take the numeric module
-``xp`` (``math`` for one Python float, ``numpy`` for arrays), so the formula is written once.
-The two evaluations are not bit-identical, and are kept that way on purpose: Python's
-``float ** 2`` calls the C library's ``pow`` (within an ulp of the product, not always equal to
-it), while numpy squares arrays by multiplication. The golden fingerprints pin the rounding of
-both paths; the certified search tolerates the difference (`rootfind.polish_first`).
+`radius` and `radius_and_slope` take the numeric module ``xp`` (``math`` for one Python float,
+``numpy`` for arrays). Python's ``float ** 2`` calls the C library's ``pow`` (within an ulp of the
+product, not always equal to it), while numpy squares arrays by multiplication; the solver's kernels
+use either rounding where the golden data pin it (`solver.formulas`).
 
 Layer: imports only `params` (geometry imports this module, not the other way round).
 """
@@ -22,10 +21,9 @@ Layer: imports only `params` (geometry imports this module, not the other way ro
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
 from functools import lru_cache
 from types import ModuleType
-from typing import Any, NamedTuple, TypeVar, cast
+from typing import NamedTuple, TypeVar, cast
 
 import numpy as np
 
@@ -47,21 +45,6 @@ def shape_terms(params: GameParams) -> tuple[float, float]:
     return params.beta * a, k * k
 
 
-def _radius_with(xp: ModuleType) -> Callable[[float, float, Any], Any]:
-    """r'(phi) evaluated with ``xp``'s cos, sin and sqrt, bound once (the formula's one writing)."""
-    cos, sin, sqrt = xp.cos, xp.sin, xp.sqrt
-
-    def radius_in(beta_rho: float, k_squared: float, phi: Any) -> Any:
-        return beta_rho * cos(phi) + sqrt(k_squared - (beta_rho * sin(phi)) ** 2)
-
-    return radius_in
-
-
-radius_scalar: Callable[[float, float, float], float] = _radius_with(math)
-"""`radius` for one Python float, with math's functions bound: the hot path of the Eq. (8) walk."""
-_radius_array = _radius_with(np)
-
-
 def radius(beta_rho: float, k_squared: float, phi: FloatOrArray, xp: ModuleType = np) -> FloatOrArray:
     """r'(phi) = beta rho_A cos(phi) + sqrt(K^2 - (beta rho_A sin(phi))^2), K = r_T + gamma rho_A.
 
@@ -69,8 +52,7 @@ def radius(beta_rho: float, k_squared: float, phi: FloatOrArray, xp: ModuleType 
     2 sin^2(phi/2) = 1 - cos(phi)); strictly decreasing in |phi| on [0, pi]. ``xp`` is ``math``
     (phi a float) or ``numpy`` (phi a float or an array).
     """
-    evaluate: Callable[[float, float, Any], Any] = radius_scalar if xp is math else _radius_array
-    return cast(FloatOrArray, evaluate(beta_rho, k_squared, phi))
+    return cast(FloatOrArray, beta_rho * xp.cos(phi) + xp.sqrt(k_squared - (beta_rho * xp.sin(phi)) ** 2))
 
 
 def radius_and_slope(
@@ -90,7 +72,7 @@ class BranchConstants(NamedTuple):
     """What every branch of one game's surface needs, computed once per game (`branch_constants`).
 
     The curvature fields bound |f''| of tau(phi) minus a reach time, for the second-order
-    certificate of `rootfind.first_nonnegative`.
+    certificate of `solver.search.first_nonnegative`.
     """
 
     r_low: float
@@ -176,11 +158,3 @@ def branch_constants(params: GameParams) -> BranchConstants:
 def tau(c: BranchConstants, r_a: float, phi: FloatOrArray, xp: ModuleType = np) -> FloatOrArray:
     """Delay tau(phi) = (r_A - r'(phi)) / nu until an intruder now at radius r_A reaches r'(phi)."""
     return (r_a - radius(c.beta_rho, c.k_squared, phi, xp)) / c.nu
-
-
-def tau_and_slope(
-    c: BranchConstants, r_a: float, phi: FloatOrArray, xp: ModuleType = np
-) -> tuple[FloatOrArray, FloatOrArray]:
-    """(tau(phi), tau'(phi)); the value is bit-identical to `tau`'s."""
-    rp, drp = radius_and_slope(c.beta_rho, c.k_squared, phi, xp)
-    return (r_a - rp) / c.nu, -drp / c.nu
