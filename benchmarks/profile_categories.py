@@ -38,7 +38,6 @@ Func = tuple[str, int, str]
 # ---------------------------------------------------------------------------------------------
 
 LEG_FUNCTIONS = {
-    ("model/engagement.py", "_build"),  # waypoints -> legs (the plan_legs kernel call) -> Leg objects
     ("model/defender_speed.py", "at_defender_speed"),
     ("engine/bodies.py", "segments"),
     ("engine/bodies.py", "bounding_box"),
@@ -118,8 +117,6 @@ def category(func: Func) -> str | None:
 def _module_category(rel: str, name: str) -> str:
     key = (rel, name)
     if key in LEG_FUNCTIONS or (rel == "model/engagement.py" and name in ("velocity", "position", "shifted")):
-        return LEGS
-    if rel == "model/plan_legs.py":
         return LEGS
     if key in CONTACT_FUNCTIONS or rel in ("engine/contacts.py", "engine/rules.py", "engine/intersection_contacts.py"):
         return CONTACTS

@@ -62,15 +62,15 @@ def main() -> None:
     args = ap.parse_args()
     jit.warm()
     paths = (True, False) if args.python else (True,)
-    print(f"in-game solve medians, us per call (paper game, Earliest Breach, {N_INTRUDERS} intruders, best of {REPEATS})")
+    print(
+        f"in-game solve medians, us per call (paper game, Earliest Breach, {N_INTRUDERS} intruders, best of {REPEATS})"
+    )
     kinds = ("none", "contact", "plan", "first")
     print(f"   {'path':>8} {'T':>4} " + " ".join(f"{k:>16}" for k in kinds))
     for compiled in paths:
         for period in PERIODS:
             found = medians(period, compiled)
-            cells = [
-                f"{found[k][0]:5d} x {1e6 * found[k][1]:7.2f}" if k in found else f"{'-':>16}" for k in kinds
-            ]
+            cells = [f"{found[k][0]:5d} x {1e6 * found[k][1]:7.2f}" if k in found else f"{'-':>16}" for k in kinds]
             name = "compiled" if compiled else "python"
             print(f"   {name:>8} {period:4.0f} " + " ".join(cells))
     print("   cells: distinct solves x median us per call; targets: none <= 1.5 us, plan <= 50 us")

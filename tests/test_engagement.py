@@ -28,8 +28,8 @@ from strategies import admissible_params, angles, unit_floats
 from tdsim.model import engagement as eng
 from tdsim.model import geometry as geo
 from tdsim.model.jit import solver_path
-from tdsim.model.solver import game, layout, plan
 from tdsim.model.params import PAPER_PARAMS, GameParams
+from tdsim.model.solver import game, layout, plan
 
 P = PAPER_PARAMS
 TWO_PI = 2.0 * math.pi
@@ -558,7 +558,7 @@ def test_executed_plan_matches_brute_force(cfg: tuple[GameParams, Point, Point])
     if e is not None:
         # the solver's point is feasible under the rebuilt rule, and its plan under the
         # waypoint code path fits in tau
-        r_a, q0 = aligned(xd, xa)
+        _, q0 = aligned(xd, xa)
         t_mine = float(reach_times(p, q0, np.array([e.phi]), "poly")[0])
         assert t_mine <= e.tau + 1e-9
         side = 1 if e.phi >= 0 else -1

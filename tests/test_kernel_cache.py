@@ -7,25 +7,17 @@ import os
 import subprocess
 import sys
 from pathlib import Path
-from types import ModuleType
 
 import pytest
 from numba.core.registry import CPUDispatcher
 
-from tdsim.model import brent, jit, plan_legs, safe_search
+from tdsim.model import jit
+from tdsim.model.solver import brent
 
-KERNEL_MODULES = (brent, safe_search, plan_legs)
 
-
-def _kernels(module: ModuleType) -> dict[str, CPUDispatcher]:
-    """The kernels ``module`` defines or compiles (a kernel may compile a plain function of another
-    model module, e.g. `geometry.relative_leg_time`); not those it imports from the other kernel modules."""
-    others = {m.__name__ for m in KERNEL_MODULES} - {module.__name__}
-    return {
-        name: value
-        for name, value in vars(module).items()
-        if isinstance(value, CPUDispatcher) and value.py_func.__module__ not in others
-    }
+def _kernels() -> dict[str, CPUDispatcher]:
+    """Every kernel (`jit.KERNELS`), by the module and name of its plain function."""
+    return {f"{k.py_func.__module__}.{k.py_func.__name__}": k for k in jit.KERNELS}
 
 
 def _signatures(kernel: CPUDispatcher) -> set[str]:
@@ -42,11 +34,13 @@ def test_every_kernel_has_exactly_one_signature_after_warm() -> None:
     """Two signatures of one kernel, saved at once by two processes, can share a cache file (numba saves
     without a lock): so no kernel may have two (a literal argument, an omitted default)."""
     jit.warm()
-    seen = {}
-    for module in KERNEL_MODULES:
-        for name, kernel in _kernels(module).items():
-            seen[f"{module.__name__}.{name}"] = _signatures(kernel)
-    assert {"tdsim.model.safe_search.solve", "tdsim.model.plan_legs.legs", "tdsim.model.brent.brent_start"} <= set(seen)
+    seen = {name: _signatures(kernel) for name, kernel in _kernels().items()}
+    assert {
+        "tdsim.model.solver.plan.engage",
+        "tdsim.model.solver.solve.solve",
+        "tdsim.model.solver.elliptic.ellipeinc",
+        "tdsim.model.solver.brent.brent_start",
+    } <= set(seen)
     assert len(seen) >= 20, sorted(seen)
     several = {name: sigs for name, sigs in seen.items() if len(sigs) != 1}
     assert not several, several  # none missing (warm reaches every kernel), none with two
@@ -80,7 +74,8 @@ def test_cache_bases(monkeypatch: pytest.MonkeyPatch, tmp_path: Path) -> None:
 
 PROBE = """
 import numba
-from tdsim.model import brent, jit
+from tdsim.model import jit
+from tdsim.model.solver import brent
 print(jit.CACHE_DIRECTORY, type(brent.brent_start._cache).__name__, numba.config.CACHE_DIR)
 """
 

@@ -1,25 +1,29 @@
-"""Reach kinds and piece functions (tdsim.model.pieces), laid out by tdsim.model.branch.
+"""Reach kinds (tdsim.model.pieces) and the piece functions (tdsim.model.solver.pieces), laid out by
+tdsim.model.solver.layout.
 
-The vectorised and scalar evaluations of every piece family agree to rounding, their
-derivatives match finite differences, and the straight pieces equal an independent
-construction (tau from Eq. 4 written out again minus the leg time from the quadratic of the
-co-moving frame). The polygon and infimum families are checked end to end against
+Every piece function's derivative matches finite differences, and each equals an independent
+construction: the straight pieces tau from Eq. 4 written out again minus the leg time from the
+quadratic of the co-moving frame; the polygon pieces tau minus the sum of the relative leg times
+along the plan's own waypoints; the infimum pieces tau minus the tangent leg and
+`geometry.arc_time` (scipy's elliptic integral). The plans are checked end to end against
 independent rebuilds in test_engagement.py.
 """
 
 from __future__ import annotations
 
+import itertools
 import math
 
 import numpy as np
 import pytest
-from hypothesis import assume, event, given, settings
+from hypothesis import event, given, settings
 from strategies import admissible_params, angles, unit_floats
 
 from tdsim.model import engagement as eng
-from tdsim.model.branch import Branch
+from tdsim.model import geometry as geo
 from tdsim.model.params import GameParams
 from tdsim.model.pieces import KINDS_INF, KINDS_SAFE, Family, Kind
+from tdsim.model.solver import game, layout, pieces, plan, solve
 
 
 def test_kinds_keep_their_strings_and_public_methods() -> None:
@@ -51,35 +55,72 @@ def independent_straight(p: GameParams, r_a: float, q0: tuple[float, float], phi
     return tau - leg  # type: ignore[no-any-return]
 
 
+def _layout(
+    g: np.ndarray, r_a: float, q0: tuple[float, float], rho0: float, fn: int, sign: float, phi_lo: float
+) -> tuple[list[float], list[float], np.ndarray, float]:
+    """(lo, hi, table, qy in the side's frame) of the pieces of function fn on [phi_lo, pi]."""
+    a = g[game.RHO_A]
+    vis, rest = np.empty((3, 2)), np.empty((4, 2))
+    psi0, omega = math.atan2(q0[1], q0[0]), math.acos(min(1.0, a / rho0))
+    nv, nr = layout.visible(psi0, omega, phi_lo, math.pi, vis, rest)
+    rows = int(g[game.SIDES]) + 64
+    lo, hi, table = np.empty(rows), np.empty(rows), np.zeros((rows, 4))
+    qy = q0[1] if sign > 0 else -q0[1]
+    if fn == pieces.LEG:
+        for i in range(nv):
+            table[i, :3] = q0[0], q0[1], 0.0
+        return vis[:nv, 0].tolist(), vis[:nv, 1].tolist(), table, qy
+    if fn == pieces.INFIMUM:
+        n = layout.infimum_pieces(g, q0[0], qy, rho0, rest, nr, lo, hi, table)
+    else:
+        n = layout.polygon_pieces(g, r_a, q0[0], qy, rho0, sign, rest, nr, math.pi, lo, hi, table)
+    return lo[: max(n, 0)].tolist(), hi[: max(n, 0)].tolist(), table, qy
+
+
 @given(admissible_params(), unit_floats(), angles(), unit_floats())
 @settings(max_examples=80, deadline=None)
-def test_pieces_vec_and_scalar_agree(p: GameParams, fr: float, psi: float, fd: float) -> None:
+def test_piece_functions_against_independent_constructions(p: GameParams, fr: float, psi: float, fd: float) -> None:
     lo_r, _ = p.surface_radial_range
     r_a = lo_r + fr * (p.spawn_radius - lo_r)
     d = p.sensing_radius * (1.05 + 4.0 * fd)
     q0 = (d * math.cos(psi), d * math.sin(psi))
-    b = Branch(p, r_a, q0, eng.DEFAULT_PLANNER)
-    assume(b.exists)
-    scale = 1.0 + (r_a + d) / p.speed_ratio
-    for kind in Kind:
-        lo, hi, f = b.pieces(kind, b.phi_lo, math.pi)
+    g = game.game_array(p, eng.DEFAULT_PLANNER)
+    phi_lo = float(solve.lowest_offset(g, r_a))
+    nu, a = p.speed_ratio, p.sensing_radius
+    scale = 1.0 + (r_a + d) / nu
+    for fn, sign, kind in (
+        (pieces.LEG, 1.0, solve.STRAIGHT),
+        (pieces.POLYGON, 1.0, solve.DETOUR_CCW),
+        (pieces.POLYGON, -1.0, solve.DETOUR_CW),
+        (pieces.INFIMUM, 1.0, solve.INF_CCW),
+        (pieces.INFIMUM, -1.0, solve.INF_CW),
+    ):
+        lo, hi, table, qy = _layout(g, r_a, q0, d, fn, sign, phi_lo)
         if lo:
-            event(f"{kind.value}: pieces")
+            event(f"{fn}/{sign}: pieces")
         for i in sorted(set(np.linspace(0, len(lo) - 1, min(len(lo), 6)).astype(int).tolist())):
             x0, x1 = lo[i], hi[i]
             if x1 - x0 < 1e-9:
                 continue
-            xs = np.linspace(x0, x1, 5)[1:-1]
-            v, dv, aux = f.vec(xs, np.full(xs.shape, i))
-            for x, vv, dd, au in zip(xs.tolist(), v, dv, aux, strict=True):
-                sv, sd, sa = f.scalar(x, i)
-                assert sv == pytest.approx(vv, abs=1e-12 * scale), (kind, x)
-                assert sd == pytest.approx(dd, rel=1e-9, abs=1e-9 * scale), (kind, x)
-                assert sa == pytest.approx(au, rel=1e-12), (kind, x)
+            for x in np.linspace(x0, x1, 5)[1:-1].tolist():
+                v, dv, _aux = pieces.evaluate(fn, x, i, table, g, r_a, sign, q0[0], qy)
                 h = 1e-6 * max(1e-3, x1 - x0)
                 if x0 < x - h and x + h < x1:
-                    fd_ = (f.scalar(x + h, i)[0] - f.scalar(x - h, i)[0]) / (2.0 * h)
-                    assert sd == pytest.approx(fd_, rel=1e-4, abs=1e-4), (kind, x)
-            if kind.family is Family.LEG:
-                ref = independent_straight(p, r_a, q0, xs)
-                np.testing.assert_allclose(v, ref, rtol=0, atol=1e-11 * scale)
+                    up = pieces.evaluate(fn, x + h, i, table, g, r_a, sign, q0[0], qy)[0]
+                    down = pieces.evaluate(fn, x - h, i, table, g, r_a, sign, q0[0], qy)[0]
+                    assert dv == pytest.approx((up - down) / (2.0 * h), rel=1e-4, abs=1e-4), (fn, sign, x)
+                tau = float(geo.surface_tau(p, r_a, x))
+                if fn == pieces.LEG:
+                    ref = float(independent_straight(p, r_a, q0, np.array([x]))[0])
+                elif fn == pieces.POLYGON:
+                    pts = plan.waypoints(g, q0[0], q0[1], d, x, kind).tolist()
+                    ref = tau - sum(
+                        geo.relative_leg_time(b[0] - s[0], b[1] - s[1], nu) for s, b in itertools.pairwise(pts)
+                    )
+                else:
+                    psi0 = math.atan2(qy, q0[0])
+                    pt = psi0 + math.acos(min(1.0, a / d))
+                    u = psi0 + (sign * x - psi0) % (2.0 * math.pi)
+                    tangent = geo.relative_leg_time(a * math.cos(pt) - q0[0], a * math.sin(pt) - qy, nu)
+                    ref = tau - (tangent + geo.arc_time(nu, a, pt, u))
+                assert v == pytest.approx(ref, abs=1e-10 * scale), (fn, sign, x)

@@ -1,4 +1,4 @@
-"""The Eq. (8) reach quartic's real-root decision (tdsim.model.reach).
+"""The Eq. (8) reach quartic's real-root decision (tdsim.model.solver.quartic).
 
 Quartics are built from known roots (numpy.poly), so the expected decision is known without
 tdsim's code: simple real roots are break candidates placed to rounding; a real double root
@@ -17,12 +17,54 @@ import pytest
 
 from tdsim.model import engagement as eng
 from tdsim.model import geometry as geo
-from tdsim.model import reach
 from tdsim.model.params import GameParams
-from tdsim.model.reach import RootClass, classify_root
+from tdsim.model.solver import game, quartic
 
 EPS = sys.float_info.epsilon
-C = reach.REAL_IMAG_ULPS
+C = quartic.REAL_IMAG_ULPS
+
+
+class RootClass:
+    REAL, NEAR_REAL, COMPLEX = quartic.REAL, quartic.NEAR_REAL, quartic.COMPLEX
+
+
+def classify_root(z: complex) -> int:
+    return int(quartic.classify(z.real, z.imag))
+
+
+class reach:
+    @staticmethod
+    def _parts(roots: list[complex]) -> tuple[np.ndarray, np.ndarray]:
+        return np.array([z.real for z in roots]), np.array([z.imag for z in roots])
+
+    @staticmethod
+    def is_split_double(roots: list[complex], i: int) -> bool:
+        return bool(quartic.is_split_double(*reach._parts(roots), i))
+
+    @staticmethod
+    def quartic_roots(co: list[float]) -> list[complex] | None:
+        wr, wi = np.empty(4), np.empty(4)
+        if not quartic.roots(np.array(co, dtype=float), wr, wi):
+            return None
+        return [complex(x, y) for x, y in zip(wr.tolist(), wi.tolist(), strict=True)]
+
+    @staticmethod
+    def real_roots_in(
+        co: list[float], roots: list[complex], lo: float, hi: float
+    ) -> list[tuple[float, float, float]] | None:
+        out = np.empty((4, 3))
+        n = quartic.real_roots(np.array(co, dtype=float), *reach._parts(roots), float(lo), float(hi), out)
+        return None if n == quartic.DEGENERATE else [tuple(row) for row in out[:n].tolist()]  # type: ignore[misc]
+
+    @staticmethod
+    def root_radius(co: list[float], r: float, dp: float, d2p: float) -> float:
+        return float(quartic.root_radius(np.array(co, dtype=float), r, dp, d2p))
+
+    @staticmethod
+    def eq8_breaks(p: GameParams, r_a: float, q0: tuple[float, float]) -> list[float] | None:
+        out = np.empty(4)
+        n = quartic.breaks(game.game_array(p, eng.DEFAULT_PLANNER), r_a, float(q0[0]), float(q0[1]), out)
+        return None if n == quartic.DEGENERATE else out[:n].tolist()
 
 
 def poly_from_roots(roots: list[complex]) -> list[float]:
@@ -104,7 +146,7 @@ def test_near_real_complex_pair_goes_to_the_certified_search() -> None:
     co = poly_from_roots([2.0 + 1e-7j, 2.0 - 1e-7j, 5.0, -1.0])
     roots = reach.quartic_roots(co)
     assert roots is not None
-    assert sorted(classify_root(z).value for z in roots if abs(z.real - 2.0) < 1e-3) == ["near-real"] * 2
+    assert [classify_root(z) for z in roots if abs(z.real - 2.0) < 1e-3] == [RootClass.NEAR_REAL] * 2
     assert reach.real_roots_in(co, roots, 1.5, 2.5) is None
 
 

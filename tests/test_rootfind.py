@@ -1,4 +1,6 @@
-"""The certified first-root search: it finds the *first* point where f >= 0, not just a root."""
+"""The certified first-root search (tdsim.model.solver.search): it finds the *first* point where f >= 0,
+not just a root. Run interpreted on synthetic functions (the search calls `pieces.evaluate` by its name);
+the compiled path runs the same source (tests/test_solver_paths.py)."""
 
 from __future__ import annotations
 
@@ -9,7 +11,8 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from tdsim.model.rootfind import first_nonnegative
+from tdsim.model import jit
+from tdsim.model.solver import brent, game, pieces, search
 
 
 class Fn:
@@ -18,16 +21,31 @@ class Fn:
     def __init__(self, f, df):  # type: ignore[no-untyped-def]
         self.f, self.df = f, df
 
-    def vec(self, x: np.ndarray, pid: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        return self.f(x, pid), self.df(x, pid), np.full(x.shape, np.inf)
-
-    def scalar(self, x: float, i: int) -> tuple[float, float, float]:
-        v, d, _a = self.vec(np.array([x]), np.array([i]))
+    def evaluate(self, fn: int, x: float, i: int, *_rest: object) -> tuple[float, float, float]:
+        """`pieces.evaluate`'s signature: the search calls it by its name."""
+        v = self.f(np.array([x]), np.array([i]))
+        d = self.df(np.array([x]), np.array([i]))
         return float(v[0]), float(d[0]), math.inf
 
 
 def run(fn: Fn, lo: list[float], hi: list[float], lip: float, curv: float) -> tuple[float, int] | None:
-    return first_nonnegative(np.array(lo), np.array(hi), fn, lip, lambda _u: curv)
+    """`search.first_nonnegative` interpreted (the same source as the kernel) on ``fn``."""
+    g = np.zeros(game.HEADER)
+    g[game.LIPSCHITZ] = lip
+    n = len(lo)
+    args = (np.array(lo, dtype=float), np.array(hi, dtype=float), n, np.zeros((n, 4)), g, 0.0, 1.0, 0.0, 0.0)
+    stack, state = np.empty((search.STACK, 8)), np.empty(brent.STATE_SIZE)
+    with jit.solver_path(False):
+        evaluate = pieces.evaluate
+        pieces.evaluate = fn.evaluate  # restored inside the block (leaving it rebinds the kernels)
+        try:
+            status, x, piece = search.first_nonnegative(
+                0, *args, np.array([curv, 0.0, 0.0]), 0.0, search.T_LEG, stack, state
+            )
+        finally:
+            pieces.evaluate = evaluate
+    assert status != search.FAILED
+    return (float(x), int(piece)) if status == search.FOUND else None
 
 
 def test_simple_root_to_machine_precision() -> None:

@@ -16,6 +16,7 @@ from strategies import admissible_params, angles
 from tdsim.model import geometry as geo
 from tdsim.model import surface
 from tdsim.model.params import PAPER_PARAMS, GameParams
+from tdsim.model.solver import formulas
 
 
 def coeffs(p: GameParams) -> tuple[float, float, float]:
@@ -75,7 +76,14 @@ def test_geometry_evaluates_the_one_formula(p: GameParams) -> None:
     c = surface.branch_constants(p)
     r_a = p.spawn_radius
     assert np.array_equal(geo.surface_tau(p, r_a, phi), surface.tau(c, r_a, phi))
-    assert np.array_equal(surface.tau(c, r_a, phi), surface.tau_and_slope(c, r_a, phi)[0])
+    # the solver's scalar kernels: the same formula, the square through pow (Python's float ** 2) or a
+    # product (numpy's arrays)
+    for x in phi.tolist():
+        assert formulas.radius(*terms, x) == surface.radius(*terms, x, math)
+        assert formulas.radius_by_product(*terms, x) == surface.radius(*terms, np.array([x]))[0]
+        tau, slope = formulas.tau_and_slope(*terms, c.nu, r_a, x)
+        assert tau == surface.tau(c, r_a, x, math)
+        assert slope == -surface.radius_and_slope(*terms, x, math)[1] / c.nu
 
 
 @given(admissible_params())

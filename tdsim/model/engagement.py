@@ -193,7 +193,7 @@ _last_game: list[Any] = [None, None, None]
 def _game(params: GameParams, cfg: PlannerConfig) -> np.ndarray:
     last = _last_game
     if last[0] is params and last[1] is cfg:
-        return last[2]  # type: ignore[no-any-return]
+        return last[2]
     g = game.game_array(params, cfg)
     last[0], last[1], last[2] = params, cfg, g
     return g

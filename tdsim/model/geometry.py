@@ -362,26 +362,14 @@ def reach_quartic(params: GameParams, r_a: float, q0: Point) -> list[float]:
     Q(r') = M(r')^2 - Y^2 [4 a^2 r'^2 - (r'^2 + w)^2 / beta^2] = 0.
     Every zero of the reach margin on either branch (phi and -phi, i.e. Y and -Y) is a
     root; squaring may add roots (the other branch's, or |cos| > 1), so callers check each.
-    Valid for every admissible game and r_A > 0.
+    Valid for every admissible game and r_A > 0. Evaluated by `tdsim.model.solver.quartic.coefficients`.
     """
-    a, be, nu = params.sensing_radius, params.beta, params.speed_ratio
-    k = params.target_radius + params.gamma * a
-    x, y = r_a + q0[0], q0[1]
-    w = be * be * a * a - k * k
-    inv_n2 = 1.0 / (nu * nu)
-    ib = 1.0 / be
-    # r (p1 r + p0) + (r - X)(r^2 + w)/beta with the r^3 terms cancelled
-    m2 = -2.0 * x + 2.0 * r_a * inv_n2 - x * ib
-    m1 = x * x + a * a + y * y - r_a * r_a * inv_n2 + w * ib
-    m0 = -x * w * ib
-    y2, ib2 = y * y, ib * ib
-    return [
-        m2 * m2 + y2 * ib2,
-        2.0 * m2 * m1,
-        m1 * m1 + 2.0 * m2 * m0 + y2 * (2.0 * w * ib2 - 4.0 * a * a),
-        2.0 * m1 * m0,
-        m0 * m0 + y2 * w * w * ib2,
-    ]
+    from tdsim.model.detour import DEFAULT_PLANNER  # here: both import this module
+    from tdsim.model.solver import game, quartic
+
+    out = np.empty(5)
+    quartic.coefficients(game.game_array(params, DEFAULT_PLANNER), float(r_a), float(q0[0]), float(q0[1]), out)
+    return [float(c) for c in out]
 
 
 def straight_is_safe(q0: Point, q1: Point, radius: float) -> bool:

@@ -276,6 +276,6 @@ def libm_pow(x: float, y: float) -> float:
 @overload(libm_pow)
 def _libm_pow_in_kernels(x: Any, y: Any) -> Any:
     def impl(x: Any, y: Any) -> Any:  # the overload's own annotations (numba compares them)
-        return _libm_pow(x, y)
+        return _libm_pow(x, y)  # type: ignore[call-arg]
 
     return impl

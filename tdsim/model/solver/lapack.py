@@ -85,7 +85,7 @@ def _eigenvalues_in_kernels(matrix: Any, n: Any, wr: Any, wi: Any) -> Any:
         ints[0], ints[1], ints[2], ints[3], ints[4], ints[5] = n, n, 1, 1, WORK, 0
         flags = np.empty(2, dtype=np.uint8)
         flags[0], flags[1] = 78, 78  # 'N', 'N': no eigenvectors
-        _dgeev(matrix, wr, wi, work, ints, flags)
+        _dgeev(matrix, wr, wi, work, ints, flags)  # type: ignore[call-arg]
         return int(ints[5])
 
     return impl

@@ -26,6 +26,10 @@ from tdsim.model.solver import formulas
 from tdsim.model.solver.elliptic import ellipeinc
 from tdsim.model.solver.game import A_S, BETA_RHO, ELLIPTIC_M, K_SQUARED, NU, ONE_MINUS_NU2, RHO_A, TAN_HALF_STEP
 
+Code = int | np.int64
+"""A function, piece or count argument: passed as np.int64 inside kernels where a literal would make numba
+compile one specialisation per value (one signature per kernel, `tdsim.model.jit`)."""
+
 MARGIN, LEG, POLYGON, INFIMUM = 0, 1, 2, 3
 """Function codes (integers, so that one compiled kernel serves them all)."""
 
@@ -35,7 +39,7 @@ HALF_PI = 0.5 * math.pi
 
 @kernel
 def evaluate(
-    fn: int, x: float, i: int, table: np.ndarray, g: np.ndarray, r_a: float, sign: float, qx: float, qy: float
+    fn: Code, x: float, i: Code, table: np.ndarray, g: np.ndarray, r_a: float, sign: float, qx: float, qy: float
 ) -> tuple[float, float, float]:
     """(f, f', aux) of function ``fn`` at offset x on piece i (table row i); MARGIN returns (margin, 0, 0).
 

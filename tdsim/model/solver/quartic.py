@@ -118,25 +118,15 @@ def is_split_double(wr: np.ndarray, wi: np.ndarray, i: int) -> bool:
 
 
 @kernel
-def breaks(g: np.ndarray, r_a: float, qx: float, qy: float, out: np.ndarray) -> int:
-    """Offsets |phi| in [0, pi] where the Eq. (8) margin of either branch can vanish, sorted, into out;
-    returns their count, or `DEGENERATE` when the quartic is degenerate or a root that matters is too
-    ill-conditioned to place a break to `PHI_RES` (a near-double root, as on the intruder's line, or a
-    root at an end of the surface): the caller then runs the certified search."""
-    co = np.empty(5)
-    wr, wi = np.empty(4), np.empty(4)
-    coefficients(g, r_a, qx, qy, co)
-    if not roots(co, wr, wi):
-        return DEGENERATE
-    lo, hi = g[R_LOW], g[R_HIGH]
-    a, be = g[RHO_A], g[BETA]
-    w = be * be * a * a - g[K_SQUARED]
-    tba = 2.0 * be * a
-    near_lo, near_hi = lo - 1e-4 * (1.0 + lo), hi + 1e-4 * (1.0 + hi)
+def real_roots(co: np.ndarray, wr: np.ndarray, wi: np.ndarray, lo: float, hi: float, out: np.ndarray) -> int:
+    """The real roots of the quartic ``co`` (computed roots wr + i wi) with real part in [lo, hi],
+    Newton-polished, into the rows of out: (r, Q'(r), Q''(r)/2) each (see `root_radius`); returns their
+    count, or `DEGENERATE` if a root there is NEAR_REAL or a split double root (`is_split_double`), or
+    Newton wanders from it (too ill-conditioned to place). Realness by `classify`."""
     count = 0
     for i in range(4):
         r = r0 = wr[i]
-        if not near_lo <= r <= near_hi:
+        if not lo <= r <= hi:
             continue  # far from every surface radius
         kind = classify(wr[i], wi[i])
         if kind == COMPLEX:
@@ -158,17 +148,50 @@ def breaks(g: np.ndarray, r_a: float, qx: float, qy: float, out: np.ndarray) -> 
                 break
         if r <= 0.0 or abs(r - r0) > 1e-6 * (1.0 + abs(r0)):
             return DEGENERATE  # Newton wandered: the root is too ill-conditioned to place a break
+        out[count, 0], out[count, 1], out[count, 2] = r, dp, d2p
+        count += 1
+    return count
+
+
+@kernel
+def root_radius(co: np.ndarray, r: float, dp: float, d2p: float) -> float:
+    """How far from r the true root may be: dr solving |Q'| dr + |Q''/2| dr^2 = eps_q, eps_q a rounding
+    bound of Q at r (the smaller of the linear and the quadratic estimate)."""
+    eps_q = 0.0
+    for c in range(5):
+        eps_q += abs(co[c]) * libm_pow(abs(r), 4.0 - c)
+    eps_q *= 1e-15
+    return min(eps_q / abs(dp) if dp else math.inf, math.sqrt(eps_q / abs(d2p)) if d2p else math.inf)
+
+
+@kernel
+def breaks(g: np.ndarray, r_a: float, qx: float, qy: float, out: np.ndarray) -> int:
+    """Offsets |phi| in [0, pi] where the Eq. (8) margin of either branch can vanish, sorted, into out;
+    returns their count, or `DEGENERATE` when the quartic is degenerate or a root that matters is too
+    ill-conditioned to place a break to `PHI_RES` (a near-double root, as on the intruder's line, or a
+    root at an end of the surface): the caller then runs the certified search."""
+    co = np.empty(5)
+    wr, wi = np.empty(4), np.empty(4)
+    coefficients(g, r_a, qx, qy, co)
+    if not roots(co, wr, wi):
+        return DEGENERATE
+    lo, hi = g[R_LOW], g[R_HIGH]
+    a, be = g[RHO_A], g[BETA]
+    w = be * be * a * a - g[K_SQUARED]
+    tba = 2.0 * be * a
+    found = np.empty((4, 3))
+    n_found = real_roots(co, wr, wi, lo - 1e-4 * (1.0 + lo), hi + 1e-4 * (1.0 + hi), found)
+    if n_found == DEGENERATE:
+        return DEGENERATE
+    count = 0
+    for i in range(n_found):
+        r, dp, d2p = found[i, 0], found[i, 1], found[i, 2]
         cos_phi = (r * r + w) / (tba * r)
         if not (lo - 1e-6 <= r <= hi + 1e-6 and abs(cos_phi) <= 1.0 + 1e-6):
             continue  # not a surface point, even allowing for the root's error
-        # how far the true root may be: dr solving |Q'| dr + |Q''/2| dr^2 = eps_q, eps_q a rounding
-        # bound of Q at r; acos then amplifies dc by 1/sin(phi), like 1/sqrt(dc) near |cos phi| = 1
-        eps_q = 0.0
-        for c in range(5):
-            eps_q += abs(co[c]) * libm_pow(abs(r), 4.0 - c)
-        eps_q *= 1e-15
-        radius = min(eps_q / abs(dp) if dp else math.inf, math.sqrt(eps_q / abs(d2p)) if d2p else math.inf)
-        dc = abs(1.0 - w / (r * r)) / tba * radius
+        # how well the root fixes phi: acos amplifies dc by 1/sin(phi), which grows like 1/sqrt(dc)
+        # near |cos phi| = 1
+        dc = abs(1.0 - w / (r * r)) / tba * root_radius(co, r, dp, d2p)
         sin_phi = math.sqrt(max(0.0, 1.0 - cos_phi * cos_phi))
         if dc / max(sin_phi, math.sqrt(dc)) > PHI_RES:
             return DEGENERATE

@@ -27,6 +27,7 @@ import numpy as np
 from tdsim.model.jit import kernel
 from tdsim.model.solver import brent, pieces
 from tdsim.model.solver.game import LIPSCHITZ
+from tdsim.model.solver.pieces import Code
 
 NONE, FOUND, FAILED = 0, 1, -1
 """Statuses: no point, a point, the search could not finish (Brent met a NaN or did not converge, the
@@ -44,8 +45,8 @@ T_LEG, T_POLYGON = np.linspace(0.0, 1.0, 17), np.linspace(0.0, 1.0, 4)
 
 @kernel
 def polish(
-    fn: int,
-    i: int,
+    fn: Code,
+    i: Code,
     table: np.ndarray,
     g: np.ndarray,
     r_a: float,
@@ -84,8 +85,8 @@ def polish(
 
 @kernel
 def first_in_pair(
-    fn: int,
-    i: int,
+    fn: Code,
+    i: Code,
     table: np.ndarray,
     g: np.ndarray,
     r_a: float,
@@ -146,10 +147,10 @@ def first_in_pair(
 
 @kernel
 def first_nonnegative(
-    fn: int,
+    fn: Code,
     lo: np.ndarray,
     hi: np.ndarray,
-    n: int,
+    n: Code,
     table: np.ndarray,
     g: np.ndarray,
     r_a: float,

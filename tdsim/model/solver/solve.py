@@ -70,7 +70,7 @@ def lowest_offset(g: np.ndarray, r_a: float) -> float:
 
 
 @kernel
-def curvatures(g: np.ndarray, fn: int) -> np.ndarray:
+def curvatures(g: np.ndarray, fn: pieces.Code) -> np.ndarray:
     """(A, B, C) of the curvature bound (A + B / d) + C of function code fn."""
     out = np.zeros(3)
     if fn == pieces.POLYGON:

@@ -1,8 +1,10 @@
-"""The compiled solve (tdsim.model.safe_search) against the pure-Python solver it ports.
+"""The solver's two paths: its kernels compiled (numba) and the same functions interpreted (Python).
 
 Both paths run on the same random problems (several games and planners, defenders near and far,
-the quartic's breaks and the certified Eq. (8) search); every answer must agree to the last bit:
-tau, offset, kind, branch and every leg of the plan.
+the quartic's breaks and the certified Eq. (8) search, the infimum); every answer must agree to the
+last bit: tau, offset, kind, branch and every leg of the plan. This checks numba's semantics against
+Python's (rounding, modulo, integer conversions) on the one source; the answers themselves are
+checked against independent constructions in tests/test_engagement.py and tests/test_reach.py.
 """
 
 from __future__ import annotations
@@ -14,12 +16,14 @@ from collections.abc import Iterator
 
 import numpy as np
 import pytest
+from numba.core.registry import CPUDispatcher
 
 from tdsim.model import engagement as eng
-from tdsim.model import jit, safe_search
+from tdsim.model import jit
 from tdsim.model.detour import PlannerConfig
 from tdsim.model.geometry import Point
 from tdsim.model.params import PAPER_PARAMS, GameParams
+from tdsim.model.solver import game, layout, plan
 
 GAMES = [
     (PAPER_PARAMS, PlannerConfig()),
@@ -53,77 +57,67 @@ def _both(fn: object, *args: object) -> Iterator[object]:
             yield fn(*args)  # type: ignore[operator]
 
 
-@pytest.fixture
-def kernel_statuses(monkeypatch: pytest.MonkeyPatch) -> Counter[int]:
-    """Statuses the compiled solve answered during the test: a FALLBACK would let the Python path answer
-    (and the comparison pass) for a problem the kernel is meant to handle."""
-    statuses: Counter[int] = Counter()
-    compiled_solve = safe_search.solve
-
-    def spy(*args: object) -> tuple[int, float, int, int]:
-        out = compiled_solve(*args)
-        statuses[int(out[0])] += 1
-        return out
-
-    monkeypatch.setattr(safe_search, "solve", spy)
-    return statuses
-
-
-def _kernel_answered(statuses: Counter[int], fallbacks_before: int) -> None:
-    assert statuses[safe_search.FOUND] > 0, statuses  # the kernel ran (and found engagements)
-    assert statuses[safe_search.FALLBACK] == 0, statuses
-    assert eng.kernel_fallbacks() == fallbacks_before
-
-
-@pytest.mark.parametrize("game", range(len(GAMES)))
-def test_compiled_solve_matches_python_to_the_last_bit(game: int, kernel_statuses: Counter[int]) -> None:
-    p, cfg = GAMES[game]
-    fallbacks = eng.kernel_fallbacks()
+@pytest.mark.parametrize("game_index", range(len(GAMES)))
+def test_compiled_and_interpreted_solves_agree_to_the_last_bit(game_index: int) -> None:
+    p, cfg = GAMES[game_index]
     methods: Counter[str] = Counter()
-    for xd, xa in _problems(p, 150, 100 + game):
+    for xd, xa in _problems(p, 150, 100 + game_index):
         python, compiled = _both(lambda a, b: eng.earliest_engagement(p, a, b, config=cfg), xd, xa)
         assert python == compiled, (xd, xa)
         methods[getattr(python, "method", "none")] += 1
         python8, compiled8 = _both(eng.eq8_engagement, p, xd, xa)
         assert python8 == compiled8, (xd, xa)
-    # the problems reach every branch of the kernel
+    # the problems reach every branch of the solve
     assert methods["straight"] and methods["detour-ccw"] + methods["detour-cw"] and methods["none"], methods
-    _kernel_answered(kernel_statuses, fallbacks)
 
 
-def test_certified_eq8_search_matches_python(kernel_statuses: Counter[int]) -> None:
-    """Without the quartic's breaks (eq8='certified') both paths run the certified Eq. (8) search."""
+def test_certified_eq8_search_and_infimum_agree() -> None:
+    """Without the quartic's breaks (eq8='certified') both paths run the certified Eq. (8) search; the
+    infimum's search (tangent and arc, the elliptic integral) agrees too."""
     p, cfg = GAMES[0]
-    fallbacks = eng.kernel_fallbacks()
+    answered = 0
     for xd, xa in _problems(p, 60, 7):
         fr = eng._frame(xd, xa)
         if math.hypot(*fr.q0) <= p.sensing_radius:
             continue
-        python, compiled = _both(eng._solve_on_branch, p, fr, eng.KINDS_SAFE, cfg, "certified")
-        assert (python is None) == (compiled is None)
-        if python is not None and compiled is not None:
-            assert python[:3] == compiled[:3]
-    _kernel_answered(kernel_statuses, fallbacks)
+        python, compiled = _both(eng._solve, p, fr, eng.KINDS_SAFE, cfg, "certified")
+        assert python == compiled, (xd, xa)
+        python_inf, compiled_inf = _both(eng._solve, p, fr, eng.KINDS_INF, cfg)
+        assert python_inf == compiled_inf, (xd, xa)
+        answered += python is not None
+    assert answered > 10
 
 
-def test_a_fallback_is_counted_and_the_python_path_answers(monkeypatch: pytest.MonkeyPatch) -> None:
-    """The spy above can see a fallback: a kernel answering FALLBACK is counted, and the answer is Python's."""
-    p, cfg = GAMES[0]
-    xd, xa = (4.5, 0.0), (6.0, 2.0)
+def test_the_switch_rebinds_every_kernel() -> None:
+    """Interpreted, every kernel name of the solver is its plain function (callers and callees alike);
+    compiled, its dispatcher."""
     with jit.solver_path(False):
-        python = eng.earliest_engagement(p, xd, xa, config=cfg)
-    monkeypatch.setattr(safe_search, "solve", lambda *args: (safe_search.FALLBACK, 0.0, -1, 0))
-    before = eng.kernel_fallbacks()
+        assert not isinstance(plan.engage, CPUDispatcher) and not isinstance(layout.polygon_pieces, CPUDispatcher)
+        assert jit.dispatcher(plan.engage) in jit.KERNELS
     with jit.solver_path(True):
-        assert eng.earliest_engagement(p, xd, xa, config=cfg) == python
-    assert eng.kernel_fallbacks() > before
+        assert isinstance(plan.engage, CPUDispatcher) and isinstance(layout.polygon_pieces, CPUDispatcher)
+        assert jit.plain(plan.engage) is plan.engage.py_func
+
+
+def test_a_search_that_cannot_finish_raises() -> None:
+    """A table overflow (here forced on the interpreted path) is an error naming the solver, not an answer."""
+    p, cfg = GAMES[0]
+    xd, xa = (6.2, 0.9), (7.0, 0.0)  # behind the intruder: a detour is searched
+    with jit.solver_path(False):
+        pieces = layout.polygon_pieces
+        layout.polygon_pieces = lambda *args: -1
+        try:
+            with pytest.raises(RuntimeError, match="engagement solver: the certified search could not finish"):
+                eng.earliest_engagement(p, xd, xa, config=cfg)
+        finally:
+            layout.polygon_pieces = pieces
 
 
 def test_game_array_layout() -> None:
     p, cfg = GAMES[1]
-    g = safe_search.game_array(p, cfg)
+    g = game.game_array(p, cfg)
     n = cfg.detour_sides
-    assert g.shape == (safe_search.HEADER + 6 * n + 1,) and g[safe_search.SIDES] == n
+    assert g.shape == (game.HEADER + 6 * n + 1,) and g[game.SIDES] == n
     assert not g.flags.writeable
 
 
