@@ -177,10 +177,6 @@ def main() -> None:
             f" ({t_grid / ts:5.1f}x; target >= 50x: {'met' if t_grid / ts >= 50 else 'NOT met'})"
         )
 
-    print(
-        f"   compiled solves that fell back to the Python path in this process (sections 1-3): {eng.kernel_fallbacks()}"
-    )
-
     # 4. compile time
     with tempfile.TemporaryDirectory() as cache:
         cold = compile_probe(cache)

@@ -491,7 +491,6 @@ def main() -> None:
     print(f"   top {top} functions of the sweep by self time (calls per cell-intruder, % of self time):")
     for f, calls, share in sw["profile"].top(top):
         print(f"     {calls / sw['n']:8.2f} calls {100 * share:5.1f}%  [{category(f) or 'by caller'}] {short_name(f)}")
-    print(f"   compiled solves that fell back to Python in this process: {eng.kernel_fallbacks()}")
 
 
 if __name__ == "__main__":

@@ -26,7 +26,6 @@ from functools import lru_cache
 import numpy as np
 
 from tdsim.model import geometry as geo
-from tdsim.model.geometry import Point
 from tdsim.model.surface import BranchConstants
 
 TWO_PI = 2.0 * math.pi
@@ -75,14 +74,8 @@ class Polygon:
     vy: np.ndarray
     prefix: np.ndarray  # prefix sums of ccw edge times over 3n edges
     edge_unit: np.ndarray  # time per unit length along edge k (V_k -> V_k+1)
-    curv: float  # bound on |T''| of the edge-and-drop path on one edge (see PolygonPieces)
+    curv: float  # bound on |T''| of the edge-and-drop path on one edge (`solver.pieces.POLYGON`)
     curv_direct: float  # |W'|^2 / k^1.5: the 1/|d| part for the first (direct) edge
-    prefix_l: list[float]  # prefix and edge_unit as Python floats, for the scalar paths
-    edge_unit_l: list[float]
-    vertices: list[Point]  # (vx, vy) as Python floats
-
-    def vertex(self, k: int) -> Point:
-        return self.vertices[k % self.n]
 
 
 def polygon_for(c: BranchConstants, cfg: PlannerConfig) -> Polygon:
@@ -129,7 +122,4 @@ def polygon(a: float, nu: float, n: int, margin: float) -> Polygon:
         edge_unit,
         curv,
         w1 * w1 / k**1.5,
-        prefix.tolist(),
-        edge_unit.tolist(),
-        list(zip(vx.tolist(), vy.tolist(), strict=True)),
     )

@@ -5,34 +5,19 @@ earliest delay tau at which the defender can stand on the intruder's
 engagement surface (Eq. 4), so that the Apollonius circle is tangent to the
 target and the capture happens on the capture circle.
 
-The paper's Eq. (8) asks only that the surface point be within straight-line
-reach, ``|x_A(tau) + rho_A u(theta_e) - x_D| <= tau``. It ignores that the
-straight path may cross the intruder's sensing disc first, which starts the
-full-information phase early, from a different configuration. This module
-solves the sensing-safe problem in the intruder's co-moving frame, where the
-disc stands still and the defender's relative velocity ranges over the unit
-disc centred at nu u(theta_A):
+The paper's Eq. (8) asks only that the surface point be within straight-line reach,
+``|x_A(tau) + rho_A u(theta_e) - x_D| <= tau``; it ignores that the straight path may cross the
+intruder's sensing disc first, which starts the full-information phase early, from a different
+configuration. The sensing-safe solve works in the intruder's co-moving frame, where the disc stands
+still: a straight relative leg is safe iff it reaches the disc from outside (q0 . q1 >= rho_A^2);
+otherwise the fastest way is a tangent leg and a slide along the circle (an *infimum*), which the
+executed plan replaces by a circumscribed polygon of straight legs just outside the disc
+(`detour.PlannerConfig`). The earliest feasible point is found by a certified search, never a grid.
 
-* a straight relative leg q0 -> q1 has the closed-form minimum time of
-  `geometry.relative_leg_time` and is safe iff it reaches the disc from outside
-  (q0 . q1 >= rho_A^2);
-* otherwise the fastest way is a tangent leg and a slide along the circle, an
-  *infimum* (the arc is on the sensing boundary). The executed plan replaces the
-  arc by a circumscribed polygon of straight relative legs just outside the
-  disc (vertices on a fixed grid of ``detour_sides`` directions, inradius
-  rho_A (1 + ``detour_margin``)). Straight relative legs are straight ground legs
-  at constant velocity, so every later sensing check stays a quadratic root.
-
-A surface point p(tau) is feasible iff the minimum safe time to reach it is
-<= tau (the defender may always arrive later by flying the same legs slower).
-The earliest feasible point is found by `solver.search.first_nonnegative`
-(Lipschitz-certified, Brent-polished), never by a grid. Where the
-unconstrained Eq. (8) optimum is already safe it is returned exactly.
-
-This module is the public API (`Engagement`, `Leg`, the solvers) and the assembly of an
-`Engagement` from the solver's answer. The solver itself is `tdsim.model.solver`, one source in
-kernel form: each solve (the reach test, the reach quartic, both branches, the search and the plan's
-legs) is one kernel call, compiled or, with ``TDSIM_KERNELS=python``, the same functions interpreted.
+This module is the public API (`Engagement`, `Leg`, the solvers) and the assembly of an `Engagement`
+from the solver's answer. The solver is `tdsim.model.solver`, one source in kernel form: each solve
+(the reach test, the reach quartic, both branches, the search and the plan's legs) is one kernel
+call, compiled or, with ``TDSIM_KERNELS=python``, the same functions interpreted.
 """
 
 from __future__ import annotations
@@ -164,9 +149,6 @@ class _Frame:
     q0: Point  # defender relative to intruder, intruder-aligned axes
     x_a: Point
     x_d: Point
-
-    def to_ground_offset(self, q: Point) -> Point:
-        return (self.cos_t * q[0] - self.sin_t * q[1], self.sin_t * q[0] + self.cos_t * q[1])
 
 
 def _frame(defender_xy: Point, intruder_xy: Point) -> _Frame:

@@ -403,21 +403,6 @@ def arc_time(nu: float, radius: float, psi_a: float, psi_b: float) -> float:
 # --------------------------------------------------------------------------------------
 
 
-def _surface_samples(params: GameParams, r_intruder: float, n: int) -> tuple[np.ndarray, ...]:
-    """phi samples of the upper branch with tau >= 0, and their tau, r_eng, phi_eng."""
-    lo, hi = params.surface_radial_range
-    if r_intruder < lo:
-        empty = np.empty(0)
-        return empty, empty, empty, empty
-    phi_min = 0.0 if r_intruder >= hi else surface_phi(params, r_intruder)
-    phi = np.linspace(phi_min, math.pi, n)
-    rp = surface_radius(params, phi)
-    tau = (r_intruder - rp) / params.speed_ratio
-    a = params.sensing_radius
-    ex, ey = rp + a * np.cos(phi), a * np.sin(phi)
-    return phi, np.maximum(tau, 0.0), np.hypot(ex, ey), np.arctan2(ey, ex)
-
-
 def _reach_angle(params: GameParams, r_d: float, phi: np.ndarray, r_i: float) -> np.ndarray:
     _, tau, reng, phieng = _surface_at(params, r_i, phi)
     if r_d == 0.0:
