@@ -30,7 +30,7 @@ from typing import Any, NamedTuple
 import numpy as np
 
 from tdsim.model import geometry as geo
-from tdsim.model import surface
+from tdsim.model import jit, surface
 from tdsim.model.detour import DEFAULT_PLANNER, PlannerConfig
 from tdsim.model.geometry import Point
 from tdsim.model.params import GameParams
@@ -167,18 +167,30 @@ _MODE_OF_KINDS = {KINDS_SAFE: solver.SAFE, (Kind.EQ8,): solver.EQ8_ONLY, KINDS_I
 KIND_OF_CODE = (Kind.EQ8, Kind.STRAIGHT, Kind.DETOUR_CCW, Kind.DETOUR_CW, Kind.INF_CCW, Kind.INF_CW)
 """The `Kind` of each kind code of the solver kernels (`solver.solve`'s codes)."""
 
-_last_game: list[Any] = [None, None, None]
-"""(params, config, game array) of the last solve: the engine asks one game at a time, and hashing a
-`GameParams` for the cache costs more than the solve of an intruder that cannot be captured."""
+_last_game: list[Any] = [None, None, None, None]
+"""(params, config, game array, plan buffer) of the last solve: the engine asks one game at a time, and
+hashing a `GameParams` for the cache costs more than the solve of an intruder that cannot be captured.
+The plan buffer receives the legs of each plan (read at once: the solvers are not reentrant across
+threads)."""
 
 
 def _game(params: GameParams, cfg: PlannerConfig) -> np.ndarray:
     last = _last_game
-    if last[0] is params and last[1] is cfg:
-        return last[2]
-    g = game.game_array(params, cfg)
-    last[0], last[1], last[2] = params, cfg, g
-    return g
+    if last[0] is not params or last[1] is not cfg:
+        g = game.game_array(params, cfg)
+        last[0], last[1], last[2], last[3] = params, cfg, g, np.empty((plan.plan_rows(g), 8))
+    return last[2]  # type: ignore[no-any-return]
+
+
+_engage_call: list[Any] = [None, None]
+"""`plan.engage` as bound when last called, and the cheapest way to call it (`jit.entry_point`)."""
+
+
+def _bind_engage(kernel: Any) -> Any:
+    call = jit.entry_point(kernel)
+    if call is not kernel or not hasattr(kernel, "overloads"):  # compiled, or the plain function
+        _engage_call[0], _engage_call[1] = kernel, call
+    return call
 
 
 def _failed(status: int) -> None:
@@ -240,13 +252,17 @@ def _planned(
     rho0 = math.hypot(qx, qy)
     if rho0 <= params.sensing_radius:
         return _contact_engagement(params, _frame(defender_xy, intruder_xy), rule)
-    status, phi, code, branch, tau, rows = plan.engage(
-        _game(params, cfg), r_a, c, s, xa_x, xa_y, xd_x, xd_y, qx, qy, rho0, mode, False
-    )
+    last = _last_game
+    if last[0] is not params or last[1] is not cfg:
+        _game(params, cfg)
+    kernel = plan.engage  # as bound now: compiled or interpreted
+    call = _engage_call[1] if _engage_call[0] is kernel else _bind_engage(kernel)
+    out = last[3]
+    status, phi, code, branch, tau, n = call(last[2], r_a, c, s, xa_x, xa_y, xd_x, xd_y, qx, qy, rho0, mode, False, out)
     if status != solver.FOUND:
         _failed(status)
         return None
-    legs = tuple(Leg(*row) for row in rows.tolist())
+    legs = tuple(Leg(*row) for row in out[:n].tolist())
     last = legs[-1]
     start = (last.x1, last.y1)
     nu = params.speed_ratio

@@ -192,6 +192,25 @@ def _bind_kernels() -> None:
                 namespace[name] = other
 
 
+_ENTRY_POINTS: dict[int, Callable[..., Any]] = {}
+
+
+def entry_point(fn: Any) -> Callable[..., Any]:
+    """The cheapest way to call kernel ``fn`` as bound now: once its one signature is compiled, the
+    compiled code's entry point, which skips the dispatcher's typing of every argument (half the cost of
+    a call with a dozen arguments); else ``fn`` itself (the plain function, or the dispatcher that
+    compiles it). The caller passes exactly the kernel's argument types."""
+    fast = _ENTRY_POINTS.get(id(fn))
+    if fast is not None:
+        return fast
+    overloads = getattr(fn, "overloads", None)
+    if not overloads or len(overloads) != 1:
+        return cast(Callable[..., Any], fn)
+    fast = next(iter(overloads.values())).entry_point
+    _ENTRY_POINTS[id(fn)] = fast
+    return fast
+
+
 def plain(fn: Any) -> Callable[..., Any]:
     """The plain Python function of a kernel (itself when it is one already)."""
     return _PLAIN.get(id(fn), fn)

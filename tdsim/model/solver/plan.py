@@ -22,7 +22,6 @@ from tdsim.model.solver.game import A_S, BETA_RHO, HEADER, K_SQUARED, NU, RHO_A,
 T0, T1, X0, Y0, X1, Y1, VX, VY = range(8)
 """Columns of a plan row."""
 TWO_PI = 2.0 * math.pi
-NO_LEGS = np.empty((0, 8))
 
 
 @kernel
@@ -126,16 +125,28 @@ def legs(
 @kernel
 def engage(
     g: np.ndarray, r_a: float, cos_t: float, sin_t: float, xa_x: float, xa_y: float, xd_x: float, xd_y: float,
-    qx: float, qy: float, rho0: float, mode: int, certified: bool,
-) -> tuple[int, float, int, int, float, np.ndarray]:  # fmt: skip
-    """`solve.solve` and the answer's plan: (status, phi, kind, branch, tau, leg rows); mode SAFE or EQ8_ONLY."""
+    qx: float, qy: float, rho0: float, mode: int, certified: bool, out: np.ndarray,
+) -> tuple[int, float, int, int, float, int]:  # fmt: skip
+    """`solve.solve` and the answer's plan: (status, phi, kind, branch, tau, legs), the legs' rows written
+    to the first rows of ``out`` (`plan_rows` of them at least); mode SAFE or EQ8_ONLY. Scalars only come
+    back: a "not capturable" answer costs the call and nothing more."""
     status, phi, kind, branch = solve.solve(g, r_a, qx, qy, rho0, mode, certified)
     if status != solve.FOUND:
-        return status, phi, kind, branch, 0.0, NO_LEGS
+        return status, phi, kind, branch, 0.0, 0
     qyb = qy if branch > 0 else -qy
     tau = plan_tau(g, r_a, phi)
     pts = waypoints(g, qx, qyb, rho0, phi, kind)
     if branch < 0:
         for p in range(pts.shape[0]):
             pts[p, 1] = -pts[p, 1]
-    return status, phi, kind, branch, tau, legs(pts, tau, g[NU], cos_t, sin_t, xa_x, xa_y, xd_x, xd_y)
+    rows = legs(pts, tau, g[NU], cos_t, sin_t, xa_x, xa_y, xd_x, xd_y)
+    n = rows.shape[0]
+    if n > out.shape[0]:
+        return solve.FAILED, phi, kind, branch, tau, 0
+    out[:n] = rows
+    return status, phi, kind, branch, tau, n
+
+
+def plan_rows(g: np.ndarray) -> int:
+    """Rows enough for any plan of the game: a detour passes fewer than SIDES + 2 vertices."""
+    return int(g[SIDES]) + 8
