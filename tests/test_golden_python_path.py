@@ -13,7 +13,7 @@ import pytest
 from numba.core.registry import CPUDispatcher
 
 from tdsim.model import jit
-from tdsim.model.solver import plan
+from tdsim.model.solver import solve
 from tests.golden.cases import CASES, Case, play
 from tests.test_golden import _compare
 
@@ -26,17 +26,17 @@ def test_golden_case_on_the_python_path(name: str) -> None:
     case: Case = BY_NAME[name]
     calls: list[object] = []
     with jit.solver_path(False):
-        engage = plan.engage
-        assert not isinstance(engage, CPUDispatcher)  # the plain function, and so are its callees
+        kernel = solve.solve
+        assert not isinstance(kernel, CPUDispatcher)  # the plain function, and so are its callees
 
         def spy(*args: object) -> object:
             calls.append(args)
-            return engage(*args)
+            return kernel(*args)
 
-        plan.engage = spy  # restored inside the block: leaving it rebinds the kernels to the compiled path
+        solve.solve = spy  # restored inside the block: leaving it rebinds the kernels to the compiled path
         try:
             results = play(case, lockstep=True)  # lockstep and alone give the same tables (tests/test_golden.py)
         finally:
-            plan.engage = engage
+            solve.solve = kernel
     assert calls  # the interpreted solver answered the solves
     _compare(case, results)

@@ -36,7 +36,7 @@ def test_every_kernel_has_exactly_one_signature_after_warm() -> None:
     jit.warm()
     seen = {name: _signatures(kernel) for name, kernel in _kernels().items()}
     assert {
-        "tdsim.model.solver.plan.engage",
+        "tdsim.model.solver.plan.build",
         "tdsim.model.solver.solve.solve",
         "tdsim.model.solver.elliptic.ellipeinc",
         "tdsim.model.solver.brent.brent_start",

@@ -92,11 +92,11 @@ def test_the_switch_rebinds_every_kernel() -> None:
     """Interpreted, every kernel name of the solver is its plain function (callers and callees alike);
     compiled, its dispatcher."""
     with jit.solver_path(False):
-        assert not isinstance(plan.engage, CPUDispatcher) and not isinstance(layout.polygon_pieces, CPUDispatcher)
-        assert jit.dispatcher(plan.engage) in jit.KERNELS
+        assert not isinstance(plan.build, CPUDispatcher) and not isinstance(layout.polygon_pieces, CPUDispatcher)
+        assert jit.dispatcher(plan.build) in jit.KERNELS
     with jit.solver_path(True):
-        assert isinstance(plan.engage, CPUDispatcher) and isinstance(layout.polygon_pieces, CPUDispatcher)
-        assert jit.plain(plan.engage) is plan.engage.py_func
+        assert isinstance(plan.build, CPUDispatcher) and isinstance(layout.polygon_pieces, CPUDispatcher)
+        assert jit.plain(plan.build) is plan.build.py_func
 
 
 def test_a_search_that_cannot_finish_raises() -> None:

@@ -179,17 +179,17 @@ def _game(params: GameParams, cfg: PlannerConfig) -> np.ndarray:
     if last[0] is not params or last[1] is not cfg:
         g = game.game_array(params, cfg)
         last[0], last[1], last[2], last[3] = params, cfg, g, np.empty((plan.plan_rows(g), 8))
-    return last[2]  # type: ignore[no-any-return]
+    return last[2]
 
 
-_engage_call: list[Any] = [None, None]
-"""`plan.engage` as bound when last called, and the cheapest way to call it (`jit.entry_point`)."""
+_fast_calls: dict[int, Any] = {}
+"""id of a kernel as bound (compiled or plain) -> the cheapest way to call it (`jit.entry_point`)."""
 
 
-def _bind_engage(kernel: Any) -> Any:
+def _fast(kernel: Any) -> Any:
     call = jit.entry_point(kernel)
     if call is not kernel or not hasattr(kernel, "overloads"):  # compiled, or the plain function
-        _engage_call[0], _engage_call[1] = kernel, call
+        _fast_calls[id(kernel)] = call
     return call
 
 
@@ -240,7 +240,8 @@ def _contact_engagement(params: GameParams, fr: _Frame, rule: str) -> Engagement
 def _planned(
     params: GameParams, defender_xy: Point, intruder_xy: Point, cfg: PlannerConfig, mode: int, rule: str
 ) -> Engagement | None:
-    """The engagement of ``rule`` (mode `solver.SAFE` or `solver.EQ8_ONLY`): one kernel call solves and plans."""
+    """The engagement of ``rule`` (mode `solver.SAFE` or `solver.EQ8_ONLY`): one kernel call solves (the only
+    one when there is no engagement), one more builds the plan."""
     xa_x, xa_y = float(intruder_xy[0]), float(intruder_xy[1])
     xd_x, xd_y = float(defender_xy[0]), float(defender_xy[1])
     r_a = math.hypot(xa_x, xa_y)
@@ -255,16 +256,24 @@ def _planned(
     last = _last_game
     if last[0] is not params or last[1] is not cfg:
         _game(params, cfg)
-    kernel = plan.engage  # as bound now: compiled or interpreted
-    call = _engage_call[1] if _engage_call[0] is kernel else _bind_engage(kernel)
-    out = last[3]
-    status, phi, code, branch, tau, n = call(last[2], r_a, c, s, xa_x, xa_y, xd_x, xd_y, qx, qy, rho0, mode, False, out)
+    g = last[2]
+    solve_kernel = solver.solve  # as bound now: compiled or interpreted
+    status, phi, code, branch = (_fast_calls.get(id(solve_kernel)) or _fast(solve_kernel))(
+        g, r_a, qx, qy, rho0, mode, False
+    )
     if status != solver.FOUND:
         _failed(status)
         return None
+    out = last[3]
+    build = plan.build
+    tau, n = (_fast_calls.get(id(build)) or _fast(build))(
+        g, r_a, c, s, xa_x, xa_y, xd_x, xd_y, qx, qy, rho0, phi, code, branch, out
+    )
+    if n < 0:
+        _failed(solver.FAILED)
     legs = tuple(Leg(*row) for row in out[:n].tolist())
-    last = legs[-1]
-    start = (last.x1, last.y1)
+    final = legs[-1]
+    start = (final.x1, final.y1)
     nu = params.speed_ratio
     x_int = (xa_x + (-nu * c) * tau, xa_y + (-nu * s) * tau)
     out = geo.classify_contact(params, x_int, start)

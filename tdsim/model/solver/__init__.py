@@ -6,7 +6,7 @@ constants as one array), `pieces` (tau minus a reach time, per function code), `
 search for the first feasible offset, polished by `brent`), `layout` (visible offsets and the detours'
 pieces), `quartic` (Eq. (8): the reach quartic's real roots, by `lapack`, and the sign walk between
 them), `solve` (one kernel per solve: the reach test, the quartic, both branches, the sensing-safe
-search) and `plan` (the executed plan's waypoints and ground legs; `plan.engage` is a solve and its
-plan in one call). `elliptic` is the infimum's elliptic integral. `tdsim.model.engagement` is the
+search) and `plan` (the executed plan's waypoints and ground legs, one kernel call per plan).
+`elliptic` is the infimum's elliptic integral. `tdsim.model.engagement` is the
 public API.
 """

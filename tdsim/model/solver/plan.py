@@ -1,5 +1,5 @@
 """The executed plan of an answer (offset, kind, branch): its relative waypoints and its ground legs,
-timed to end at tau; `engage` is a whole solve and its plan in one kernel call.
+timed to end at tau (`build`: one kernel call per plan).
 
 Legs: relative leg times, scaled to end at tau; boundaries stepped down with ``nextafter`` until each leg
 after them lasts at least its scaled minimum time (a short leg near the disc never gets a rounded-short
@@ -123,16 +123,14 @@ def legs(
 
 
 @kernel
-def engage(
+def build(
     g: np.ndarray, r_a: float, cos_t: float, sin_t: float, xa_x: float, xa_y: float, xd_x: float, xd_y: float,
-    qx: float, qy: float, rho0: float, mode: int, certified: bool, out: np.ndarray,
-) -> tuple[int, float, int, int, float, int]:  # fmt: skip
-    """`solve.solve` and the answer's plan: (status, phi, kind, branch, tau, legs), the legs' rows written
-    to the first rows of ``out`` (`plan_rows` of them at least); mode SAFE or EQ8_ONLY. Scalars only come
-    back: a "not capturable" answer costs the call and nothing more."""
-    status, phi, kind, branch = solve.solve(g, r_a, qx, qy, rho0, mode, certified)
-    if status != solve.FOUND:
-        return status, phi, kind, branch, 0.0, 0
+    qx: float, qy: float, rho0: float, phi: float, kind: int, branch: int, out: np.ndarray,
+) -> tuple[float, int]:  # fmt: skip
+    """The plan of `solve.solve`'s answer (phi, kind, branch): (tau, legs), the legs' rows written to the
+    first rows of ``out`` (`plan_rows` of them at least); (tau, -1) if they do not fit. A kernel of its own,
+    not part of the solve's: numba optimises every kernel with all it calls, so a kernel that solved and
+    planned would compile the whole solve a second time (about 10 s more on a first run)."""
     qyb = qy if branch > 0 else -qy
     tau = plan_tau(g, r_a, phi)
     pts = waypoints(g, qx, qyb, rho0, phi, kind)
@@ -142,9 +140,11 @@ def engage(
     rows = legs(pts, tau, g[NU], cos_t, sin_t, xa_x, xa_y, xd_x, xd_y)
     n = rows.shape[0]
     if n > out.shape[0]:
-        return solve.FAILED, phi, kind, branch, tau, 0
-    out[:n] = rows
-    return status, phi, kind, branch, tau, n
+        return tau, -1
+    for i in range(n):
+        for c in range(8):
+            out[i, c] = rows[i, c]
+    return tau, n
 
 
 def plan_rows(g: np.ndarray) -> int:
