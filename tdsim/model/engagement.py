@@ -168,17 +168,15 @@ KIND_OF_CODE = (Kind.EQ8, Kind.STRAIGHT, Kind.DETOUR_CCW, Kind.DETOUR_CW, Kind.I
 """The `Kind` of each kind code of the solver kernels (`solver.solve`'s codes)."""
 
 _last_game: list[Any] = [None, None, None, None]
-"""(params, config, game array, plan buffer) of the last solve: the engine asks one game at a time, and
-hashing a `GameParams` for the cache costs more than the solve of an intruder that cannot be captured.
-The plan buffer receives the legs of each plan (read at once: the solvers are not reentrant across
-threads)."""
+"""(params, config, game array, plan rows) of the last solve: the engine asks one game at a time, and
+hashing a `GameParams` for the cache costs more than the solve of an intruder that cannot be captured."""
 
 
 def _game(params: GameParams, cfg: PlannerConfig) -> np.ndarray:
     last = _last_game
     if last[0] is not params or last[1] is not cfg:
         g = game.game_array(params, cfg)
-        last[0], last[1], last[2], last[3] = params, cfg, g, np.empty((plan.plan_rows(g), 8))
+        last[0], last[1], last[2], last[3] = params, cfg, g, plan.plan_rows(g)
     return last[2]
 
 
@@ -264,14 +262,14 @@ def _planned(
     if status != solver.FOUND:
         _failed(status)
         return None
-    out = last[3]
+    rows = np.empty((last[3], 8))  # per plan (the kernels release the GIL: no buffer shared by threads)
     build = plan.build
     tau, n = (_fast_calls.get(id(build)) or _fast(build))(
-        g, r_a, c, s, xa_x, xa_y, xd_x, xd_y, qx, qy, rho0, phi, code, branch, out
+        g, r_a, c, s, xa_x, xa_y, xd_x, xd_y, qx, qy, rho0, phi, code, branch, rows
     )
     if n < 0:
         _failed(solver.FAILED)
-    legs = tuple(Leg(*row) for row in out[:n].tolist())
+    legs = tuple(Leg(*row) for row in rows[:n].tolist())
     final = legs[-1]
     start = (final.x1, final.y1)
     nu = params.speed_ratio
