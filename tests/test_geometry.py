@@ -18,6 +18,7 @@ from strategies import admissible_params, angles, unit_floats
 
 from tdsim.model import geometry as g
 from tdsim.model.params import PAPER_PARAMS, GameParams
+from tdsim.model.solver import formulas
 
 P = PAPER_PARAMS
 EPS = 2.0**-52
@@ -572,12 +573,10 @@ def leg_coords() -> st.SearchStrategy[float]:
     st.lists(st.tuples(leg_coords(), leg_coords()), min_size=1, max_size=30),
     st.floats(0.05, 0.95),
 )
-def test_relative_leg_time_array_matches_scalar(ds, nu) -> None:
+def test_unrationalised_leg_time_matches_scalar(ds, nu) -> None:
+    """The solver's unrationalised leg time (`solver.formulas.leg_terms`) against the rationalised closed form."""
     ds = [*ds, (0.0, 0.0), (0.0, 3.0), (-2.0, 0.0)]
-    dx = np.array([d[0] for d in ds])
-    dy = np.array([d[1] for d in ds])
-    arr = g.relative_leg_time_array(dx, dy, nu)
-    assert arr.shape == dx.shape
+    arr = np.array([formulas.leg_terms(x, y, nu, 1.0 - nu * nu)[0] for x, y in ds])
     ref = np.array([g.relative_leg_time(x, y, nu) for x, y in ds])
     np.testing.assert_allclose(arr, ref, rtol=1e-13, atol=0.0)
     assert arr[-3] == 0.0

@@ -93,10 +93,10 @@ def test_the_switch_rebinds_every_kernel() -> None:
     compiled, its dispatcher."""
     with jit.solver_path(False):
         assert not isinstance(plan.build, CPUDispatcher) and not isinstance(layout.polygon_pieces, CPUDispatcher)
-        assert jit.dispatcher(plan.build) in jit.KERNELS
+        assert any(k.py_func is plan.build for k in jit.KERNELS)
     with jit.solver_path(True):
         assert isinstance(plan.build, CPUDispatcher) and isinstance(layout.polygon_pieces, CPUDispatcher)
-        assert jit.plain(plan.build) is plan.build.py_func
+        assert plan.build in jit.KERNELS
 
 
 def test_a_search_that_cannot_finish_raises() -> None:

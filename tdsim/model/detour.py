@@ -25,7 +25,7 @@ from functools import lru_cache
 
 import numpy as np
 
-from tdsim.model import geometry as geo
+from tdsim.model.solver import formulas
 from tdsim.model.surface import BranchConstants
 
 TWO_PI = 2.0 * math.pi
@@ -93,12 +93,12 @@ def polygon(a: float, nu: float, n: int, margin: float) -> Polygon:
     vx, vy = rho_v * np.cos(ang), rho_v * np.sin(ang)
     ex = np.roll(vx, -1) - vx
     ey = np.roll(vy, -1) - vy
-    edge = geo.relative_leg_time_array(ex, ey, nu)
+    k = 1.0 - nu * nu
+    edge = np.array([formulas.leg_terms(x, y, nu, k)[0] for x, y in zip(ex.tolist(), ey.tolist(), strict=True)])
     prefix = np.concatenate([[0.0], np.cumsum(np.tile(edge, 3))])
     edge_len = 2.0 * a_s * math.tan(step / 2.0)
     edge_unit = edge / edge_len
     # curvature bounds of the edge-and-drop path (x = u - m in [-step/2, step/2]):
-    k = 1.0 - nu * nu
     sec, tan = 1.0 / math.cos(step / 2.0), math.tan(step / 2.0)
     g0 = (nu + 1.0) / k
     g1 = (nu + nu * nu / math.sqrt(k)) / k
@@ -110,16 +110,4 @@ def polygon(a: float, nu: float, n: int, margin: float) -> Polygon:
     w2 = a_s * (sec**3 * (1.0 + tan * tan) + sec + 2.0 * sec * tan)
     t1_direct = w2 / (1.0 - nu)
     curv = t2 + max(t1_edge, t1_direct)
-    return Polygon(
-        n,
-        step,
-        a,
-        a_s,
-        rho_v,
-        vx,
-        vy,
-        prefix,
-        edge_unit,
-        curv,
-        w1 * w1 / k**1.5,
-    )
+    return Polygon(n, step, a, a_s, rho_v, vx, vy, prefix, edge_unit, curv, w1 * w1 / k**1.5)

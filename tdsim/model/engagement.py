@@ -65,9 +65,8 @@ class Leg(NamedTuple):
     For legs far shorter than their coordinates the derived value carries a relative
     rounding error of ulp(|x|) / length; the stored one does not.
 
-    Immutable. A named tuple rather than a frozen dataclass because the engine builds about ten
-    per intruder: a frozen dataclass's ``__init__`` costs 1.3-1.5 us (one ``object.__setattr__``
-    per field), a tuple 0.4 us (measured by benchmarks/profile_engine.py).
+    Immutable: a named tuple, which the engine builds about ten of per intruder three times faster
+    than a frozen dataclass (benchmarks/profile_engine.py).
     """
 
     t0: float

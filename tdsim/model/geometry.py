@@ -335,18 +335,6 @@ def relative_leg_time(dx: float, dy: float, nu: float) -> float:
     return (s - nu * dx) / k
 
 
-def relative_leg_time_array(dx: np.ndarray, dy: np.ndarray, nu: float) -> np.ndarray:
-    """Vectorised `relative_leg_time`: (sqrt(nu^2 dx^2 + (1-nu^2)|d|^2) - nu dx) / (1 - nu^2).
-
-    The unrationalised form loses at most a factor nu/(1-nu) of relative precision
-    (about 1e-14 for nu <= 0.99), which is why the scalar version is preferred
-    where a single value decides something.
-    """
-    k = 1.0 - nu * nu
-    ndx = nu * dx
-    return (np.sqrt(ndx * ndx + k * (dx * dx + dy * dy)) - ndx) / k
-
-
 def reach_quartic(params: GameParams, r_a: float, q0: Point) -> list[float]:
     """Coefficients (highest degree first) of the quartic Q(r') whose real roots contain
     every surface point exactly at straight-line reach (the boundary of Eq. 8's feasible set).

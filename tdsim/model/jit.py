@@ -211,16 +211,6 @@ def entry_point(fn: Any) -> Callable[..., Any]:
     return fast
 
 
-def plain(fn: Any) -> Callable[..., Any]:
-    """The plain Python function of a kernel (itself when it is one already)."""
-    return _PLAIN.get(id(fn), fn)
-
-
-def dispatcher(fn: Any) -> Any:
-    """The compiled dispatcher of a kernel (itself when it is one already)."""
-    return _COMPILED.get(id(fn), fn)
-
-
 @contextmanager
 def _compile_lock() -> Iterator[None]:
     """An exclusive lock on a file of the cache folder: processes warming at once compile one at a time,

@@ -102,21 +102,6 @@ class BranchConstants(NamedTuple):
 
 
 @lru_cache(maxsize=256)
-def radial_range(params: GameParams) -> tuple[float, float]:
-    """`GameParams.surface_radial_range`, cached (the property recomputes it on every call)."""
-    return params.surface_radial_range
-
-
-@lru_cache(maxsize=256)
-def lipschitz_bound(params: GameParams) -> float:
-    """Lipschitz bound in phi of tau(phi) - T(phi) for every reach time T used by the solver."""
-    a, be, ga, nu = params.sensing_radius, params.beta, params.gamma, params.speed_ratio
-    k = params.target_radius + ga * a
-    qmin = math.sqrt(k * k - (be * a) ** 2)
-    return (be * a / nu) * (1.0 + be * a / qmin) + a / (1.0 - nu)
-
-
-@lru_cache(maxsize=256)
 def tau_curvature(params: GameParams) -> float:
     """|tau''(phi)| = |d^2 r'/d phi^2| / nu over [0, pi], estimated with a 25% margin.
 
@@ -134,17 +119,20 @@ def tau_curvature(params: GameParams) -> float:
 @lru_cache(maxsize=256)
 def branch_constants(params: GameParams) -> BranchConstants:
     """The `BranchConstants` of one game (parameters are frozen, so cached per game)."""
-    lo, hi = radial_range(params)
-    a, nu = params.sensing_radius, params.speed_ratio
+    lo, hi = params.surface_radial_range
+    a, be, nu = params.sensing_radius, params.beta, params.speed_ratio
     k = 1.0 - nu * nu
     c_tau = tau_curvature(params)
     beta_rho, k_squared = shape_terms(params)
+    # |f'| <= |tau'| + |T'|: |d r'/d phi| <= beta rho_A (1 + beta rho_A / Q_min), |T'| <= rho_A / (1 - nu)
+    big_k = params.target_radius + params.gamma * a
+    qmin = math.sqrt(big_k * big_k - (be * a) ** 2)
     return BranchConstants(
         r_low=lo,
         r_high=hi,
         rho_a=a,
         nu=nu,
-        lipschitz=lipschitz_bound(params),
+        lipschitz=(be * a / nu) * (1.0 + be * a / qmin) + a / (1.0 - nu),
         one_minus_nu2=k,
         beta_rho=beta_rho,
         k_squared=k_squared,
