@@ -28,7 +28,9 @@ OLD_PATHS: dict[str, str] = {
     "tdsim.engagement": "tdsim.model.engagement",
     "tdsim.geometry": "tdsim.model.geometry",
     "tdsim.params": "tdsim.model.params",
-    "tdsim.rootfind": "tdsim.model.rootfind",
+    "tdsim.rootfind": "tdsim.model.solver.search",
+    "tdsim.model.rootfind": "tdsim.model.solver.search",  # the solver is one source in tdsim.model.solver
+    "tdsim.model.brent": "tdsim.model.solver.brent",
     "tdsim.records": "tdsim.io.records",
     "tdsim.runner": "tdsim.io.runner",
     "tdsim.scenario": "tdsim.io.scenario",
