@@ -49,11 +49,22 @@ def validate(
     trust_code: Annotated[
         bool, typer.Option("--trust-code", help="import dotted-path plug-in strategies to check them (runs their code)")
     ] = False,
+    show: Annotated[
+        bool, typer.Option("--show", help="print every cell with every resolved value, defaults included")
+    ] = False,
 ) -> None:
     """Check a scenario file without running it (plug-in strategies are listed, not imported,
     unless --trust-code)."""
     plan = _load(scenario, trust_code=trust_code)
     sc = plan.scenario
+    if show:
+        import yaml
+
+        from tdsim.io.scenario import cell_settings
+
+        for cell in plan.cells:
+            typer.echo(f"# cell {cell.index} of {len(plan.cells)}, key {cell.key}")
+            typer.echo(yaml.safe_dump(cell_settings(plan, cell), sort_keys=False, default_flow_style=None, width=120))
     typer.echo(
         f"{scenario}: ok: scenario {sc.name!r}, {len(plan.cells)} cell(s) x {sc.run.trials} trial(s), "
         f"horizon {sc.run.horizon:g}, records {', '.join(sc.record)}"

@@ -239,16 +239,25 @@ def test_different_scenario_into_the_same_folder(base_run: tuple[Path, dict[str,
     out = copy_of(base_run[0], tmp_path)
     before = files(out)
     other = parse_scenario(SCENARIO.replace("seed: 7", "seed: 8"))
-    with pytest.raises(RunError, match="holds results of a different scenario or settings"):
+    # the refusal names the settings that differ
+    with pytest.raises(
+        RunError, match=r"holds results of a different scenario or settings \('tiny': run\.seed: 7 -> 8\)"
+    ):
         execute(other, out, workers=1, progress=False)
     renamed = parse_scenario(SCENARIO.replace("name: tiny", "name: tiny2"))
-    with pytest.raises(RunError, match="different scenario"):
+    with pytest.raises(RunError, match=r"different scenario.*name: 'tiny' -> 'tiny2'"):
         execute(renamed, out, workers=1, progress=False)
     assert files(out) == before
-    # results without a manifest are not adopted either
+    # without a manifest, another scenario's results are not adopted: the files' own scenario says so
     (out / "_tdsim_run.json").unlink()
-    with pytest.raises(RunError, match="without a manifest"):
-        execute(plan(), out, workers=1, progress=False)
+    with pytest.raises(RunError, match=r"the manifest is missing; its files were written with run\.seed: 7 -> 8"):
+        execute(other, out, workers=1, progress=False)
+    # ... and the same scenario's are: the manifest is rebuilt, nothing is re-run
+    notes: list[str] = []
+    stats = execute(plan(), out, workers=1, progress=False, report=notes.append)
+    assert stats["trials_run"] == 0 and notes == [
+        "the manifest is missing: rebuilt it from the scenario and 4 chunk record(s)"
+    ]
     # --overwrite discards the old run
     stats = execute(other, out, workers=1, progress=False, overwrite=True)
     assert stats["trials_run"] == 8

@@ -29,6 +29,7 @@ interval are NaN.
 
 from __future__ import annotations
 
+import warnings
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
@@ -38,7 +39,7 @@ import pandas as pd
 import pyarrow.parquet as pq
 
 from tdsim.engine.schema import FILL_FOR_OLDER_TABLES
-from tdsim.io.integrity import checked_files
+from tdsim.io.integrity import IntegrityError, TableWarning, checked_table, stem_range
 from tdsim.io.records import TABLES
 
 Z95 = 1.96
@@ -65,7 +66,7 @@ _INT_COLUMNS = ("trial", "intruder", "seg", "target", "captured_by", "defender")
 # --------------------------------------------------------------------------------------
 
 
-def load(out: str | Path, table: str, columns: Sequence[str] | None = None) -> pd.DataFrame:
+def load(out: str | Path, table: str, columns: Sequence[str] | None = None, *, partial: bool = False) -> pd.DataFrame:
     """One result table of the run in ``out`` as a DataFrame (all its files).
 
     ``columns`` reads only those columns (the intruders table of a long run is large).
@@ -76,11 +77,16 @@ def load(out: str | Path, table: str, columns: Sequence[str] | None = None) -> p
     ``intruders.captured_by``, ``defender_path.defender``, ``events.defender``) are filled with
     the value older tables mean, so analysis code can rely on them.
 
-    A folder with a tdsim manifest is checked first: every file of the table must be listed
-    in a chunk record with the same size and sha256, and every listed file must exist.
-    Raises `tdsim.io.integrity.IntegrityError` naming the files that disagree, ValueError for
-    an unknown table name and FileNotFoundError naming the folder and table when the table
-    was not recorded (or holds no file).
+    Every file is checked first against the folder's chunk records (size, sha256, row count),
+    with or without the folder's manifest, and its rows must be the cell and trials its name
+    says. A table whose run has tasks still to do (a run is writing it, or was interrupted)
+    raises `tdsim.io.integrity.PartialTable` saying how many tasks are complete; with
+    ``partial=True`` the complete tasks are read, a `TableWarning` says the table is partial,
+    and ``df.attrs["partial"]`` holds ``{"tasks", "complete", "incomplete"}``. A folder without a
+    manifest is read when its files agree with their records, with a `TableWarning` (its
+    completeness cannot be told). Raises `tdsim.io.integrity.IntegrityError` naming the files
+    that disagree, ValueError for an unknown table name and FileNotFoundError naming the folder
+    and table when the table was not recorded (or holds no file).
     """
     if table not in TABLES:
         raise ValueError(f"table={table!r}: must be one of {', '.join(TABLES)}")
@@ -88,14 +94,18 @@ def load(out: str | Path, table: str, columns: Sequence[str] | None = None) -> p
     path = root / table
     if not root.is_dir():
         raise FileNotFoundError(f"results folder {str(root)!r} does not exist (looking for table {table!r})")
-    files = checked_files(root, table)
-    if files is None:  # no manifest to check against: every visible file
+    checked = checked_table(root, table, partial=partial)
+    files = checked.files
+    if files is None:  # no manifest and no chunk records to check against: every visible file
         files = sorted(p for p in path.glob("*.parquet") if not p.name.startswith((".", "_"))) if path.is_dir() else []
     if not files:
         raise FileNotFoundError(
             f"results folder {str(root)!r} has no {table!r} table (no {table}/*.parquet); "
             "tables are recorded per the scenario's record: list"
+            + ("" if checked.note is None else f" ({checked.note})")
         )
+    if checked.note is not None:
+        warnings.warn(checked.note, TableWarning, stacklevel=2)
     fill = FILL_FOR_OLDER_TABLES.get(table, {})
     parts = []
     for f in files:
@@ -103,6 +113,8 @@ def load(out: str | Path, table: str, columns: Sequence[str] | None = None) -> p
         want = have if columns is None else [c for c in columns if c in have]
         missing = [c for c in (fill if columns is None else [c for c in columns if c in fill]) if c not in have]
         part = pq.read_table(f, columns=want).to_pandas()
+        if checked.files is not None:
+            _check_rows_match_name(f, part if {"cell", "trial"} <= set(part.columns) else None, table)
         for c in missing:
             part[c] = fill[c]
         parts.append(part)
@@ -117,7 +129,33 @@ def load(out: str | Path, table: str, columns: Sequence[str] | None = None) -> p
             df[c] = df[c].fillna(v)
     if table == "trials" and columns is None:
         df = _with_replan(df)
-    return _fix_dtypes(df)
+    df = _fix_dtypes(df)
+    if checked.incomplete:
+        df.attrs["partial"] = {"tasks": checked.tasks, "complete": checked.complete, "incomplete": checked.incomplete}
+    return df
+
+
+def _check_rows_match_name(path: Path, part: pd.DataFrame | None, table: str) -> None:
+    """A chunk's rows are the cell and trial range its name says (a file copied over another is caught
+    even where its record was rewritten to match)."""
+    span = stem_range(path.stem)
+    if span is None:
+        return
+    if part is None:
+        part = pq.read_table(path, columns=["cell", "trial"]).to_pandas()
+    key, start, stop = span
+    cells = set(part["cell"].astype(str))
+    trials = part["trial"].to_numpy()
+    wrong = cells - {key} or (len(trials) and (trials.min() < start or trials.max() >= stop))
+    if not wrong and table == "trials" and sorted(trials.tolist()) != list(range(start, stop)):
+        wrong = True
+    if wrong:
+        raise IntegrityError(
+            f"{path}: holds rows of cell(s) {sorted(cells)} trials {int(trials.min()) if len(trials) else '-'}.."
+            f"{int(trials.max()) if len(trials) else '-'}, its name says cell {key} trials {start}..{stop - 1} "
+            "(a file copied over another?); rerun the same `tdsim run` after deleting its chunk record "
+            f"_tdsim_chunks/{path.stem}.json"
+        )
 
 
 def _with_replan(trials: pd.DataFrame) -> pd.DataFrame:

@@ -46,7 +46,7 @@ import numpy as np
 
 from tdsim import __version__
 from tdsim.engine import Strategy, TrialSpec, run_lockstep
-from tdsim.io import integrity
+from tdsim.io import integrity, repair
 from tdsim.io.integrity import CHUNKS, FORMAT, LOCK, MANIFEST, FolderBusy, FolderLock
 from tdsim.io.records import TABLES, merge_columns, run_metadata, to_arrow, write_atomic
 from tdsim.io.scenario import Cell, Plan
@@ -57,7 +57,9 @@ TARGET_ARRIVALS_PER_CHUNK = 50_000
 NO_WORKER_SECONDS = 60.0
 """A Dask run fails when the cluster has had no worker for this long."""
 
-__all__ = ["LOCK", "MANIFEST", "RunError", "RunInterrupted", "execute", "pending", "prepare_output", "tasks"]
+__all__ = [
+    "LOCK", "MANIFEST", "RunError", "RunInterrupted", "execute", "pending", "prepare_output", "repair_folder", "tasks",
+]  # fmt: skip
 
 
 class RunError(RuntimeError):
@@ -232,6 +234,7 @@ def _manifest(plan: Plan, code: dict[str, Any]) -> dict[str, Any]:
         "trials": plan.scenario.run.trials,
         "tables": list(plan.scenario.record),
         "tasks": [t.stem for t in tasks(plan)],
+        "scenario_text": plan.text,
     }
 
 
@@ -318,38 +321,93 @@ def _remove_stale_temporaries(out: Path) -> None:
                 stale.unlink(missing_ok=True)
 
 
-def prepare_output(plan: Plan, out: Path, overwrite: bool = False, allow_code_change: bool = False) -> None:
+def _rebuilt_manifest(plan: Plan, out: Path, damage: str) -> dict[str, Any]:
+    """The manifest of ``plan`` for a folder whose manifest is lost or damaged, once its chunk
+    records are shown to be this scenario's (their names are its tasks, their files hold its text)."""
+    stems = repair.record_stems(out)
+    foreign = sorted(set(stems) - {t.stem for t in tasks(plan)})
+    recorded = repair.folder_scenario(out)
+    if recorded is not None and recorded[0] != plan.text:
+        diffs = repair.differences(recorded[0], plan.scenario) or ["the scenario text"]
+        raise RunError(
+            f"output folder {str(out)!r} holds results of a different scenario or settings ({damage}; its files "
+            f"were written with {'; '.join(diffs[:8])}{' ...' if len(diffs) > 8 else ''}); "
+            "use another --out or pass --overwrite"
+        )
+    if foreign:
+        raise RunError(
+            f"output folder {str(out)!r}: {damage}, and it holds chunk records of tasks this scenario does not have "
+            f"({', '.join(foreign[:3])}{' ...' if len(foreign) > 3 else ''}); use another --out or pass --overwrite"
+        )
+    # nothing intact records a version: there is nothing of other code to protect
+    version = recorded[1] if recorded is not None else __version__
+    return _manifest(plan, {"tdsim": version, "tdsim_source": None, "plugins": {}})
+
+
+def _recorded_text(out: Path, have: dict[str, Any]) -> str | None:
+    """The scenario text the manifest records, else the one in an intact chunk file."""
+    old = have.get("scenario_text")
+    if isinstance(old, str):
+        return old
+    recorded = repair.folder_scenario(out)
+    return None if recorded is None else recorded[0]
+
+
+def _other_scenario(out: Path, plan: Plan, have: dict[str, Any]) -> RunError:
+    old = _recorded_text(out, have)
+    diffs = [] if old is None else repair.differences(old, plan.scenario)
+    named = f": {'; '.join(diffs[:8])}{' ...' if len(diffs) > 8 else ''}" if diffs else ""
+    return RunError(
+        f"output folder {str(out)!r} holds results of a different scenario or settings "
+        f"({have.get('scenario')!r}{named}); use another --out or pass --overwrite"
+    )
+
+
+def prepare_output(plan: Plan, out: Path, overwrite: bool = False, allow_code_change: bool = False) -> list[str]:
     """Check (or create) the output folder; the caller holds its lock. Refuses to mix two runs,
-    or the results of two versions of the code unless ``allow_code_change``."""
+    or the results of two versions of the code unless ``allow_code_change``. A missing or damaged
+    manifest is rebuilt from the scenario and the chunk records (`tdsim.io.repair`); returns what
+    was repaired, for the run to report."""
+    notes: list[str] = []
     have = None
     if overwrite:
         if (out / MANIFEST).exists() or (out / CHUNKS).exists():
             _remove_run(out, plan)
     else:
-        have = _read_manifest(out)
+        have, damage = repair.manifest_damage(out)
+        if damage is not None:
+            have = _rebuilt_manifest(plan, out, damage)
+            notes.append(f"{damage}: rebuilt it from the scenario and {len(repair.record_stems(out))} chunk record(s)")
     _remove_stale_temporaries(out)
     code = integrity.code_fingerprint(__version__, plan.plugins)
     want = _manifest(plan, code)
     if have is not None:
-        if have.get("format") != FORMAT:
+        if have.get("format") != FORMAT and not (out / CHUNKS).is_dir():
             raise RunError(
                 f"output folder {str(out)!r} was written by tdsim {have.get('tdsim')} without chunk hashes, "
                 "so its files cannot be checked; use another --out, or pass --overwrite to discard them"
             )
         if have.get("digest") != want["digest"] or have.get("cells") != want["cells"]:
+            if _recorded_text(out, have) != plan.text:
+                raise _other_scenario(out, plan, have)
+            notes.append("the manifest's digest disagreed with the scenario its files record: rebuilt it")
+        damaged = repair.derived_fields_damage(have, want)
+        if damaged and not notes:
+            notes.append(f"the manifest's {', '.join(damaged)} disagreed with its scenario: rebuilt them from it")
+        have_code = have.get("code") if isinstance(have.get("code"), dict) else None
+        changes = integrity.code_changes(have_code, code)
+        if changes and not allow_code_change:
             raise RunError(
-                f"output folder {str(out)!r} holds results of a different scenario or settings "
-                f"({have.get('scenario')!r}); use another --out or pass --overwrite"
+                f"output folder {str(out)!r} was written by other code ({'; '.join(changes)}); resuming would "
+                "mix results of both versions: use another --out, pass --overwrite to start again, or "
+                "pass --allow-code-change to resume anyway"
             )
-        changes = integrity.code_changes(have.get("code"), code)
-        if changes:
-            if not allow_code_change:
-                raise RunError(
-                    f"output folder {str(out)!r} was written by other code ({'; '.join(changes)}); resuming would "
-                    "mix results of both versions: use another --out, pass --overwrite to start again, or "
-                    "pass --allow-code-change to resume anyway"
-                )
-            want["code_history"] = [*have.get("code_history", []), have.get("code")]
+        history = have.get("code_history") if isinstance(have.get("code_history"), list) else []
+        if changes or notes:
+            want["code_history"] = [*history, have_code]
+        elif history:
+            want["code_history"] = history
+        if changes or notes or damaged:
             integrity.write_text_atomic(out / MANIFEST, json.dumps(want))
         foreign = _foreign_files(out, plan)
         if foreign:
@@ -357,13 +415,25 @@ def prepare_output(plan: Plan, out: Path, overwrite: bool = False, allow_code_ch
                 f"output folder {str(out)!r} holds files this run did not write: {', '.join(foreign[:5])}"
                 f"{' ...' if len(foreign) > 5 else ''}; move them away (or use another --out)"
             )
-        return
+        return notes
     if any((out / t).is_dir() and any((out / t).iterdir()) for t in TABLES) or (out / CHUNKS).exists():
         raise RunError(
             f"output folder {str(out)!r} holds results without a manifest; tdsim removes only what it "
             "recorded writing, so nothing was removed: use another --out, or move those folders away"
         )
     integrity.write_text_atomic(out / MANIFEST, json.dumps(want))
+    return notes
+
+
+def repair_folder(plan: Plan, out: Path) -> list[str]:
+    """Rebuild a folder's missing or damaged manifest from ``plan`` (the folder's lock held); returns
+    what was repaired. Damaged chunks are left for the next `tdsim run`, which re-runs them."""
+    out = Path(os.path.abspath(out))
+    try:
+        with FolderLock(out):
+            return prepare_output(plan, out)
+    except FolderBusy as exc:
+        raise RunError(str(exc)) from None
 
 
 def _check_task(out: Path, task: Task, tables: tuple[str, ...]) -> list[str] | None:
@@ -371,10 +441,11 @@ def _check_task(out: Path, task: Task, tables: tuple[str, ...]) -> list[str] | N
     rec = integrity.read_record(out, task.stem)
     if rec is None:
         if integrity.record_path(out, task.stem).exists():
-            return [f"{CHUNKS}/{task.stem}.json: chunk record does not parse"]
+            return [integrity.record_problem(out, task.stem) or f"{CHUNKS}/{task.stem}.json: unreadable"]
         return None
     problems = integrity.check_record(out, rec, tables)
-    rows = rec["files"].get("trials", {}).get("rows")
+    entry = rec["files"].get("trials")
+    rows = entry.get("rows") if isinstance(entry, dict) else None
     if not problems and rows != task.stop - task.start:
         problems.append(f"trials/{task.stem}.parquet: {rows} rows recorded, the task has {task.stop - task.start}")
     return problems
@@ -584,7 +655,8 @@ def _execute_locked(
     tqdm: Any,
 ) -> dict[str, Any]:
     try:
-        prepare_output(plan, out, overwrite, allow_code_change)
+        for note in prepare_output(plan, out, overwrite, allow_code_change):
+            say(note)
     except OSError as exc:
         raise _unwritable(out, exc) from None
     todo, done, problems = pending(plan, out)

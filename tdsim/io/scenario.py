@@ -21,24 +21,28 @@ it is validated or run, like any Python import: read scenario files from others 
 
 from __future__ import annotations
 
+import difflib
 import hashlib
 import itertools
 import json
 import math
+import typing
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 import yaml
-from pydantic import ValidationError
+from pydantic import BaseModel, ValidationError
 
 from tdsim.engine import EngineOptions, TeamSpec
 from tdsim.engine.specification import ASSIGNMENTS
 from tdsim.io.scenario_schema import (  # noqa: F401  (re-exported: the schema is part of this module's API)
     DEFAULT_MAX_ARRIVALS_PER_TRIAL,
     DEFAULT_MAX_CELLS,
+    MAX_CELLS_CEILING,
     MAX_SCENARIO_BYTES,
     MAX_SEED,
+    MAX_YAML_DEPTH,
     MAX_YAML_NODES,
     AnglesSection,
     ArrivalsSection,
@@ -52,6 +56,7 @@ from tdsim.io.scenario_schema import (  # noqa: F401  (re-exported: the schema i
     TeamSection,
     _as_list,
 )
+from tdsim.io.scenario_yaml import read_yaml
 from tdsim.model.arrivals import (
     AngleDistribution,
     ArrivalProcess,
@@ -86,6 +91,8 @@ class Cell:
     """The defenders (None: one at the centre)."""
     strategy_options: tuple[tuple[str, float], ...] = ()
     """Constructor arguments of the strategy beyond the weight (decline_threshold)."""
+    sweep: tuple[tuple[str, Any], ...] = ()
+    """This cell's value of every key that sweeps (``("arrivals.period", 2.0)``, ...)."""
 
 
 @dataclass(frozen=True)
@@ -103,27 +110,93 @@ class Plan:
         return len(self.cells) * self.scenario.run.trials
 
 
+MAX_PROBLEMS_SHOWN = 10
+"""An error lists this many problems, then how many more there are."""
+
+
+def summarise(lines: list[str], limit: int = MAX_PROBLEMS_SHOWN) -> str:
+    """The first ``limit`` distinct lines, then a count of the others (a 10^4-cell sweep has 10^4)."""
+    distinct = list(dict.fromkeys(lines))
+    if len(distinct) <= limit:
+        return "\n".join(distinct)
+    rest = len(distinct) - limit
+    return "\n".join([*distinct[:limit], f"  ... and {rest} more problem{'s' if rest > 1 else ''} like these"])
+
+
+def shown(value: Any, width: int = 100) -> str:
+    """A value as an error shows it: lists of more than six items and long texts shortened."""
+    if isinstance(value, dict):
+        return "{...}"
+    if isinstance(value, (list, tuple)) and len(value) > 6:
+        head = ", ".join(shown(v, 20) for v in value[:3])
+        return f"[{head}, ... ({len(value)} values)]"
+    text = repr(value)
+    return text if len(text) <= width else text[: width - 5] + " ...'"
+
+
+def _model_in(annotation: Any) -> type[BaseModel] | None:
+    if isinstance(annotation, type) and issubclass(annotation, BaseModel):
+        return annotation
+    for arg in typing.get_args(annotation):
+        found = _model_in(arg)
+        if found is not None:
+            return found
+    return None
+
+
+def _known_keys(path: list[str]) -> list[str]:
+    """The keys the section at ``path`` takes (empty when the path is not a section)."""
+    model: type[BaseModel] = Scenario
+    for part in path:
+        if part == model.__name__:
+            continue
+        field_info = model.model_fields.get(part)
+        sub = None if field_info is None else _model_in(field_info.annotation)
+        if sub is None:
+            if part[:1].isupper():  # a union branch's tag (a section's class name)
+                continue
+            return []
+        model = sub
+    return list(model.model_fields)
+
+
+def _did_you_mean(path: list[str]) -> str:
+    """For an unknown key: the nearest known key, or the keys its section takes."""
+    known = _known_keys(path[:-1])
+    close = difflib.get_close_matches(path[-1], known, n=1, cutoff=0.6)
+    if close:
+        return f"; did you mean {close[0]}?"
+    section = ".".join(path[:-1]) or "a scenario"
+    return f"; {section} takes {', '.join(known)}" if known else ""
+
+
 def _fmt_errors(exc: ValidationError) -> str:
-    """One line per problem: dotted path, rule, value (pydantic's union-branch tags dropped)."""
-    rows: list[tuple[str, str, Any]] = []
+    """One line per problem: dotted path, rule, value (pydantic's union-branch tags dropped);
+    an unknown key names the nearest known one."""
+    rows: list[tuple[str, str, Any, str]] = []
     for e in exc.errors():
-        parts = [str(p) for p in e["loc"]]
+        raw = [str(p) for p in e["loc"]]
         # drop union-branch tags such as 'float', 'list[...]', 'literal[...]', 'function-after[...]'
         parts = [
             p
-            for p in parts
+            for p in raw
             if not ("[" in p or p in ("float", "int", "str", "bool", "constrained-float", "constrained-int"))
+            and not (p[:1].isupper() and p.endswith("Section"))
         ]
-        rows.append((".".join(parts) or "<root>", e["msg"].removeprefix("Value error, "), e.get("input")))
+        hint = _did_you_mean(parts) if e["type"] == "extra_forbidden" else ""
+        rows.append((".".join(parts) or "<root>", e["msg"].removeprefix("Value error, "), e.get("input"), hint))
     # a value that fails every branch of 'number or list' also fails 'list': keep the real rule
     paths_with_rule = {r[0] for r in rows if not r[1].startswith("Input should be a valid list")}
+    # a list whose items fail also fails the 'number' branch: keep the items' rules
+    paths_with_items = {r[0].rsplit(".", 1)[0] for r in rows if r[0].rsplit(".", 1)[-1].isdigit()}
     lines = []
-    for path, msg, val in rows:
+    for path, msg, val, hint in rows:
         if msg.startswith("Input should be a valid list") and path in paths_with_rule:
             continue
-        shown = "{...}" if isinstance(val, dict) else repr(val)
-        lines.append(f"  {path}: {msg} (got {shown})")
-    return "\n".join(dict.fromkeys(lines))
+        if isinstance(val, list) and path in paths_with_items and msg.startswith("Input should be a valid"):
+            continue
+        lines.append(f"  {path}: {msg} (got {shown(val)}){hint}")
+    return summarise(lines)
 
 
 def load_scenario(path: str | Path, overrides: dict[str, Any] | None = None, *, trust_code: bool = True) -> Plan:
@@ -138,48 +211,6 @@ def load_scenario(path: str | Path, overrides: dict[str, Any] | None = None, *, 
     except (OSError, UnicodeDecodeError) as exc:
         raise ScenarioError(f"scenario file {str(p)!r} cannot be read: {exc}") from exc
     return parse_scenario(text, source=str(p), overrides=overrides, trust_code=trust_code)
-
-
-def _expanded_size(node: yaml.Node, memo: dict[int, int], active: set[int]) -> int:
-    """Nodes the document has once every alias is replaced by a copy of its anchor."""
-    key = id(node)
-    if key in memo:
-        return memo[key]
-    if key in active:
-        raise ScenarioError("an alias refers to a node that contains it (a recursive document)")
-    active.add(key)
-    size = 1
-    if isinstance(node, yaml.SequenceNode):
-        size += sum(_expanded_size(child, memo, active) for child in node.value)
-    elif isinstance(node, yaml.MappingNode):
-        size += sum(_expanded_size(k, memo, active) + _expanded_size(v, memo, active) for k, v in node.value)
-    active.discard(key)
-    memo[key] = size
-    if size > MAX_YAML_NODES:
-        raise ScenarioError(f"the document expands to more than {MAX_YAML_NODES} YAML nodes (aliases of aliases?)")
-    return size
-
-
-def read_yaml(text: str, source: str = "<string>") -> Any:
-    """``yaml.safe_load``, refusing documents whose aliases expand past `MAX_YAML_NODES` nodes."""
-    if len(text) > MAX_SCENARIO_BYTES:
-        raise ScenarioError(f"{source}: {len(text)} characters, more than a scenario may have ({MAX_SCENARIO_BYTES})")
-    loader = yaml.SafeLoader(text)
-    try:
-        node = loader.get_single_node()
-        if node is None:
-            return None
-        try:
-            _expanded_size(node, {}, set())
-        except ScenarioError as exc:
-            raise ScenarioError(f"{source}: refused: {exc}") from None
-        except RecursionError:
-            raise ScenarioError(f"{source}: refused: the document nests too deeply") from None
-        return loader.construct_document(node)
-    except yaml.YAMLError as exc:
-        raise ScenarioError(f"{source}: not valid YAML: {exc}") from exc
-    finally:
-        loader.dispose()
 
 
 def parse_scenario(
@@ -240,6 +271,7 @@ def _expand(sc: Scenario, source: str, trust_code: bool = True) -> tuple[Cell, .
             f"  defender.decline_threshold: value {de.decline_threshold!r}: no strategy of the scenario "
             f"takes a threshold ({', '.join(strategies)}); use strategy: declining"
         )
+    problems.extend(_repeated_values(sc))
     cells: list[Cell] = []
     # typed as Any: a product of 14 iterables of mixed types has no useful static type
     grid: Any = itertools.product(
@@ -336,9 +368,9 @@ def _expand(sc: Scenario, source: str, trust_code: bool = True) -> tuple[Cell, .
         angles = _angles(ar.angles)
         arrivals: ArrivalProcess
         if ar.process == "periodic":
-            arrivals, label, period = PeriodicArrivals(rate, angles), f"periodic(T={rate:g})", rate
+            arrivals, label, period = PeriodicArrivals(rate, angles), f"periodic(T={_exact(rate)})", rate
         elif ar.process == "batch":
-            arrivals, label, period = BatchArrivals(rate, ar.size, angles), f"batch(T={rate:g},n={ar.size})", rate
+            arrivals, label, period = BatchArrivals(rate, ar.size, angles), f"batch(T={_exact(rate)},n={ar.size})", rate
         elif ar.process == "sequential":
             # the period label of a sequential cell is rho_T/nu, the length of an unopposed game
             arrivals, label, period = (
@@ -347,7 +379,7 @@ def _expand(sc: Scenario, source: str, trust_code: bool = True) -> tuple[Cell, .
                 params.breach_time,
             )
         else:
-            arrivals, label, period = PoissonArrivals(rate, angles), f"poisson(rate={rate:g})", 1.0 / rate
+            arrivals, label, period = PoissonArrivals(rate, angles), f"poisson(rate={_exact(rate)})", 1.0 / rate
         arrivals = sc.intruders.arrivals(arrivals)  # capabilities are drawn after the arrivals
         options = EngineOptions(
             planner=planner,
@@ -375,7 +407,7 @@ def _expand(sc: Scenario, source: str, trust_code: bool = True) -> tuple[Cell, .
             "arrivals": label,
             "angles": ar.angles.model_dump(),
             "strategy": strat,
-            "weight": w,
+            "weight": None if w is None else w + 0.0,  # + 0.0: -0.0 and 0.0 are one weight
             "planner": planner,
             "first_intruder": de.first_intruder,
             "idle_stop": de.idle_stop,
@@ -387,7 +419,7 @@ def _expand(sc: Scenario, source: str, trust_code: bool = True) -> tuple[Cell, .
         if replan != "capture":  # options added later enter the key only when set, so keys stay stable
             desc["replan"] = replan
         if idle_r is not None:
-            desc["idle_radius"] = float(idle_r)
+            desc["idle_radius"] = float(idle_r) + 0.0
         if threshold is not None:
             desc["decline_threshold"] = float(threshold)
         if de.capture_time != "exact":
@@ -418,14 +450,96 @@ def _expand(sc: Scenario, source: str, trust_code: bool = True) -> tuple[Cell, .
                 options,
                 team=team,
                 strategy_options=strategy_options,
+                sweep=_sweep(
+                    ar.process,
+                    (rt, ra, rho, nu, rate, strat, w, planner, replan, idle_r, threshold, size, assignment, contact),
+                ),
             )
         )
     if problems:
-        raise ScenarioError(f"{source}: invalid scenario:\n" + "\n".join(dict.fromkeys(problems)))
+        raise ScenarioError(f"{source}: invalid scenario:\n" + summarise(problems))
     keys = [c.key for c in cells]
     if len(set(keys)) != len(keys):
         raise ScenarioError(f"{source}: invalid scenario:\n  the grid repeats a cell (duplicate list values)")
     return tuple(cells)
+
+
+SWEEPS = (
+    "game.target_radius", "game.sensing_radius", "game.tsr_width", "game.speed_ratio", "arrivals.period",
+    "arrivals.rate", "defender.strategy", "defender.weight", "defender.planner", "defender.replan",
+    "defender.idle_radius", "defender.decline_threshold", "team.size", "team.assignment", "team.contact",
+)  # fmt: skip
+"""The keys whose lists sweep (the grid is their cartesian product)."""
+
+
+_GRID_KEYS = (
+    "game.target_radius", "game.sensing_radius", "game.tsr_width", "game.speed_ratio", "arrivals.period",
+    "defender.strategy", "defender.weight", "defender.planner", "defender.replan", "defender.idle_radius",
+    "defender.decline_threshold", "team.size", "team.assignment", "team.contact",
+)  # fmt: skip
+"""The key of each coordinate of the grid `_expand` walks (the rate of a Poisson process in place of the period)."""
+
+
+def _sweep(process: str, values: tuple[Any, ...]) -> tuple[tuple[str, Any], ...]:
+    """A cell's value of each grid key (a sequential process has no period)."""
+    rate_key = {"poisson": "arrivals.rate", "sequential": None}.get(process, "arrivals.period")
+    keys = [rate_key if k == "arrivals.period" else k for k in _GRID_KEYS]
+    return tuple((k, v) for k, v in zip(keys, values, strict=True) if k is not None)
+
+
+def resolved_settings(scenario: Scenario) -> dict[str, Any]:
+    """Every key of the scenario with its value, defaults included (lists as written)."""
+    return scenario.model_dump(mode="python")
+
+
+def cell_settings(plan: Plan, cell: Cell) -> dict[str, Any]:
+    """Every key of the scenario as this cell plays it: defaults included, each sweep list
+    replaced by the cell's value."""
+    out = resolved_settings(plan.scenario)
+    for dotted, value in cell.sweep:
+        section, key = dotted.split(".")
+        if out.get(section) is not None:
+            out[section][key] = value
+    return out
+
+
+def settings_differences(have: dict[str, Any], want: dict[str, Any], prefix: str = "") -> list[str]:
+    """``key: old -> new`` for every dotted key whose value differs between two scenario mappings."""
+    out = []
+    for k in sorted(set(have) | set(want), key=lambda x: (x not in want, str(x))):
+        a, b = have.get(k, "(absent)"), want.get(k, "(absent)")
+        if isinstance(a, dict) and isinstance(b, dict):
+            out.extend(settings_differences(a, b, f"{prefix}{k}."))
+        elif a != b or repr(a) != repr(b):
+            out.append(f"{prefix}{k}: {shown(a, 40)} -> {shown(b, 40)}")
+    return out
+
+
+def _repeated_values(sc: Scenario) -> list[str]:
+    """A sweep list giving one value twice would play one cell twice (0.0 and -0.0 are one value)."""
+    out = []
+    for dotted in SWEEPS:
+        section, key = dotted.split(".")
+        values = getattr(getattr(sc, section), key) if getattr(sc, section) is not None else None
+        if not isinstance(values, list):
+            continue
+        seen: list[Any] = []
+        for v in values:
+            if v in seen:
+                first = seen[seen.index(v)]
+                same = "" if repr(first) == repr(v) else f" ({first!r} and {v!r} are one value)"
+                out.append(
+                    f"  {dotted}: the list gives {first!r} twice{same}, so the grid repeats a cell: a sweep lists each value once"
+                )
+                break
+            seen.append(v)
+    return out
+
+
+def _exact(x: float) -> str:
+    """A number for a label: short when that is exact, else every digit (2 and 2.000001 are two cells)."""
+    short = f"{x:g}"
+    return short if float(short) == x else repr(float(x))
 
 
 def strategy_takes(name: str, argument: str, trust_code: bool = True) -> bool:

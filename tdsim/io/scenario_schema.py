@@ -35,7 +35,14 @@ MAX_YAML_NODES = 100_000
 MAX_SEED = 2**63
 """Seeds are in [0, 2^63): they are stored in an int64 column."""
 
+MAX_YAML_DEPTH = 50
+"""Deepest nesting of a scenario document (a scenario needs four or five levels; a reader that
+recursed through thousands of levels once crashed)."""
+
 DEFAULT_MAX_CELLS = 10_000
+MAX_CELLS_CEILING = 100_000
+"""The largest run.max_cells accepted: validating 10^6 cells took two minutes and 1 GB; split
+such a sweep into several scenarios."""
 DEFAULT_MAX_ARRIVALS_PER_TRIAL = 1_000_000
 
 _DOTTED_PATH = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*(\.[A-Za-z_][A-Za-z0-9_]*)*:[A-Za-z_][A-Za-z0-9_]*$")
@@ -288,7 +295,7 @@ class RunSection(_Model):
     """trials per task and per output file (default: adaptive)"""
     lockstep: bool = True
     """run cells that differ only in a pure strategy together on shared games (same results, less time)"""
-    max_cells: Annotated[int, Field(ge=1)] = DEFAULT_MAX_CELLS
+    max_cells: Annotated[int, Field(ge=1, le=MAX_CELLS_CEILING)] = DEFAULT_MAX_CELLS
     """refuse a grid of more cells (a typo in a list can otherwise ask for years of work)"""
     max_arrivals_per_trial: Annotated[int, Field(ge=1)] = DEFAULT_MAX_ARRIVALS_PER_TRIAL
     """refuse a horizon and arrival rate that ask for more arrivals per trial (expected, for Poisson)"""
