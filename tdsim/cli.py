@@ -78,19 +78,57 @@ def validate(
         typer.echo(f"plug-in strategies {how}: {', '.join(plan.plugins)}")
 
 
+def _repair(out: Path) -> None:
+    """`tdsim verify --repair`: rebuild a missing or damaged manifest from the recorded scenario."""
+    from tdsim.io.repair import folder_scenario
+    from tdsim.io.runner import RunError, repair_folder
+    from tdsim.io.scenario import ScenarioError, parse_scenario
+
+    recorded = folder_scenario(out)
+    if recorded is None:
+        _fail(
+            f"{out}: no intact chunk file records the scenario, so the manifest cannot be rebuilt from the folder; "
+            f"rerun `tdsim run SCENARIO --out {out}` with the scenario file",
+            1,
+        )
+        return
+    try:
+        plan = parse_scenario(recorded[0], source=f"{out} (the scenario its files record)", trust_code=False)
+        notes = repair_folder(plan, out)
+    except (ScenarioError, RunError) as exc:
+        _fail(str(exc), 1)
+        return
+    for note in notes:
+        typer.echo(f"repaired: {note}")
+    if not notes:
+        typer.echo("nothing to repair: the manifest agrees with the scenario and the chunk records")
+
+
 @app.command()
 def verify(
     out: Annotated[Path, typer.Argument(help="a run's output folder")],
+    repair: Annotated[
+        bool,
+        typer.Option(
+            "--repair",
+            help="rebuild a missing or damaged manifest from the scenario the chunk files record and the chunk "
+            "records (runs no trial: the next `tdsim run` re-runs damaged tasks)",
+        ),
+    ] = False,
 ) -> None:
     """Check a results folder against its manifest and chunk hashes, without running anything."""
     import time
 
-    from tdsim.io.integrity import IntegrityError, verify_folder
+    from tdsim.io.integrity import CHUNKS, IntegrityError, verify_folder
 
+    if repair:
+        _repair(out)
     t0 = time.perf_counter()
     try:
         res = verify_folder(out)
     except IntegrityError as exc:
+        if (out / CHUNKS).is_dir():
+            _fail(f"{exc}; `tdsim verify --repair {out}` rebuilds it from the scenario and the chunk records", 1)
         _fail(f"{exc}; nothing to verify", 1)
     except OSError as exc:
         _fail(f"{str(out)!r}: cannot be read ({exc})", 1)

@@ -18,6 +18,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 import yaml
 
 from tdsim.engine import (
@@ -31,6 +32,7 @@ from tdsim.engine import (
     TrialSpec,
 )
 from tdsim.engine.decisions import DecisionContext, Strategy
+from tdsim.envs.arguments import MAX_SEED, integer, max_candidates_of, trial_of
 from tdsim.envs.observation import capturable_mask, ordered
 from tdsim.io.runner import cell_spec, trial_columns, trial_rng
 from tdsim.io.scenario import Cell, Plan, load_scenario, parse_scenario
@@ -72,9 +74,19 @@ def load_cell(scenario: ScenarioSource, cell: int | None, overrides: Mapping[str
                 f"pass cell=k with 0 <= k < {n} to choose one"
             )
         return plan, plan.cells[0]
-    if not (isinstance(cell, int) and 0 <= cell < n):
-        raise ValueError(f"cell={cell!r}: must be an integer with 0 <= cell < {n} (the scenario's cells)")
-    return plan, plan.cells[cell]
+    if isinstance(cell, (bool, np.bool_)) or not isinstance(cell, (int, np.integer)) or not 0 <= cell < n:
+        kind = (
+            ValueError if isinstance(cell, (int, np.integer)) and not isinstance(cell, (bool, np.bool_)) else TypeError
+        )
+        raise kind(f"cell={cell!r}: must be an integer with 0 <= cell < {n} (the scenario's cells)")
+    return plan, plan.cells[int(cell)]
+
+
+NOT_COPYABLE = (
+    "an environment cannot be pickled or copied (copy.deepcopy) after reset(): the game in progress is a live "
+    "SimPy process; copy it before reset(), or build another environment from the same scenario and "
+    "reset(seed=s, options={'trial': i}) to replay the trial"
+)
 
 
 @dataclass(frozen=True)
@@ -148,8 +160,7 @@ class Episode:
     """A trial of one scenario cell played decision by decision."""
 
     def __init__(self, plan: Plan, cell: Cell, max_candidates: int) -> None:
-        if not (isinstance(max_candidates, int) and max_candidates >= 1):
-            raise ValueError(f"max_candidates={max_candidates!r}: must be an integer >= 1")
+        max_candidates = max_candidates_of(max_candidates)
         self.plan = plan
         self.cell = cell
         self.max_candidates = max_candidates
@@ -163,6 +174,11 @@ class Episode:
         self._seen = 0
         self._watch: list[Intruder] = []
         self._result: TrialResult | None = None
+
+    def __getstate__(self) -> dict[str, Any]:
+        if self.driver is not None:
+            raise TypeError(NOT_COPYABLE)
+        return self.__dict__.copy()
 
     def spec(self, trial: int) -> TrialSpec:
         return cell_spec(self.cell, self.plan.scenario.name, trial, self.horizon, AgentStrategy())
@@ -189,10 +205,8 @@ class Episode:
 
     def start(self, seed: int, trial: int) -> Counts:
         """Start trial ``trial`` of ``seed`` (the stream `tdsim run` uses); plays to the first shown decision."""
-        if not (isinstance(trial, int) and trial >= 0):
-            raise ValueError(f"options['trial']={trial!r}: must be an integer >= 0")
-        if not (isinstance(seed, int) and seed >= 0):
-            raise ValueError(f"seed={seed!r}: must be an integer >= 0")
+        trial = trial_of(trial)
+        seed = integer(seed, "seed", 0, MAX_SEED)
         self.seed, self.trial = seed, trial
         self.driver = Driver(self.spec(trial), trial_rng(seed, trial))
         self._seen = 0

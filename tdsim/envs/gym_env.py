@@ -55,6 +55,7 @@ from gymnasium import spaces
 from numpy.typing import NDArray
 
 from tdsim.engine import TrialResult
+from tdsim.envs.arguments import action_index, options_of, seed_of
 from tdsim.envs.drawing import draw_frame
 from tdsim.envs.episode import Counts, Episode, ScenarioSource, load_cell
 from tdsim.envs.observation import build, observation_bounds, radial_candidates
@@ -115,7 +116,7 @@ class TargetDefenseEnv(gym.Env[Observation, np.int64]):
             raise ValueError(f"render_mode={render_mode!r}: must be None or one of {self.metadata['render_modes']}")
         plan, chosen = load_cell(scenario, cell, overrides)
         self.episode = Episode(plan, chosen, max_candidates)
-        self.max_candidates = max_candidates
+        self.max_candidates = max_candidates = self.episode.max_candidates
         self.reward_weights = check_weights(reward_weights)
         self.render_mode = render_mode
         self.bounds = observation_bounds(chosen.params, self.episode.horizon, max_candidates)
@@ -127,13 +128,14 @@ class TargetDefenseEnv(gym.Env[Observation, np.int64]):
     def reset(
         self, *, seed: int | None = None, options: dict[str, Any] | None = None
     ) -> tuple[Observation, dict[str, Any]]:
+        seed = seed_of(seed)  # before Gymnasium's own check, which raises its own error class
+        opts = options_of(options)
         super().reset(seed=seed)
         ep = self.episode
-        opts = dict(options or {})
         warn_unknown_options(opts)
         if seed is not None:
             trial = opts.get("trial", 0)
-            counts = ep.start(int(seed), trial)
+            counts = ep.start(seed, trial)
         else:
             trial = opts.get("trial", ep.trial + 1 if ep.started else 0)
             counts = ep.start(ep.seed, trial)
@@ -185,11 +187,8 @@ class TargetDefenseEnv(gym.Env[Observation, np.int64]):
         return mask
 
     def _check_action(self, action: Any) -> int:
-        try:
-            k = int(action)
-        except (TypeError, ValueError):
-            raise ValueError(f"action={action!r}: must be an integer in [0, {self.idle}]") from None
-        if k != action or not 0 <= k <= self.idle:
+        k = action_index(action, "action", self.idle)
+        if k is None:
             raise ValueError(f"action={action!r}: must be an integer in [0, {self.idle}] (slot k < {self.idle}, idle)")
         if k != self.idle and not (k < len(self.episode.mask) and self.episode.mask[k]):
             allowed = [int(i) for i in np.flatnonzero(self._mask())]

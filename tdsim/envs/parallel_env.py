@@ -46,6 +46,7 @@ from numpy.typing import NDArray
 from pettingzoo import ParallelEnv
 
 from tdsim.engine import Game, TrialResult
+from tdsim.envs.arguments import action_index, options_of, seed_of
 from tdsim.envs.drawing import draw_frame
 from tdsim.envs.episode import Counts, Episode, ScenarioSource, load_cell
 from tdsim.envs.gym_env import check_weights, reward_of, warn_unknown_options
@@ -85,7 +86,7 @@ class TargetDefenseParallelEnv(ParallelEnv[AgentID, Observation, int]):
             raise ValueError(f"conflicts={conflicts!r}: must be 'earliest' or 'error'")
         plan, chosen = load_cell(scenario, cell, overrides)
         self.episode = Episode(plan, chosen, max_candidates)
-        self.max_candidates = max_candidates
+        self.max_candidates = max_candidates = self.episode.max_candidates
         self.reward = reward
         self.reward_weights = check_weights(reward_weights)
         self.conflicts = conflicts
@@ -115,10 +116,11 @@ class TargetDefenseParallelEnv(ParallelEnv[AgentID, Observation, int]):
         self, seed: int | None = None, options: dict[str, Any] | None = None
     ) -> tuple[dict[AgentID, Observation], dict[AgentID, dict[str, Any]]]:
         ep = self.episode
-        opts = dict(options or {})
+        seed = seed_of(seed)
+        opts = options_of(options)
         warn_unknown_options(opts)
         if seed is not None:
-            counts = ep.start(int(seed), opts.get("trial", 0))
+            counts = ep.start(seed, opts.get("trial", 0))
         else:
             counts = ep.start(ep.seed, opts.get("trial", ep.trial + 1 if ep.started else 0))
         self.agents = list(self.possible_agents)
@@ -224,11 +226,8 @@ class TargetDefenseParallelEnv(ParallelEnv[AgentID, Observation, int]):
             raise ValueError(f"agent={agent!r}: not an agent of this environment ({self.possible_agents})")
 
     def _integer(self, agent: AgentID, action: Any) -> int:
-        try:
-            k = int(action)
-        except (TypeError, ValueError):
-            k = -1
-        if k != action or not 0 <= k <= self.cont:
+        k = action_index(action, f"actions[{agent!r}]", self.cont)
+        if k is None:
             raise ValueError(f"actions[{agent!r}]={action!r}: must be an integer in [0, {self.cont}]")
         return k
 

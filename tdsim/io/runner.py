@@ -363,11 +363,16 @@ def _other_scenario(out: Path, plan: Plan, have: dict[str, Any]) -> RunError:
     )
 
 
-def prepare_output(plan: Plan, out: Path, overwrite: bool = False, allow_code_change: bool = False) -> list[str]:
+def prepare_output(
+    plan: Plan, out: Path, overwrite: bool = False, allow_code_change: bool = False, *, repair_only: bool = False
+) -> list[str]:
     """Check (or create) the output folder; the caller holds its lock. Refuses to mix two runs,
     or the results of two versions of the code unless ``allow_code_change``. A missing or damaged
     manifest is rebuilt from the scenario and the chunk records (`tdsim.io.repair`); returns what
-    was repaired, for the run to report."""
+    was repaired, for the run to report.
+
+    ``repair_only``: nothing will run (`repair_folder`): plug-ins are not imported, and the
+    manifest keeps the code it records, so that the next run decides about a code change."""
     notes: list[str] = []
     have = None
     if overwrite:
@@ -379,7 +384,7 @@ def prepare_output(plan: Plan, out: Path, overwrite: bool = False, allow_code_ch
             have = _rebuilt_manifest(plan, out, damage)
             notes.append(f"{damage}: rebuilt it from the scenario and {len(repair.record_stems(out))} chunk record(s)")
     _remove_stale_temporaries(out)
-    code = integrity.code_fingerprint(__version__, plan.plugins)
+    code = integrity.code_fingerprint(__version__, () if repair_only else plan.plugins)
     want = _manifest(plan, code)
     if have is not None:
         if have.get("format") != FORMAT and not (out / CHUNKS).is_dir():
@@ -396,6 +401,8 @@ def prepare_output(plan: Plan, out: Path, overwrite: bool = False, allow_code_ch
             notes.append(f"the manifest's {', '.join(damaged)} disagreed with its scenario: rebuilt them from it")
         have_code = have.get("code") if isinstance(have.get("code"), dict) else None
         changes = integrity.code_changes(have_code, code)
+        if repair_only and have_code is not None:
+            want["code"], changes = have_code, []
         if changes and not allow_code_change:
             raise RunError(
                 f"output folder {str(out)!r} was written by other code ({'; '.join(changes)}); resuming would "
@@ -431,7 +438,7 @@ def repair_folder(plan: Plan, out: Path) -> list[str]:
     out = Path(os.path.abspath(out))
     try:
         with FolderLock(out):
-            return prepare_output(plan, out)
+            return prepare_output(plan, out, repair_only=True)
     except FolderBusy as exc:
         raise RunError(str(exc)) from None
 
