@@ -355,6 +355,8 @@ class Verification:
     problems: list[str] = field(default_factory=list)
     notes: list[str] = field(default_factory=list)
     bytes_hashed: int = 0
+    unlisted_of_incomplete: list[str] = field(default_factory=list)
+    """files of tasks without a record (an interrupted task's; among the problems when no run is live)"""
 
     @property
     def ok(self) -> bool:
@@ -427,6 +429,8 @@ def verify_folder(folder: Path, *, hashes: bool = True, tables: Iterable[str] | 
         for name in _table_files(folder, t):
             if name not in listed:
                 stem = Path(name).stem
+                if stem in incomplete:
+                    res.unlisted_of_incomplete.append(name)
                 if stem in incomplete and holder:
                     being_written += 1
                     continue
@@ -500,11 +504,14 @@ def checked_table(folder: Path, table: str, *, partial: bool = False) -> Checked
     if table not in man.get("tables", []):
         return CheckedTable([])
     res = verify_folder(folder, tables=[table])
-    if res.problems:
+    # an interrupted task's files are not read: the table is partial, which is said below
+    interrupted = set(res.unlisted_of_incomplete)
+    problems = [p for p in res.problems if p.split(":")[0] not in interrupted]
+    if problems:
         raise IntegrityError(
             f"results folder {str(folder)!r}: the {table} table disagrees with its chunk records:\n  "
-            + "\n  ".join(res.problems[:10])
-            + (f"\n  ... and {len(res.problems) - 10} more" if len(res.problems) > 10 else "")
+            + "\n  ".join(problems[:10])
+            + (f"\n  ... and {len(problems) - 10} more" if len(problems) > 10 else "")
             + "\nrerun the same `tdsim run` to re-run the damaged tasks (or `tdsim verify` for the whole folder)"
         )
     holder = lock_holder(folder)

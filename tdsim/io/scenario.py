@@ -529,7 +529,8 @@ def _repeated_values(sc: Scenario) -> list[str]:
                 first = seen[seen.index(v)]
                 same = "" if repr(first) == repr(v) else f" ({first!r} and {v!r} are one value)"
                 out.append(
-                    f"  {dotted}: the list gives {first!r} twice{same}, so the grid repeats a cell: a sweep lists each value once"
+                    f"  {dotted}: the list gives {first!r} twice{same}, so the grid repeats a cell: "
+                    "a sweep lists each value once"
                 )
                 break
             seen.append(v)
