@@ -23,7 +23,8 @@ MAX_SEED = 2**63
 def integer(value: Any, name: str, low: int, high: int) -> int:
     """``value`` as a Python int: TypeError unless it is an integer (Python or NumPy, not a boolean),
     ValueError unless ``low <= value < high``."""
-    rule = f"must be an integer with {low} <= {name.split('[')[0]} < {high}"
+    top = "< 2^63" if high == MAX_SEED else f"<= {high - 1}"
+    rule = f"must be an integer with {low} <= {name} {top}"
     if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, np.integer)):
         raise TypeError(f"{name}={value!r}: {rule} (got {type(value).__name__})")
     v = int(value)
