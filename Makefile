@@ -4,7 +4,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: venv demo test lint bench bench-teams teams teams-quick paper paper-quick sequential study study-medium study-quick clean
+.PHONY: venv demo test campaign lint bench bench-teams teams teams-quick paper paper-quick sequential study study-medium study-quick clean
 
 venv: $(STAMP)
 
@@ -21,6 +21,9 @@ demo: venv
 
 test: venv   # the suite runs on every core (pytest-xdist): about 2.5 minutes on 2 cores
 	$(BIN)/python -m pytest -q -n auto
+
+campaign: venv   # the full fuzz-and-fault campaign (1200 fuzzed scenario files, 31 injected faults); `make test` runs its quick form
+	$(BIN)/python tests/tools/campaign.py
 
 lint: venv
 	$(BIN)/ruff check tdsim tests benchmarks

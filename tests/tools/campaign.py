@@ -308,7 +308,10 @@ ALONE = {m_huge_list, m_breaking_sweep, m_million_cells, m_near_equal, m_signed_
 """Mutations that replace a whole part of the file: applied alone."""
 
 
-def fuzz_cases(n: int, seed: int, folder: Path, run_every: int) -> list[dict[str, Any]]:
+def fuzz_cases(n: int, seed: int, folder: Path, run_every: int, heavy: bool = True) -> list[dict[str, Any]]:
+    """``n`` fuzzed files in ``folder`` and what each must do; every ``run_every``-th accepted one is
+    also run. ``heavy=False`` leaves out the mutations that take seconds (`HEAVY`)."""
+    caps = HEAVY if heavy else dict.fromkeys(HEAVY, 0)
     r = random.Random(seed)
     weights = [w for _, w in MUTATIONS]
     used: Counter[Mutation] = Counter()
@@ -316,7 +319,7 @@ def fuzz_cases(n: int, seed: int, folder: Path, run_every: int) -> list[dict[str
     for k in range(n):
         d = json.loads(json.dumps(r.choice(BASES)))
         m = r.choices([m for m, _ in MUTATIONS], weights)[0]
-        while m in HEAVY and used[m] >= HEAVY[m]:
+        while m in caps and used[m] >= caps[m]:
             m = r.choices([m for m, _ in MUTATIONS], weights)[0]
         used[m] += 1
         rounds = 1 if m in ALONE else r.choice([1, 1, 2, 3])
@@ -455,8 +458,12 @@ def play(cases: list[dict[str, Any]], work: Path) -> list[dict[str, Any]]:
         p.wait()
         if start < len(cases) and start not in results:
             err = (p.stderr.read() if p.stderr else "").strip().splitlines()
-            results[start] = {"i": start, "outcome": "traceback",
-                              "note": f"the worker died (exit {p.returncode}): {err[-1][:160] if err else ''}"}  # fmt: skip
+            last = err[-1][:160] if err else ""
+            results[start] = {
+                "i": start,
+                "outcome": "traceback",
+                "note": f"the worker died (exit {p.returncode}): {last}",
+            }
             start += 1
     out = []
     for i, case in enumerate(cases):
@@ -529,7 +536,10 @@ def load_rows(out: Path, tables: str, n: int = 1) -> list[dict[str, Any]]:
 
 def digest(out: Path, names: tuple[str, ...]) -> dict[str, Any]:
     """Each table's row count and content hash (or the error a load raised), in one process."""
-    got = {r.get("table"): {k: v for k, v in r.items() if k in ("rows", "hash", "error")} for r in load_rows(out, ",".join(names))}
+    got = {
+        r.get("table"): {k: v for k, v in r.items() if k in ("rows", "hash", "error")}
+        for r in load_rows(out, ",".join(names))
+    }
     return {t: got.get(t, {"error": "crash"}) for t in names}
 
 
@@ -630,14 +640,15 @@ def faults(work: Path, quick: bool) -> list[dict[str, Any]]:
     scn.write_text(SCENARIO)
     ref = work / "reference"
     shutil.rmtree(ref, ignore_errors=True)
-    r = tdsim("run", scn, "--out", ref, "--workers", "2", "--no-progress")
+    workers = "1" if quick else "2"  # one worker: no pool to start, for the seconds of the quick form
+    r = tdsim("run", scn, "--out", ref, "--workers", workers, "--no-progress")
     if r.returncode != 0:
         raise SystemExit(f"the reference run failed: {r.stderr}")
     want = digest(ref, TABLES)
     rows: list[dict[str, Any]] = []
 
     def judge(name: str, out: Path, reported: bool, did: str, silent_load: bool = False) -> None:
-        r = tdsim("run", scn, "--out", out, "--workers", "2", "--no-progress")
+        r = tdsim("run", scn, "--out", out, "--workers", workers, "--no-progress")
         reported = reported or "re-running" in r.stderr or "rebuil" in r.stderr or r.returncode != 0
         final = tdsim("verify", out)
         same = digest(out, TABLES) == want if r.returncode == 0 else False
@@ -755,19 +766,19 @@ def table(groups: dict[str, list[dict[str, Any]]]) -> str:
 
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=(__doc__ or "").splitlines()[0])
-    ap.add_argument("--quick", action="store_true", help="seconds' worth: 40 files, the misuses, one fault")
-    ap.add_argument("--files", type=int, help="fuzzed scenario files (default 1200; quick 40)")
+    ap.add_argument("--quick", action="store_true", help="seconds' worth: 30 files, the misuses, one fault")
+    ap.add_argument("--files", type=int, help="fuzzed scenario files (default 1200; quick 30)")
     ap.add_argument("--seed", type=int, default=2026, help="the fuzzer's seed")
     ap.add_argument("--no-faults", action="store_true", help="skip the injected faults")
     ap.add_argument("--keep", type=Path, help="work folder to keep (default: a temporary one)")
     ap.add_argument("--details", action="store_true", help="print every case that was not clear")
     args = ap.parse_args(argv)
-    n_files = args.files if args.files is not None else 40 if args.quick else 1200
+    n_files = args.files if args.files is not None else 30 if args.quick else 1200
     work = args.keep or Path(tempfile.mkdtemp(prefix="tdsim-campaign-"))
     work.mkdir(parents=True, exist_ok=True)
     (work / "files").mkdir(exist_ok=True)
     t0 = time.perf_counter()
-    fuzz = fuzz_cases(n_files, args.seed, work / "files", run_every=20 if args.quick else 6)
+    fuzz = fuzz_cases(n_files, args.seed, work / "files", run_every=20 if args.quick else 6, heavy=not args.quick)
     played = play([*fuzz, *env_cases()], work)
     groups = {"scenario files": played[: len(fuzz)], "env misuses": played[len(fuzz) :]}
     if not args.no_faults:

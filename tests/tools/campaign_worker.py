@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import json
 import math
+import os
 import signal
 import sys
 import tempfile
@@ -119,7 +120,7 @@ def env_case(case: dict[str, Any]) -> tuple[str, str]:
     scope["SCENARIO"] = case["scenario"]
     scope["TEAM"] = case.get("team_scenario")
     try:
-        exec(case["code"], scope)  # noqa: S102  (the campaign's own cases)
+        exec(case["code"], scope)  # the campaign's own cases
     except (ValueError, TypeError) as exc:
         if case["expect"] == "work":
             return "silent-wrong", f"refused, should work: {type(exc).__name__}: {str(exc)[:160]}"
@@ -128,7 +129,7 @@ def env_case(case: dict[str, Any]) -> tuple[str, str]:
         return "clear", f"{type(exc).__name__}: {str(exc)[:160]}"
     except Hang:
         raise
-    except Exception as exc:  # noqa: BLE001  (what the campaign counts)
+    except Exception as exc:  # what the campaign counts
         return "traceback", f"{type(exc).__name__}: {str(exc)[:160]}"
     if case["expect"] == "raise":
         return "silent-wrong", "accepted"
@@ -136,6 +137,8 @@ def env_case(case: dict[str, Any]) -> tuple[str, str]:
 
 
 def main() -> None:
+    # import tdsim as `python -m tdsim` does: from the working directory first, then PYTHONPATH
+    sys.path[0] = os.getcwd()
     cases = json.loads(Path(sys.argv[1]).read_text())
     start = int(sys.argv[2])
     from typer.testing import CliRunner
@@ -155,7 +158,7 @@ def main() -> None:
                 outcome, note = scenario_case(case, runner, app)
         except Hang:
             outcome, note = "hang", f"more than {case.get('seconds', 30)} s"
-        except Exception as exc:  # noqa: BLE001  (the worker's own checks failed: a traceback of tdsim's)
+        except Exception as exc:  # a check of the worker's failed: tdsim raised
             outcome, note = "traceback", f"{type(exc).__name__}: {str(exc)[:200]}"
         finally:
             signal.alarm(0)
