@@ -90,7 +90,7 @@ def read_record(out: Path, stem: str) -> dict[str, Any] | None:
         return None
     if record_shape_problem(rec, stem) is not None:
         return None
-    return rec  # type: ignore[no-any-return]
+    return rec
 
 
 _ENTRY_TYPES = {"path": str, "sha256": str, "bytes": int, "rows": int}

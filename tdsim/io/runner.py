@@ -409,7 +409,8 @@ def prepare_output(
                 "mix results of both versions: use another --out, pass --overwrite to start again, or "
                 "pass --allow-code-change to resume anyway"
             )
-        history = have.get("code_history") if isinstance(have.get("code_history"), list) else []
+        old_history = have.get("code_history")
+        history: list[Any] = old_history if isinstance(old_history, list) else []
         if changes or notes:
             want["code_history"] = [*history, have_code]
         elif history:

@@ -325,7 +325,7 @@ def _expand(sc: Scenario, source: str, trust_code: bool = True) -> tuple[Cell, .
                     idle=tm.idle,
                 )
             except ValueError as exc:
-                problems.append(f"  team: {exc}")
+                problems.append(f"  {exc}" if str(exc).startswith("team.") else f"  team: {exc}")
                 continue
             # with a team, Assumption (2) is checked per (defender, intruder type) pair below
             try:

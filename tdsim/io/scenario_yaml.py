@@ -32,7 +32,7 @@ class _StrictLoader(yaml.SafeLoader):
         super().__init__(text)
         self._depth = 0
 
-    def compose_node(self, parent: yaml.Node | None, index: Any) -> yaml.Node | None:
+    def compose_node(self, parent: yaml.Node | None, index: Any) -> yaml.Node:
         self._depth += 1
         try:
             if self._depth > MAX_YAML_DEPTH:
@@ -41,7 +41,7 @@ class _StrictLoader(yaml.SafeLoader):
                     f"{_where(mark)}: the document nests more than {MAX_YAML_DEPTH} levels deep "
                     "(a scenario needs four or five)"
                 )
-            return super().compose_node(parent, index)  # type: ignore[no-any-return]
+            return super().compose_node(parent, index)
         finally:
             self._depth -= 1
 
@@ -61,7 +61,7 @@ class _StrictLoader(yaml.SafeLoader):
                     f"{first.start_mark.line + 1}): a key may appear once in a mapping; remove one"
                 )
             seen[key] = key_node
-        return super().construct_mapping(node, deep=deep)  # type: ignore[no-any-return]
+        return super().construct_mapping(node, deep=deep)
 
     def construct_yaml_int(self, node: yaml.ScalarNode) -> int:
         text = str(node.value)
@@ -72,7 +72,7 @@ class _StrictLoader(yaml.SafeLoader):
                 f"({super().construct_yaml_int(node)!r}); write the number you mean in decimal "
                 "without leading zeros, or quote it"
             )
-        return super().construct_yaml_int(node)  # type: ignore[no-any-return]
+        return super().construct_yaml_int(node)
 
     def construct_yaml_float(self, node: yaml.ScalarNode) -> float:
         text = str(node.value)
@@ -80,7 +80,7 @@ class _StrictLoader(yaml.SafeLoader):
             raise ScenarioError(
                 f"{_where(node.start_mark)}: {text!r} is read by YAML 1.1 as a base-60 number; write it in decimal"
             )
-        return super().construct_yaml_float(node)  # type: ignore[no-any-return]
+        return super().construct_yaml_float(node)
 
 
 _StrictLoader.add_implicit_resolver("tag:yaml.org,2002:float", _EXPONENT_FLOAT, list("-+0123456789."))

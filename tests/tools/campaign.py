@@ -784,6 +784,9 @@ def main(argv: list[str] | None = None) -> int:
     if not args.no_faults:
         groups["injected faults"] = faults(work, args.quick)
     print(table(groups))
+    for r in groups.get("injected faults", []):
+        if r["why"].endswith(("while a run writes", "(lock file deleted)")):
+            print(f"  {r['why']}: {r['outcome']}: {r['note'][:200]}")
     bad = [(g, r) for g, rows in groups.items() for r in rows if r["outcome"] != "clear"]
     print(f"\n{len(bad)} case(s) not clear; {time.perf_counter() - t0:.0f} s; work folder {work}")
     for g, r in bad if args.details or len(bad) <= 40 else bad[:40]:
