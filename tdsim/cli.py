@@ -313,11 +313,15 @@ def plot(
     out: Annotated[Path | None, typer.Option(help="figure folder (default <results>/figures)")] = None,
 ) -> None:
     """Draw the figures a run's tables support (PNG and PDF)."""
+    from tdsim.io.integrity import IntegrityError
     from tdsim.viz import plot_run
 
     if not (results / "trials").exists():
         _fail(f"{str(results)!r}: not a tdsim results folder (no trials table)")
-    files = plot_run(results, out or results / "figures")
+    try:
+        files = plot_run(results, out or results / "figures")
+    except IntegrityError as exc:  # damaged, or partial while a run writes it
+        _fail(str(exc), 1)
     for f in files:
         typer.echo(str(f))
 
@@ -408,12 +412,15 @@ def replay(
 ) -> None:
     """Write one trial as a self-contained HTML page that replays it exactly in the browser."""
     from tdsim.analysis.positions import PathsError
+    from tdsim.io.integrity import IntegrityError
     from tdsim.viz.replay import write_replay
 
     try:
         dest = write_replay(results, output, cell, trial)
     except PathsError as exc:
         _fail(str(exc))
+    except IntegrityError as exc:
+        _fail(str(exc), 1)
     typer.echo(f"replay written to {dest} (open {dest.resolve().as_uri()}; #t=12.5 opens it at t = 12.5)")
 
 
@@ -437,6 +444,7 @@ def animate(
 ) -> None:
     """Write an animation of one trial, each frame drawn at its exact instant."""
     from tdsim.analysis.positions import PathsError
+    from tdsim.io.integrity import IntegrityError
     from tdsim.viz.animate import AnimateError
     from tdsim.viz.animate import animate as write_animation
 
@@ -446,6 +454,8 @@ def animate(
         )
     except (PathsError, AnimateError) as exc:
         _fail(str(exc))
+    except IntegrityError as exc:
+        _fail(str(exc), 1)
     typer.echo(f"{res['frames']} frames, t = {res['t_first']:g} .. {res['t_last']:g}, written to {res['file']}")
 
 

@@ -302,3 +302,10 @@ def test_a_refused_folder_names_the_settings_that_differ(out: Path) -> None:
     other = SCENARIO.replace("period: 2", "period: 3").replace("horizon: 40", "horizon: 50")
     with pytest.raises(RunError, match=r"\('healing': arrivals\.period: 2\.0 -> 3\.0; run\.horizon: 40\.0 -> 50\.0\)"):
         run_quietly(out, other)
+
+
+def test_commands_that_read_tables_say_a_table_is_partial(out: Path) -> None:
+    records(out)[0].unlink()
+    res = CliRunner().invoke(app, ["plot", str(out)])
+    assert res.exit_code == 1 and not isinstance(res.exception, IntegrityError)
+    assert re.search(r"^error: .*the trials table is partial: 3 of 4 task\(s\) complete", res.stderr), res.stderr
