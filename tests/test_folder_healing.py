@@ -7,9 +7,9 @@ checks what `run` checks; the lock survives the deletion of its file."""
 from __future__ import annotations
 
 import hashlib
-import re
 import json
 import os
+import re
 import shutil
 import warnings
 from pathlib import Path
