@@ -14,8 +14,9 @@ between the scenario of a folder and another one (what a refused folder's messag
 from __future__ import annotations
 
 import json
+from collections.abc import Callable
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import yaml
 from pydantic import ValidationError
@@ -23,6 +24,13 @@ from pydantic import ValidationError
 from tdsim.io import integrity
 from tdsim.io.integrity import CHUNKS, MANIFEST
 from tdsim.io.scenario import Scenario, resolved_settings, settings_differences
+
+if TYPE_CHECKING:
+    from tdsim.io.scenario import Plan
+
+
+class FolderMismatch(ValueError):
+    """A folder's chunk records are not the scenario's: its manifest cannot be rebuilt from them."""
 
 
 def _intact_files(out: Path) -> list[Path]:
@@ -98,3 +106,54 @@ def derived_fields_damage(have: dict[str, Any], want: dict[str, Any]) -> list[st
     """Fields of a manifest that disagree with the scenario it names by digest (damage: the digest
     says it is this scenario, so everything derived from the scenario must be as ``want`` has it)."""
     return [k for k in ("scenario", "cells", "trials", "tables", "tasks", "format") if have.get(k) != want.get(k)]
+
+
+def _named(diffs: list[str]) -> str:
+    return f"{'; '.join(diffs[:8])}{' ...' if len(diffs) > 8 else ''}"
+
+
+def rebuilt_manifest(
+    out: Path, plan: Plan, stems: list[str], damage: str, manifest_of: Callable[[dict[str, Any]], dict[str, Any]]
+) -> dict[str, Any]:
+    """The manifest of ``plan`` (``manifest_of(code)``; ``stems``: its tasks) for a folder whose
+    manifest is lost or damaged, once its chunk records are shown to be this scenario's: their
+    names are its tasks, their files hold its text. The code is known by version only (from the
+    files). Raises FolderMismatch naming the settings that differ."""
+    foreign = sorted(set(record_stems(out)) - set(stems))
+    recorded = folder_scenario(out)
+    if recorded is not None and recorded[0] != plan.text:
+        diffs = differences(recorded[0], plan.scenario) or ["the scenario text"]
+        raise FolderMismatch(
+            f"output folder {str(out)!r} holds results of a different scenario or settings ({damage}; its files "
+            f"were written with {_named(diffs)}); use another --out or pass --overwrite"
+        )
+    if foreign:
+        raise FolderMismatch(
+            f"output folder {str(out)!r}: {damage}, and it holds chunk records of tasks this scenario does not have "
+            f"({', '.join(foreign[:3])}{' ...' if len(foreign) > 3 else ''}); use another --out or pass --overwrite"
+        )
+    from tdsim import __version__
+
+    # nothing intact records a version: there is nothing of other code to protect
+    version = recorded[1] if recorded is not None else __version__
+    return manifest_of({"tdsim": version, "tdsim_source": None, "plugins": {}})
+
+
+def recorded_text(out: Path, manifest: dict[str, Any]) -> str | None:
+    """The scenario text the manifest records, else the one in an intact chunk file."""
+    old = manifest.get("scenario_text")
+    if isinstance(old, str):
+        return old
+    recorded = folder_scenario(out)
+    return None if recorded is None else recorded[0]
+
+
+def other_scenario(out: Path, plan: Plan, manifest: dict[str, Any]) -> str:
+    """The refusal of a folder of another scenario, naming the settings that differ."""
+    old = recorded_text(out, manifest)
+    diffs = [] if old is None else differences(old, plan.scenario)
+    named = f": {_named(diffs)}" if diffs else ""
+    return (
+        f"output folder {str(out)!r} holds results of a different scenario or settings "
+        f"({manifest.get('scenario')!r}{named}); use another --out or pass --overwrite"
+    )

@@ -321,48 +321,6 @@ def _remove_stale_temporaries(out: Path) -> None:
                 stale.unlink(missing_ok=True)
 
 
-def _rebuilt_manifest(plan: Plan, out: Path, damage: str) -> dict[str, Any]:
-    """The manifest of ``plan`` for a folder whose manifest is lost or damaged, once its chunk
-    records are shown to be this scenario's (their names are its tasks, their files hold its text)."""
-    stems = repair.record_stems(out)
-    foreign = sorted(set(stems) - {t.stem for t in tasks(plan)})
-    recorded = repair.folder_scenario(out)
-    if recorded is not None and recorded[0] != plan.text:
-        diffs = repair.differences(recorded[0], plan.scenario) or ["the scenario text"]
-        raise RunError(
-            f"output folder {str(out)!r} holds results of a different scenario or settings ({damage}; its files "
-            f"were written with {'; '.join(diffs[:8])}{' ...' if len(diffs) > 8 else ''}); "
-            "use another --out or pass --overwrite"
-        )
-    if foreign:
-        raise RunError(
-            f"output folder {str(out)!r}: {damage}, and it holds chunk records of tasks this scenario does not have "
-            f"({', '.join(foreign[:3])}{' ...' if len(foreign) > 3 else ''}); use another --out or pass --overwrite"
-        )
-    # nothing intact records a version: there is nothing of other code to protect
-    version = recorded[1] if recorded is not None else __version__
-    return _manifest(plan, {"tdsim": version, "tdsim_source": None, "plugins": {}})
-
-
-def _recorded_text(out: Path, have: dict[str, Any]) -> str | None:
-    """The scenario text the manifest records, else the one in an intact chunk file."""
-    old = have.get("scenario_text")
-    if isinstance(old, str):
-        return old
-    recorded = repair.folder_scenario(out)
-    return None if recorded is None else recorded[0]
-
-
-def _other_scenario(out: Path, plan: Plan, have: dict[str, Any]) -> RunError:
-    old = _recorded_text(out, have)
-    diffs = [] if old is None else repair.differences(old, plan.scenario)
-    named = f": {'; '.join(diffs[:8])}{' ...' if len(diffs) > 8 else ''}" if diffs else ""
-    return RunError(
-        f"output folder {str(out)!r} holds results of a different scenario or settings "
-        f"({have.get('scenario')!r}{named}); use another --out or pass --overwrite"
-    )
-
-
 def prepare_output(
     plan: Plan, out: Path, overwrite: bool = False, allow_code_change: bool = False, *, repair_only: bool = False
 ) -> list[str]:
@@ -381,7 +339,12 @@ def prepare_output(
     else:
         have, damage = repair.manifest_damage(out)
         if damage is not None:
-            have = _rebuilt_manifest(plan, out, damage)
+            try:
+                have = repair.rebuilt_manifest(
+                    out, plan, [t.stem for t in tasks(plan)], damage, lambda code: _manifest(plan, code)
+                )
+            except repair.FolderMismatch as exc:
+                raise RunError(str(exc)) from None
             notes.append(f"{damage}: rebuilt it from the scenario and {len(repair.record_stems(out))} chunk record(s)")
     _remove_stale_temporaries(out)
     code = integrity.code_fingerprint(__version__, () if repair_only else plan.plugins)
@@ -393,8 +356,8 @@ def prepare_output(
                 "so its files cannot be checked; use another --out, or pass --overwrite to discard them"
             )
         if have.get("digest") != want["digest"] or have.get("cells") != want["cells"]:
-            if _recorded_text(out, have) != plan.text:
-                raise _other_scenario(out, plan, have)
+            if repair.recorded_text(out, have) != plan.text:
+                raise RunError(repair.other_scenario(out, plan, have))
             notes.append("the manifest's digest disagreed with the scenario its files record: rebuilt it")
         damaged = repair.derived_fields_damage(have, want)
         if damaged and not notes:
