@@ -304,6 +304,8 @@ MUTATIONS: list[tuple[Mutation, int]] = [
 ]  # fmt: skip
 HEAVY = {m_huge_list: 3, m_breaking_sweep: 3, m_million_cells: 2, m_oversize: 3}
 """Mutations that take seconds each: at most this many files of each."""
+TEXTUAL = {m_duplicate, m_control, m_deep, m_bytes, m_oversize, m_alias_bomb, m_shape, m_exponent}
+"""Mutations of the text: a later mutation, which reads the file back and writes it again, undoes them."""
 ALONE = {m_huge_list, m_breaking_sweep, m_million_cells, m_near_equal, m_signed_zero, m_oversize, m_shape}
 """Mutations that replace a whole part of the file: applied alone."""
 
@@ -325,6 +327,7 @@ def fuzz_cases(n: int, seed: int, folder: Path, run_every: int, heavy: bool = Tr
         rounds = 1 if m in ALONE else r.choice([1, 1, 2, 3])
         combined: dict[str, Any] = {"why": ""}
         text: str | bytes = ""
+        previous: Mutation | None = None
         for j in range(rounds):
             mj = m if j == 0 else r.choices([m for m, _ in MUTATIONS if m not in ALONE])[0]
             if j:
@@ -344,9 +347,11 @@ def fuzz_cases(n: int, seed: int, folder: Path, run_every: int, heavy: bool = Tr
             text = text_j
             if j == 0:
                 combined = case
-            else:  # a second mutation can make either outcome right: keep only a refusal
-                refuse = "refuse" in (combined.get("expect"), case.get("expect"))
+            else:  # a second mutation can make either outcome right: keep only a refusal that survives
+                kept = combined.get("expect") == "refuse" and previous not in TEXTUAL
+                refuse = kept or case.get("expect") == "refuse"
                 combined = {"why": f"{combined['why']}; {case['why']}", **({"expect": "refuse"} if refuse else {})}
+            previous = mj
         path = folder / f"f{k:05d}.yaml"
         if isinstance(text, bytes):
             path.write_bytes(text)
@@ -492,7 +497,7 @@ SLOW = """\
 name: campaign-slow
 arrivals: {process: periodic, period: 1}
 defender: {strategy: earliest_breach}
-run: {horizon: 400, trials: 24, seed: 3, chunk: 1}
+run: {horizon: 3000, trials: 40, seed: 3, chunk: 1}
 record: [trials]
 """
 SLOW_TABLES = ("trials",)
@@ -635,7 +640,7 @@ def _wait_for_files(p: subprocess.Popen[str], out: Path, n: int = 1) -> None:
         time.sleep(0.005)
 
 
-def faults(work: Path, quick: bool) -> list[dict[str, Any]]:
+def faults(work: Path, quick: bool, live_only: bool = False) -> list[dict[str, Any]]:
     scn = work / "campaign.yaml"
     scn.write_text(SCENARIO)
     ref = work / "reference"
@@ -664,7 +669,7 @@ def faults(work: Path, quick: bool) -> list[dict[str, Any]]:
             outcome = "clear"
         rows.append({"outcome": outcome, "why": name, "note": f"{did}; rerun: {first[:110]}"})
 
-    chosen = {k: v for k, v in file_faults().items() if not quick or k in QUICK_FAULTS}
+    chosen = {k: v for k, v in file_faults().items() if (not quick or k in QUICK_FAULTS) and not live_only}
     for i, (name, inject) in enumerate(chosen.items()):
         out = work / f"f{i:02d}"
         shutil.rmtree(out, ignore_errors=True)
@@ -681,7 +686,7 @@ def faults(work: Path, quick: bool) -> list[dict[str, Any]]:
     if quick:
         return rows
 
-    for sig in (signal.SIGKILL, signal.SIGTERM):
+    for sig in () if live_only else (signal.SIGKILL, signal.SIGTERM):
         out = work / f"kill-{sig.name}"
         shutil.rmtree(out, ignore_errors=True)
         p = subprocess.Popen([*TDSIM, "run", str(scn), "--out", str(out), "--workers", "2", "--no-progress"],
@@ -691,16 +696,17 @@ def faults(work: Path, quick: bool) -> list[dict[str, Any]]:
         _, err = p.communicate()
         judge(f"{sig.name} the driver mid-run", out, True, f"exit {p.returncode}: {err.strip()[-60:]!r}")
 
-    out = work / "other-scenario"
-    shutil.rmtree(out, ignore_errors=True)
-    shutil.copytree(ref, out)
-    other = work / "other.yaml"
-    other.write_text(OTHER)
-    r = tdsim("run", other, "--out", out, "--workers", "1", "--no-progress")
-    names = "arrivals.period" in r.stderr
-    rows.append({"outcome": "clear" if r.returncode != 0 and digest(out, TABLES) == want else "lost",
-                 "why": "run another scenario into the folder",
-                 "note": f"exit {r.returncode}, names the setting: {names}: {r.stderr.strip()[:120]}"})  # fmt: skip
+    if not live_only:
+        out = work / "other-scenario"
+        shutil.rmtree(out, ignore_errors=True)
+        shutil.copytree(ref, out)
+        other = work / "other.yaml"
+        other.write_text(OTHER)
+        r = tdsim("run", other, "--out", out, "--workers", "1", "--no-progress")
+        names = "arrivals.period" in r.stderr
+        rows.append({"outcome": "clear" if r.returncode != 0 and digest(out, TABLES) == want else "lost",
+                     "why": "run another scenario into the folder",
+                     "note": f"exit {r.returncode}, names the setting: {names}: {r.stderr.strip()[:120]}"})  # fmt: skip
 
     slow = work / "slow.yaml"
     slow.write_text(SLOW)
@@ -770,6 +776,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--files", type=int, help="fuzzed scenario files (default 1200; quick 30)")
     ap.add_argument("--seed", type=int, default=2026, help="the fuzzer's seed")
     ap.add_argument("--no-faults", action="store_true", help="skip the injected faults")
+    ap.add_argument("--live-only", action="store_true", help="only the faults against a live run (and no files)")
     ap.add_argument("--keep", type=Path, help="work folder to keep (default: a temporary one)")
     ap.add_argument("--details", action="store_true", help="print every case that was not clear")
     args = ap.parse_args(argv)
@@ -778,11 +785,13 @@ def main(argv: list[str] | None = None) -> int:
     work.mkdir(parents=True, exist_ok=True)
     (work / "files").mkdir(exist_ok=True)
     t0 = time.perf_counter()
-    fuzz = fuzz_cases(n_files, args.seed, work / "files", run_every=20 if args.quick else 6, heavy=not args.quick)
-    played = play([*fuzz, *env_cases()], work)
-    groups = {"scenario files": played[: len(fuzz)], "env misuses": played[len(fuzz) :]}
+    groups: dict[str, list[dict[str, Any]]] = {}
+    if not args.live_only:
+        fuzz = fuzz_cases(n_files, args.seed, work / "files", run_every=20 if args.quick else 6, heavy=not args.quick)
+        played = play([*fuzz, *env_cases()], work)
+        groups = {"scenario files": played[: len(fuzz)], "env misuses": played[len(fuzz) :]}
     if not args.no_faults:
-        groups["injected faults"] = faults(work, args.quick)
+        groups["injected faults"] = faults(work, args.quick, args.live_only)
     print(table(groups))
     for r in groups.get("injected faults", []):
         if r["why"].endswith(("while a run writes", "(lock file deleted)")):
