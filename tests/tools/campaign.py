@@ -722,8 +722,8 @@ def faults(work: Path, quick: bool, live_only: bool = False) -> list[dict[str, A
         _wait_for_files(p, out)
         if deleted:
             (out / "_tdsim.lock").unlink(missing_ok=True)
+        first_alive = p.poll() is None  # when the second starts: it must then be refused
         second = tdsim("run", slow, "--out", out, "--workers", "1", "--no-progress", "--overwrite")
-        first_alive = p.poll() is None
         p.communicate()
         v = tdsim("verify", out)
         ok = p.returncode == 0 and v.returncode == 0 and digest(out, SLOW_TABLES) == slow_want
