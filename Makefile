@@ -12,7 +12,7 @@ endif
 endif
 W := $(if $(WORKERS),--workers $(WORKERS))
 
-.PHONY: venv demo test lint docs bench bench-teams teams teams-quick paper paper-quick sequential study study-medium study-quick clean
+.PHONY: venv demo test campaign lint docs bench bench-teams teams teams-quick paper paper-quick sequential study study-medium study-quick clean
 
 venv: $(STAMP)
 
@@ -33,6 +33,9 @@ test: venv   # the suite runs on every core (pytest-xdist): about 2.5 minutes on
 
 docs: venv   # the documentation site into site/ (strict: any warning fails the build)
 	NO_MKDOCS_2_WARNING=1 $(BIN)/python -m mkdocs build --strict --site-dir site   # -m: this checkout's tdsim first
+
+campaign: venv   # the full fuzz-and-fault campaign (1200 fuzzed scenario files, 31 injected faults); `make test` runs its quick form
+	$(BIN)/python tests/tools/campaign.py
 
 lint: venv
 	$(BIN)/ruff check tdsim tests benchmarks

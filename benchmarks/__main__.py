@@ -29,7 +29,6 @@ BENCHMARKS: dict[str, str] = {
     "against": "bench_against.py",
     "teams": "bench_teams.py",
     "verify": "bench_verify.py",
-    "faults": "fault_campaign.py",
 }
 """name -> file in benchmarks/ (the helpers profile_categories.py and solve_table.py are not benchmarks)"""
 

@@ -23,13 +23,13 @@ import pytest
 from hypothesis import assume, event, example, given, settings
 from hypothesis import strategies as st
 from scipy.integrate import quad, quad_vec
-from tests.support.strategies import admissible_params, angles, unit_floats
 
 from tdsim.model import engagement as eng
 from tdsim.model import geometry as geo
 from tdsim.model.jit import solver_path
 from tdsim.model.params import PAPER_PARAMS, GameParams
 from tdsim.model.solver import game, layout, plan
+from tests.support.strategies import admissible_params, angles, unit_floats
 
 P = PAPER_PARAMS
 TWO_PI = 2.0 * math.pi

@@ -14,11 +14,11 @@ import pytest
 from hypothesis import assume, example, given, settings
 from hypothesis import strategies as st
 from scipy.integrate import quad
-from tests.support.strategies import admissible_params, angles, unit_floats
 
 from tdsim.model import geometry as g
 from tdsim.model.params import PAPER_PARAMS, GameParams
 from tdsim.model.solver import formulas
+from tests.support.strategies import admissible_params, angles, unit_floats
 
 P = PAPER_PARAMS
 EPS = 2.0**-52

@@ -17,13 +17,13 @@ import math
 import numpy as np
 import pytest
 from hypothesis import event, given, settings
-from tests.support.strategies import admissible_params, angles, unit_floats
 
 from tdsim.model import engagement as eng
 from tdsim.model import geometry as geo
 from tdsim.model.params import GameParams
 from tdsim.model.pieces import KINDS_INF, KINDS_SAFE, Family, Kind
 from tdsim.model.solver import game, layout, pieces, plan, solve
+from tests.support.strategies import admissible_params, angles, unit_floats
 
 
 def test_kinds_keep_their_strings_and_public_methods() -> None:

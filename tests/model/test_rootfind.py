@@ -1,6 +1,6 @@
 """The certified first-root search (tdsim.model.solver.search): it finds the *first* point where f >= 0,
 not just a root. Run interpreted on synthetic functions (the search calls `pieces.evaluate` by its name);
-the compiled path runs the same source (tests/test_solver_paths.py)."""
+the compiled path runs the same source (tests/model/test_solver_paths.py)."""
 
 from __future__ import annotations
 

@@ -4,7 +4,7 @@ Both paths run on the same random problems (several games and planners, defender
 the quartic's breaks and the certified Eq. (8) search, the infimum); every answer must agree to the
 last bit: tau, offset, kind, branch and every leg of the plan. This checks numba's semantics against
 Python's (rounding, modulo, integer conversions) on the one source; the answers themselves are
-checked against independent constructions in tests/test_engagement.py and tests/test_reach.py.
+checked against independent constructions in tests/model/test_engagement.py and tests/model/test_reach.py.
 """
 
 from __future__ import annotations

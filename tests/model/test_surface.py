@@ -11,12 +11,12 @@ import math
 import numpy as np
 import pytest
 from hypothesis import given, settings
-from tests.support.strategies import admissible_params, angles
 
 from tdsim.model import geometry as geo
 from tdsim.model import surface
 from tdsim.model.params import PAPER_PARAMS, GameParams
 from tdsim.model.solver import formulas
+from tests.support.strategies import admissible_params, angles
 
 
 def coeffs(p: GameParams) -> tuple[float, float, float]:
