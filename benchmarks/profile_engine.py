@@ -142,6 +142,25 @@ def event_mix_model(n_intruders: int, period: float, life: float, timeouts: floa
     return time.perf_counter() - t0
 
 
+def minimal_model(n_intruders: int, period: float, life: float) -> float:
+    """The smallest SimPy model of the game: an arrivals process and one process per intruder that
+    sleeps once, for its radial run (``life``). Returns the seconds it took."""
+    env = simpy.Environment()
+
+    def intruder(env: simpy.Environment) -> Any:
+        yield env.timeout(life)
+
+    def arrivals(env: simpy.Environment) -> Any:
+        for _ in range(n_intruders):
+            env.process(intruder(env))
+            yield env.timeout(period)
+
+    t0 = time.perf_counter()
+    env.process(arrivals(env))
+    env.run(until=n_intruders * period + life + 1)
+    return time.perf_counter() - t0
+
+
 def events_of(model: Callable[[], object]) -> int:
     """SimPy events a bare model processes (counted in an untimed run, as `bench_engine.count_steps`)."""
     n = 0
@@ -190,7 +209,7 @@ def profile_trial(period: float, n_intr: int, top: int) -> dict[str, Any]:
         with table.active(True):
             p_lookup, _ = profiled(spec)
         steps = count_steps(spec, SEED)
-        floor = mix = math.inf
+        floor = mix = minimal = math.inf
         # the engine's own mix per intruder: timeouts (the arrivals process's sleep and the defender's
         # watchdogs included) and interrupts
         timeouts = p.calls(simpy_init(TIMEOUT_LINE)) / n
@@ -207,6 +226,7 @@ def profile_trial(period: float, n_intr: int, top: int) -> dict[str, Any]:
             gc.collect()
             floor = min(floor, floor_model(n, period, steps, spec.horizon))
             mix = min(mix, event_mix_model(n, period, life, timeouts, interrupts))
+            minimal = min(minimal, minimal_model(n, period, life))
         hits = table.hits - hits_before
         per_lookup = table.lookup_seconds()
         direct = table.solve_seconds(REPEATS)
@@ -220,6 +240,7 @@ def profile_trial(period: float, n_intr: int, top: int) -> dict[str, Any]:
         "lookup": lookup,
         "floor": floor,
         "mix": mix,
+        "minimal": minimal,
         "mix_steps": mix_steps,
         "steps": steps,
         "epochs": int(res.summary["epochs"]),
@@ -452,6 +473,17 @@ def main() -> None:
         "   free solves against the mix model (the engine's Python around its events): "
         + ", ".join(f"{zero_us[r['T']] * r['n'] / r['mix']:.1f}x at T = {r['T']:.0f}" for r in results)
     )
+    print(
+        "\n   the engine against the minimal SimPy model (an arrivals process and one process per intruder"
+        " with one timeout), us per intruder:"
+    )
+    print(f"   {'T':>4} {'full':>8} {'minimal':>8} {'full/min':>8} {'full/SimPy':>10}")
+    for r in results:
+        n = r["n"]
+        print(
+            f"   {r['T']:4.0f} {1e6 * r['full'] / n:8.1f} {1e6 * r['minimal'] / n:8.2f}"
+            f" {r['full'] / r['minimal']:8.1f} {r['full'] / r['floor']:10.1f}"
+        )
     r2 = next(r for r in results if r["T"] == 2.0)
     n2 = r2["n"]
     budget = 6 * r2["floor"] / n2
