@@ -67,7 +67,7 @@ def main(trials: int = 4, horizon: float = 300.0, periods: tuple[float, ...] = (
     )
     for cell in plan.cells:
         team = cell.team
-        if team is None or team.size < 2 or cell.period not in periods:
+        if team.size < 2 or cell.period not in periods:
             continue
         frac = {"pair": [], "intersect": []}  # type: dict[str, list[float]]
         secs = {"pair": 0.0, "intersect": 0.0}

@@ -43,8 +43,8 @@ LEG_FUNCTIONS = {
     ("engine/bodies.py", "segments"),
     ("engine/bodies.py", "bounding_box"),
     ("engine/bodies.py", "pos"),  # Defender.pos walks the Leg list (Intruder.pos is one line: counted here too)
-    ("engine/game.py", "_commit"),  # shifts the plan's legs to the clock
-    ("engine/game.py", "_set_legs"),  # installs legs, segments and box, marks every pair stale
+    ("engine/game.py", "commit"),  # shifts the plan's legs to the clock
+    ("engine/game.py", "set_legs"),  # installs legs, segments and box, marks every pair stale
     ("engine/game.py", "_go_idle"),
 }
 """Functions whose work is building, shifting or walking `Leg` objects (besides `Leg`'s own methods)."""
@@ -53,9 +53,9 @@ CONTACT_FUNCTIONS = {("engine/game.py", "_pair_event")}
 DECISION_FUNCTIONS = {
     ("engine/game.py", name)
     for name in ("_epoch", "_candidates", "_views", "_choose", "solve", "_commit_choice", "_first_rule")
-}
+}  # before the decisions moved to engine/epochs.py (categorised by module)
 COMPREHENSIONS = {"<listcomp>", "<genexpr>", "<dictcomp>", "<setcomp>", "<lambda>"}
-SOLVER_FUNCTIONS = {("engine/game.py", "_solve")}  # the engine's wrapper around one solve
+SOLVER_FUNCTIONS = {("engine/game.py", "_solve"), ("engine/game.py", "solve")}  # the engine's wrapper around one solve
 
 SHARED_MODEL = {
     ("model/geometry.py", name)
@@ -129,7 +129,7 @@ def _module_category(rel: str, name: str) -> str:
         return SOLVER
     if key in DECISION_FUNCTIONS or rel.startswith("strategies/"):
         return DECISIONS
-    if rel in ("engine/decisions.py", "engine/assignment.py", "engine/team_epochs.py"):
+    if rel in ("engine/decisions.py", "engine/assignment.py", "engine/epochs.py"):
         return DECISIONS
     if rel in ("engine/recorder.py", "engine/schema.py"):
         return RECORDER

@@ -67,7 +67,7 @@ def test_the_cases_above_cover_agreement_and_splits(monkeypatch: pytest.MonkeyPa
     play = Game.play
 
     def counting(self: Game) -> float:
-        games.append(len(self.members))
+        games.append(len(self.epochs.members))
         return play(self)
 
     monkeypatch.setattr(Game, "play", counting)

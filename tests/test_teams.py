@@ -33,7 +33,7 @@ class FixedArrivals:
 
 def play(
     arrivals: Any,
-    team: TeamSpec | None,
+    team: TeamSpec,
     horizon: float = 60.0,
     p: GameParams = PAPER_PARAMS,
     opts: EngineOptions = ALL,
@@ -83,7 +83,7 @@ def test_a_whole_game_at_defender_speed_2_is_the_speed_1_game_of_nu_over_2_on_a_
     fast = GameParams(4.0, 1.0, 5.0, 0.8, check_assumption=False)
     slow = GameParams(4.0, 1.0, 5.0, 0.4)
     a = play(PeriodicArrivals(2.0), TeamSpec(size=1, speeds=(2.0,)), 200.0, fast).tables
-    b = play(PeriodicArrivals(4.0), None, 400.0, slow).tables
+    b = play(PeriodicArrivals(4.0), TeamSpec(), 400.0, slow).tables
     ia, ib = a["intruders"], b["intruders"]
     assert ia["outcome"] == ib["outcome"]
     assert ia["captured_by"] == ib["captured_by"]

@@ -9,6 +9,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
+from tdsim.engine import TeamSpec
 from tdsim.io.runner import execute, trial_rng
 from tdsim.io.scenario import ScenarioError, parse_scenario
 
@@ -45,15 +46,15 @@ def test_bad_team_and_intruder_input_is_refused_before_anything_runs(extra: str,
 
 def test_size_and_assignment_are_sweep_keys() -> None:
     plan = parse_scenario(BASE + "team: {size: [1, 2], assignment: [independent, optimal]}")
-    got = [(c.team.size, c.team.assignment) for c in plan.cells if c.team is not None]
+    got = [(c.team.size, c.team.assignment) for c in plan.cells]
     assert got == [(1, "independent"), (1, "optimal"), (2, "independent"), (2, "optimal")]
     assert len({c.key for c in plan.cells}) == 4
-    assert parse_scenario(BASE).cells[0].team is None  # no team section: today's game and cell key
+    assert parse_scenario(BASE).cells[0].team == TeamSpec()  # no team section: the one-defender game
 
 
 def test_contact_is_a_sweep_key_and_a_single_value_keeps_its_cell_key() -> None:
     plan = parse_scenario(BASE + "team: {size: 2, contact: [pair, intersect]}")
-    assert [c.team.contact for c in plan.cells if c.team is not None] == ["pair", "intersect"]
+    assert [c.team.contact for c in plan.cells] == ["pair", "intersect"]
     alone = {
         contact: parse_scenario(BASE + f"team: {{size: 2, contact: {contact}}}").cells[0].key
         for contact in ("pair", "intersect")

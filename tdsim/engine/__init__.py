@@ -3,11 +3,12 @@
 Modules by role: `specification` (options, trial spec, result), `bodies` (intruder and
 defender state), `contacts` (next-contact kernels), `rules` (what a contact means),
 `decisions` (what a decider sees; pending decisions), `assignment` (team rules: optimal,
-plug-ins), `team_epochs` (decisions of several defenders at one instant), `recorder` (rows
-from `schema`), `game` (SimPy wiring), `lockstep`, `driver` (decisions answered from outside).
+plug-ins; pending team decisions), `epochs` (who decides when, the first-intruder rule, how a
+decision is applied), `recorder` (rows from `schema`), `game` (SimPy wiring), `lockstep`,
+`driver` (decisions answered from outside).
 """
 
-from tdsim.engine.assignment import OptimalAssignment, TeamContext, TeamStrategy
+from tdsim.engine.assignment import OptimalAssignment, PendingTeamDecision, TeamContext, TeamStrategy
 from tdsim.engine.bodies import Defender, Intruder
 from tdsim.engine.decisions import Candidate, DecisionContext, PendingDecision, Strategy
 from tdsim.engine.driver import Decision, Driver
@@ -23,7 +24,6 @@ from tdsim.engine.specification import (
     TrialSpec,
     outcome_counts,
 )
-from tdsim.engine.team_epochs import PendingTeamDecision
 
 __all__ = [
     "LENGTH_TOL",

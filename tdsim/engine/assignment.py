@@ -7,18 +7,19 @@ A `TeamStrategy` sees a `TeamContext` (each free defender's position, speed and 
 returns ``{defender: intruder or None}``. `OptimalAssignment` is the built-in ``optimal`` rule;
 ``independent`` (each free defender applies the single-defender strategy, lowest id first) is
 played by the game itself, because it is the trial's strategy that decides there.
+`PendingTeamDecision` is a team epoch published for an outside decider.
 """
 
 from __future__ import annotations
 
 import math
 from collections.abc import Callable, Mapping, Sequence
-from typing import Protocol, runtime_checkable
+from typing import Any, Protocol, runtime_checkable
 
 import numpy as np
 from scipy.optimize import linear_sum_assignment
 
-from tdsim.engine.decisions import Candidate
+from tdsim.engine.decisions import Candidate, DecisionContext, Strategy
 from tdsim.model.engagement import Engagement
 from tdsim.model.geometry import Point
 
@@ -120,3 +121,114 @@ class OptimalAssignment:
             if k < len(cols) and math.isfinite(times[r, k]):
                 out[free[r]] = cols[k]
         return out
+
+
+class PendingTeamDecision:
+    """A team epoch waiting for an outside decider: every free defender decides at once.
+
+    ``free``: the free defenders' ids, lowest first; ``candidates(d)``: the intruders in their
+    radial run that no other (busy) defender engages, as defender ``d`` sees them (the same
+    intruders for every free defender; the free defenders' own targets are released);
+    ``context``: the `TeamContext` a team strategy sees (``engagement(d, i)``, cached).
+    Answer with ``{defender: intruder or None}`` (a free defender left out: None, its idle run).
+    A defender never engages an intruder another defender engages: an intruder given to two
+    defenders, one a busy defender engages, a non-candidate or a pair that is not capturable is
+    refused (ValueError) before anything is applied.
+    """
+
+    __slots__ = ("_apply", "_busy", "_open", "_rule", "answered", "context", "free", "held", "time")
+
+    def __init__(
+        self,
+        time: float,
+        free: list[int],
+        context: TeamContext,
+        held: dict[int, int | None],
+        rule: TeamStrategy | None,
+        answered: object,
+        busy: Callable[[], dict[int, int]],
+        apply: Callable[[dict[int, int | None]], None],
+    ) -> None:
+        self.time = time
+        self.free = free
+        self.context = context
+        self.held = held
+        """Per free defender: the target it was engaging or chasing when the epoch began (else None)."""
+        self._rule = rule
+        self.answered = answered
+        """The SimPy event the epoch's process waits on; it fires once the answer is applied."""
+        self._busy = busy
+        self._apply = apply
+        self._open = True
+
+    def candidates(self, defender: int) -> list[Candidate]:
+        return self.context.candidates[defender]
+
+    def engagement(self, defender: int, intruder: int) -> Engagement | None:
+        return self.context.engagement(defender, intruder)
+
+    def capturable(self, defender: int) -> list[int]:
+        """Ids of the candidates ``defender`` can capture (solves each pair, cached)."""
+        return [c.id for c in self.candidates(defender) if self.engagement(defender, c.id) is not None]
+
+    def decision_context(self, defender: int, exclude: set[int] | frozenset[int] = frozenset()) -> DecisionContext:
+        """The single-defender view of ``defender`` (for a `Strategy`), without the ``exclude`` ids."""
+        cands = [c for c in self.candidates(defender) if c.id not in exclude]
+        return DecisionContext(
+            self.time, self.context.positions[defender], cands, lambda i: self.engagement(defender, i)
+        )
+
+    def engine_answer(self, strategy: Strategy) -> dict[int, int | None]:
+        """What the engine's own team epoch answers: the team rule, or ``strategy`` under independent.
+
+        Independent: lowest id first, each free defender applies ``strategy`` to the candidates not
+        taken earlier in this epoch nor held by a free defender that has not decided yet (whose
+        claim still stands when the engine decides in turn).
+        """
+        if self._rule is not None:
+            return dict(self._rule.assign(self.context))
+        out: dict[int, int | None] = {}
+        taken: set[int] = set()
+        for k, d in enumerate(self.free):
+            later = {self.held[o] for o in self.free[k + 1 :]}
+            ctx = self.decision_context(d, taken | {i for i in later if i is not None})
+            cid = strategy.choose(ctx) if ctx.candidates else None
+            if cid is not None:
+                if self.engagement(d, cid) is None:
+                    raise RuntimeError(f"strategy chose intruder {cid}, which is not capturable")
+                taken.add(cid)
+            out[d] = cid
+        return out
+
+    def answer(self, choices: Mapping[int, int | None]) -> None:
+        """Apply every free defender's choice at once (checked first; see the class docstring)."""
+        if not self._open:
+            raise RuntimeError(f"the team decision at t={self.time!r} was already answered")
+        busy = self._busy()
+        for d, i in choices.items():
+            if i is not None and d in self.free and i in busy:
+                raise ValueError(
+                    f"answer: defender {d} chose intruder {i}, which defender {busy[i]} engages at t={self.time!r}: "
+                    "a defender never engages an intruder another defender engages"
+                )
+        answer = check_assignment(self.context, _plain(choices))
+        self._open = False
+        self._apply(answer)
+
+
+def _plain(choices: Mapping[Any, Any]) -> dict[int, int | None]:
+    """The answer with plain ints (numpy integers from a policy are accepted)."""
+    out: dict[int, int | None] = {}
+    for d, i in choices.items():
+        out[_integer(d, "defender")] = None if i is None else _integer(i, f"choice of defender {d}")
+    return out
+
+
+def _integer(value: Any, what: str) -> int:
+    try:
+        k = int(value)
+    except (TypeError, ValueError):
+        raise ValueError(f"answer: {what}={value!r}: must be an integer") from None
+    if k != value or isinstance(value, bool):
+        raise ValueError(f"answer: {what}={value!r}: must be an integer")
+    return k

@@ -4,6 +4,10 @@ A decider (a built-in strategy, a plug-in, or an outside agent) sees a `Decision
 the intruders in their radial run inside the TSR (`Candidate`) and ``engagement(id)``, the
 planner's cached engagement (None: not capturable), so a ranking strategy pays only for the
 solves it asks for. A `Strategy` is any object with a ``name`` and ``choose(ctx) -> id | None``.
+
+A strategy that ranks the candidates and takes the first capturable one in that order may also
+offer ``rank(ids, radii, distances)`` (`Ranking`): the engine then decides on those plain lists
+without building a context at each epoch. ``rank`` must order exactly as ``choose`` chooses.
 """
 
 from __future__ import annotations
@@ -67,6 +71,16 @@ class Strategy(Protocol):
     def name(self) -> str: ...
 
     def choose(self, ctx: DecisionContext) -> int | None: ...
+
+
+class Ranking(Protocol):
+    """``rank(ids, radii, distances)``: the candidates' indices in the order a ranking strategy tries them.
+
+    The lists hold each candidate's id, its distance to the centre and its distance to the
+    defender, in the engine's candidate order; the engine takes the first capturable candidate
+    in the returned order (none: no choice)."""
+
+    def __call__(self, ids: list[int], radii: list[float], distances: list[float]) -> Sequence[int]: ...
 
 
 class PendingDecision:

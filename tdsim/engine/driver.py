@@ -27,10 +27,10 @@ import time as _time
 
 import numpy as np
 
+from tdsim.engine.assignment import PendingTeamDecision
 from tdsim.engine.decisions import PendingDecision
 from tdsim.engine.game import Game
 from tdsim.engine.specification import TrialResult, TrialSpec
-from tdsim.engine.team_epochs import PendingTeamDecision
 
 Decision = PendingDecision | PendingTeamDecision
 """What `Driver.next_decision` returns: one defender deciding alone, or a team epoch."""
@@ -85,4 +85,4 @@ class Driver:
                 decision.answer(decision.engine_answer(strategy))
             else:
                 decision.answer(strategy.choose(decision.context))
-        return self.game.result(self._wall, self.spec.labels, self.game.n_solves + self.game.member_solves[0])
+        return self.game.result(self._wall, self.spec.labels, self.game.epochs.solves())

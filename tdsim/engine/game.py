@@ -12,11 +12,12 @@ Processes
   picks a target among the capturable intruders (`decisions`) and the defender follows the
   planner's legs; with none it runs radially toward the centre, stopping at its stop radius.
 
-Deciders: the built-in path calls the strategy synchronously inside the epoch. With
-``outside=True`` the epoch publishes a `PendingDecision` and the defender's process waits on
-its event (a team epoch: one `PendingTeamDecision` for every free defender, on which the epoch's
-process waits); `tdsim.engine.driver.Driver` steps the game to each pending decision and answers it.
-Wake-ups that arrive while a decision is pending are queued and re-checked after the answer.
+Decisions (`tdsim.engine.epochs.Epochs`): the built-in path calls the strategy synchronously
+inside the epoch. With ``outside=True`` the epoch publishes a `PendingDecision` and the
+defender's process waits on its event (a team epoch: one `PendingTeamDecision` for every free
+defender, on which the epoch's process waits); `tdsim.engine.driver.Driver` steps the game to
+each pending decision and answers it. Wake-ups that arrive while a decision is pending are
+queued and re-checked after the answer. `Game.commit` is how a decision becomes a flight.
 
 Nothing is granted because a plan expected it: a planned engagement happens only if the
 defender really is on the sensing boundary at the planned instant and was not sensed before;
@@ -39,15 +40,17 @@ import numpy as np
 import simpy
 from simpy.events import URGENT
 
-from tdsim.engine.assignment import OptimalAssignment, TeamStrategy
+from tdsim.engine.assignment import PendingTeamDecision
 from tdsim.engine.bodies import CHASE, DONE, RADIAL, RUN, Defender, Intruder, bounding_box, segments
 from tdsim.engine.contacts import first_entry, first_exit
-from tdsim.engine.decisions import Candidate, DecisionContext, PendingDecision, Strategy
+from tdsim.engine.decisions import PendingDecision, Strategy
+from tdsim.engine.epochs import Diverged, Epochs
 from tdsim.engine.intersection_contacts import joint_full_info, members
 from tdsim.engine.recorder import Recorder
 from tdsim.engine.rules import capture_duration_formula, contact_response
 from tdsim.engine.specification import TIME_TOL, TrialResult, TrialSpec
-from tdsim.engine.team_epochs import PendingTeamDecision, decide_team, publish_team
+
+__all__ = ["INTERVAL_SAMPLES", "Diverged", "Game", "run_trial"]
 from tdsim.model import engagement as eng
 from tdsim.model import geometry as geo
 from tdsim.model.arrivals import Arrival
@@ -60,25 +63,10 @@ INTERVAL_SAMPLES = 513
 """Samples of theta_max's first search under ``capturable_set: interval`` (the bounded refinement
 then finds the maximum to ~1e-15 on the paper's parameters; 4097 costs 2.5x as much per epoch)."""
 
-SAME_INSTANT_DEFERRALS = 64
-"""How often a team epoch lets the other events of its instant run first."""
-
 Wake = tuple[str, int]
 """A defender's wake-up: (cause, the defender's version when it was sent)."""
 Event = tuple[float, str, int]
 """An intruder's next event: (time, kind, the defender of the pair it comes from, -1 for its own)."""
-
-
-class Diverged(Exception):
-    """Lockstep members chose differently at an epoch: ``parts`` partitions their indices by choice."""
-
-    def __init__(self, parts: list[list[int]], time: float):
-        super().__init__(parts, time)  # SimPy re-raises a process's exception as type(e)(*e.args)
-        self.parts = parts
-        self.time = time
-
-    def __str__(self) -> str:
-        return f"lockstep members diverged at t={self.time!r} into {self.parts}"
 
 
 class Game:
@@ -97,12 +85,8 @@ class Game:
         outside: bool = False,
     ):
         self.spec = spec
-        self.members: list[Strategy] = [spec.strategy] if members is None else list(members)
-        self.member_solves = [0] * len(self.members)
         self.p = spec.params
         self.opt = spec.options
-        self.outside = outside
-        self.pending: PendingDecision | PendingTeamDecision | None = None
         self.env = simpy.Environment()
         self.schedule = spec.arrivals.schedule(spec.horizon, rng)
         # sequential arrivals (`SequentialArrivals`): the end of the last intruder in play fires
@@ -118,36 +102,25 @@ class Game:
         self.alive: dict[int, Intruder] = {}
         team = spec.team
         self.team = team
-        if team is not None and self.opt.capture_time == "printed":
-            raise ValueError("capture_time='printed' is a hypothesis about the paper's one-defender game; team is set")
-        if team is None:
-            self.defenders: list[Defender] = [Defender(0)]
-        else:
-            starts = team.start_points(self.p.guaranteed_radius)
-            self.defenders = [Defender(k, starts[k], v) for k, v in enumerate(team.defender_speeds())]
-            problems = check_pairs(self.p, team.defender_speeds(), check=self.p.check_assumption)
-            if problems:
-                raise ValueError("; ".join(problems))
-        self.team_epochs = team is not None and not team.single
-        """Decisions go through team epochs (several defenders, or a team rule other than the strategy)."""
-        self.intersect = team is not None and team.contact == "intersect" and len(self.defenders) > 1
+        if team.size > 1 and self.opt.capture_time == "printed":
+            raise ValueError(
+                "capture_time='printed' is a hypothesis about the paper's one-defender game; "
+                f"a team is set (team.size={team.size})"
+            )
+        starts = team.start_points(self.p.guaranteed_radius)
+        self.defenders = [Defender(k, starts[k], v) for k, v in enumerate(team.defender_speeds())]
+        problems = check_pairs(self.p, team.defender_speeds(), check=self.p.check_assumption)
+        if problems:
+            raise ValueError("; ".join(problems))
+        self.intersect = team.contact == "intersect" and len(self.defenders) > 1
         """Contacts with several sensed defenders are decided by their discs' intersection."""
-        self.team_rule: TeamStrategy | None = None
-        if team is not None and team.assignment != "independent":
-            a = team.assignment
-            self.team_rule = OptimalAssignment() if a == "optimal" else cast(TeamStrategy, a)
-        self.requests: set[int] = set()
-        self.team_epoch_scheduled = False
         self._pair_cache: dict[tuple[float, float, float], GameParams] = {}
-        # the paper's first-intruder rule is a rule of the one-defender game; a larger team sends the
-        # first intruder through the assignment like every other
-        self.first_rule_pending = self.opt.first_intruder == "paper" and len(self.defenders) == 1
         self.plan_deviations = 0
-        self.n_epochs = 0
-        self.n_solves = 0  # solves outside the strategies (the first-intruder rule)
+        self.epochs = Epochs(self, [spec.strategy] if members is None else list(members), outside)
+        """The decisions: requests, pending decisions, the first-intruder rule, the counters."""
         self.rec = Recorder(self.opt.record_events, self.opt.record_path, self.opt.record_intruder_path)
         self.log = self.rec.log
-        idle: str | None = None if team is None else team.idle
+        idle: str | None = team.idle
         if idle is None:
             idle = self.opt.idle_stop if len(self.defenders) == 1 else "station"
         self.idle = idle
@@ -165,6 +138,11 @@ class Game:
             d.proc = self.env.process(self._defender(d))
         self.env.process(self._arrivals())
 
+    @property
+    def pending(self) -> PendingDecision | PendingTeamDecision | None:
+        """The decision an outside decider has yet to answer (`Epochs.pending`)."""
+        return self.epochs.pending
+
     # -- intruder parameters (heterogeneous intruders keep the game's target and TSR) -------
     def _params_for(self, arr: Arrival) -> GameParams:
         if arr.speed_ratio is None and arr.sensing_radius is None:
@@ -174,9 +152,8 @@ class Game:
             p,
             speed_ratio=p.speed_ratio if arr.speed_ratio is None else arr.speed_ratio,
             sensing_radius=p.sensing_radius if arr.sensing_radius is None else arr.sensing_radius,
-            # with a team, Assumption (2) is a property of each pair (checked in _pair), not of
-            # the intruder against a defender of speed 1
-            check_assumption=p.check_assumption and self.team is None,
+            # Assumption (2) is a property of each (defender, intruder) pair (checked in _pair)
+            check_assumption=False,
         )
 
     def _pair(self, p: GameParams, speed: float) -> GameParams:
@@ -199,8 +176,7 @@ class Game:
                 yield env.timeout(arr.t - env.now)
             it = Intruder(idx, arr, self._params_for(arr))
             it.pair_next = [None] * n_def
-            if self.team is not None:
-                it.pair_p = [self._pair(it.p, d.speed) for d in self.defenders]
+            it.pair_p = [self._pair(it.p, d.speed) for d in self.defenders]
             if self.opt.record_intruder_path:
                 it.path = []
             self.intruders.append(it)
@@ -250,7 +226,7 @@ class Game:
     def _defender(self, d: Defender) -> Any:
         env = self.env
         while True:
-            pending = self._epoch(d)
+            pending = self.epochs.start(d)
             if pending is not None:
                 queued: list[Wake] = []
                 while True:
@@ -316,7 +292,7 @@ class Game:
             return (first_exit(it, d, now, a, t_b), "exit", d.id)
         return (first_entry(it, d, now, a, t_b), "contact", d.id)
 
-    def _moved(self, it: Intruder) -> None:
+    def moved(self, it: Intruder) -> None:
         """The intruder's own segment or contact state changed: its pairs are stale."""
         it.pair_next = [None] * len(self.defenders)
 
@@ -328,7 +304,7 @@ class Game:
             self._finish(it, "breached", now)
         elif kind == "exit":
             it.in_contact.discard(who)
-            self._moved(it)
+            self.moved(it)
         elif kind == "contact":
             d = self.defenders[who]
             is_target = d.engaging(it.id)
@@ -413,22 +389,22 @@ class Game:
             it.run_to(now, resp.point, nu, "captured", d.id)
             self.log(now, "engaged", it.id, d.id, xd)
             d.plan_t = math.nan
-            self._set_legs(
+            self.set_legs(
                 d, [Leg(now, it.t_stop, xd[0], xd[1], resp.point[0], resp.point[1])], [("chase", it.id)], "chase", it.id
             )
         else:
             it.in_contact.add(d.id)  # the defender is after someone else: resume the radial run
-        self._moved(it)
-        self._reschedule(it)
+        self.moved(it)
+        self.reschedule(it)
 
-    def _reschedule(self, it: Intruder) -> None:
+    def reschedule(self, it: Intruder) -> None:
         if it.proc is None or not it.proc.is_alive or it.proc is self.env.active_process:
             return  # the running lifecycle recomputes its next event itself
         if self._next_event(it) != it.wake_at:
             it.proc.interrupt("reschedule")
 
     # -- defenders ------------------------------------------------------------------------------
-    def _set_legs(self, d: Defender, legs: list[Leg], modes: list[tuple[str, int]], mode: str, target: int) -> None:
+    def set_legs(self, d: Defender, legs: list[Leg], modes: list[tuple[str, int]], mode: str, target: int) -> None:
         if self.opt.record_path:
             Recorder.close_flown(d, self.env.now)
         d.legs = legs
@@ -441,9 +417,9 @@ class Game:
         for other in list(self.alive.values()):
             other.pair_next[k] = None
             if other.state == RADIAL:
-                self._reschedule(other)
+                self.reschedule(other)
 
-    def _solve(self, it: Intruder, d: Defender, xd: Point) -> Engagement | None:
+    def solve(self, it: Intruder, d: Defender, xd: Point) -> Engagement | None:
         """The pair's plan in real time: solved in the pair's speed-1 game, its clock scaled back."""
         xa = it.pos(self.env.now)
         pp = it.pair_p[d.id]
@@ -455,112 +431,7 @@ class Game:
             plan = eng.eq8_engagement(pp, xd, xa)
         return None if plan is None else at_defender_speed(plan, d.speed)
 
-    def _candidates(self, d: Defender, now: float) -> list[Intruder]:
-        """Intruders in their radial run, not yet breached, that no other defender is after."""
-        cands = [it for it in self.alive.values() if it.state == RADIAL and it.t_breach > now]
-        if len(self.defenders) > 1:
-            taken = {o.target for o in self.defenders if o is not d and o.mode in ("engage", "chase")}
-            cands = [it for it in cands if it.id not in taken]
-        return cands
-
-    def _epoch(self, d: Defender) -> PendingDecision | None:
-        """Start a decision epoch; decide at once, or return the decision an outside decider answers."""
-        if self.team_epochs:
-            self._request(d)
-            return None
-        now = self.env.now
-        d.version += 1
-        self.n_epochs += 1
-        xd = d.pos(now)
-        cands = self._candidates(d, now)
-        if self._first_rule(d, xd, cands):
-            return None
-        if not cands:
-            self._commit(d, xd, None, None)
-            return None
-        by_id = {it.id: it for it in cands}
-        views = self._views(xd, cands)
-        if not self.outside:
-            cid, ctx = self._choose(now, d, xd, views, by_id)
-            self._commit_choice(d, xd, ctx, by_id, cid)
-            return None
-        ctx = DecisionContext(now, xd, views, lambda i: self._solve(by_id[i], d, xd))
-        answered = simpy.Event(self.env)
-
-        def apply(cid: int | None) -> None:
-            self.pending = None
-            d.deciding = True  # the defender acts now, as if its process were running
-            try:
-                self._commit_choice(d, xd, ctx, by_id, cid)
-            finally:
-                d.deciding = False
-            self.member_solves[0] += ctx.solves
-            answered._ok = True
-            answered._value = None
-            self.env.schedule(answered, URGENT)  # the process resumes before anything else
-
-        self.pending = PendingDecision(d.id, ctx, apply, answered)
-        return self.pending
-
-    def _first_rule(self, d: Defender, xd: Point, cands: list[Intruder]) -> bool:
-        """The paper's first-intruder rule (a team of one): engage the first intruder, if it can."""
-        if not (self.first_rule_pending and cands):
-            return False
-        self.first_rule_pending = False
-        first = min(cands, key=lambda it: it.id)
-        plan = eng.first_intruder_engagement(first.pair_p[d.id], xd, first.pos(self.env.now))
-        if plan is None:
-            return False
-        self.n_solves += 1
-        self._commit(d, xd, first, at_defender_speed(plan, d.speed))
-        return True
-
-    def _views(self, xd: Point, cands: list[Intruder]) -> list[Candidate]:
-        now = self.env.now
-        views = []
-        for it in cands:
-            x, y = it.pos(now)
-            dist = math.hypot(x - xd[0], y - xd[1])
-            views.append(Candidate(it.id, (x, y), math.hypot(x, y), dist, dist <= it.p.sensing_radius, it.t_breach))
-        return views
-
-    def _choose(
-        self, now: float, d: Defender, xd: Point, views: list[Candidate], by_id: dict[int, Intruder]
-    ) -> tuple[int | None, DecisionContext]:
-        """Every member's choice over one shared solve cache; each member counts its own solves."""
-        shared: dict[int, Engagement | None] = {}
-
-        def solve(i: int) -> Engagement | None:
-            if i not in shared:
-                shared[i] = self._solve(by_id[i], d, xd)
-            return shared[i]
-
-        ctxs = [DecisionContext(now, xd, views, solve) for _ in self.members]
-        choices = [strat.choose(ctx) for strat, ctx in zip(self.members, ctxs, strict=True)]
-        if any(c != choices[0] for c in choices):
-            parts: dict[int | None, list[int]] = {}
-            for k, c in enumerate(choices):
-                parts.setdefault(c, []).append(k)
-            raise Diverged(list(parts.values()), now)
-        cid = choices[0]
-        for k, ctx in enumerate(ctxs):
-            if cid is not None:
-                ctx.engagement(cid)  # the plan (cached, unless the strategy chose without asking)
-            self.member_solves[k] += ctx.solves
-        return cid, ctxs[0]
-
-    def _commit_choice(
-        self, d: Defender, xd: Point, ctx: DecisionContext, by_id: dict[int, Intruder], cid: int | None
-    ) -> None:
-        if cid is None:
-            self._commit(d, xd, None, None)
-            return
-        plan = ctx.engagement(cid)
-        if plan is None:
-            raise RuntimeError(f"strategy chose intruder {cid}, which is not capturable")
-        self._commit(d, xd, by_id[cid], plan)
-
-    def _commit(self, d: Defender, xd: Point, it: Intruder | None, plan: Engagement | None) -> None:
+    def commit(self, d: Defender, xd: Point, it: Intruder | None, plan: Engagement | None) -> None:
         """Act on the epoch's decision: fly the plan toward ``it``, or go idle."""
         now = self.env.now
         self.log(now, "epoch", -1 if it is None else it.id, d.id, xd)
@@ -570,7 +441,7 @@ class Game:
         d.plan = plan
         if plan.method == "contact":
             d.plan_t = math.nan
-            self._set_legs(d, [Leg(now, now, xd[0], xd[1], xd[0], xd[1])], [("engage", it.id)], "engage", it.id)
+            self.set_legs(d, [Leg(now, now, xd[0], xd[1], xd[0], xd[1])], [("engage", it.id)], "engage", it.id)
             self._full_info(it, d, now, True)
             return
         legs = [leg.shifted(now) for leg in plan.legs]
@@ -579,7 +450,7 @@ class Game:
         legs.append(Leg(t_e, t_e + plan.capture_duration, plan.point[0], plan.point[1], cp[0], cp[1]))
         modes = [("engage", it.id)] * (len(legs) - 1) + [("chase", it.id)]
         d.plan_t = t_e
-        self._set_legs(d, legs, modes, "engage", it.id)
+        self.set_legs(d, legs, modes, "engage", it.id)
         self.log(now, "plan", it.id, d.id, plan.point)
 
     def _go_idle(self, d: Defender, xd: Point) -> None:
@@ -601,7 +472,7 @@ class Game:
                 legs = [Leg(now, now + (r - r_stop) / d.speed, xd[0], xd[1], end[0], end[1])]
             else:
                 legs = hold
-        self._set_legs(d, legs, [("idle", -1)], "idle", -1)
+        self.set_legs(d, legs, [("idle", -1)], "idle", -1)
 
     def _plan_failed(self, d: Defender) -> None:
         """The planned engagement did not happen: hold here and decide again."""
@@ -613,34 +484,7 @@ class Game:
             other.pair_next[d.id] = None
         self._wake(d, ("target", d.version))
 
-    # -- team epochs ---------------------------------------------------------------------------
-    def _request(self, d: Defender) -> None:
-        """``d`` asks to decide: it joins the team epoch of this instant (scheduled once)."""
-        self.requests.add(d.id)
-        if not self.team_epoch_scheduled:
-            self.team_epoch_scheduled = True
-            self.env.process(self._team_epoch())
-
-    def _team_epoch(self) -> Any:
-        env = self.env
-        # decisions that fall at the same instant are made together: wait until every other
-        # event of this instant has run (each deferral queues behind the events scheduled so far)
-        yield env.timeout(0.0)
-        for _ in range(SAME_INSTANT_DEFERRALS):
-            if env.peek() > env.now:
-                break
-            yield env.timeout(0.0)
-        self.team_epoch_scheduled = False
-        requests, self.requests = self.requests, set()
-        if not self.outside:
-            decide_team(self, requests)
-            return
-        pending = publish_team(self, requests)
-        if pending is not None:
-            self.pending = pending
-            yield pending.answered
-
-    def _rearm(self, d: Defender) -> None:
+    def rearm(self, d: Defender) -> None:
         """Let the defender's process see its new plan (its watchdog waits on the plan's instant)."""
         if d.proc is not None and d.proc.is_alive and d.proc is not self.env.active_process:
             d.proc.interrupt(("rearm", d.version))
@@ -648,7 +492,7 @@ class Game:
     # -- results -----------------------------------------------------------------------------
     def run(self) -> TrialResult:
         wall = self.play()
-        return self.result(wall, self.spec.labels, self.n_solves + self.member_solves[0])
+        return self.result(wall, self.spec.labels, self.epochs.solves())
 
     def play(self) -> float:
         """Play to the horizon (raises `Diverged`); returns the wall time spent."""
@@ -672,15 +516,15 @@ class Game:
         counters = {
             "plan_deviations": self.plan_deviations,
             "events": self.rec.n_events,
-            "epochs": self.n_epochs,
+            "epochs": self.epochs.n_epochs,
             "solves": solves,
             "wall_seconds": wall,
         }
         team = self.team
         team_columns = {  # table columns only: the summary stays the one-defender game's
             "team_size": len(self.defenders),
-            "assignment": "independent" if team is None else team.assignment_name,
-            "contact": "pair" if team is None else team.contact,
+            "assignment": team.assignment_name,
+            "contact": team.contact,
         }
         tables, trial = self.rec.tables(self.end_time, self.intruders, self.defenders, counters, labels, team_columns)
         return TrialResult(tables, trial)

@@ -4,7 +4,7 @@ At a contact of intruder i with defender d, the members are d and every other de
 i's sensing disc at that instant (those it already senses and resumed past, and any on or inside
 its disc), except defenders chasing another intruder in a full-information phase: those are
 committed to their capture. When d itself is chasing another intruder, or no other defender is a
-member, the pair rule decides (`Game._full_info`, exactly today's game). Otherwise the
+member, the pair rule decides (`rules.contact_response`, the one-defender game). Otherwise the
 intersection of the members' Apollonius discs decides (`rules.intersection_response`):
 
 * breach or escape: the intruder runs to the rule's point (its record names d, the contact's
@@ -89,7 +89,7 @@ def joint_full_info(game: Game, it: Intruder, d: Defender, team: list[Defender],
         game.log(now, "engaged", it.id, capturer.id, xc)
         capturer.plan_t = math.nan
         capturer.plan = None
-        game._set_legs(
+        game.set_legs(
             capturer,
             [Leg(now, it.t_stop, xc[0], xc[1], resp.point[0], resp.point[1])],
             [("chase", it.id)],
@@ -97,21 +97,15 @@ def joint_full_info(game: Game, it: Intruder, d: Defender, team: list[Defender],
             it.id,
         )
         if released:
-            _schedule_team_epoch(game)  # the dropped target is unclaimed again: idle defenders may take it
+            game.epochs.schedule_team_epoch()  # the dropped target is unclaimed again: idle defenders may take it
     else:
         it.in_contact.add(d.id)
-    game._moved(it)
-    game._reschedule(it)
+    game.moved(it)
+    game.reschedule(it)
 
 
 def _redecide_engagers(game: Game, intruder: int, keep: Defender | None) -> None:
     """Every defender (but ``keep``) that was engaging ``intruder`` decides again at this instant."""
     for o in game.defenders:
         if o is not keep and o.engaging(intruder):
-            game._request(o)
-
-
-def _schedule_team_epoch(game: Game) -> None:
-    if not game.team_epoch_scheduled:
-        game.team_epoch_scheduled = True
-        game.env.process(game._team_epoch())
+            game.epochs.request(o)

@@ -68,5 +68,5 @@ def run_lockstep(specs: Sequence[TrialSpec], rng: Callable[[], np.random.Generat
             continue
         wall = _time.perf_counter() - t0
         for k, i in enumerate(group):
-            out[i] = game.result(charged[i] + wall / len(group), specs[i].labels, game.n_solves + game.member_solves[k])
+            out[i] = game.result(charged[i] + wall / len(group), specs[i].labels, game.epochs.solves(k))
     return [r for r in out if r is not None]

@@ -96,7 +96,7 @@ IDLES = ("station", "center", "guaranteed")
 
 @dataclass(frozen=True)
 class TeamSpec:
-    """A team of defenders; absent (``TrialSpec.team=None``) means one defender at the centre.
+    """The defenders; the default, ``TeamSpec()``, is the paper's game: one defender at the centre.
 
     size: number of defenders (>= 1).
     start: 'center', 'ring' (evenly spaced on the guaranteed radius of the game's parameters,
@@ -113,7 +113,7 @@ class TeamSpec:
         run to the centre) or 'guaranteed' (a radial run that stops at its guaranteed radius);
         None: the options' ``idle_stop`` for a team of one (today's game), 'station' otherwise.
 
-    A team of one with 'independent' assignment is today's single-defender game, event for event.
+    A team of one with 'independent' assignment is the paper's single-defender game.
     """
 
     size: int = 1
@@ -195,10 +195,12 @@ class TrialSpec:
     options: EngineOptions = field(default_factory=EngineOptions)
     labels: dict[str, Any] = field(default_factory=dict)
     """Columns prepended to every record row (scenario, strategy, weight, period, trial, ...)."""
-    team: TeamSpec | None = None
-    """The defenders (None: one at the centre, the paper's game)."""
+    team: TeamSpec = field(default_factory=TeamSpec)
+    """The defenders (the default: one at the centre, the paper's game)."""
 
     def __post_init__(self) -> None:
+        if not isinstance(self.team, TeamSpec):
+            raise ValueError(f"team={self.team!r}: must be a TeamSpec (TeamSpec() is the one-defender game)")
         if not (isinstance(self.horizon, (int, float)) and math.isfinite(self.horizon) and self.horizon > 0):
             raise ValueError(f"horizon={self.horizon!r}: must be a finite number > 0")
         r = self.options.idle_radius

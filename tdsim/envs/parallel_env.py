@@ -4,7 +4,7 @@ Agents are ``defender_0 .. defender_{N-1}``, one per defender of the engine's ga
 scenario's ``team.size``; one without a ``team`` section).
 
 Each step is a decision epoch of the exact game (a team epoch: every defender that asked to
-decide and every one without a target, decided together; `tdsim.engine.team_epochs`) at which
+decide and every one without a target, decided together; `tdsim.engine.epochs`) at which
 at least one free defender has a capturable shown slot. Those defenders' agents act; every
 other agent waits. Action space ``Discrete(K + 2)``: slot k < K pursues the intruder shown in
 slot k, **K is the idle run, K + 1 is "continue"**. ``info["action_mask"]`` of an acting agent

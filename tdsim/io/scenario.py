@@ -82,8 +82,8 @@ class Cell:
     weight: float | None
     options: EngineOptions
     labels: dict[str, Any] = field(default_factory=dict)
-    team: TeamSpec | None = None
-    """The defenders (None: one at the centre)."""
+    team: TeamSpec = field(default_factory=TeamSpec)
+    """The defenders (the default: one at the centre)."""
     strategy_options: tuple[tuple[str, float], ...] = ()
     """Constructor arguments of the strategy beyond the weight (decline_threshold)."""
 
@@ -268,7 +268,7 @@ def _expand(sc: Scenario, source: str, trust_code: bool = True) -> tuple[Cell, .
                 continue  # a strategy without a threshold plays once, not once per threshold
             threshold = None
         strategy_options = () if threshold is None else (("decline_threshold", float(threshold)),)
-        team: TeamSpec | None = None
+        team = TeamSpec()
         if sc.team is not None:
             tm = sc.team
             try:

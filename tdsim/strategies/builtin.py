@@ -51,10 +51,19 @@ class WeightedDistance:
     def score(self, c: Candidate) -> float:
         return (1.0 - self.weight) * c.radius + self.weight * c.distance
 
+    def rank(self, ids: list[int], radii: list[float], distances: list[float]) -> list[int]:
+        """The candidates' indices by score, ties to the lower id (the engine's hook: no objects per epoch)."""
+        w, u = self.weight, 1.0 - self.weight
+        order = sorted(
+            [(u * r + w * dist, i, k) for k, (i, r, dist) in enumerate(zip(ids, radii, distances, strict=True))]
+        )
+        return [k for _, _, k in order]
+
     def choose(self, ctx: DecisionContext) -> int | None:
-        for c in sorted(ctx.candidates, key=lambda c: (self.score(c), c.id)):
-            if ctx.capturable(c.id):
-                return c.id
+        cands = ctx.candidates
+        for k in self.rank([c.id for c in cands], [c.radius for c in cands], [c.distance for c in cands]):
+            if ctx.capturable(cands[k].id):
+                return cands[k].id
         return None
 
 
