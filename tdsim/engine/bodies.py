@@ -36,13 +36,16 @@ class Intruder:
         "end_kind",
         "id",
         "in_contact",
+        "last_t",
+        "on_recompute",
+        "on_timer",
         "outcome",
         "p",
         "pair_next",
         "pair_p",
         "path",
-        "proc",
         "reacts_to",
+        "same_instant",
         "state",
         "t0",
         "t_arrival",
@@ -55,6 +58,7 @@ class Intruder:
         "vx",
         "vy",
         "wake_at",
+        "wake_timer",
         "x0",
         "x_end",
         "y0",
@@ -89,8 +93,14 @@ class Intruder:
         """Per defender: the pair's next event, None when it must be recomputed."""
         self.pair_p: list[GameParams] = [p]
         """Per defender: the pair's game (`tdsim.model.defender_speed.pair_params`)."""
-        self.proc: Any = None
         self.wake_at: tuple[float, str, int] = (math.nan, "", -1)
+        """Its next event (time, kind, defender) as last computed."""
+        self.wake_timer: Any = None
+        """The SimPy event that wakes it next (a timer or a recompute); any other that fires is stale."""
+        self.on_timer: Any = None
+        self.on_recompute: Any = None
+        self.same_instant = 0
+        self.last_t = -1.0
         self.path: list[tuple[float, float, float, float, float, float, float, float, str, int]] | None = None
         """Flown segments (t0, t1, x0, y0, x1, y1, vx, vy, mode, defender), when recorded."""
 

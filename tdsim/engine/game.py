@@ -34,6 +34,7 @@ import math
 import time as _time
 from collections.abc import Sequence
 from dataclasses import replace
+from functools import partial
 from typing import Any, cast
 
 import numpy as np
@@ -116,6 +117,8 @@ class Game:
         """Contacts with several sensed defenders are decided by their discs' intersection."""
         self._pair_cache: dict[tuple[float, float, float], GameParams] = {}
         self.plan_deviations = 0
+        self.running: Intruder | None = None
+        """The intruder whose event is being handled (it recomputes its next event itself)."""
         self.epochs = Epochs(self, [spec.strategy] if members is None else list(members), outside)
         """The decisions: requests, pending decisions, the first-intruder rule, the counters."""
         self.rec = Recorder(self.opt.record_events, self.opt.record_path, self.opt.record_intruder_path)
@@ -177,12 +180,14 @@ class Game:
             it = Intruder(idx, arr, self._params_for(arr))
             it.pair_next = [None] * n_def
             it.pair_p = [self._pair(it.p, d.speed) for d in self.defenders]
+            it.on_timer = partial(self._timer, it)
+            it.on_recompute = partial(self._recompute, it)
             if self.opt.record_intruder_path:
                 it.path = []
             self.intruders.append(it)
             self.alive[idx] = it
             self.log(env.now, "arrival", idx, -1, (it.x0, it.y0))
-            it.proc = env.process(self._lifecycle(it))
+            it.wake_timer = self._soon(it.on_recompute)  # as a process's start: before the defenders' wake-ups
             for d in self.defenders:
                 if self._wants_arrivals(d):
                     self._wake(d, ("arrival", d.version))
@@ -197,31 +202,57 @@ class Game:
     def _wants_arrivals(self, d: Defender) -> bool:
         return d.mode == "idle" or (d.mode == "engage" and self.opt.replan == "arrival")
 
-    def _lifecycle(self, it: Intruder) -> Any:
-        env = self.env
-        same_instant = 0
-        last_t = -1.0
-        while it.state != DONE:
-            ev = self._next_event(it)
-            t_next = ev[0]
-            if t_next == last_t:
-                same_instant += 1
-                if same_instant > 1000:
-                    raise RuntimeError(
-                        f"intruder {it.id}: more than 1000 events at t={t_next!r} ({ev[1]}); "
-                        "this is a tdsim bug, please report the scenario and seed"
-                    )
-            else:
-                same_instant, last_t = 0, t_next
-            it.wake_at = ev
-            try:
-                if t_next == math.inf:
-                    yield env.event()  # never fires: only an interrupt moves us on
-                else:
-                    yield env.timeout(max(0.0, t_next - env.now))
-            except simpy.Interrupt:
-                continue  # rescheduled (a defender's legs or our own state changed)
-            self._handle(it, ev[1], ev[2])
+    # -- an intruder's wake-ups: a timer per next event, no process ------------------------------
+    # An intruder sleeps until its next event on one SimPy timeout whose callback handles it. When
+    # that event moves (`reschedule`), a wake-up of priority URGENT at this instant recomputes it,
+    # exactly where an interrupt of a process would land; the old timer stays in SimPy's queue
+    # (timeouts cannot be cancelled) and, no longer the intruder's ``wake_timer``, does nothing.
+    def _soon(self, callback: Any) -> simpy.Event:
+        """An event of this instant, before every event of priority NORMAL, that calls ``callback``."""
+        ev = simpy.Event(self.env)
+        ev._ok = True
+        ev._value = None
+        ev.callbacks.append(callback)
+        self.env.schedule(ev, URGENT)
+        return ev
+
+    def _recompute(self, it: Intruder, wake: simpy.Event) -> None:
+        """A recompute wake-up: sleep until the intruder's next event as it is now."""
+        if wake is it.wake_timer and it.state != DONE:
+            self._sleep(it)
+
+    def _timer(self, it: Intruder, timer: simpy.Event) -> None:
+        """The intruder's timer fired: handle its event (unless stale), then sleep until the next one."""
+        if timer is not it.wake_timer or it.state == DONE:
+            return  # stale: the intruder was rescheduled since
+        _, kind, who = it.wake_at
+        self.running = it
+        try:
+            self._handle(it, kind, who)
+        finally:
+            self.running = None
+        if it.state != DONE:
+            self._sleep(it)
+
+    def _sleep(self, it: Intruder) -> None:
+        ev = self._next_event(it)
+        t_next = ev[0]
+        if t_next == it.last_t:
+            it.same_instant += 1
+            if it.same_instant > 1000:
+                raise RuntimeError(
+                    f"intruder {it.id}: more than 1000 events at t={t_next!r} ({ev[1]}); "
+                    "this is a tdsim bug, please report the scenario and seed"
+                )
+        else:
+            it.same_instant, it.last_t = 0, t_next
+        it.wake_at = ev
+        if t_next == math.inf:
+            it.wake_timer = None  # nothing to wait for: only a reschedule moves it on
+            return
+        timer = self.env.timeout(max(0.0, t_next - self.env.now))
+        timer.callbacks.append(it.on_timer)
+        it.wake_timer = timer
 
     def _defender(self, d: Defender) -> Any:
         env = self.env
@@ -398,10 +429,11 @@ class Game:
         self.reschedule(it)
 
     def reschedule(self, it: Intruder) -> None:
-        if it.proc is None or not it.proc.is_alive or it.proc is self.env.active_process:
-            return  # the running lifecycle recomputes its next event itself
+        """The intruder's next event may have moved: if it did, wake it to recompute at this instant."""
+        if it.state == DONE or it is self.running:
+            return  # the running handler recomputes its next event itself
         if self._next_event(it) != it.wake_at:
-            it.proc.interrupt("reschedule")
+            it.wake_timer = self._soon(it.on_recompute)
 
     # -- defenders ------------------------------------------------------------------------------
     def set_legs(self, d: Defender, legs: list[Leg], modes: list[tuple[str, int]], mode: str, target: int) -> None:
