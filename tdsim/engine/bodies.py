@@ -37,7 +37,6 @@ class Intruder:
         "id",
         "in_contact",
         "last_t",
-        "on_recompute",
         "on_timer",
         "outcome",
         "p",
@@ -96,9 +95,8 @@ class Intruder:
         self.wake_at: tuple[float, str, int] = (math.nan, "", -1)
         """Its next event (time, kind, defender) as last computed."""
         self.wake_timer: Any = None
-        """The SimPy event that wakes it next (a timer or a recompute); any other that fires is stale."""
+        """The SimPy timeout that wakes it next; any other of its timers that fires is stale."""
         self.on_timer: Any = None
-        self.on_recompute: Any = None
         self.same_instant = 0
         self.last_t = -1.0
         self.path: list[tuple[float, float, float, float, float, float, float, float, str, int]] | None = None

@@ -181,13 +181,12 @@ class Game:
             it.pair_next = [None] * n_def
             it.pair_p = [self._pair(it.p, d.speed) for d in self.defenders]
             it.on_timer = partial(self._timer, it)
-            it.on_recompute = partial(self._recompute, it)
             if self.opt.record_intruder_path:
                 it.path = []
             self.intruders.append(it)
             self.alive[idx] = it
             self.log(env.now, "arrival", idx, -1, (it.x0, it.y0))
-            it.wake_timer = self._soon(it.on_recompute)  # as a process's start: before the defenders' wake-ups
+            self._sleep(it)  # before the defenders' wake-ups
             for d in self.defenders:
                 if self._wants_arrivals(d):
                     self._wake(d, ("arrival", d.version))
@@ -204,23 +203,8 @@ class Game:
 
     # -- an intruder's wake-ups: a timer per next event, no process ------------------------------
     # An intruder sleeps until its next event on one SimPy timeout whose callback handles it. When
-    # that event moves (`reschedule`), a wake-up of priority URGENT at this instant recomputes it,
-    # exactly where an interrupt of a process would land; the old timer stays in SimPy's queue
+    # that event moves (`reschedule`), a new timer is set; the old one stays in SimPy's queue
     # (timeouts cannot be cancelled) and, no longer the intruder's ``wake_timer``, does nothing.
-    def _soon(self, callback: Any) -> simpy.Event:
-        """An event of this instant, before every event of priority NORMAL, that calls ``callback``."""
-        ev = simpy.Event(self.env)
-        ev._ok = True
-        ev._value = None
-        ev.callbacks.append(callback)
-        self.env.schedule(ev, URGENT)
-        return ev
-
-    def _recompute(self, it: Intruder, wake: simpy.Event) -> None:
-        """A recompute wake-up: sleep until the intruder's next event as it is now."""
-        if wake is it.wake_timer and it.state != DONE:
-            self._sleep(it)
-
     def _timer(self, it: Intruder, timer: simpy.Event) -> None:
         """The intruder's timer fired: handle its event (unless stale), then sleep until the next one."""
         if timer is not it.wake_timer or it.state == DONE:
@@ -235,6 +219,7 @@ class Game:
             self._sleep(it)
 
     def _sleep(self, it: Intruder) -> None:
+        """Set the intruder's timer to its next event (none when it has none before its breach)."""
         ev = self._next_event(it)
         t_next = ev[0]
         if t_next == it.last_t:
@@ -433,7 +418,7 @@ class Game:
         if it.state == DONE or it is self.running:
             return  # the running handler recomputes its next event itself
         if self._next_event(it) != it.wake_at:
-            it.wake_timer = self._soon(it.on_recompute)
+            self._sleep(it)  # the old timer is stale from now on
 
     # -- defenders ------------------------------------------------------------------------------
     def set_legs(self, d: Defender, legs: list[Leg], modes: list[tuple[str, int]], mode: str, target: int) -> None:
