@@ -42,6 +42,7 @@ LEG_FUNCTIONS = {
     ("model/defender_speed.py", "at_defender_speed"),
     ("engine/bodies.py", "segments"),
     ("engine/bodies.py", "bounding_box"),
+    ("engine/bodies.py", "leg_geometry"),  # segments and bounding box in one pass
     ("engine/bodies.py", "pos"),  # Defender.pos walks the Leg list (Intruder.pos is one line: counted here too)
     ("engine/game.py", "commit"),  # shifts the plan's legs to the clock
     ("engine/game.py", "set_legs"),  # installs legs, segments and box, marks every pair stale

@@ -162,8 +162,7 @@ class Defender:
         self.station = start
         """Where the defender starts, and where ``idle='station'`` sends it back."""
         self.legs: list[Leg] = [Leg(0.0, 0.0, start[0], start[1], start[0], start[1])]
-        self.segs = segments(self.legs)
-        self.box = bounding_box(self.legs)
+        self.segs, self.box = leg_geometry(self.legs)
         self.leg_modes: list[tuple[str, int]] = [("hold", -1)]
         self.mode = "idle"
         self.target = -1
@@ -177,9 +176,13 @@ class Defender:
         self.flown: list[tuple[Leg, str, int]] = []
 
     def pos(self, t: float) -> Point:
-        for leg in self.legs:
-            if t <= leg.t1:
-                return leg.position(t)
+        for t0, t1, x0, y0, x1, y1, _, _ in self.legs:
+            if t <= t1:  # Leg.position, inlined: the game asks for positions at every epoch and contact
+                dt = t1 - t0
+                if dt <= 0.0:
+                    return (x1, y1)
+                s = min(1.0, max(0.0, (t - t0) / dt))
+                return (x0 + s * (x1 - x0), y0 + s * (y1 - y0))
         last = self.legs[-1]
         return (last.x1, last.y1)
 
@@ -188,20 +191,41 @@ class Defender:
         return self.target == intruder and self.mode == "engage"
 
 
-def segments(legs: list[Leg]) -> list[Segment]:
-    """(t0, t1, x0, y0, vx, vy) of each leg with positive duration, then an endless hold."""
+def leg_geometry(legs: list[Leg]) -> tuple[list[Segment], tuple[float, float, float, float]]:
+    """The legs as the contact kernels read them, in one pass: the segments (t0, t1, x0, y0, vx, vy)
+    of each leg with positive duration, then an endless hold at the last point; and the bounding
+    box (xmin, xmax, ymin, ymax) of every leg's end points, holds included."""
     out = []
+    last = legs[0]
+    xlo = xhi = last.x0
+    ylo = yhi = last.y0
     for leg in legs:
-        if leg.t1 > leg.t0:
-            vx, vy = leg.velocity
-            out.append((leg.t0, leg.t1, leg.x0, leg.y0, vx, vy))
-    last = legs[-1]
+        t0, t1, x0, y0, x1, y1, vx, vy = leg
+        if t1 > t0:
+            if vx != vx:  # NaN: derived from the end points (`Leg.velocity`)
+                dt = t1 - t0
+                vx, vy = (x1 - x0) / dt, (y1 - y0) / dt
+            out.append((t0, t1, x0, y0, vx, vy))
+        for x in (x0, x1):
+            if x < xlo:
+                xlo = x
+            elif x > xhi:
+                xhi = x
+        for y in (y0, y1):
+            if y < ylo:
+                ylo = y
+            elif y > yhi:
+                yhi = y
+        last = leg
     out.append((last.t1, math.inf, last.x1, last.y1, 0.0, 0.0))
-    return out
+    return out, (xlo, xhi, ylo, yhi)
+
+
+def segments(legs: list[Leg]) -> list[Segment]:
+    """The segments of `leg_geometry`."""
+    return leg_geometry(legs)[0]
 
 
 def bounding_box(legs: list[Leg]) -> tuple[float, float, float, float]:
-    """(xmin, xmax, ymin, ymax) of every leg's end points: the defender's whole path, holds included."""
-    xs = [v for leg in legs for v in (leg.x0, leg.x1)]
-    ys = [v for leg in legs for v in (leg.y0, leg.y1)]
-    return min(xs), max(xs), min(ys), max(ys)
+    """The bounding box of `leg_geometry`."""
+    return leg_geometry(legs)[1]

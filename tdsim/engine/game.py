@@ -42,7 +42,7 @@ import simpy
 from simpy.events import URGENT
 
 from tdsim.engine.assignment import PendingTeamDecision
-from tdsim.engine.bodies import CHASE, DONE, RADIAL, RUN, Defender, Intruder, bounding_box, segments
+from tdsim.engine.bodies import CHASE, DONE, RADIAL, RUN, Defender, Intruder, leg_geometry
 from tdsim.engine.contacts import first_entry, first_exit
 from tdsim.engine.decisions import PendingDecision, Strategy
 from tdsim.engine.epochs import Diverged, Epochs
@@ -63,6 +63,9 @@ from tdsim.model.params import GameParams
 INTERVAL_SAMPLES = 513
 """Samples of theta_max's first search under ``capturable_set: interval`` (the bounded refinement
 then finds the maximum to ~1e-15 on the paper's parameters; 4097 costs 2.5x as much per epoch)."""
+
+_LEG = tuple.__new__
+"""Builds a `Leg` from its eight fields without the named tuple's Python ``__new__`` (same object)."""
 
 Wake = tuple[str, int]
 """A defender's wake-up: (cause, the defender's version when it was sent)."""
@@ -116,6 +119,7 @@ class Game:
         self.intersect = team.contact == "intersect" and len(self.defenders) > 1
         """Contacts with several sensed defenders are decided by their discs' intersection."""
         self._pair_cache: dict[tuple[float, float, float], GameParams] = {}
+        self._pairs_cache: dict[tuple[float, float], list[GameParams]] = {}
         self.plan_deviations = 0
         self.running: Intruder | None = None
         """The intruder whose event is being handled (it recomputes its next event itself)."""
@@ -159,6 +163,14 @@ class Game:
             check_assumption=False,
         )
 
+    def _pairs(self, p: GameParams) -> list[GameParams]:
+        """Per defender, the pair's game of an intruder of game ``p`` (one list per intruder type: read only)."""
+        key = (p.speed_ratio, p.sensing_radius)
+        pairs = self._pairs_cache.get(key)
+        if pairs is None:
+            pairs = self._pairs_cache[key] = [self._pair(p, d.speed) for d in self.defenders]
+        return pairs
+
     def _pair(self, p: GameParams, speed: float) -> GameParams:
         key = (p.speed_ratio, p.sensing_radius, speed)
         pp = self._pair_cache.get(key)
@@ -179,7 +191,7 @@ class Game:
                 yield env.timeout(arr.t - env.now)
             it = Intruder(idx, arr, self._params_for(arr))
             it.pair_next = [None] * n_def
-            it.pair_p = [self._pair(it.p, d.speed) for d in self.defenders]
+            it.pair_p = self._pairs(it.p)
             it.on_timer = partial(self._timer, it)
             if self.opt.record_intruder_path:
                 it.path = []
@@ -425,8 +437,7 @@ class Game:
         if self.opt.record_path:
             Recorder.close_flown(d, self.env.now)
         d.legs = legs
-        d.segs = segments(legs)
-        d.box = bounding_box(legs)
+        d.segs, d.box = leg_geometry(legs)
         d.leg_modes = modes
         d.mode = mode
         d.target = target
@@ -461,7 +472,7 @@ class Game:
             self.set_legs(d, [Leg(now, now, xd[0], xd[1], xd[0], xd[1])], [("engage", it.id)], "engage", it.id)
             self._full_info(it, d, now, True)
             return
-        legs = [leg.shifted(now) for leg in plan.legs]
+        legs = [_LEG(Leg, (g[0] + now, g[1] + now, g[2], g[3], g[4], g[5], g[6], g[7])) for g in plan.legs]  # shifted
         t_e = now + plan.tau
         cp = plan.capture_point
         legs.append(Leg(t_e, t_e + plan.capture_duration, plan.point[0], plan.point[1], cp[0], cp[1]))
