@@ -21,9 +21,12 @@ warmed first), per T:
 3. the same ablation on a reduced Fig. 5 sweep (75 cells, lockstep, one in-process worker, the
    trials tables checked identical), and one cProfile run of it, for the sweep's 8-minute target.
 
-Run: ``PYTHONPATH=. python benchmarks/profile_engine.py [--quick]`` (a few minutes; ``--quick``
-under one). Wall-clock figures are the best of ``ABLATION_REPEATS`` interleaved runs (``REPEATS`` for
-the sweep and the cProfile runs); only ratios measured within one run are meaningful on a shared machine.
+Run: ``PYTHONPATH=. python benchmarks/profile_engine.py [--quick] [--clock cpu]`` (a few minutes;
+``--quick`` under one; ``--clock cpu`` times CPU time instead of the wall clock, for a shared machine).
+Timed figures are the best of ``ABLATION_REPEATS`` interleaved runs (``REPEATS`` for the sweep and the
+cProfile runs); only ratios measured within one run are meaningful on a shared machine. The engine
+is also compared with the minimal SimPy model (an arrivals process and one process per intruder that
+sleeps once: `minimal_model`).
 """
 
 from __future__ import annotations
@@ -327,7 +330,18 @@ def micro_seconds(fn: Callable[[], object], n: int = 20000) -> float:
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="smaller sizes (under a minute)")
+    ap.add_argument(
+        "--clock",
+        choices=("wall", "cpu"),
+        default="wall",
+        help="wall: time.perf_counter; cpu: this process's CPU time (time.process_time), for a loaded machine",
+    )
     args = ap.parse_args()
+    if args.clock == "cpu":
+        # on a machine shared with other jobs the wall clock also counts the time they hold the core;
+        # every timer here and in bench_engine, solve_table and the engine's wall_seconds reads
+        # time.perf_counter at call time, so they all measure CPU time from here on
+        time.perf_counter = time.process_time
     n_intr = 150 if args.quick else 1000
     horizon5 = 200.0 if args.quick else 2000.0
     top = 12
@@ -339,7 +353,7 @@ def main() -> None:
     play(paper_spec(2.0, 20))  # first calls (imports, caches) out of the measurements
     print(
         "tdsim engine profile, compiled path (paper parameters, periodic arrivals, earliest_breach,"
-        f" {n_intr} intruders per trial, trial_rng({SEED}, 0); wall clock best of {ABLATION_REPEATS})"
+        f" {n_intr} intruders per trial, trial_rng({SEED}, 0); {args.clock} clock, best of {ABLATION_REPEATS})"
     )
     print(
         "NOTE: cProfile adds a fixed cost to every Python call and none to compiled code, so its shares"
