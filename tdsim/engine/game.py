@@ -198,7 +198,7 @@ class Game:
             self.intruders.append(it)
             self.alive[idx] = it
             self.log(env.now, "arrival", idx, -1, (it.x0, it.y0))
-            self._sleep(it)  # before the defenders' wake-ups
+            self._sleep(it, self._next_event(it))  # before the defenders' wake-ups
             for d in self.defenders:
                 if self._wants_arrivals(d):
                     self._wake(d, ("arrival", d.version))
@@ -228,11 +228,10 @@ class Game:
         finally:
             self.running = None
         if it.state != DONE:
-            self._sleep(it)
+            self._sleep(it, self._next_event(it))
 
-    def _sleep(self, it: Intruder) -> None:
-        """Set the intruder's timer to its next event (none when it has none before its breach)."""
-        ev = self._next_event(it)
+    def _sleep(self, it: Intruder, ev: Event) -> None:
+        """Set the intruder's timer to its next event ``ev`` (none when it has none before its breach)."""
         t_next = ev[0]
         if t_next == it.last_t:
             it.same_instant += 1
@@ -429,8 +428,9 @@ class Game:
         """The intruder's next event may have moved: if it did, wake it to recompute at this instant."""
         if it.state == DONE or it is self.running:
             return  # the running handler recomputes its next event itself
-        if self._next_event(it) != it.wake_at:
-            self._sleep(it)  # the old timer is stale from now on
+        ev = self._next_event(it)
+        if ev != it.wake_at:
+            self._sleep(it, ev)  # the old timer is stale from now on
 
     # -- defenders ------------------------------------------------------------------------------
     def set_legs(self, d: Defender, legs: list[Leg], modes: list[tuple[str, int]], mode: str, target: int) -> None:
@@ -442,7 +442,7 @@ class Game:
         d.mode = mode
         d.target = target
         k = d.id
-        for other in list(self.alive.values()):
+        for other in self.alive.values():  # rescheduling handles no event: the dict does not change
             other.pair_next[k] = None
             if other.state == RADIAL:
                 self.reschedule(other)
