@@ -10,7 +10,7 @@ decision is applied), `recorder` (rows from `schema`), `game` (SimPy wiring), `l
 
 from tdsim.engine.assignment import OptimalAssignment, PendingTeamDecision, TeamContext, TeamStrategy
 from tdsim.engine.bodies import Defender, Intruder
-from tdsim.engine.decisions import Candidate, DecisionContext, PendingDecision, Strategy
+from tdsim.engine.decisions import Candidate, DecisionContext, PendingDecision, Ranking, Strategy
 from tdsim.engine.driver import Decision, Driver
 from tdsim.engine.game import Diverged, Game, run_trial
 from tdsim.engine.lockstep import lockstep_compatible, run_lockstep
@@ -41,6 +41,7 @@ __all__ = [
     "OptimalAssignment",
     "PendingDecision",
     "PendingTeamDecision",
+    "Ranking",
     "Strategy",
     "TeamContext",
     "TeamSpec",

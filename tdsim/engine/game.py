@@ -1,11 +1,11 @@
-"""One trial as a SimPy model: processes that jump between closed-form events.
+"""One trial as a SimPy model: processes and timers that jump between closed-form events.
 
-Processes
----------
+Processes and timers
+--------------------
 * arrivals: sleeps until each scheduled arrival, creates the intruder, and wakes the
   defenders that have no target (and, under ``replan='arrival'``, those still approaching one).
-* one lifecycle per intruder: a radial run at speed nu that ends in a breach at
-  ``t_arrival + rho_T/nu`` unless a contact with a defender (`contacts`) starts a
+* one timer per intruder, set to its next event: a radial run at speed nu that ends in a
+  breach at ``t_arrival + rho_T/nu`` unless a contact with a defender (`contacts`) starts a
   full-information phase, which the pair's Apollonius circle decides (`rules`).
 * one process per defender: decision epochs (after each capture, at each arrival while it
   has no target, and whenever its target's fate changes). At an epoch the defender's decider
@@ -25,7 +25,8 @@ contacts of the target that the plan did not foresee are counted (``plan_deviati
 with the sensing-safe planner).
 
 Contacts are kept per (defender, intruder) pair: when a defender's legs change only its
-pairs are recomputed, and an intruder whose next event moved is interrupted.
+pairs are recomputed, and an intruder whose next event moved gets a new timer (SimPy's timeouts
+cannot be cancelled: the old one, no longer the intruder's, does nothing when it fires).
 """
 
 from __future__ import annotations
