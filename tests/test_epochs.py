@@ -3,6 +3,7 @@ ranking strategies decide on plain lists exactly as their ``choose`` over a cont
 
 from __future__ import annotations
 
+from dataclasses import replace
 from typing import Any
 
 import numpy as np
@@ -90,3 +91,16 @@ def test_rank_orders_as_choose_chooses(weight: float, rows: list[tuple[float, fl
     assert strat.choose(ctx) == first
     scores = [strat.score(cands[k]) for k in order]
     assert scores == sorted(scores)
+
+
+def test_a_subclass_that_overrides_choose_alone_is_asked_through_a_context() -> None:
+    from tdsim.strategies import WeightedDistance
+
+    class Never(WeightedDistance):
+        def choose(self, ctx: DecisionContext) -> int | None:
+            return None
+
+    spec = TrialSpec(PAPER_PARAMS, PeriodicArrivals(2.0), Never(0.0), 60.0, EngineOptions(first_intruder="strategy"))
+    assert run_trial(spec, np.random.default_rng(0)).summary["n_captured"] == 0
+    chosen = run_trial(replace(spec, strategy=WeightedDistance(0.0)), np.random.default_rng(0))
+    assert chosen.summary["n_captured"] > 0

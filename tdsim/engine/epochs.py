@@ -56,6 +56,17 @@ class Diverged(Exception):
         return f"lockstep members diverged at t={self.time!r} into {self.parts}"
 
 
+def _ranking(strategy: Strategy) -> Ranking | None:
+    """The strategy's ``rank`` hook, if the class that defines its ``choose`` defines ``rank`` too (a
+    subclass that overrides ``choose`` alone is asked through a context)."""
+    rank = getattr(strategy, "rank", None)
+    if rank is None:
+        return None
+    mro = type(strategy).__mro__
+    owner = {name: next((c for c in mro if name in vars(c)), None) for name in ("choose", "rank")}
+    return cast(Ranking, rank) if owner["choose"] is owner["rank"] else None
+
+
 class Epochs:
     """The decisions of one game. ``members``: the strategies played in lockstep (one, usually);
     ``outside``: decisions are published for an outside decider instead of asking the strategy."""
@@ -83,7 +94,7 @@ class Epochs:
         # the paper's first-intruder rule is a rule of the one-defender game; a larger team sends the
         # first intruder through the assignment like every other
         self.first_rule_pending = game.opt.first_intruder == "paper" and len(game.defenders) == 1
-        ranks = [getattr(m, "rank", None) for m in members]
+        ranks = [_ranking(m) for m in members]
         self.ranks: list[Ranking] | None = None if None in ranks else cast(list[Ranking], ranks)
         """The members' ranking hooks when every member has one (decided on lists, no context)."""
 
