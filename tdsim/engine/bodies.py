@@ -196,29 +196,17 @@ def leg_geometry(legs: list[Leg]) -> tuple[list[Segment], tuple[float, float, fl
     of each leg with positive duration, then an endless hold at the last point; and the bounding
     box (xmin, xmax, ymin, ymax) of every leg's end points, holds included."""
     out = []
-    last = legs[0]
-    xlo = xhi = last.x0
-    ylo = yhi = last.y0
-    for leg in legs:
-        t0, t1, x0, y0, x1, y1, vx, vy = leg
+    for t0, t1, x0, y0, x1, y1, vx, vy in legs:
         if t1 > t0:
             if vx != vx:  # NaN: derived from the end points (`Leg.velocity`)
                 dt = t1 - t0
                 vx, vy = (x1 - x0) / dt, (y1 - y0) / dt
             out.append((t0, t1, x0, y0, vx, vy))
-        for x in (x0, x1):
-            if x < xlo:
-                xlo = x
-            elif x > xhi:
-                xhi = x
-        for y in (y0, y1):
-            if y < ylo:
-                ylo = y
-            elif y > yhi:
-                yhi = y
-        last = leg
+    last = legs[-1]
     out.append((last.t1, math.inf, last.x1, last.y1, 0.0, 0.0))
-    return out, (xlo, xhi, ylo, yhi)
+    xs = [v for leg in legs for v in (leg[2], leg[4])]
+    ys = [v for leg in legs for v in (leg[3], leg[5])]
+    return out, (min(xs), max(xs), min(ys), max(ys))
 
 
 def segments(legs: list[Leg]) -> list[Segment]:

@@ -473,7 +473,9 @@ class Game:
             self.set_legs(d, [Leg(now, now, xd[0], xd[1], xd[0], xd[1])], [("engage", it.id)], "engage", it.id)
             self._full_info(it, d, now, True)
             return
-        legs = [_LEG(Leg, (g[0] + now, g[1] + now, g[2], g[3], g[4], g[5], g[6], g[7])) for g in plan.legs]  # shifted
+        legs = [  # the plan's legs shifted to the clock
+            _LEG(Leg, (t0 + now, t1 + now, x0, y0, x1, y1, vx, vy)) for t0, t1, x0, y0, x1, y1, vx, vy in plan.legs
+        ]
         t_e = now + plan.tau
         cp = plan.capture_point
         legs.append(Leg(t_e, t_e + plan.capture_duration, plan.point[0], plan.point[1], cp[0], cp[1]))
