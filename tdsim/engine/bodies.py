@@ -37,12 +37,12 @@ class Intruder:
         "id",
         "in_contact",
         "last_t",
-        "on_timer",
         "outcome",
         "p",
         "pair_next",
         "pair_p",
         "path",
+        "proc",
         "reacts_to",
         "same_instant",
         "state",
@@ -95,8 +95,9 @@ class Intruder:
         self.wake_at: tuple[float, str, int] = (math.nan, "", -1)
         """Its next event (time, kind, defender) as last computed."""
         self.wake_timer: Any = None
-        """The SimPy timeout that wakes it next; any other of its timers that fires is stale."""
-        self.on_timer: Any = None
+        """The SimPy timeout its lifecycle waits on; any other of its timers that fires is stale."""
+        self.proc: Any = None
+        """Its lifecycle (`tdsim.engine.game.Game`'s process from arrival to fate)."""
         self.same_instant = 0
         self.last_t = -1.0
         self.path: list[tuple[float, float, float, float, float, float, float, float, str, int]] | None = None

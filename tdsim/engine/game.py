@@ -1,12 +1,13 @@
-"""One trial as a SimPy model: processes and timers that jump between closed-form events.
+"""One trial as a SimPy model: processes that jump between closed-form events.
 
-Processes and timers
---------------------
+Processes
+---------
 * arrivals: sleeps until each scheduled arrival, creates the intruder, and wakes the
   defenders that have no target (and, under ``replan='arrival'``, those still approaching one).
-* one timer per intruder, set to its next event: a radial run at speed nu that ends in a
-  breach at ``t_arrival + rho_T/nu`` unless a contact with a defender (`contacts`) starts a
-  full-information phase, which the pair's Apollonius circle decides (`rules`).
+* one process per intruder, its lifecycle from arrival to fate: it sleeps on a timer until its
+  next event. A radial run at speed nu ends in a breach at ``t_arrival + rho_T/nu`` unless a
+  contact with a defender (`contacts`) starts a full-information phase, which the pair's
+  Apollonius circle decides (`rules`).
 * one process per defender: decision epochs (after each capture, at each arrival while it
   has no target, and whenever its target's fate changes). At an epoch the defender's decider
   picks a target among the capturable intruders (`decisions`) and the defender follows the
@@ -25,8 +26,9 @@ contacts of the target that the plan did not foresee are counted (``plan_deviati
 with the sensing-safe planner).
 
 Contacts are kept per (defender, intruder) pair: when a defender's legs change only its
-pairs are recomputed, and an intruder whose next event moved gets a new timer (SimPy's timeouts
-cannot be cancelled: the old one, no longer the intruder's, does nothing when it fires).
+pairs are recomputed, and an intruder whose next event moved gets a new timer at once, onto which
+its process's wait is moved: no intruder is ever interrupted (SimPy's timeouts cannot be
+cancelled: the old one, no longer the intruder's, wakes no one when it fires).
 """
 
 from __future__ import annotations
@@ -35,7 +37,6 @@ import math
 import time as _time
 from collections.abc import Sequence
 from dataclasses import replace
-from functools import partial
 from typing import Any, cast
 
 import numpy as np
@@ -193,13 +194,13 @@ class Game:
             it = Intruder(idx, arr, self._params_for(arr))
             it.pair_next = [None] * n_def
             it.pair_p = self._pairs(it.p)
-            it.on_timer = partial(self._timer, it)
             if self.opt.record_intruder_path:
                 it.path = []
             self.intruders.append(it)
             self.alive[idx] = it
             self.log(env.now, "arrival", idx, -1, (it.x0, it.y0))
-            self._sleep(it, self._next_event(it))  # before the defenders' wake-ups
+            self._sleep(it, self._next_event(it))  # its first timer, before the defenders' wake-ups
+            it.proc = env.process(self._lifecycle(it))
             for d in self.defenders:
                 if self._wants_arrivals(d):
                     self._wake(d, ("arrival", d.version))
@@ -214,25 +215,27 @@ class Game:
     def _wants_arrivals(self, d: Defender) -> bool:
         return d.mode == "idle" or (d.mode == "engage" and self.opt.replan == "arrival")
 
-    # -- an intruder's wake-ups: a timer per next event, no process ------------------------------
-    # An intruder sleeps until its next event on one SimPy timeout whose callback handles it. When
-    # that event moves (`reschedule`), a new timer is set; the old one stays in SimPy's queue
-    # (timeouts cannot be cancelled) and, no longer the intruder's ``wake_timer``, does nothing.
-    def _timer(self, it: Intruder, timer: simpy.Event) -> None:
-        """The intruder's timer fired: handle its event (unless stale), then sleep until the next one."""
-        if timer is not it.wake_timer or it.state == DONE:
-            return  # stale: the intruder was rescheduled since
-        _, kind, who = it.wake_at
-        self.running = it
-        try:
-            self._handle(it, kind, who)
-        finally:
-            self.running = None
-        if it.state != DONE:
+    # -- an intruder's lifecycle: one process, never interrupted --------------------------------
+    # The process sleeps on one SimPy timeout per next event. When that event moves (`reschedule`),
+    # a new timer is set at once and the process's wait is moved onto it, as an interrupt would
+    # move it but without the interrupt's own event and exception; the old timer stays in SimPy's
+    # queue (timeouts cannot be cancelled) and, no longer the intruder's ``wake_timer``, wakes no one.
+    def _lifecycle(self, it: Intruder) -> Any:
+        """From arrival to fate: handle each next event when its timer fires, then sleep until the next."""
+        while True:
+            yield it.wake_timer  # set at the arrival, then by _sleep and moved by reschedule
+            _, kind, who = it.wake_at
+            self.running = it
+            try:
+                self._handle(it, kind, who)
+            finally:
+                self.running = None
+            if it.state == DONE:
+                return
             self._sleep(it, self._next_event(it))
 
     def _sleep(self, it: Intruder, ev: Event) -> None:
-        """Set the intruder's timer to its next event ``ev`` (none when it has none before its breach)."""
+        """Set the intruder's timer to its next event ``ev`` (one that never fires when it has none)."""
         t_next = ev[0]
         if t_next == it.last_t:
             it.same_instant += 1
@@ -245,11 +248,9 @@ class Game:
             it.same_instant, it.last_t = 0, t_next
         it.wake_at = ev
         if t_next == math.inf:
-            it.wake_timer = None  # nothing to wait for: only a reschedule moves it on
-            return
-        timer = self.env.timeout(max(0.0, t_next - self.env.now))
-        timer.callbacks.append(it.on_timer)
-        it.wake_timer = timer
+            it.wake_timer = self.env.event()  # nothing to wait for: only a reschedule moves it on
+        else:
+            it.wake_timer = self.env.timeout(max(0.0, t_next - self.env.now))
 
     def _defender(self, d: Defender) -> Any:
         env = self.env
@@ -426,12 +427,19 @@ class Game:
         self.reschedule(it)
 
     def reschedule(self, it: Intruder) -> None:
-        """The intruder's next event may have moved: if it did, wake it to recompute at this instant."""
+        """The intruder's next event may have moved: if it did, set its new timer and move its wait there."""
         if it.state == DONE or it is self.running:
-            return  # the running handler recomputes its next event itself
+            return  # the running lifecycle recomputes its next event itself
         ev = self._next_event(it)
         if ev != it.wake_at:
+            old = it.wake_timer
             self._sleep(it, ev)  # the old timer is stale from now on
+            proc = it.proc
+            if proc._target is old:  # else not started yet: its first yield takes the new timer
+                resume = proc._resume
+                old.callbacks.remove(resume)
+                it.wake_timer.callbacks.append(resume)
+                proc._target = it.wake_timer
 
     # -- defenders ------------------------------------------------------------------------------
     def set_legs(self, d: Defender, legs: list[Leg], modes: list[tuple[str, int]], mode: str, target: int) -> None:
