@@ -17,12 +17,14 @@ from typing import Any
 import numpy as np
 import pandas as pd
 import pytest
+import simpy
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from tdsim.engine import OUTCOMES, EngineOptions, TrialResult, TrialSpec, run_trial
 from tdsim.engine.bodies import Defender, Intruder, bounding_box, segments
 from tdsim.engine.contacts import first_entry
+from tdsim.engine.game import Game
 from tdsim.model import engagement as eng
 from tdsim.model.arrivals import Arrival, BatchArrivals, PeriodicArrivals, PoissonArrivals
 from tdsim.model.engagement import Leg
@@ -430,6 +432,42 @@ def test_event_log_is_reproducible() -> None:
     assert a != c
     assert len(a["t"]) > 20
     assert list(a["t"]) == sorted(a["t"])
+
+
+def test_each_intruder_is_one_process_never_interrupted(monkeypatch: pytest.MonkeyPatch) -> None:
+    """An intruder's lifecycle is one SimPy process from arrival to fate; a moved next event moves
+    its wait onto the new timer instead of interrupting it (defenders are still interrupted)."""
+    interrupted: list[Any] = []
+    real_interrupt = simpy.Process.interrupt
+
+    def spy_interrupt(proc: simpy.Process, cause: Any = None) -> None:
+        interrupted.append(proc)
+        real_interrupt(proc, cause)
+
+    moved = 0
+    real_reschedule = Game.reschedule
+
+    def spy_reschedule(game: Game, it: Intruder) -> None:
+        nonlocal moved
+        before = it.wake_timer
+        real_reschedule(game, it)
+        if it.wake_timer is not before:
+            moved += 1
+            assert it.proc._target is it.wake_timer  # the process now waits on its new timer
+
+    monkeypatch.setattr(simpy.Process, "interrupt", spy_interrupt)
+    monkeypatch.setattr(Game, "reschedule", spy_reschedule)
+    spec = TrialSpec(P, PeriodicArrivals(2.0), make_strategy("weighted_distance", 0.5), 80.0)
+    game = Game(spec, np.random.default_rng(3))
+    game.run()
+    assert moved > 0 and interrupted  # both paths ran
+    intruder_procs = {id(it.proc) for it in game.intruders}
+    assert len(intruder_procs) == len(game.intruders)
+    assert not any(id(proc) in intruder_procs for proc in interrupted)
+    assert all(proc in {d.proc for d in game.defenders} for proc in interrupted)
+    for it in game.intruders:
+        assert isinstance(it.proc, simpy.Process)
+        assert it.proc.is_alive == (it.outcome == "active"), it.id
 
 
 def test_long_period_captures_everyone() -> None:
