@@ -21,6 +21,7 @@ REPO = HERE.parent
 
 BENCHMARKS: dict[str, str] = {
     "solver": "bench_solver.py",
+    "medians": "solve_medians.py",
     "kernels": "bench_kernels.py",
     "profile": "profile_engine.py",
     "engine": "bench_engine.py",
@@ -32,7 +33,7 @@ BENCHMARKS: dict[str, str] = {
 }
 """name -> file in benchmarks/ (the helpers profile_categories.py and solve_table.py are not benchmarks)"""
 
-ALL = ["solver", "kernels", "profile", "engine", "replay", "envs", "against"]
+ALL = ["solver", "medians", "kernels", "profile", "engine", "replay", "envs", "against"]
 """``make bench``: every benchmark of the single-defender engine, in this order"""
 
 

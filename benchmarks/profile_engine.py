@@ -21,9 +21,12 @@ warmed first), per T:
 3. the same ablation on a reduced Fig. 5 sweep (75 cells, lockstep, one in-process worker, the
    trials tables checked identical), and one cProfile run of it, for the sweep's 8-minute target.
 
-Run: ``PYTHONPATH=. python benchmarks/profile_engine.py [--quick]`` (a few minutes; ``--quick``
-under one). Wall-clock figures are the best of ``ABLATION_REPEATS`` interleaved runs (``REPEATS`` for
-the sweep and the cProfile runs); only ratios measured within one run are meaningful on a shared machine.
+Run: ``PYTHONPATH=. python benchmarks/profile_engine.py [--quick] [--clock cpu]`` (a few minutes;
+``--quick`` under one; ``--clock cpu`` times CPU time instead of the wall clock, for a shared machine).
+Timed figures are the best of ``ABLATION_REPEATS`` interleaved runs (``REPEATS`` for the sweep and the
+cProfile runs); only ratios measured within one run are meaningful on a shared machine. The engine
+is also compared with the minimal SimPy model (an arrivals process and one process per intruder that
+sleeps once: `minimal_model`).
 """
 
 from __future__ import annotations
@@ -143,6 +146,25 @@ def event_mix_model(n_intruders: int, period: float, life: float, timeouts: floa
     return time.perf_counter() - t0
 
 
+def minimal_model(n_intruders: int, period: float, life: float) -> float:
+    """The smallest SimPy model of the game: an arrivals process and one process per intruder that
+    sleeps once, for its radial run (``life``). Returns the seconds it took."""
+    env = simpy.Environment()
+
+    def intruder(env: simpy.Environment) -> Any:
+        yield env.timeout(life)
+
+    def arrivals(env: simpy.Environment) -> Any:
+        for _ in range(n_intruders):
+            env.process(intruder(env))
+            yield env.timeout(period)
+
+    t0 = time.perf_counter()
+    env.process(arrivals(env))
+    env.run(until=n_intruders * period + life + 1)
+    return time.perf_counter() - t0
+
+
 def events_of(model: Callable[[], object]) -> int:
     """SimPy events a bare model processes (counted in an untimed run, as `bench_engine.count_steps`)."""
     n = 0
@@ -191,7 +213,7 @@ def profile_trial(period: float, n_intr: int, top: int) -> dict[str, Any]:
         with table.active(True):
             p_lookup, _ = profiled(spec)
         steps = count_steps(spec, SEED)
-        floor = mix = math.inf
+        floor = mix = minimal = math.inf
         # the engine's own mix per intruder: timeouts (the arrivals process's sleep and the defender's
         # watchdogs included) and interrupts
         timeouts = p.calls(simpy_init(TIMEOUT_LINE)) / n
@@ -208,6 +230,7 @@ def profile_trial(period: float, n_intr: int, top: int) -> dict[str, Any]:
             gc.collect()
             floor = min(floor, floor_model(n, period, steps, spec.horizon))
             mix = min(mix, event_mix_model(n, period, life, timeouts, interrupts))
+            minimal = min(minimal, minimal_model(n, period, life))
         hits = table.hits - hits_before
         per_lookup = table.lookup_seconds()
         direct = table.solve_seconds(REPEATS)
@@ -221,6 +244,7 @@ def profile_trial(period: float, n_intr: int, top: int) -> dict[str, Any]:
         "lookup": lookup,
         "floor": floor,
         "mix": mix,
+        "minimal": minimal,
         "mix_steps": mix_steps,
         "steps": steps,
         "epochs": int(res.summary["epochs"]),
@@ -307,7 +331,18 @@ def micro_seconds(fn: Callable[[], object], n: int = 20000) -> float:
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="smaller sizes (under a minute)")
+    ap.add_argument(
+        "--clock",
+        choices=("wall", "cpu"),
+        default="wall",
+        help="wall: time.perf_counter; cpu: this process's CPU time (time.process_time), for a loaded machine",
+    )
     args = ap.parse_args()
+    if args.clock == "cpu":
+        # on a machine shared with other jobs the wall clock also counts the time they hold the core;
+        # every timer here and in bench_engine, solve_table and the engine's wall_seconds reads
+        # time.perf_counter at call time, so they all measure CPU time from here on
+        time.perf_counter = time.process_time
     n_intr = 150 if args.quick else 1000
     horizon5 = 200.0 if args.quick else 2000.0
     top = 12
@@ -319,7 +354,7 @@ def main() -> None:
     play(paper_spec(2.0, 20))  # first calls (imports, caches) out of the measurements
     print(
         "tdsim engine profile, compiled path (paper parameters, periodic arrivals, earliest_breach,"
-        f" {n_intr} intruders per trial, trial_rng({SEED}, 0); wall clock best of {ABLATION_REPEATS})"
+        f" {n_intr} intruders per trial, trial_rng({SEED}, 0); {args.clock} clock, best of {ABLATION_REPEATS})"
     )
     print(
         "NOTE: cProfile adds a fixed cost to every Python call and none to compiled code, so its shares"
@@ -453,6 +488,17 @@ def main() -> None:
         "   free solves against the mix model (the engine's Python around its events): "
         + ", ".join(f"{zero_us[r['T']] * r['n'] / r['mix']:.1f}x at T = {r['T']:.0f}" for r in results)
     )
+    print(
+        "\n   the engine against the minimal SimPy model (an arrivals process and one process per intruder"
+        " with one timeout), us per intruder:"
+    )
+    print(f"   {'T':>4} {'full':>8} {'minimal':>8} {'full/min':>8} {'full/SimPy':>10}")
+    for r in results:
+        n = r["n"]
+        print(
+            f"   {r['T']:4.0f} {1e6 * r['full'] / n:8.1f} {1e6 * r['minimal'] / n:8.2f}"
+            f" {r['full'] / r['minimal']:8.1f} {r['full'] / r['floor']:10.1f}"
+        )
     r2 = next(r for r in results if r["T"] == 2.0)
     n2 = r2["n"]
     budget = 6 * r2["floor"] / n2

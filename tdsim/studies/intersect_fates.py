@@ -81,7 +81,7 @@ def intersect_fates(
     rows = []
     for cell in plan.cells:
         team = cell.team
-        if team is None or team.size < 2 or cell.period not in periods:
+        if team.size < 2 or cell.period not in periods:
             continue
         frac: dict[str, list[float]] = {"pair": [], "intersect": []}
         secs = {"pair": 0.0, "intersect": 0.0}
