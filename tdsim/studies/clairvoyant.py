@@ -1,41 +1,64 @@
 """The clairvoyant yardstick: the most captures a defender that knows every arrival can make.
 
-The search plays a *simplified* game on a small horizon H, exactly (no time steps):
+The search plays one defender against every arrival (t_j, theta_j) with t_j < H, known in
+advance, exactly (closed forms and the game's solver, no time steps). The defender starts at the
+centre at t = 0 with speed 1; an intruder runs radially inward at speed nu from the spawn circle
+and breaches at t_j + rho_T / nu unless the defender captures it. Value: the number of captures
+completed by H. Two decision classes (``motion``):
 
-* The defender starts at the centre at t = 0 with speed 1 and knows every arrival (t_j, theta_j)
-  with t_j < H in advance.
-* An intruder runs radially inward at speed nu from the spawn circle and breaches at
-  t_j + rho_T / nu unless the defender engages it; intruders the defender does not engage
-  never react to it (**no non-target contacts**: in the game a non-target contact can bend a
-  run into a breach or escape run or start a capture the strategy did not ask for).
-* Decisions happen at t = 0, at every arrival and at every capture (the engine's epochs). At a
-  decision the defender either
-  - **engages** an intruder in its radial run: the earliest sensing-safe engagement from the
-    current positions (`tdsim.model.engagement.earliest_engagement`, the planner the game uses),
-    flown to the end: the defender is at the capture point at t + tau + capture_duration, and
-    the capture counts if that is <= H. No decision is taken while engaged (as in Algorithm 2
-    with ``replan: capture``); or
-  - **waits** until the next arrival, on the engine's idle run toward the centre that stops at
-    the guaranteed radius (``idle``, the default) or holding still (``hold``); ``waits`` names
-    which of them the search may use.
-* Value: the number of captures completed by H.
+**``motion="api"``: the best of the strategy API.** Decisions happen at t = 0, at every arrival
+and at every capture (the engine's epochs). At a decision the defender either
 
-The optimum over this decision tree is found by depth-first branch and bound: the bound at a
-node is its captures plus the intruders still undecided that pass the necessary reach test
-(`_reachable`): to capture intruder j at all, the defender must come within rho_A of it (a
-contact) while it is still at radius >= r_min = r_T + nu rho_A / (1 + nu) (below that every
-contact breaches, since the Apollonius disc then meets the target) and no later than H (the
-capture must end by H). The intruder reaches r_min at D_j = t_j + (r_T + rho_T - r_min) / nu;
-with s* = min(D_j, H), a contact at some s <= s* from position x at time t needs
-|x - P_j(s)| <= s - t + rho_A, and since |x - P_j(s)| - s decreases in s (the intruder is
-slower than the defender) the test at s = s* is necessary. The bound counts each intruder that
-passes as one capture, so it never under-estimates (admissible); `brute_force` walks the same
-tree without the test and without pruning, and the tests compare the two.
+- **engages** an intruder in its radial run: the earliest sensing-safe engagement from the
+  current positions (`tdsim.model.engagement.earliest_engagement`, the planner the game uses),
+  flown to the end: the defender is at the capture point at t + tau + capture_duration, and
+  the capture counts if that is <= H. No decision is taken while engaged (as in Algorithm 2
+  with ``replan: capture``); or
+- **waits** until the next arrival, on the engine's idle run toward the centre that stops at
+  the guaranteed radius (``idle``, the default) or holding still (``hold``); ``waits`` names
+  which of them the search may use.
 
-Differences from the game's physics (why this is a yardstick of the decision class, not a
-proof about the game): non-target contacts are ignored (above); the online game re-plans when a
-plan is sensed early, here plans are solved once from the state the sequence produces; the
-first intruder is engaged by the same primitive, not the paper's closest-point-then-wait rule.
+**``motion="free"``: flying ahead of arrivals.** Every decision of the api class, plus, at each
+decision, **wait-ahead** moves: for an intruder k not yet captured or breached that passes the
+reach test below (arrived or not), and each waiting point w_k(r) = r u(theta_k) of its ray,
+fly straight to w_k(r) at speed 1 and hold there, engaging k. The move lasts until the next
+decision: the next arrival (the defender is then wherever its flight has taken it, and decides
+again: going on toward the same point is one of its options), or a contact with k if k is in
+its radial run and senses the defender first. Such a contact is played by the game's rule for
+a target's contact (`tdsim.model.geometry.classify_contact`): a capture ends the move at the
+capture point at the contact time + the chase's duration (counted if <= H); a move whose
+contact would be a breach or escape is not in the class. At k's own arrival the defender may
+also engage it from where it waits with the game's planner (an api decision). The radii r are
+``waiting_points``: n (an int) radii evenly spaced from max(0, guaranteed radius) to
+spawn_radius - rho_A (beyond it the intruder would sense the defender as it spawns), both ends
+included, or an explicit sequence of radii in [0, spawn_radius - rho_A]; for an intruder already
+in its run only the points more than rho_A ahead of it are used. Refining nests the class when
+the grids nest (n - 1 dividing m - 1): the optimum then never drops. ``free`` contains every
+plan of ``api`` (with the same ``contacts``), so free >= api.
+
+**Non-target contacts** (``contacts``): in the game a defender coming within rho_A of an
+intruder it is not engaging starts a contact that can bend that intruder's run into a breach
+or leave it marked as sensed. ``"ignore"`` (the api default, the historical simplified game)
+does not look at them; ``"reject"`` (the free default) drops every move whose flown legs, wait
+or chase come within rho_A of any other intruder in its radial run (closed-form first contact
+per leg, grazing included), so every plan it returns is valid in the game's physics.
+
+**The search** is depth-first branch and bound: the bound at a node is its captures plus the
+intruders still undecided that pass the necessary reach test (`_reachable`): to capture
+intruder j at all, the defender must come within rho_A of it (a contact) while it is still at
+radius >= r_min = r_T + nu rho_A / (1 + nu) (below that every contact breaches, since the
+Apollonius disc then meets the target) and no later than H (the capture must end by H). The
+intruder reaches r_min at D_j = t_j + (r_T + rho_T - r_min) / nu; with s* = min(D_j, H), a
+contact at some s <= s* from position x at time t needs |x - P_j(s)| <= s - t + rho_A, and
+since |x - P_j(s)| - s decreases in s (the intruder is slower than the defender) the test at
+s = s* is necessary, whatever the motion. The bound counts each intruder that passes as one
+capture, so it never under-estimates (admissible); the search is exact within its class.
+`brute_force` walks the same tree without pruning, and the tests compare the two.
+
+What the yardstick is not: a proof about every motion of the game. The online game re-plans
+when a plan is sensed early, here plans are solved once from the state the sequence produces;
+the first intruder is engaged by the same primitive, not the paper's closest-point-then-wait
+rule; waiting points off the rays and waits that end between epochs are outside the class.
 """
 
 from __future__ import annotations
@@ -44,16 +67,51 @@ import math
 import time as _time
 from collections.abc import Sequence
 from dataclasses import dataclass, field
+from typing import NamedTuple
 
+from tdsim.model import geometry as geo
 from tdsim.model.arrivals import Arrival
-from tdsim.model.engagement import earliest_engagement
+from tdsim.model.capture_rate_bound import capture_chain_bound
+from tdsim.model.engagement import Leg, earliest_engagement
 from tdsim.model.geometry import Point
 from tdsim.model.params import GameParams
 
 WAITS = ("idle", "hold")
 """The waiting primitives: the engine's idle run to the guaranteed radius, or hold still."""
 
-_Child = tuple[float, Point, frozenset[int], int, int | str]
+MOTIONS = ("api", "free")
+"""The decision classes of the module docstring."""
+
+CONTACTS = ("ignore", "reject")
+"""What the search does with a move that meets another intruder's sensing disc."""
+
+
+class WaitAt(NamedTuple):
+    """A wait-ahead decision: fly to ``point`` on intruder ``intruder``'s ray and hold there."""
+
+    intruder: int
+    point: Point
+
+
+Decision = int | str | WaitAt
+
+
+class Capture(NamedTuple):
+    """One capture of a plan: the intruder, its contact time and its capture time."""
+
+    intruder: int
+    contact: float
+    time: float
+
+
+class _Child(NamedTuple):
+    t: float
+    x: Point
+    done: frozenset[int]
+    gain: int
+    decision: Decision
+    legs: tuple[Leg, ...]
+    capture: Capture | None
 
 
 @dataclass
@@ -62,7 +120,9 @@ class SearchResult:
 
     ``proven``: the search finished (the value is the optimum); False when ``time_limit`` cut it
     (then ``captures`` is the best found and ``bound`` an upper bound on the optimum).
-    ``plan``: the decisions of the best sequence: (decision time, intruder index or a wait name).
+    ``plan``: the decisions of the best sequence: (decision time, intruder index, a wait name or
+    a `WaitAt`). ``path``: the defender's flown legs in absolute time, from t = 0 to its last
+    decision's end; ``captured``: the plan's captures, in order.
     """
 
     captures: int
@@ -71,14 +131,51 @@ class SearchResult:
     nodes: int
     solves: int
     seconds: float
-    plan: list[tuple[float, int | str]] = field(default_factory=list)
+    plan: list[tuple[float, Decision]] = field(default_factory=list)
+    path: list[Leg] = field(default_factory=list)
+    captured: list[Capture] = field(default_factory=list)
+
+
+def _path_to(x: Point, w: Point, t: float, t_end: float) -> tuple[Leg, ...]:
+    """Fly straight from x (at t) to w at speed 1, then hold there, until t_end."""
+    dist = math.hypot(w[0] - x[0], w[1] - x[1])
+    if dist <= 0.0:
+        return (Leg(t, t_end, x[0], x[1], x[0], x[1], 0.0, 0.0),)
+    vx, vy = (w[0] - x[0]) / dist, (w[1] - x[1]) / dist
+    if t + dist >= t_end:
+        s = t_end - t
+        return (Leg(t, t_end, x[0], x[1], x[0] + vx * s, x[1] + vy * s, vx, vy),)
+    return (Leg(t, t + dist, x[0], x[1], w[0], w[1], vx, vy), Leg(t + dist, t_end, w[0], w[1], w[0], w[1], 0.0, 0.0))
+
+
+def _cut(legs: tuple[Leg, ...], t_end: float) -> tuple[Leg, ...]:
+    """The legs up to t_end (the leg running at t_end ends there)."""
+    out: list[Leg] = []
+    for leg in legs:
+        if leg.t0 >= t_end and out:
+            break
+        if leg.t1 <= t_end:
+            out.append(leg)
+        else:
+            p = leg.position(t_end)
+            out.append(Leg(leg.t0, t_end, leg.x0, leg.y0, p[0], p[1], leg.vx, leg.vy))
+            break
+    return tuple(out)
 
 
 class _Instance:
-    """One trial's arrivals with the engagement cache of the search."""
+    """One trial's arrivals, the decision class and the counters of the search."""
 
     def __init__(
-        self, params: GameParams, arrivals: Sequence[Arrival], horizon: float, waits: tuple[str, ...] = ("idle",)
+        self,
+        params: GameParams,
+        arrivals: Sequence[Arrival],
+        horizon: float,
+        waits: tuple[str, ...] = ("idle",),
+        motion: str = "api",
+        contacts: str | None = None,
+        waiting_points: int | Sequence[float] | None = None,
+        ahead: int | None = 1,
     ) -> None:
         bad = [w for w in waits if w not in WAITS]
         if bad or not waits:
@@ -86,18 +183,57 @@ class _Instance:
         self.waits = waits
         if not (math.isfinite(horizon) and horizon > 0):
             raise ValueError(f"horizon={horizon!r}: must be a finite number > 0")
+        if motion not in MOTIONS:
+            raise ValueError(f"motion={motion!r}: give one of {', '.join(MOTIONS)}")
+        if contacts is None:
+            contacts = "ignore" if motion == "api" else "reject"
+        if contacts not in CONTACTS:
+            raise ValueError(f"contacts={contacts!r}: give one of {', '.join(CONTACTS)}")
+        self.motion, self.reject = motion, contacts == "reject"
         self.p = params
         self.horizon = horizon
         self.t = [a.t for a in arrivals if a.t < horizon]
         self.theta = [a.theta for a in arrivals if a.t < horizon]
         self.n = len(self.t)
+        self.unit = [(math.cos(th), math.sin(th)) for th in self.theta]
         nu, rt, rho_a = params.speed_ratio, params.target_radius, params.sensing_radius
         self.breach = [t + params.tsr_width / nu for t in self.t]
         self.r_min = rt + nu * rho_a / (1.0 + nu)
         self.reach_deadline = [t + (params.spawn_radius - self.r_min) / nu for t in self.t]
         self.r_stop = max(0.0, params.guaranteed_radius)
+        self.radii = self._radii(waiting_points)
+        if ahead is not None and (isinstance(ahead, bool) or not isinstance(ahead, int) or ahead < 0):
+            raise ValueError(f"ahead={ahead!r}: give a count >= 0 of future arrivals, or None for all")
+        self.ahead = ahead
+        self.test_engagements = True
+        """Skip engagements of intruders failing the reach test (a pure speed-up: they have none)."""
         self.solves = 0
         self.nodes = 0
+
+    def _radii(self, waiting_points: int | Sequence[float] | None) -> list[float]:
+        top = self.p.spawn_radius - self.p.sensing_radius
+        if self.motion == "api":
+            if waiting_points is not None:
+                raise ValueError(f"waiting_points={waiting_points!r}: only motion='free' has waiting points")
+            return []
+        if waiting_points is None:
+            waiting_points = 3
+        if isinstance(waiting_points, bool):
+            raise ValueError(f"waiting_points={waiting_points!r}: give a count >= 1 or a sequence of radii")
+        if isinstance(waiting_points, int):
+            if waiting_points < 1:
+                raise ValueError(f"waiting_points={waiting_points!r}: the count must be >= 1")
+            lo = min(self.r_stop, top)
+            if waiting_points == 1:
+                return [lo]
+            return [lo + (top - lo) * i / (waiting_points - 1) for i in range(waiting_points)]
+        radii = [float(r) for r in waiting_points]
+        if not radii or any(not (math.isfinite(r) and 0.0 <= r <= top) for r in radii):
+            raise ValueError(
+                f"waiting_points={list(waiting_points)!r}: radii must be in [0, spawn_radius - sensing_radius] "
+                f"= [0, {top:g}] (one at least)"
+            )
+        return sorted(set(radii))
 
     def position(self, j: int, t: float) -> Point:
         r = self.p.spawn_radius - self.p.speed_ratio * (t - self.t[j])
@@ -114,13 +250,52 @@ class _Instance:
     def bound(self, t: float, x: Point, done: frozenset[int]) -> int:
         return sum(1 for j in range(self.n) if j not in done and self.breach[j] > t and self._reachable(j, t, x))
 
+    def chain_bound(self, t: float, x: Point, done: frozenset[int]) -> int:
+        """The chain upper bound (`capture_chain_bound`) of the undecided intruders still in play,
+        from the defender at x at time t: the times shifted by -t (an intruder already in its run
+        has a negative arrival time), valid for any motion at speed <= 1."""
+        rest = [
+            Arrival(self.t[j] - t, self.theta[j]) for j in range(self.n) if j not in done and self.breach[j] > t
+        ]
+        if not rest:
+            return 0
+        return capture_chain_bound(self.p, rest, self.horizon - t, start=x).captures
+
+    def first_contact(self, legs: Sequence[Leg], j: int) -> float | None:
+        """The first time the legs come within rho_A of intruder j in its radial run, or None."""
+        nu, a = self.p.speed_ratio, self.p.sensing_radius
+        ux, uy = self.unit[j]
+        for leg in legs:
+            lo, hi = max(leg.t0, self.t[j]), min(leg.t1, self.breach[j])
+            if hi < lo:
+                continue
+            d = leg.position(lo)
+            ia = self.position(j, lo)
+            v = leg.velocity
+            s = geo.first_contact_time((d[0] - ia[0], d[1] - ia[1]), (v[0] + nu * ux, v[1] + nu * uy), a, hi - lo)
+            if s is not None:
+                return lo + s
+        return None
+
+    def meets_other(self, legs: Sequence[Leg], target: int | None, done: frozenset[int]) -> bool:
+        """Do the legs meet the sensing disc of an intruder other than ``target`` (reject mode)?"""
+        if not self.reject or not legs:
+            return False
+        t0, t1 = legs[0].t0, legs[-1].t1
+        for j in range(self.n):
+            if j == target or j in done or self.t[j] > t1 or self.breach[j] <= t0:
+                continue
+            if self.first_contact(legs, j) is not None:
+                return True
+        return False
+
     def children(self, t: float, x: Point, done: frozenset[int]) -> list[_Child]:
-        """(time, position, decided, captures gained, decision) of every option at a decision."""
+        """Every option at a decision: (time, position, decided, captures gained, decision, legs, capture)."""
         out: list[_Child] = []
         alive = [j for j in range(self.n) if j not in done and self.t[j] <= t < self.breach[j]]
         alive.sort(key=lambda j: (self.breach[j], j))  # Earliest Breach first: good incumbents early
         for j in alive:
-            if not self._reachable(j, t, x):
+            if self.test_engagements and not self._reachable(j, t, x):
                 continue
             self.solves += 1
             e = earliest_engagement(self.p, x, self.position(j, t))
@@ -128,16 +303,72 @@ class _Instance:
                 continue
             t_c = t + e.capture_time
             if t_c <= self.horizon:
-                out.append((t_c, e.capture_point, done | {j}, 1, j))
+                t_e = t + e.tau
+                legs = tuple(leg.shifted(t) for leg in e.legs)
+                chase = Leg(t_e, t_c, e.point[0], e.point[1], e.capture_point[0], e.capture_point[1])
+                legs = (*legs, chase)
+                if self.meets_other(legs, j, done):
+                    continue
+                out.append(_Child(t_c, e.capture_point, done | {j}, 1, j, legs, Capture(j, t_e, t_c)))
         later = [tj for tj in self.t if tj > t]
+        t_next = later[0] if later else math.inf
+        if self.motion == "free":
+            out += self._wait_ahead(t, x, done, t_next)
         if later:
-            t_next = later[0]
             r = math.hypot(*x)
             if "hold" in self.waits or r <= self.r_stop + 1e-12:
-                out.append((t_next, x, done, 0, "hold"))
+                legs = (Leg(t, t_next, x[0], x[1], x[0], x[1], 0.0, 0.0),)
+                if not self.meets_other(legs, None, done):
+                    out.append(_Child(t_next, x, done, 0, "hold", legs, None))
             if "idle" in self.waits and r > self.r_stop + 1e-12:
                 s = max(self.r_stop, r - (t_next - t)) / r
-                out.append((t_next, (x[0] * s, x[1] * s), done, 0, "idle"))
+                stop = (x[0] * self.r_stop / r, x[1] * self.r_stop / r)
+                legs = _path_to(x, stop, t, t_next)
+                if not self.meets_other(legs, None, done):
+                    out.append(_Child(t_next, (x[0] * s, x[1] * s), done, 0, "idle", legs, None))
+        return out
+
+    def _wait_ahead(self, t: float, x: Point, done: frozenset[int], t_next: float) -> list[_Child]:
+        """The wait-ahead moves of the module docstring, one per (intruder, waiting point)."""
+        out: list[_Child] = []
+        seen: set[tuple[float, Point, int]] = set()
+        rho_a = self.p.sensing_radius
+        future = [k for k in range(self.n) if self.t[k] > t and k not in done]
+        allowed = set(future if self.ahead is None else future[: self.ahead])
+        for k in range(self.n):
+            if k in done or self.breach[k] <= t or not self._reachable(k, t, x):
+                continue
+            arrived = self.t[k] <= t
+            if not arrived and k not in allowed:
+                continue
+            r_k = math.hypot(*self.position(k, t)) if arrived else math.inf
+            for r in self.radii:
+                if r >= r_k - rho_a:
+                    continue  # not ahead of the intruder
+                w = (r * self.unit[k][0], r * self.unit[k][1])
+                end = min(t_next, self.breach[k]) if arrived else t_next
+                if not math.isfinite(end):
+                    continue  # no contact possible and no later decision: nothing to gain
+                legs = _path_to(x, w, t, end)
+                hit = self.first_contact(legs, k) if arrived else None
+                if hit is None:
+                    if end != t_next:
+                        continue  # the intruder breaches before any decision: no gain
+                    child = _Child(t_next, legs[-1].position(t_next), done, 0, WaitAt(k, w), legs, None)
+                else:
+                    legs = _cut(legs, hit)
+                    xd, xa = legs[-1].position(hit), self.position(k, hit)
+                    res = geo.classify_contact(self.p, xa, xd)
+                    t_c = hit + res.duration
+                    if res.outcome != "capture" or t_c > self.horizon:
+                        continue
+                    legs = (*legs, Leg(hit, t_c, xd[0], xd[1], res.point[0], res.point[1]))
+                    child = _Child(t_c, res.point, done | {k}, 1, WaitAt(k, w), legs, Capture(k, hit, t_c))
+                state = (child.t, child.x, child.gain)
+                if state in seen or self.meets_other(legs, k, done):
+                    continue
+                seen.add(state)
+                out.append(child)
         return out
 
 
@@ -146,20 +377,27 @@ def clairvoyant(
     arrivals: Sequence[Arrival],
     horizon: float,
     *,
+    motion: str = "api",
     waits: tuple[str, ...] = ("idle",),
+    contacts: str | None = None,
+    waiting_points: int | Sequence[float] | None = None,
+    ahead: int | None = 1,
     time_limit: float | None = None,
 ) -> SearchResult:
-    """The most captures of the clairvoyant decision class (module docstring) by branch and bound.
+    """The most captures of a clairvoyant decision class (module docstring) by branch and bound.
 
-    Nodes that repeat a state already searched (same time, position and undecided intruders still
-    in play, as happens when different orders of holds meet) are searched once: ``memo`` maps a
-    state to the most captures its subtree was shown to allow (exact, or a bound it did not beat).
+    ``motion``: "api" (the default: the best of the strategy API) or "free" (adds the wait-ahead
+    moves at ``waiting_points``, default 3). ``contacts``: "ignore" or "reject" non-target
+    contacts (default: "ignore" for api, "reject" for free). Nodes that repeat a state already
+    searched (same time, position and undecided intruders still in play, as happens when
+    different orders of holds meet) are searched once: ``memo`` maps a state to the most
+    captures its subtree was shown to allow (exact, or a bound it did not beat).
     ``time_limit`` (seconds): stop early; the result says whether it is proven optimal.
     """
-    inst = _Instance(params, arrivals, horizon, waits)
+    inst = _Instance(params, arrivals, horizon, waits, motion, contacts, waiting_points, ahead)
     start = _time.perf_counter()
     best_captures = 0
-    best_plan: list[tuple[float, int | str]] = []
+    best_steps: list[tuple[float, _Child]] = []
     cut = False
     memo: dict[tuple[float, Point, frozenset[int]], int] = {}
 
@@ -167,44 +405,73 @@ def clairvoyant(
         # only the undecided intruders that can still matter: arrived or arriving, not yet breached
         return (t, x, frozenset(j for j in range(inst.n) if j not in done and inst.breach[j] > t))
 
-    def dfs(t: float, x: Point, done: frozenset[int], got: int, plan: list[tuple[float, int | str]]) -> int:
+    def dfs(t: float, x: Point, done: frozenset[int], got: int, steps: list[tuple[float, _Child]]) -> int:
         """Search below a node; returns an upper bound on the captures its subtree adds (exact when
         the subtree was searched to the end without a cut)."""
-        nonlocal best_captures, best_plan, cut
+        nonlocal best_captures, best_steps, cut
         inst.nodes += 1
         if got > best_captures:
-            best_captures, best_plan = got, list(plan)
+            best_captures, best_steps = got, list(steps)
         k = key(t, x, done)
         bound = min(inst.bound(t, x, done), memo.get(k, inst.n))
         if got + bound <= best_captures:
             return bound
+        if inst.motion == "free":
+            bound = min(bound, inst.chain_bound(t, x, done))
+            if got + bound <= best_captures:
+                memo[k] = min(memo.get(k, inst.n), bound)
+                return bound
         if time_limit is not None and _time.perf_counter() - start > time_limit:
             cut = True
             return bound
         most = 0
-        for t2, x2, d2, gain, decision in inst.children(t, x, done):
-            plan.append((t, decision))
-            most = max(most, gain + dfs(t2, x2, d2, got + gain, plan))
-            plan.pop()
+        for child in inst.children(t, x, done):
+            steps.append((t, child))
+            most = max(most, child.gain + dfs(child.t, child.x, child.done, got + child.gain, steps))
+            steps.pop()
         # 'most' is exact where no child was pruned, and otherwise at most the pruned children's
         # bounds, which never exceed what they could add: an upper bound either way
         memo[k] = min(memo.get(k, inst.n), most)
         return most
 
     dfs(0.0, (0.0, 0.0), frozenset(), 0, [])
-    bound = best_captures if not cut else max(best_captures, inst.bound(0.0, (0.0, 0.0), frozenset()))
-    return SearchResult(best_captures, bound, not cut, inst.nodes, inst.solves, _time.perf_counter() - start, best_plan)
+    root = inst.bound(0.0, (0.0, 0.0), frozenset())
+    if inst.motion == "free":
+        root = min(root, inst.chain_bound(0.0, (0.0, 0.0), frozenset()))
+    bound = best_captures if not cut else max(best_captures, root)
+    return SearchResult(
+        best_captures,
+        bound,
+        not cut,
+        inst.nodes,
+        inst.solves,
+        _time.perf_counter() - start,
+        [(t, c.decision) for t, c in best_steps],
+        [leg for _, c in best_steps for leg in c.legs],
+        [c.capture for _, c in best_steps if c.capture is not None],
+    )
 
 
 def brute_force(
-    params: GameParams, arrivals: Sequence[Arrival], horizon: float, waits: tuple[str, ...] = ("idle",)
+    params: GameParams,
+    arrivals: Sequence[Arrival],
+    horizon: float,
+    waits: tuple[str, ...] = ("idle",),
+    *,
+    motion: str = "api",
+    contacts: str | None = None,
+    waiting_points: int | Sequence[float] | None = None,
+    ahead: int | None = 1,
 ) -> int:
-    """The same optimum by walking every sequence of the decision tree (no bound; tiny instances)."""
-    inst = _Instance(params, arrivals, horizon, waits)
-    # without the reach test the children are the same: an intruder failing it has no engagement
-    inst._reachable = lambda j, t, x: True  # type: ignore[method-assign]
+    """The same optimum by walking every sequence of the decision tree (no bound; tiny instances).
+
+    The reach test stays only where it is part of the class (which intruders a wait-ahead move
+    may wait for); engagements are offered without it.
+    """
+    inst = _Instance(params, arrivals, horizon, waits, motion, contacts, waiting_points, ahead)
+    inst.test_engagements = False
 
     def walk(t: float, x: Point, done: frozenset[int]) -> int:
-        return max((gain + walk(t2, x2, d2) for t2, x2, d2, gain, _ in inst.children(t, x, done)), default=0)
+        return max((c.gain + walk(c.t, c.x, c.done) for c in inst.children(t, x, done)), default=0)
 
     return walk(0.0, (0.0, 0.0), frozenset())
