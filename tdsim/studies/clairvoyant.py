@@ -254,9 +254,7 @@ class _Instance:
         """The chain upper bound (`capture_chain_bound`) of the undecided intruders still in play,
         from the defender at x at time t: the times shifted by -t (an intruder already in its run
         has a negative arrival time), valid for any motion at speed <= 1."""
-        rest = [
-            Arrival(self.t[j] - t, self.theta[j]) for j in range(self.n) if j not in done and self.breach[j] > t
-        ]
+        rest = [Arrival(self.t[j] - t, self.theta[j]) for j in range(self.n) if j not in done and self.breach[j] > t]
         if not rest:
             return 0
         return capture_chain_bound(self.p, rest, self.horizon - t, start=x).captures

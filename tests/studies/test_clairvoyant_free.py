@@ -1,0 +1,145 @@
+"""The free-motion clairvoyant: exact within its class, never below the api class, never above
+the chain bound, and every plan it returns valid in the game's physics (replayed here)."""
+
+from __future__ import annotations
+
+import itertools
+import math
+
+import numpy as np
+import pytest
+
+from tdsim.model import geometry as geo
+from tdsim.model.arrivals import Arrival, PeriodicArrivals, PoissonArrivals
+from tdsim.model.capture_rate_bound import capture_chain_bound
+from tdsim.model.params import GameParams
+from tdsim.studies.clairvoyant import SearchResult, WaitAt, brute_force, clairvoyant
+
+P = GameParams(target_radius=4, sensing_radius=1, tsr_width=5, speed_ratio=0.75)
+
+TINY = [
+    (PeriodicArrivals(2.0), 8.0, 0),
+    (PeriodicArrivals(3.0), 10.0, 1),
+    (PeriodicArrivals(4.0), 14.0, 2),
+    (PoissonArrivals(0.3), 12.0, 3),
+    (PeriodicArrivals(2.5), 12.0, 4),
+]
+
+SMALL = [(PeriodicArrivals(period), period * 5.0, seed) for period in (2.0, 4.0, 8.0) for seed in range(3)]
+
+
+def _schedule(process: PeriodicArrivals | PoissonArrivals, horizon: float, seed: int) -> list[Arrival]:
+    return process.schedule(horizon, np.random.default_rng(seed))
+
+
+@pytest.mark.parametrize(("process", "horizon", "seed"), TINY)
+@pytest.mark.parametrize(("contacts", "ahead"), [("reject", 1), ("ignore", None)])
+def test_branch_and_bound_matches_brute_force(
+    process: PeriodicArrivals | PoissonArrivals, horizon: float, seed: int, contacts: str, ahead: int | None
+) -> None:
+    arrivals = _schedule(process, horizon, seed)
+    assert 3 <= len(arrivals) <= 5
+    kw = {"motion": "free", "contacts": contacts, "waiting_points": 3, "ahead": ahead}
+    res = clairvoyant(P, arrivals, horizon, **kw)  # type: ignore[arg-type]
+    assert res.proven and res.bound == res.captures
+    assert res.captures == brute_force(P, arrivals, horizon, **kw)  # type: ignore[arg-type]
+    assert len(res.captured) == res.captures
+
+
+@pytest.mark.parametrize(("process", "horizon", "seed"), SMALL)
+def test_free_is_never_below_api_nor_above_the_chain_bound(
+    process: PeriodicArrivals, horizon: float, seed: int
+) -> None:
+    arrivals = _schedule(process, horizon, seed)
+    chain = capture_chain_bound(P, arrivals, horizon).captures
+    free = {}
+    for contacts in ("reject", "ignore"):
+        api = clairvoyant(P, arrivals, horizon, contacts=contacts)
+        free[contacts] = clairvoyant(P, arrivals, horizon, motion="free", contacts=contacts).captures
+        assert api.proven
+        assert api.captures <= free[contacts] <= chain
+    assert free["reject"] <= free["ignore"]  # rejecting contacts only removes moves
+    finer = clairvoyant(P, arrivals, horizon, motion="free", waiting_points=5, ahead=2)
+    assert free["reject"] <= finer.captures <= chain  # the grids nest: refining never loses
+
+
+def _replay(arrivals: list[Arrival], horizon: float, res: SearchResult) -> None:
+    """Check a returned plan against the game's physics, independently of the search."""
+    nu, a = P.speed_ratio, P.sensing_radius
+    path = res.path
+    assert path[0].t0 == 0.0 and (path[0].x0, path[0].y0) == (0.0, 0.0)
+    for prev, leg in itertools.pairwise(path):
+        assert leg.t0 == pytest.approx(prev.t1, abs=1e-12)
+        assert math.hypot(leg.x0 - prev.x1, leg.y0 - prev.y1) < 1e-9
+    for leg in path:
+        dt = leg.t1 - leg.t0
+        assert dt >= 0.0
+        assert math.hypot(leg.x1 - leg.x0, leg.y1 - leg.y0) <= dt * (1.0 + 1e-9) + 1e-12
+    contact = {c.intruder: c.contact for c in res.captured}
+    assert len(contact) == res.captures
+
+    def intruder(j: int, t: float) -> tuple[float, float]:
+        r = P.spawn_radius - nu * (t - arrivals[j].t)
+        return (r * math.cos(arrivals[j].theta), r * math.sin(arrivals[j].theta))
+
+    for j, arrival in enumerate(arrivals):
+        end = contact.get(j, arrival.t + P.tsr_width / nu)
+        for leg in path:
+            lo, hi = max(leg.t0, arrival.t), min(leg.t1, end)
+            if hi <= lo:
+                continue
+            # sampled distances: a cross-check that shares no code with the search
+            for s in np.linspace(lo, hi, 41)[:-1]:
+                d, p = leg.position(float(s)), intruder(j, float(s))
+                assert math.hypot(d[0] - p[0], d[1] - p[1]) >= a - 1e-7, (j, float(s))
+            # closed form: the minimum of the quadratic distance over the window
+            d0, p0 = leg.position(lo), intruder(j, lo)
+            dt = leg.t1 - leg.t0
+            v = ((leg.x1 - leg.x0) / dt, (leg.y1 - leg.y0) / dt) if dt > 0.0 else (0.0, 0.0)
+            u = (math.cos(arrival.theta), math.sin(arrival.theta))
+            rp, rv = (d0[0] - p0[0], d0[1] - p0[1]), (v[0] + nu * u[0], v[1] + nu * u[1])
+            vv = rv[0] ** 2 + rv[1] ** 2
+            s = 0.0 if vv == 0.0 else min(max(-(rp[0] * rv[0] + rp[1] * rv[1]) / vv, 0.0), hi - lo)
+            assert math.hypot(rp[0] + rv[0] * s, rp[1] + rv[1] * s) >= a - 1e-7, (j, lo + s)
+    for c in res.captured:
+        d = next(leg for leg in path if leg.t0 <= c.contact <= leg.t1).position(c.contact)
+        p = intruder(c.intruder, c.contact)
+        assert math.hypot(d[0] - p[0], d[1] - p[1]) == pytest.approx(a, abs=1e-7)
+        out = geo.classify_contact(P, p, d)
+        assert out.outcome == "capture"
+        assert c.time == pytest.approx(c.contact + out.duration, abs=1e-9) and c.time <= horizon
+
+
+@pytest.mark.parametrize(("process", "horizon", "seed"), SMALL[:6])
+def test_returned_plans_are_valid_in_the_game(process: PeriodicArrivals, horizon: float, seed: int) -> None:
+    arrivals = _schedule(process, horizon, seed)
+    res = clairvoyant(P, arrivals, horizon, motion="free")
+    assert res.captures >= 1
+    _replay(arrivals, horizon, res)
+
+
+def test_waiting_ahead_gains_a_capture() -> None:
+    # the api defender idles toward the centre and reaches the third intruder too late; flying
+    # ahead to the next ray's waiting point wins it (found by the search, checked by the replay)
+    arrivals = PeriodicArrivals(8.0).schedule(72.0, np.random.default_rng(np.random.SeedSequence(2023, spawn_key=(2,))))
+    api = clairvoyant(P, arrivals, 72.0, contacts="reject")
+    free = clairvoyant(P, arrivals, 72.0, motion="free")
+    assert free.proven and free.captures > api.captures
+    assert any(isinstance(d, WaitAt) for _, d in free.plan)
+    _replay(arrivals, 72.0, free)
+
+
+def test_errors() -> None:
+    arrivals = [Arrival(0.0, 0.0)]
+    with pytest.raises(ValueError, match="motion='fly'"):
+        clairvoyant(P, arrivals, 10.0, motion="fly")
+    with pytest.raises(ValueError, match="contacts='maybe'"):
+        clairvoyant(P, arrivals, 10.0, contacts="maybe")
+    with pytest.raises(ValueError, match="only motion='free' has waiting points"):
+        clairvoyant(P, arrivals, 10.0, waiting_points=3)
+    with pytest.raises(ValueError, match="waiting_points=0"):
+        clairvoyant(P, arrivals, 10.0, motion="free", waiting_points=0)
+    with pytest.raises(ValueError, match=r"radii must be in \[0, spawn_radius - sensing_radius\]"):
+        clairvoyant(P, arrivals, 10.0, motion="free", waiting_points=[9.5])
+    with pytest.raises(ValueError, match="ahead=-1"):
+        clairvoyant(P, arrivals, 10.0, motion="free", ahead=-1)
