@@ -30,6 +30,7 @@ BENCHMARKS: dict[str, str] = {
     "teams": "bench_teams.py",
     "verify": "bench_verify.py",
     "faults": "fault_campaign.py",
+    "clairvoyant": "bench_clairvoyant.py",
 }
 """name -> file in benchmarks/ (the helpers profile_categories.py and solve_table.py are not benchmarks)"""
 
