@@ -19,22 +19,26 @@ and at every capture (the engine's epochs). At a decision the defender either
   which of them the search may use.
 
 **``motion="free"``: flying ahead of arrivals.** Every decision of the api class, plus, at each
-decision, **wait-ahead** moves: for an intruder k not yet captured or breached that passes the
-reach test below (arrived or not), and each waiting point w_k(r) = r u(theta_k) of its ray,
-fly straight to w_k(r) at speed 1 and hold there, engaging k. The move lasts until the next
-decision: the next arrival (the defender is then wherever its flight has taken it, and decides
-again: going on toward the same point is one of its options), or a contact with k if k is in
-its radial run and senses the defender first. Such a contact is played by the game's rule for
-a target's contact (`tdsim.model.geometry.classify_contact`): a capture ends the move at the
-capture point at the contact time + the chase's duration (counted if <= H); a move whose
-contact would be a breach or escape is not in the class. At k's own arrival the defender may
-also engage it from where it waits with the game's planner (an api decision). The radii r are
-``waiting_points``: n (an int) radii evenly spaced from max(0, guaranteed radius) to
-spawn_radius - rho_A (beyond it the intruder would sense the defender as it spawns), both ends
-included, or an explicit sequence of radii in [0, spawn_radius - rho_A]; for an intruder already
-in its run only the points more than rho_A ahead of it are used. Refining nests the class when
-the grids nest (n - 1 dividing m - 1): the optimum then never drops. ``free`` contains every
-plan of ``api`` (with the same ``contacts``), so free >= api.
+decision at time t, **wait-ahead** moves: for an intruder k not yet captured or breached that
+passes the reach test below and is either in its radial run or among the next ``ahead`` arrivals
+after t (default 1; None: every later arrival), and each waiting point w_k(r) = r u(theta_k) of
+its ray, fly straight to w_k(r) at speed 1 and hold there, engaging k. The move lasts until the
+next decision: the next arrival (the defender is then wherever its flight has taken it, and
+decides again: going on toward the same point is one of its options), or a contact with k if k
+is in its radial run and senses the defender first. Such a contact is played by the game's rule
+for a target's contact (`tdsim.model.geometry.classify_contact`): a capture ends the move at the
+capture point at the contact time + the chase's duration (counted if <= H). Not in the class: a
+move whose contact would be a breach or escape, and a move during which k breaches (or the
+horizon comes) before any contact or later arrival (it gains nothing and leaves no decision).
+At k's own arrival the defender may also engage it from where it waits with the game's planner
+(an api decision). The radii r are ``waiting_points``: n (an int, default 3) radii evenly spaced
+from max(0, guaranteed radius) to spawn_radius - rho_A (beyond it the intruder would sense the
+defender as it spawns), both ends included, or an explicit sequence of radii in
+[0, spawn_radius - rho_A]; for an intruder already in its run only the points more than rho_A
+ahead of it are used. Refining nests the class when the grids nest (n - 1 dividing m - 1) or
+``ahead`` grows: the optimum then never drops. ``free`` contains every plan of ``api`` with the
+same ``contacts``, so free >= api; the search adds the chain bound (`capture_chain_bound`) from
+the node's state as a second admissible bound.
 
 **Non-target contacts** (``contacts``): in the game a defender coming within rho_A of an
 intruder it is not engaging starts a contact that can bend that intruder's run into a breach
@@ -329,7 +333,7 @@ class _Instance:
     def _wait_ahead(self, t: float, x: Point, done: frozenset[int], t_next: float) -> list[_Child]:
         """The wait-ahead moves of the module docstring, one per (intruder, waiting point)."""
         out: list[_Child] = []
-        seen: set[tuple[float, Point, int]] = set()
+        seen: set[tuple[float, Point, frozenset[int]]] = set()
         rho_a = self.p.sensing_radius
         future = [k for k in range(self.n) if self.t[k] > t and k not in done]
         allowed = set(future if self.ahead is None else future[: self.ahead])
@@ -362,7 +366,7 @@ class _Instance:
                         continue
                     legs = (*legs, Leg(hit, t_c, xd[0], xd[1], res.point[0], res.point[1]))
                     child = _Child(t_c, res.point, done | {k}, 1, WaitAt(k, w), legs, Capture(k, hit, t_c))
-                state = (child.t, child.x, child.gain)
+                state = (child.t, child.x, child.done)
                 if state in seen or self.meets_other(legs, k, done):
                     continue
                 seen.add(state)
@@ -385,7 +389,8 @@ def clairvoyant(
     """The most captures of a clairvoyant decision class (module docstring) by branch and bound.
 
     ``motion``: "api" (the default: the best of the strategy API) or "free" (adds the wait-ahead
-    moves at ``waiting_points``, default 3). ``contacts``: "ignore" or "reject" non-target
+    moves at ``waiting_points``, default 3, for the intruders in their run and the next ``ahead``
+    arrivals, default 1). ``contacts``: "ignore" or "reject" non-target
     contacts (default: "ignore" for api, "reject" for free). Nodes that repeat a state already
     searched (same time, position and undecided intruders still in play, as happens when
     different orders of holds meet) are searched once: ``memo`` maps a state to the most

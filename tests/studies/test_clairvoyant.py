@@ -60,3 +60,31 @@ def test_errors() -> None:
         clairvoyant(P, [], 10.0, waits=("fly",))
     with pytest.raises(ValueError, match="horizon"):
         clairvoyant(P, [], float("inf"))
+
+
+# the search of the api class before free motion was added, on trials 0-2 of the study's T = 8
+# instances: (captures, nodes, engagement solves, decisions); calls without ``motion`` keep them
+API_BEFORE_FREE_MOTION = [
+    (5, 49, 21, [0, "idle", 2, "idle", "idle", 4, "idle", 6, 7]),
+    (6, 59, 23, [0, 1, "idle", 2, "idle", 4, "idle", 6, "idle", "idle", 8]),
+    (6, 53, 22, [0, 1, "idle", 2, "idle", "idle", 4, "idle", "idle", 6, "idle", 7]),
+]
+
+
+@pytest.mark.parametrize("trial", range(3))
+def test_calls_without_motion_search_the_api_class_as_before(trial: int) -> None:
+    from tdsim.io.trial_specs import trial_rng
+    from tdsim.model.params import PAPER_PARAMS
+
+    arrivals = PeriodicArrivals(8.0).schedule(72.0, trial_rng(2023, trial))
+    res = clairvoyant(PAPER_PARAMS, arrivals, 72.0)
+    captures, nodes, solves, decisions = API_BEFORE_FREE_MOTION[trial]
+    assert (res.captures, res.nodes, res.solves, [d for _, d in res.plan]) == (captures, nodes, solves, decisions)
+    explicit = clairvoyant(PAPER_PARAMS, arrivals, 72.0, motion="api", contacts="ignore")
+    assert (explicit.captures, explicit.nodes, explicit.plan, explicit.path) == (
+        res.captures,
+        res.nodes,
+        res.plan,
+        res.path,
+    )
+    assert res.proven and res.bound == captures
