@@ -143,3 +143,24 @@ def test_errors() -> None:
         clairvoyant(P, arrivals, 10.0, motion="free", waiting_points=[9.5])
     with pytest.raises(ValueError, match="ahead=-1"):
         clairvoyant(P, arrivals, 10.0, motion="free", ahead=-1)
+
+
+@pytest.mark.parametrize("trial", range(3))
+def test_free_is_never_below_an_online_policy_of_the_game(trial: int) -> None:
+    # the online policies play the real game (engine, re-planning, every contact), on the same arrivals
+    from tdsim.engine import EngineOptions, TrialSpec, run_trial
+    from tdsim.io.trial_specs import trial_rng
+    from tdsim.model.params import PAPER_PARAMS
+    from tdsim.strategies import make_strategy
+
+    process, horizon = PeriodicArrivals(4.0), 32.0
+    arrivals = process.schedule(horizon, trial_rng(2023, trial))
+    free = clairvoyant(PAPER_PARAMS, arrivals, horizon, motion="free")
+    assert free.proven
+    rules: list[dict[str, object]] = [{"idle_stop": "guaranteed"}, {"idle_stop": "center"}]
+    rules.append({"idle_stop": "radius", "idle_radius": 6.0})
+    for name in ("earliest_breach", "earliest_engagement"):
+        for rule in rules:
+            spec = TrialSpec(PAPER_PARAMS, process, make_strategy(name), horizon, EngineOptions(**rule))  # type: ignore[arg-type]
+            online = int(run_trial(spec, trial_rng(2023, trial)).summary["n_captured"])
+            assert online <= free.captures, (name, rule)
