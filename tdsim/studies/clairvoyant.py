@@ -28,7 +28,8 @@ decides again: going on toward the same point is one of its options), or a conta
 is in its radial run and senses the defender first. Such a contact is played by the game's rule
 for a target's contact (`tdsim.model.geometry.classify_contact`): a capture ends the move at the
 capture point at the contact time + the chase's duration (counted if <= H). Not in the class: a
-move whose contact would be a breach or escape, and a move during which k breaches (or the
+move whose contact would be a breach or escape or only grazes k's disc (approach speed below
+1e-6, which the game might not count as a contact), and a move during which k breaches (or the
 horizon comes) before any contact or later arrival (it gains nothing and leaves no decision).
 At k's own arrival the defender may also engage it from where it waits with the game's planner
 (an api decision). The radii r are ``waiting_points``: n (an int, default 3) radii evenly spaced
@@ -279,6 +280,15 @@ class _Instance:
                 return lo + s
         return None
 
+    def _enters(self, legs: Sequence[Leg], k: int, hit: float) -> bool:
+        """Does the defender cross into intruder k's disc at ``hit`` (approach speed >= 1e-6), rather
+        than graze it? The engine counts only contacts deeper than its length tolerance."""
+        leg = next((g for g in legs if g.t0 <= hit < g.t1), legs[-1])
+        d, p = leg.position(hit), self.position(k, hit)
+        v, u, nu = leg.velocity, self.unit[k], self.p.speed_ratio
+        rel, rel_v = (d[0] - p[0], d[1] - p[1]), (v[0] + nu * u[0], v[1] + nu * u[1])
+        return (rel[0] * rel_v[0] + rel[1] * rel_v[1]) / max(math.hypot(*rel), 1e-300) <= -1e-6
+
     def meets_other(self, legs: Sequence[Leg], target: int | None, done: frozenset[int]) -> bool:
         """Do the legs meet the sensing disc of an intruder other than ``target`` (reject mode)?"""
         if not self.reject or not legs:
@@ -358,6 +368,8 @@ class _Instance:
                         continue  # the intruder breaches before any decision: no gain
                     child = _Child(t_next, legs[-1].position(t_next), done, 0, WaitAt(k, w), legs, None)
                 else:
+                    if not self._enters(legs, k, hit):
+                        continue  # a grazing touch: the game would not count it as a contact
                     legs = _cut(legs, hit)
                     xd, xa = legs[-1].position(hit), self.position(k, hit)
                     res = geo.classify_contact(self.p, xa, xd)
