@@ -358,9 +358,8 @@ class _Instance:
                 if r >= r_k - rho_a:
                     continue  # not ahead of the intruder
                 w = (r * self.unit[k][0], r * self.unit[k][1])
+                # a later arrival bounds the move of an intruder still to come (t_next <= t_k)
                 end = min(t_next, self.breach[k]) if arrived else t_next
-                if not math.isfinite(end):
-                    continue  # no contact possible and no later decision: nothing to gain
                 legs = _path_to(x, w, t, end)
                 hit = self.first_contact(legs, k) if arrived else None
                 if hit is None:
