@@ -99,11 +99,22 @@ def validate(
     trust_code: Annotated[
         bool, typer.Option("--trust-code", help="import dotted-path plug-in strategies to check them (runs their code)")
     ] = False,
+    show: Annotated[
+        bool, typer.Option("--show", help="print every cell with every resolved value, defaults included")
+    ] = False,
 ) -> None:
     """Check a scenario file without running it (plug-in strategies are listed, not imported,
     unless --trust-code)."""
     plan = _load(scenario, trust_code=trust_code)
     sc = plan.scenario
+    if show:
+        import yaml
+
+        from tdsim.io.scenario import cell_settings
+
+        for cell in plan.cells:
+            typer.echo(f"# cell {cell.index} of {len(plan.cells)}, key {cell.key}")
+            typer.echo(yaml.safe_dump(cell_settings(plan, cell), sort_keys=False, default_flow_style=None, width=120))
     typer.echo(
         f"{scenario}: ok: scenario {sc.name!r}, {len(plan.cells)} cell(s) x {sc.run.trials} trial(s), "
         f"horizon {sc.run.horizon:g}, records {', '.join(sc.record)}"
@@ -117,19 +128,57 @@ def validate(
         typer.echo(f"plug-in strategies {how}: {', '.join(plan.plugins)}")
 
 
+def _repair(out: Path) -> None:
+    """`tdsim verify --repair`: rebuild a missing or damaged manifest from the recorded scenario."""
+    from tdsim.io.repair import folder_scenario
+    from tdsim.io.runner import RunError, repair_folder
+    from tdsim.io.scenario import ScenarioError, parse_scenario
+
+    recorded = folder_scenario(out)
+    if recorded is None:
+        _fail(
+            f"{out}: no intact chunk file records the scenario, so the manifest cannot be rebuilt from the folder; "
+            f"rerun `tdsim run SCENARIO --out {out}` with the scenario file",
+            1,
+        )
+        return
+    try:
+        plan = parse_scenario(recorded[0], source=f"{out} (the scenario its files record)", trust_code=False)
+        notes = repair_folder(plan, out)
+    except (ScenarioError, RunError) as exc:
+        _fail(str(exc), 1)
+        return
+    for note in notes:
+        typer.echo(f"repaired: {note}")
+    if not notes:
+        typer.echo("nothing to repair: the manifest agrees with the scenario and the chunk records")
+
+
 @app.command()
 def verify(
     out: Annotated[Path, typer.Argument(help="a run's output folder")],
+    repair: Annotated[
+        bool,
+        typer.Option(
+            "--repair",
+            help="rebuild a missing or damaged manifest from the scenario the chunk files record and the chunk "
+            "records (runs no trial: the next `tdsim run` re-runs damaged tasks)",
+        ),
+    ] = False,
 ) -> None:
     """Check a results folder against its manifest and chunk hashes, without running anything."""
     import time
 
-    from tdsim.io.integrity import IntegrityError, verify_folder
+    from tdsim.io.integrity import CHUNKS, IntegrityError, verify_folder
 
+    if repair:
+        _repair(out)
     t0 = time.perf_counter()
     try:
         res = verify_folder(out)
     except IntegrityError as exc:
+        if (out / CHUNKS).is_dir():
+            _fail(f"{exc}; `tdsim verify --repair {out}` rebuilds it from the scenario and the chunk records", 1)
         _fail(f"{exc}; nothing to verify", 1)
     except OSError as exc:
         _fail(f"{str(out)!r}: cannot be read ({exc})", 1)
@@ -348,6 +397,7 @@ def plot(
     ] = None,
 ) -> None:
     """Draw the figures a run's tables support (PNG and PDF)."""
+    from tdsim.io.integrity import IntegrityError
     from tdsim.viz import plot_run
     from tdsim.viz.trajectories import WindowError
 
@@ -357,6 +407,8 @@ def plot(
         files = plot_run(results, out or results / "figures", start=start, end=end)
     except WindowError as exc:
         _fail(str(exc))
+    except IntegrityError as exc:  # damaged, or partial while a run writes it
+        _fail(str(exc), 1)
     if (start is not None or end is not None) and not any(f.stem.startswith("fig6_trajectories") for f in files):
         typer.echo(
             "note: --start/--end choose the trajectory figures' window; this run has none "
@@ -593,12 +645,15 @@ def replay(
 ) -> None:
     """Write one trial as a self-contained HTML page that replays it exactly in the browser."""
     from tdsim.analysis.positions import PathsError
+    from tdsim.io.integrity import IntegrityError
     from tdsim.viz.replay import write_replay
 
     try:
         dest = write_replay(results, output, cell, trial)
     except PathsError as exc:
         _fail(str(exc))
+    except IntegrityError as exc:
+        _fail(str(exc), 1)
     typer.echo(f"replay written to {dest} (open {dest.resolve().as_uri()}; #t=12.5 opens it at t = 12.5)")
 
 
@@ -622,6 +677,7 @@ def animate(
 ) -> None:
     """Write an animation of one trial, each frame drawn at its exact instant."""
     from tdsim.analysis.positions import PathsError
+    from tdsim.io.integrity import IntegrityError
     from tdsim.viz.animate import AnimateError
     from tdsim.viz.animate import animate as write_animation
 
@@ -631,6 +687,8 @@ def animate(
         )
     except (PathsError, AnimateError) as exc:
         _fail(str(exc))
+    except IntegrityError as exc:
+        _fail(str(exc), 1)
     typer.echo(f"{res['frames']} frames, t = {res['t_first']:g} .. {res['t_last']:g}, written to {res['file']}")
 
 

@@ -32,6 +32,8 @@ OLD_NAMES = {
     "tdsim.records": "TABLES",
     "tdsim.report": "reproduction_tables",
     "tdsim.rootfind": "first_nonnegative",
+    "tdsim.model.rootfind": "first_nonnegative",
+    "tdsim.model.brent": "brentq",
     "tdsim.runner": "execute",
     "tdsim.scenario": "load_scenario",
     "tdsim.viz.figures": "plot_run",

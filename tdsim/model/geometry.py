@@ -335,18 +335,6 @@ def relative_leg_time(dx: float, dy: float, nu: float) -> float:
     return (s - nu * dx) / k
 
 
-def relative_leg_time_array(dx: np.ndarray, dy: np.ndarray, nu: float) -> np.ndarray:
-    """Vectorised `relative_leg_time`: (sqrt(nu^2 dx^2 + (1-nu^2)|d|^2) - nu dx) / (1 - nu^2).
-
-    The unrationalised form loses at most a factor nu/(1-nu) of relative precision
-    (about 1e-14 for nu <= 0.99), which is why the scalar version is preferred
-    where a single value decides something.
-    """
-    k = 1.0 - nu * nu
-    ndx = nu * dx
-    return (np.sqrt(ndx * ndx + k * (dx * dx + dy * dy)) - ndx) / k
-
-
 def reach_quartic(params: GameParams, r_a: float, q0: Point) -> list[float]:
     """Coefficients (highest degree first) of the quartic Q(r') whose real roots contain
     every surface point exactly at straight-line reach (the boundary of Eq. 8's feasible set).
@@ -362,26 +350,14 @@ def reach_quartic(params: GameParams, r_a: float, q0: Point) -> list[float]:
     Q(r') = M(r')^2 - Y^2 [4 a^2 r'^2 - (r'^2 + w)^2 / beta^2] = 0.
     Every zero of the reach margin on either branch (phi and -phi, i.e. Y and -Y) is a
     root; squaring may add roots (the other branch's, or |cos| > 1), so callers check each.
-    Valid for every admissible game and r_A > 0.
+    Valid for every admissible game and r_A > 0. Evaluated by `tdsim.model.solver.quartic.coefficients`.
     """
-    a, be, nu = params.sensing_radius, params.beta, params.speed_ratio
-    k = params.target_radius + params.gamma * a
-    x, y = r_a + q0[0], q0[1]
-    w = be * be * a * a - k * k
-    inv_n2 = 1.0 / (nu * nu)
-    ib = 1.0 / be
-    # r (p1 r + p0) + (r - X)(r^2 + w)/beta with the r^3 terms cancelled
-    m2 = -2.0 * x + 2.0 * r_a * inv_n2 - x * ib
-    m1 = x * x + a * a + y * y - r_a * r_a * inv_n2 + w * ib
-    m0 = -x * w * ib
-    y2, ib2 = y * y, ib * ib
-    return [
-        m2 * m2 + y2 * ib2,
-        2.0 * m2 * m1,
-        m1 * m1 + 2.0 * m2 * m0 + y2 * (2.0 * w * ib2 - 4.0 * a * a),
-        2.0 * m1 * m0,
-        m0 * m0 + y2 * w * w * ib2,
-    ]
+    from tdsim.model.detour import DEFAULT_PLANNER  # here: both import this module
+    from tdsim.model.solver import game, quartic
+
+    out = np.empty(5)
+    quartic.coefficients(game.game_array(params, DEFAULT_PLANNER), float(r_a), float(q0[0]), float(q0[1]), out)
+    return [float(c) for c in out]
 
 
 def straight_is_safe(q0: Point, q1: Point, radius: float) -> bool:
@@ -413,21 +389,6 @@ def arc_time(nu: float, radius: float, psi_a: float, psi_b: float) -> float:
 # --------------------------------------------------------------------------------------
 # Capturability after the paper (Eq. 6 generalised): straight reach, no sensing check
 # --------------------------------------------------------------------------------------
-
-
-def _surface_samples(params: GameParams, r_intruder: float, n: int) -> tuple[np.ndarray, ...]:
-    """phi samples of the upper branch with tau >= 0, and their tau, r_eng, phi_eng."""
-    lo, hi = params.surface_radial_range
-    if r_intruder < lo:
-        empty = np.empty(0)
-        return empty, empty, empty, empty
-    phi_min = 0.0 if r_intruder >= hi else surface_phi(params, r_intruder)
-    phi = np.linspace(phi_min, math.pi, n)
-    rp = surface_radius(params, phi)
-    tau = (r_intruder - rp) / params.speed_ratio
-    a = params.sensing_radius
-    ex, ey = rp + a * np.cos(phi), a * np.sin(phi)
-    return phi, np.maximum(tau, 0.0), np.hypot(ex, ey), np.arctan2(ey, ex)
 
 
 def _reach_angle(params: GameParams, r_d: float, phi: np.ndarray, r_i: float) -> np.ndarray:
