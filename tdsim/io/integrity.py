@@ -510,8 +510,7 @@ def checked_table(folder: Path, table: str, *, partial: bool = False) -> Checked
     if problems:
         raise IntegrityError(
             f"results folder {str(folder)!r}: the {table} table disagrees with its chunk records:\n  "
-            + "\n  ".join(problems[:10])
-            + (f"\n  ... and {len(problems) - 10} more" if len(problems) > 10 else "")
+            + _first_problems(problems)
             + "\nrerun the same `tdsim run` to re-run the damaged tasks (or `tdsim verify` for the whole folder)"
         )
     holder = lock_holder(folder)
@@ -541,6 +540,12 @@ def checked_table(folder: Path, table: str, *, partial: bool = False) -> Checked
     return CheckedTable(sorted(files), res.tasks, len(complete), list(res.incomplete), note)
 
 
+def _first_problems(problems: list[str], shown: int = 10) -> str:
+    """The first ``shown`` problems, one per indented line, then how many more there are."""
+    more = f"\n  ... and {len(problems) - shown} more" if len(problems) > shown else ""
+    return "\n  ".join(problems[:shown]) + more
+
+
 def _checked_by_records(folder: Path, table: str, damage: str) -> CheckedTable:
     """Without a usable manifest: each visible file of the table must be listed by an intact record."""
     problems: list[str] = []
@@ -562,8 +567,7 @@ def _checked_by_records(folder: Path, table: str, damage: str) -> CheckedTable:
     if problems:
         raise IntegrityError(
             f"results folder {str(folder)!r}: {damage}, and the {table} table disagrees with its chunk records:\n  "
-            + "\n  ".join(problems[:10])
-            + (f"\n  ... and {len(problems) - 10} more" if len(problems) > 10 else "")
+            + _first_problems(problems)
             + "\nrerun the same `tdsim run` to rebuild the manifest and re-run the damaged tasks"
         )
     files = sorted(folder / p for p in by_path)
