@@ -45,9 +45,9 @@ from tdsim.io.records import TABLES, merge_columns, run_metadata, to_arrow, writ
 from tdsim.io.scenario import Cell, Plan
 from tdsim.io.trial_specs import cell_spec, cell_strategy, trial_columns, trial_rng
 from tdsim.io.workers import (
+    Pool,
     RunError,
     RunInterrupted,
-    _Pool,
     make_executor,
     run_in_worker,
     signals_interrupt,
@@ -491,7 +491,7 @@ def _execute_locked(
     )
     args = (sc.name, sc.run.seed, sc.run.horizon, tables, str(out), metadata)
     ran = 0
-    pool = make_executor(executor, workers, scheduler, len(work)) if work else _Pool(None)
+    pool = make_executor(executor, workers, scheduler, len(work)) if work else Pool(None)
     aborted = True
     try:
         if pool.executor is None:

@@ -20,7 +20,7 @@ from typing import Any, TypeVar
 
 from tdsim.model import jit
 
-__all__ = ["RunError", "RunInterrupted", "make_executor", "run_in_worker", "signals_interrupt", "warm_kernels"]
+__all__ = ["Pool", "RunError", "RunInterrupted", "make_executor", "run_in_worker", "signals_interrupt", "warm_kernels"]
 
 
 class RunError(RuntimeError):
@@ -95,7 +95,7 @@ def run_in_worker(fn: Callable[..., _R], *args: Any) -> _R:
 
 
 @dataclass
-class _Pool:
+class Pool:
     """An executor (None: run in this process), how to end it, and how many workers it has now."""
 
     executor: Executor | None
@@ -147,14 +147,14 @@ def warm_kernels() -> float:
     return in_child + seconds if in_child or jit.warm_compiled() else 0.0
 
 
-def make_executor(kind: str, workers: int | None, scheduler: str | None, n_batches: int | None = None) -> _Pool:
+def make_executor(kind: str, workers: int | None, scheduler: str | None, n_batches: int | None = None) -> Pool:
     """The executor of a run, with at most one worker per batch of work."""
     if kind == "process":
         n = workers or os.cpu_count() or 1
         if n_batches is not None:
             n = min(n, n_batches)
         if n <= 1:
-            return _Pool(None)
+            return Pool(None)
         warm_kernels()
         ex = ProcessPoolExecutor(max_workers=n, initializer=_start_worker, initargs=(os.getpid(),))
 
@@ -164,7 +164,7 @@ def make_executor(kind: str, workers: int | None, scheduler: str | None, n_batch
                     proc.kill()
             ex.shutdown(wait=not abort, cancel_futures=True)
 
-        return _Pool(ex, n, close)
+        return Pool(ex, n, close)
     if kind == "dask":
         try:
             from dask.distributed import Client, LocalCluster
@@ -200,7 +200,7 @@ def make_executor(kind: str, workers: int | None, scheduler: str | None, n_batch
             if cluster is not None:
                 cluster.close()
 
-        return _Pool(ex, len(client.nthreads()), close_dask, lambda: len(client.nthreads()))
+        return Pool(ex, len(client.nthreads()), close_dask, lambda: len(client.nthreads()))
     raise RunError(f"executor={kind!r}: must be 'process' or 'dask'")
 
 
