@@ -12,7 +12,7 @@ endif
 endif
 W := $(if $(WORKERS),--workers $(WORKERS))
 
-.PHONY: venv demo test campaign lint docs bench bench-teams teams teams-quick paper paper-quick sequential study study-medium study-quick clean
+.PHONY: venv demo test campaign lint docs bench bench-teams teams teams-quick paper paper-quick sequential study study-medium study-quick rollout-grid rollout-grid-quick clean
 
 venv: $(STAMP)
 
@@ -70,6 +70,12 @@ study-medium: venv   # a mid-size run (about 19 min here) between --quick and th
 
 study-quick: venv
 	$(BIN)/tdsim study --out results/study-quick --quick $(W)
+
+rollout-grid: venv   # rollout against M x H x window end at T = 2, 4, 8 (20 trials x 300, paired with EB); roughly an hour on one core (estimated from the ms per decision)
+	$(BIN)/tdsim rollout-grid --full
+
+rollout-grid-quick: venv   # the same sweep at a size of seconds (what the tests run)
+	$(BIN)/tdsim rollout-grid --quick
 
 clean:
 	rm -rf $(VENV) build site *.egg-info

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import math
 from pathlib import Path
-from typing import Annotated
+from typing import Annotated, Any
 
 import typer
 
@@ -180,22 +180,61 @@ def teams_breaches(
     typer.echo(breach_summary(table), nl=False)
 
 
+def _numbers(option: str, text: str, kind: type = float) -> tuple[Any, ...]:
+    """A comma-separated list of numbers of an option, or a one-line failure naming it."""
+    try:
+        return tuple(kind(x) for x in text.split(","))
+    except ValueError:
+        _fail(f"{option}={text!r}: give comma-separated numbers, e.g. {'4,16' if kind is int else '10,20'}")
+        raise  # unreachable: _fail exits
+
+
 @app.command("rollout-grid")
 def rollout_grid(
-    period: Annotated[float, typer.Option(help="the period T of the paper's game")] = 2.0,
+    period: Annotated[str, typer.Option(help="comma-separated periods T of the paper's game")] = "2",
     trials: Annotated[int, typer.Option(help="trials per row (the same trials for every row)")] = 4,
     horizon: Annotated[float, typer.Option(help="game duration")] = 300.0,
+    samples: Annotated[str, typer.Option(help="comma-separated sample counts M")] = "4,16",
+    lookahead: Annotated[str, typer.Option(help="comma-separated windows H")] = "10,20",
+    end: Annotated[str, typer.Option(help="comma-separated window ends: fates, lost, captures")] = "fates",
+    warning: Annotated[str, typer.Option(help="comma-separated warning times, multiples of T (0: none)")] = "0",
+    quick: Annotated[
+        bool, typer.Option(help="a sweep of seconds (what the tests run); the options are ignored")
+    ] = False,
+    full: Annotated[bool, typer.Option(help="the full sweep (make rollout-grid); the options are ignored")] = False,
 ) -> None:
-    """Rollout against its samples M and lookahead H: capture fraction, the paired difference to
-    Earliest Breach on the same trials, and the milliseconds per decision."""
-    from tdsim.studies.rollout_grid import grid_markdown
-    from tdsim.studies.rollout_grid import rollout_grid as grid
+    """Rollout against its samples M, window H and window end: capture fraction, the paired
+    difference to Earliest Breach on the same trials (95% interval), the milliseconds per decision,
+    and where the interval lies above 0."""
+    from tdsim.studies.rollout_grid import FULL, QUICK, GridSize, grid_markdown, sweep
 
-    if trials < 1:
-        _fail(f"--trials={trials}: must be >= 1")
-    if not (math.isfinite(period) and period > 0) or not (math.isfinite(horizon) and horizon > 0):
-        _fail(f"--period={period:g} --horizon={horizon:g}: both must be finite and > 0")
-    typer.echo(grid_markdown(grid(period, trials, horizon), period, trials, horizon), nl=False)
+    if quick and full:
+        _fail("--quick and --full: give one of them")
+    if quick or full:
+        size = QUICK if quick else FULL
+    else:
+        if trials < 1:
+            _fail(f"--trials={trials}: must be >= 1")
+        periods = _numbers("--period", period)
+        if any(not (math.isfinite(t) and t > 0) for t in periods) or not (math.isfinite(horizon) and horizon > 0):
+            _fail(f"--period={period} --horizon={horizon:g}: both must be finite and > 0")
+        try:
+            size = GridSize(
+                periods,
+                trials,
+                horizon,
+                _numbers("--samples", samples, int),
+                _numbers("--lookahead", lookahead),
+                tuple(e.strip() for e in end.split(",")),
+                _numbers("--warning", warning),
+            )
+        except ValueError as exc:
+            _fail(str(exc))
+    try:
+        table = sweep(size, skip_unsupported=quick or full)
+    except ValueError as exc:
+        _fail(str(exc))
+    typer.echo(grid_markdown(table, size.trials, size.horizon), nl=False)
 
 
 @app.command("teams-intersect")

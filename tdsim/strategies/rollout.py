@@ -1,18 +1,36 @@
 """Lookahead by rollout, in the simplified game of the clairvoyant yardstick.
 
-At a decision, every option (each capturable candidate, and waiting) is scored by the mean number
-of captures within ``lookahead`` time units over ``samples`` sampled futures: the option, then the
-base policy (Earliest Breach) played to the end of the lookahead. A future is the current
-candidates plus arrivals drawn from the periodic process of ``period`` (next arrivals at the
-multiples of the period after now, uniform angles), the same futures for every option (common
-random numbers), drawn from a stream seeded by (``seed``, the decision time), so the choice is a
-function of the context and the strategy is pure. The highest mean wins; ties go to the base
-policy's choice, so ``lookahead = 0`` (every score 0) is the base policy exactly.
+At a decision, every option (each capturable candidate, and waiting) is scored over the same
+``samples`` futures (common random numbers): the option, then the base policy (Earliest Breach)
+played in the forward model below; the highest mean score wins, ties going to the base policy's
+choice, so ``lookahead = 0`` is the base policy exactly.
 
-The forward model is the simplified game of `tdsim.studies.clairvoyant` (stated there): engage by
-the earliest sensing-safe engagement flown to the capture, wait on the idle run to the
+**A future** is the intruders in their run now (the candidates), the announced arrivals
+(``DecisionContext.announced`` where the game gives warning time: their times, angles and speed
+ratios, used exactly) and, after the last of them, arrivals drawn from the periodic process of
+``period`` (the multiples of the period, uniform angles) up to the window's end now +
+``lookahead``. Only the part nobody announced is sampled: with the whole window announced the
+``samples`` futures coincide. They are drawn from a stream seeded by (``seed``, the decision
+time), so the choice is a function of the context and the strategy is pure.
+
+**The score of a future** (``end``) values what the window leaves undecided, because "captures
+within the window" (``"captures"``, the historical objective) makes letting an intruder through
+look free whenever a later capture inside the window replaces it:
+
+- ``"fates"`` (the default): the window's intruders (those in play now and those arriving before
+  the window's end) are played to their fates, captured or breached, with no arrival after the
+  end; the score is how many of them are captured. The set is the same for every option, so
+  the score is that set's size minus its losses: a decline is charged exactly unless a capture of
+  the same set replaces it. It plays past the window's end (dearer).
+- ``"lost"``: the captures completed within the window minus the intruders that breach within it;
+  an intruder still in play (or a capture completing) after the end counts 0. It stops at the end.
+- ``"captures"``: the captures completed within the window only.
+
+**The forward model** is the simplified game of `tdsim.studies.clairvoyant` (stated there): engage
+by the earliest sensing-safe engagement flown to the capture, wait on the idle run to the
 guaranteed radius until the next arrival, unengaged intruders run radially and breach, no
-non-target contacts. The decision itself is then played in the exact game by the engine.
+non-target contacts. The decision itself is then played in the exact game by the engine (where
+warning time changes the idle move, the model still assumes the idle run).
 
 Not registered for scenario files: it needs the game's parameters and the arrival period, which a
 scenario's strategy does not receive yet; construct it in Python (`Rollout(params, period, ...)`).
@@ -20,7 +38,10 @@ scenario's strategy does not receive yet; construct it in Python (`Rollout(param
 
 from __future__ import annotations
 
+import dataclasses
+import functools
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import ClassVar
 
@@ -31,57 +52,85 @@ from tdsim.model.engagement import earliest_engagement
 from tdsim.model.geometry import Point
 from tdsim.model.params import GameParams
 
+ENDS = ("fates", "lost", "captures")
+"""How a future's score values the end of the window (module docstring)."""
 
-@dataclass(frozen=True)
-class _Intruder:
-    t0: float  # when it was (or will be) on the spawn circle
+
+@dataclass(frozen=True, slots=True)
+class FutureIntruder:
+    """An intruder of a future: when it was (or will be) on the spawn circle, its angle and speed ratio."""
+
+    t0: float
     theta: float
+    speed: float
 
 
-def _position(p: GameParams, it: _Intruder, t: float) -> Point:
-    r = p.spawn_radius - p.speed_ratio * (t - it.t0)
+@functools.lru_cache(maxsize=32)
+def _params_at(p: GameParams, speed: float) -> GameParams:
+    """The game's parameters for an intruder of its own speed ratio (the solver reads it there)."""
+    return p if speed == p.speed_ratio else dataclasses.replace(p, speed_ratio=speed, check_assumption=False)
+
+
+def _position(p: GameParams, it: FutureIntruder, t: float) -> Point:
+    r = p.spawn_radius - it.speed * (t - it.t0)
     return (r * math.cos(it.theta), r * math.sin(it.theta))
 
 
-def _base_play(p: GameParams, t: float, x: Point, pool: list[_Intruder], end: float) -> int:
-    """Captures of Earliest Breach in the simplified game from (t, x) until ``end``."""
+def _breach(p: GameParams, it: FutureIntruder) -> float:
+    return it.t0 + p.tsr_width / it.speed
+
+
+def _idle(p: GameParams, x: Point, seconds: float) -> Point:
+    """Where the idle run toward the guaranteed radius takes the defender in ``seconds``."""
+    r, r_stop = math.hypot(*x), max(0.0, p.guaranteed_radius)
+    if r <= r_stop:
+        return x
+    s = max(r_stop, r - seconds) / r
+    return (x[0] * s, x[1] * s)
+
+
+def base_play(p: GameParams, t: float, x: Point, pool: Sequence[FutureIntruder], end: float, mode: str) -> int:
+    """The score (``mode``, one of `ENDS`) of Earliest Breach in the forward model from the defender
+    at ``x`` at time ``t``, against the intruders of ``pool`` not yet decided, for a window ending at
+    ``end``. The caller gives only intruders arriving before ``end``."""
     got = 0
     pool = list(pool)
-    breach = p.tsr_width / p.speed_ratio
-    r_stop = max(0.0, p.guaranteed_radius)
-    while t < end:
-        alive = sorted((it for it in pool if it.t0 <= t < it.t0 + breach), key=lambda it: (it.t0, it.theta))
+    fates = mode == "fates"
+    while fates or t < end:
+        alive = sorted(
+            (it for it in pool if it.t0 <= t < _breach(p, it)), key=lambda it: (_breach(p, it), it.t0, it.theta)
+        )
         for it in alive:
-            e = earliest_engagement(p, x, _position(p, it, t))
+            e = earliest_engagement(_params_at(p, it.speed), x, _position(p, it, t))
             if e is not None:
                 pool.remove(it)
                 t_c = t + e.capture_time
-                if t_c <= end:
+                if fates or t_c <= end:
                     got += 1
                 t, x = t_c, e.capture_point
                 break
         else:
             later = [it.t0 for it in pool if it.t0 > t]
             if not later:
-                return got
+                break
             t_next = min(later)
-            r = math.hypot(*x)
-            if r > r_stop:
-                s = max(r_stop, r - (t_next - t)) / r
-                x = (x[0] * s, x[1] * s)
+            x = _idle(p, x, t_next - t)
             t = t_next
+    if mode == "lost":
+        got -= sum(1 for it in pool if _breach(p, it) <= end)
     return got
 
 
 @dataclass(frozen=True, slots=True)
 class Rollout:
-    """Choose the option with the best mean captures over sampled futures (module docstring)."""
+    """Choose the option with the best mean score over common sampled futures (module docstring)."""
 
     params: GameParams
     period: float
     samples: int = 4
     lookahead: float = 20.0
     seed: int = 0
+    end: str = "fates"
     name: str = "rollout"
     pure: ClassVar[bool] = True
 
@@ -92,51 +141,99 @@ class Rollout:
             raise ValueError(f"lookahead={self.lookahead!r}: must be a finite number >= 0")
         if not (math.isfinite(self.period) and self.period > 0):
             raise ValueError(f"period={self.period!r}: must be a finite number > 0")
+        if self.end not in ENDS:
+            raise ValueError(f"end={self.end!r}: give one of {', '.join(ENDS)}")
 
-    def choose(self, ctx: DecisionContext) -> int | None:
-        p = self.params
-        by_radius = sorted(ctx.candidates, key=lambda c: (c.radius, c.id))
-        capturable = [c for c in by_radius if ctx.engagement(c.id) is not None]
-        base = capturable[0].id if capturable else None
-        if self.lookahead == 0 or not capturable:
-            # nothing to compare (every score is 0, or waiting is the only option): the base choice
-            return base
-        now, end = ctx.time, ctx.time + self.lookahead
-        known = {
-            c.id: _Intruder(now - (p.spawn_radius - c.radius) / p.speed_ratio, math.atan2(c.position[1], c.position[0]))
-            for c in ctx.candidates
-        }
-        rng = np.random.default_rng([self.seed, round(now * 1e6)])
-        k0 = math.floor(now / self.period + 1e-12) + 1
-        n_future = max(0, math.ceil((end - k0 * self.period) / self.period) + 1)
-        futures = [
-            [_Intruder((k0 + i) * self.period, float(th)) for i, th in enumerate(rng.uniform(0, 2 * math.pi, n_future))]
-            for _ in range(self.samples)
+    def known(self, ctx: DecisionContext) -> dict[int, FutureIntruder]:
+        """The candidates as intruders of the forward model, by id (speed from the breach time
+        where the context gives it, else the game's)."""
+        p, now = self.params, ctx.time
+        out: dict[int, FutureIntruder] = {}
+        for c in ctx.candidates:
+            left = c.breach_time - now if math.isfinite(c.breach_time) else math.nan
+            speed = (c.radius - p.target_radius) / left if left > 0 else p.speed_ratio
+            if abs(speed - p.speed_ratio) <= 1e-9:
+                speed = p.speed_ratio  # the game's own intruders: no rounding of the breach time
+            out[c.id] = FutureIntruder(
+                now - (p.spawn_radius - c.radius) / speed, math.atan2(c.position[1], c.position[0]), speed
+            )
+        return out
+
+    def futures(self, ctx: DecisionContext) -> list[list[FutureIntruder]]:
+        """The ``samples`` futures of the decision, shared by every option: the announced arrivals
+        before the window's end exactly, then sampled arrivals after the last announced one."""
+        p, now = self.params, ctx.time
+        end = now + self.lookahead
+        announced = [
+            FutureIntruder(
+                float(a.time),
+                float(a.angle),
+                p.speed_ratio if getattr(a, "speed_ratio", None) is None else float(a.speed_ratio),
+            )
+            for a in getattr(ctx, "announced", ())
+            if now < a.time < end
         ]
-        scores: dict[int | None, float] = {}
-        for option in [c.id for c in capturable] + [None]:
-            total = 0
+        after = max([now] + [float(a.time) for a in getattr(ctx, "announced", ())])
+        k0 = math.floor(after / self.period + 1e-9) + 1
+        times = []
+        k = k0
+        while k * self.period < end:
+            times.append(k * self.period)
+            k += 1
+        rng = np.random.default_rng([self.seed, round(now * 1e6)])
+        out = []
+        for _ in range(self.samples):
+            angles = rng.uniform(-math.pi, math.pi, len(times))
+            out.append(
+                announced + [FutureIntruder(t, float(th), p.speed_ratio) for t, th in zip(times, angles, strict=True)]
+            )
+        return out
+
+    def scores(self, ctx: DecisionContext) -> dict[int | None, list[int]]:
+        """Every option's score in each future (the same futures, in the same order, for every
+        option): capturable candidates by radius, then waiting (None)."""
+        p, now = self.params, ctx.time
+        end = now + self.lookahead
+        by_radius = sorted(ctx.candidates, key=lambda c: (c.radius, c.id))
+        capturable = [c.id for c in by_radius if ctx.engagement(c.id) is not None]
+        known = self.known(ctx)
+        futures = self.futures(ctx)
+        out: dict[int | None, list[int]] = {}
+        for option in [*capturable, None]:
+            row = []
             for future in futures:
                 if option is None:
                     pool = list(known.values()) + future
                     later = [it.t0 for it in pool if it.t0 > now]
                     if not later:
+                        # nothing arrives: the intruders in play breach (lost) or stay undecided
+                        row.append(base_play(p, now, ctx.defender, [], end, self.end) - self._lost_now(pool, end))
                         continue
                     t_next = min(later)
-                    x = ctx.defender
-                    r, r_stop = math.hypot(*x), max(0.0, p.guaranteed_radius)
-                    if r > r_stop:
-                        s = max(r_stop, r - (t_next - now)) / r
-                        x = (x[0] * s, x[1] * s)
-                    total += _base_play(p, t_next, x, pool, end)
+                    row.append(base_play(p, t_next, _idle(p, ctx.defender, t_next - now), pool, end, self.end))
                 else:
                     e = ctx.engagement(option)
                     assert e is not None
                     t_c = now + e.capture_time
                     pool = [it for i, it in known.items() if i != option] + future
-                    total += (1 if t_c <= end else 0) + _base_play(p, t_c, e.capture_point, pool, end)
-            scores[option] = total / self.samples
-        best = max(scores.values())
-        if scores[base] == best:
+                    first = 1 if (self.end == "fates" or t_c <= end) else 0
+                    row.append(first + base_play(p, t_c, e.capture_point, pool, end, self.end))
+            out[option] = row
+        return out
+
+    def _lost_now(self, pool: list[FutureIntruder], end: float) -> int:
+        """Waiting with nothing to come: in 'lost' mode, the intruders in play that breach by the end."""
+        return sum(1 for it in pool if _breach(self.params, it) <= end) if self.end == "lost" else 0
+
+    def choose(self, ctx: DecisionContext) -> int | None:
+        by_radius = sorted(ctx.candidates, key=lambda c: (c.radius, c.id))
+        capturable = [c for c in by_radius if ctx.engagement(c.id) is not None]
+        base = capturable[0].id if capturable else None
+        if self.lookahead == 0 or not capturable:
+            # nothing to compare (the window is empty, or waiting is the only option): the base choice
             return base
-        return next(o for o in scores if scores[o] == best)
+        means = {o: sum(row) / self.samples for o, row in self.scores(ctx).items()}
+        best = max(means.values())
+        if means[base] == best:
+            return base
+        return next(o for o in means if means[o] == best)

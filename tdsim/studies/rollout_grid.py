@@ -1,13 +1,20 @@
-"""Rollout against its samples M and lookahead H: capture fraction, paired difference against
-Earliest Breach on the same trials, and the time per decision (``tdsim rollout-grid``).
+"""Rollout against its samples M, window H and window end: capture fraction, the paired difference
+against Earliest Breach on the same trials, and the time per decision (``tdsim rollout-grid``,
+``make rollout-grid``).
 
-Trial i of every row meets the arrivals of ``trial_rng(2023, i)`` (the study's evaluation seed) on
-the paper's game at period T. The time per decision is measured inside ``choose`` (the decider
-alone, not the game), so it is a wall-clock figure of this machine.
+Trial i of every row of a period meets the arrivals of ``trial_rng(2023, i)`` (the study's
+evaluation seed) on the paper's game at period T, played as the study plays a row (its scenario
+cell, `tdsim.studies.study_rows.row_cell`), so the differences are paired by trial: the same
+arrival streams for Earliest Breach and every rollout. With warning time (``warnings``, in
+multiples of T, where the game has the ``defender: {warning_time: w}`` key) each row is also
+played with the arrivals announced w ahead, against Earliest Breach at the same warning time.
+The time per decision is measured inside ``choose`` (the decider alone, not the game), so it is a
+wall-clock figure of this machine.
 """
 
 from __future__ import annotations
 
+import itertools
 import math
 import time
 from collections.abc import Sequence
@@ -16,17 +23,61 @@ from typing import Any
 
 import pandas as pd
 
-from tdsim.engine import EngineOptions, TrialSpec, run_trial
+from tdsim.engine import run_trial
 from tdsim.engine.decisions import DecisionContext
-from tdsim.io.trial_specs import trial_rng
+from tdsim.io.trial_specs import cell_spec, trial_rng
 from tdsim.model import jit
-from tdsim.model.arrivals import PeriodicArrivals
 from tdsim.model.params import PAPER_PARAMS
 from tdsim.strategies import Rollout, make_strategy
+from tdsim.strategies.rollout import ENDS
+from tdsim.studies.study_rows import Row, row_cell, warning_supported
 
-GRID: tuple[tuple[int, float], ...] = ((1, 10.0), (4, 10.0), (4, 20.0), (8, 20.0), (4, 40.0))
-"""(samples M, lookahead H) of each rollout row"""
 SEED = 2023
+
+
+@dataclass(frozen=True)
+class GridSize:
+    """One sweep: the periods, trials x horizon per row, and the rollout settings crossed."""
+
+    periods: tuple[float, ...]
+    trials: int
+    horizon: float
+    samples: tuple[int, ...]
+    lookaheads: tuple[float, ...]
+    ends: tuple[str, ...] = ("fates",)
+    warnings: tuple[float, ...] = (0.0,)
+    """warning times in multiples of T (0: the game without warning)"""
+
+    def __post_init__(self) -> None:
+        if self.trials < 1:
+            raise ValueError(f"trials={self.trials}: must be >= 1")
+        if not (math.isfinite(self.horizon) and self.horizon > 0):
+            raise ValueError(f"horizon={self.horizon!r}: must be finite and > 0")
+        if not self.periods or any(not (math.isfinite(t) and t > 0) for t in self.periods):
+            raise ValueError(f"periods={list(self.periods)!r}: give one or more finite periods > 0")
+        if not self.samples or any(isinstance(m, bool) or not isinstance(m, int) or m < 1 for m in self.samples):
+            raise ValueError(f"samples={list(self.samples)!r}: give one or more integers >= 1")
+        if not self.lookaheads or any(not (math.isfinite(h) and h >= 0) for h in self.lookaheads):
+            raise ValueError(f"lookaheads={list(self.lookaheads)!r}: give one or more finite numbers >= 0")
+        bad = [e for e in self.ends if e not in ENDS]
+        if bad or not self.ends:
+            raise ValueError(f"ends={list(self.ends)!r}: give one or more of {', '.join(ENDS)}")
+        if not self.warnings or any(not (math.isfinite(w) and w >= 0) for w in self.warnings):
+            raise ValueError(f"warnings={list(self.warnings)!r}: give one or more finite multiples of T >= 0")
+
+
+QUICK = GridSize(periods=(2.0,), trials=2, horizon=30.0, samples=(1, 2), lookaheads=(10.0,), ends=("fates", "captures"))
+"""Seconds: what the tests run."""
+FULL = GridSize(
+    periods=(2.0, 4.0, 8.0),
+    trials=20,
+    horizon=300.0,
+    samples=(4, 16, 32),
+    lookaheads=(10.0, 20.0, 40.0),
+    ends=("fates", "lost", "captures"),
+    warnings=(0.0, 2.0),
+)
+"""``make rollout-grid``: about an hour on one core of this machine."""
 
 
 @dataclass
@@ -47,62 +98,105 @@ class Timed:
         return out
 
 
-def play(decider: Any, period: float, horizon: float, trial: int) -> tuple[float, Timed]:
-    """Trial ``trial`` of the paper's game at ``period`` with ``decider``: its capture fraction and timer."""
+def play(decider: Any, period: float, horizon: float, trial: int, warning: float = 0.0) -> tuple[float, Timed]:
+    """Trial ``trial`` of the paper's game at ``period`` (warning time ``warning`` x T) with ``decider``:
+    its capture fraction and timer."""
     timed = Timed(decider)
-    spec = TrialSpec(PAPER_PARAMS, PeriodicArrivals(period), timed, horizon, EngineOptions())
+    row = Row("rollout-grid", "periodic", period, warning_time=warning * period)
+    spec = cell_spec(row_cell(row, horizon, SEED), "rollout-grid", trial, horizon, timed)
     res = run_trial(spec, trial_rng(SEED, trial))
     return float(res.summary["capture_fraction"]), timed
 
 
+def _row(policy: str, runs: list[tuple[float, Timed]], base: list[float] | None, **keys: Any) -> dict[str, Any]:
+    fractions = [f for f, _ in runs]
+    n = len(fractions)
+    if base is None:
+        mean, ci = math.nan, math.nan
+    else:
+        diffs = [f - e for f, e in zip(fractions, base, strict=True)]
+        mean = sum(diffs) / n
+        sd = math.sqrt(sum((d - mean) ** 2 for d in diffs) / (n - 1)) if n > 1 else math.nan
+        ci = 1.96 * sd / math.sqrt(n) if n > 1 else math.nan
+    seconds, decisions = sum(t.seconds for _, t in runs), sum(t.decisions for _, t in runs)
+    return {
+        **keys,
+        "policy": policy,
+        "trials": n,
+        "capture_fraction": sum(fractions) / n,
+        "minus_eb": mean,
+        "ci95": ci,
+        "beats_eb": bool(mean - ci > 0) if base is not None and n > 1 else False,
+        "ms_per_decision": 1e3 * seconds / max(1, decisions),
+        "decisions": decisions,
+    }
+
+
 def rollout_grid(
-    period: float = 2.0, trials: int = 4, horizon: float = 300.0, grid: Sequence[tuple[int, float]] = GRID
+    period: float = 2.0,
+    trials: int = 4,
+    horizon: float = 300.0,
+    grid: Sequence[tuple[int, float] | tuple[int, float, str]] = ((4, 20.0),),
+    warning: float = 0.0,
 ) -> pd.DataFrame:
-    """One row per policy (Earliest Breach, then each (M, H) of ``grid``): capture fraction, the mean
-    paired difference against Earliest Breach with its normal 95% half-width, ms per decision."""
+    """One row per policy at one period (Earliest Breach, then each (M, H[, end]) of ``grid``, end
+    default "fates"), all at warning time ``warning`` x T: capture fraction, the mean paired
+    difference against Earliest Breach with its normal 95% half-width, whether its interval lies
+    above 0 (``beats_eb``), ms per decision."""
     if trials < 1:
         raise ValueError(f"trials={trials}: must be >= 1")
+    if warning > 0 and not warning_supported():
+        raise ValueError(f"warning={warning:g}: this game has no warning time (defender: warning_time)")
     jit.warm()  # compile or load the kernels first: the first decision would otherwise carry it
-    base = [play(make_strategy("earliest_breach"), period, horizon, i) for i in range(trials)]
+    keys = {"period": period, "warning": warning}
+    base = [play(make_strategy("earliest_breach"), period, horizon, i, warning) for i in range(trials)]
     eb = [f for f, _ in base]
-    rows: list[dict[str, Any]] = [
-        {
-            "policy": "Earliest Breach",
-            "samples": math.nan,
-            "lookahead": math.nan,
-            "capture_fraction": sum(eb) / trials,
-            "minus_eb": math.nan,
-            "ci95": math.nan,
-            "ms_per_decision": 1e3 * sum(t.seconds for _, t in base) / max(1, sum(t.decisions for _, t in base)),
-        }
-    ]
-    for samples, lookahead in grid:
-        runs = [play(Rollout(PAPER_PARAMS, period, samples, lookahead), period, horizon, i) for i in range(trials)]
-        diffs = [f - e for (f, _), e in zip(runs, eb, strict=True)]
-        mean = sum(diffs) / trials
-        sd = math.sqrt(sum((d - mean) ** 2 for d in diffs) / (trials - 1)) if trials > 1 else math.nan
-        rows.append(
-            {
-                "policy": f"rollout M = {samples}, H = {lookahead:g}",
-                "samples": samples,
-                "lookahead": lookahead,
-                "capture_fraction": sum(f for f, _ in runs) / trials,
-                "minus_eb": mean,
-                "ci95": 1.96 * sd / math.sqrt(trials),
-                "ms_per_decision": 1e3 * sum(t.seconds for _, t in runs) / max(1, sum(t.decisions for _, t in runs)),
-            }
-        )
+    rows = [_row("Earliest Breach", base, None, **keys, samples=math.nan, lookahead=math.nan, end="")]
+    for entry in grid:
+        samples, lookahead = int(entry[0]), float(entry[1])
+        end = str(entry[2]) if len(entry) > 2 else "fates"
+        decider = Rollout(PAPER_PARAMS, period, samples, lookahead, end=end)
+        runs = [play(decider, period, horizon, i, warning) for i in range(trials)]
+        name = f"rollout M = {samples}, H = {lookahead:g}, end {end}"
+        rows.append(_row(name, runs, eb, **keys, samples=samples, lookahead=lookahead, end=end))
     return pd.DataFrame(rows)
 
 
-def grid_markdown(table: pd.DataFrame, period: float, trials: int, horizon: float) -> str:
-    """The table as printed by ``tdsim rollout-grid``."""
-    lines = [
-        f"T = {period:g}, {trials} trials x horizon {horizon:g}",
-        "| policy | capture fraction | minus EB (paired) | ms per decision |",
-        "|---|---|---|---|",
-    ]
-    for r in table.to_dict("records"):
-        paired = "" if math.isnan(r["minus_eb"]) else f"{r['minus_eb']:+.4f} ± {r['ci95']:.4f}"
-        lines.append(f"| {r['policy']} | {r['capture_fraction']:.4f} | {paired} | {r['ms_per_decision']:.2f} |")
+def sweep(size: GridSize, skip_unsupported: bool = False) -> pd.DataFrame:
+    """`rollout_grid` at every period and warning time of ``size``, M x H x end crossed. Warning
+    times > 0 where the game has none: left out with ``skip_unsupported``, else refused (before
+    any work)."""
+    warnings = [w for w in size.warnings if w == 0 or warning_supported()]
+    if len(warnings) < len(size.warnings) and not skip_unsupported:
+        raise ValueError(
+            f"warnings={list(size.warnings)!r}: this game has no warning time (defender: warning_time); give 0"
+        )
+    grid = list(itertools.product(size.samples, size.lookaheads, size.ends))
+    tables = [rollout_grid(t, size.trials, size.horizon, grid, w) for t in size.periods for w in warnings]
+    return pd.concat(tables, ignore_index=True)
+
+
+def grid_markdown(table: pd.DataFrame, trials: int, horizon: float) -> str:
+    """The table as printed by ``tdsim rollout-grid``: a block per period and warning time, then the
+    rows whose paired interval lies above 0."""
+    lines: list[str] = []
+    for (t, w), g in table.groupby(["period", "warning"], sort=False):
+        lines += [
+            f"T = {t:g}, warning {w:g} T, {trials} trials x horizon {horizon:g}",
+            "| policy | capture fraction | minus EB (paired) | ms per decision |",
+            "|---|---|---|---|",
+        ]
+        for r in g.to_dict("records"):
+            paired = "" if math.isnan(r["minus_eb"]) else f"{r['minus_eb']:+.4f} ± {r['ci95']:.4f}"
+            lines.append(f"| {r['policy']} | {r['capture_fraction']:.4f} | {paired} | {r['ms_per_decision']:.2f} |")
+        lines.append("")
+    wins = table[table["beats_eb"]]
+    if wins.empty:
+        lines.append("Beats Earliest Breach (paired 95% interval above 0): nowhere.")
+    else:
+        lines.append("Beats Earliest Breach (paired 95% interval above 0):")
+        lines += [
+            f"- T = {r['period']:g}, warning {r['warning']:g} T: {r['policy']} ({r['minus_eb']:+.4f} ± {r['ci95']:.4f})"
+            for r in wins.to_dict("records")
+        ]
     return "\n".join(lines) + "\n"

@@ -14,8 +14,12 @@ Three stages, each resumable (a rerun with the same size only plays what is miss
    bound on the same arrivals; the same for Poisson arrivals of rate 1/T (the periodic picks);
    a team of 2 running Earliest Breach from stations on the guaranteed radius, with its bound.
    All in ``OUT/rows.csv`` (`tdsim.studies.study_rows`), trial i of every row on the same arrivals.
-3. **Clairvoyant** on short horizons (``OUT/clairvoyant.csv``) and every single-defender policy
-   on the same instances (``OUT/clairvoyant_rows.csv``): competitive ratios.
+   With warning time in the game, Earliest Breach and rollout again at warning times of T, 2T
+   and 4T (``eval.warnings``, multiples of T; the value of information).
+3. **The offline optimum** on short instances of n arrivals (`tdsim.studies.study_offline`,
+   ``OUT/offline.csv``: the free-motion search, the api search, the chain bound) and every
+   single-defender policy, online and warned, on the same instances (``OUT/offline_rows.csv``):
+   the per-T table, the competitive ratios and the decomposition of the gap.
 
 Then ``OUT/STUDY.md`` (`tdsim.studies.study_report`) and ``OUT/figures/``.
 """
@@ -24,16 +28,15 @@ from __future__ import annotations
 
 import functools
 import math
-import sys
 import time
-from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
 import pandas as pd
 
 from tdsim.studies.progress import Reporter
-from tdsim.studies.study_rows import Row, StrategyFactory, evaluate_rows, rollout_factory
+from tdsim.studies.study_offline import gap_table, instance_horizon, offline_table, value_of_information
+from tdsim.studies.study_rows import Row, StrategyFactory, evaluate_rows, rollout_factory, warning_supported
 
 SCENARIOS = Path(__file__).resolve().parents[2] / "scenarios"
 NAMES = ("study-baseline", "study-wait", "study-decline")
@@ -56,35 +59,41 @@ FULL: dict[str, Any] = {
         # one chain over 2000 at T = 1 took 296 s on trial 0; windows of 200 of arrival time 48-69 s
         # (loaded machine), 845 captures against 837 (T = 2: 7 s, 520 against 515)
         "bound_window": 200.0,
+        "warnings": [1.0, 2.0, 4.0],
     },
-    "rollout": {"periods": [1.0, 2.0, 3.0, 4.0, 6.0, 8.0, 10.0, 12.0], "trials": 20, "samples": 4, "lookahead": 20.0},
-    "clairvoyant": {
-        "periods": [2.0, 3.0, 4.0, 6.0, 8.0, 10.0, 12.0, 15.0],
-        "horizon": 50.0,
-        "trials": 20,
-        "limit": 60.0,
-    },
+    "rollout": {"periods": [1.0, 2.0, 3.0, 4.0, 6.0, 8.0, 10.0, 12.0], "trials": 20, "samples": 16, "lookahead": 20.0},
+    "offline": {"periods": [2.0, 3.0, 4.0, 6.0, 8.0, 10.0, 12.0, 15.0], "arrivals": 10, "trials": 20, "limit": 60.0},
 }
 MEDIUM: dict[str, Any] = {
     # about 2.5 x quick: what fits in ~15-20 minutes on this shared 2-core machine
     "periods": PERIODS,
     "tune": {"run.trials": 6, "run.horizon": 600.0},
-    "eval": {"trials": 10, "horizon": 600.0, "bound_trials": 2, "team_trials": 6, "bound_window": 200.0},
-    "rollout": {"periods": [1.0, 2.0, 4.0, 8.0], "trials": 4, "samples": 4, "lookahead": 20.0},
-    "clairvoyant": {"periods": [2.0, 4.0, 6.0, 8.0, 12.0], "horizon": 50.0, "trials": 6, "limit": 20.0},
+    "eval": {
+        "trials": 10,
+        "horizon": 600.0,
+        "bound_trials": 2,
+        "team_trials": 6,
+        "bound_window": 200.0,
+        "warnings": [1.0, 2.0, 4.0],
+    },
+    "rollout": {"periods": [1.0, 2.0, 4.0, 8.0], "trials": 4, "samples": 8, "lookahead": 20.0},
+    "offline": {"periods": [2.0, 4.0, 6.0, 8.0, 12.0], "arrivals": 9, "trials": 6, "limit": 20.0},
 }
 QUICK: dict[str, Any] = {
     "periods": PERIODS,
     "tune": {"run.trials": 4, "run.horizon": 400.0},
-    "eval": {"trials": 6, "horizon": 400.0, "bound_trials": 2, "team_trials": 4, "bound_window": 200.0},
+    "eval": {
+        "trials": 6,
+        "horizon": 400.0,
+        "bound_trials": 2,
+        "team_trials": 4,
+        "bound_window": 200.0,
+        "warnings": [1.0, 2.0, 4.0],
+    },
     "rollout": {"periods": [2.0, 4.0, 8.0], "trials": 3, "samples": 4, "lookahead": 20.0},
-    "clairvoyant": {"periods": [4.0, 6.0, 8.0, 12.0], "horizon": 50.0, "trials": 3, "limit": 10.0},
+    "offline": {"periods": [2.0, 4.0, 8.0, 12.0], "arrivals": 8, "trials": 3, "limit": 10.0},
 }
 SIZES = {"quick": QUICK, "medium": MEDIUM, "full": FULL}
-
-
-def _log(msg: str) -> None:
-    print(msg, file=sys.stderr, flush=True)
 
 
 def ci95(x: pd.Series) -> tuple[float, float, int]:
@@ -157,7 +166,15 @@ def _run_study(
 
     picks = tune["picks"].set_index("period")
     ev = size["eval"]
-    rows = study_rows(periods, picks, size["rollout"], policies or {}, bound_window=float(ev.get("bound_window", 0.0)))
+    warnings = [float(w) for w in ev.get("warnings", [])] if warning_supported() else []
+    rows = study_rows(
+        periods,
+        picks,
+        size["rollout"],
+        policies or {},
+        bound_window=float(ev.get("bound_window", 0.0)),
+        warnings=warnings,
+    )
     trials = {
         "*": ev["trials"],
         "upper_bound": ev["bound_trials"],
@@ -175,31 +192,40 @@ def _run_study(
     report.done(f"evaluation: {len(rows)} row(s): {t_eval:.1f} s; rows {out / 'rows.csv'}")
 
     t2 = time.perf_counter()
-    cv_size = size["clairvoyant"]
-    report.start("clairvoyant")
-    cv = clairvoyant_table(out / "clairvoyant.csv", **cv_size, log=report.detail)
-    report.done(f"clairvoyant: {len(cv)} instance(s): {time.perf_counter() - t2:.1f} s")
-    cv_rows = [r for r in study_rows(cv_size["periods"], picks, size["rollout"], policies or {}, cv=True)]
-    report.start("policies on the clairvoyant instances")
-    cv_policies = evaluate_rows(
-        out / "clairvoyant_rows.csv",
-        cv_rows,
-        cv_size["trials"],
-        float(cv_size["horizon"]),
-        SEED,
-        workers,
-        report.detail,
-        report.progress,
+    off = size["offline"]
+    report.start("offline optimum")
+    offline = offline_table(
+        out / "offline.csv", off["periods"], int(off["arrivals"]), off["trials"], off["limit"], log=report.detail
     )
+    report.done(f"offline optimum: {len(offline)} instance(s): {time.perf_counter() - t2:.1f} s")
+    report.start("policies on the short instances")
+    parts = []
+    for t in off["periods"]:
+        short = study_rows([t], picks, size["rollout"], policies or {}, cv=True, warnings=warnings)
+        parts.append(
+            evaluate_rows(
+                out / "offline_rows.csv",
+                short,
+                off["trials"],
+                instance_horizon(t, int(off["arrivals"])),
+                SEED,
+                workers,
+                report.detail,
+                report.progress,
+            )
+        )
+    offline_policies = pd.concat(parts, ignore_index=True)
     t_cv = time.perf_counter() - t2
-    report.done(f"policies on the clairvoyant instances: {len(cv_rows)} row(s); rows {out / 'clairvoyant_rows.csv'}")
+    report.done(f"policies on the short instances: rows {out / 'offline_rows.csv'}")
 
     from tdsim.studies.study_report import study_markdown
 
     tables = study_tables(evaluation, tune, periods)
+    tables["gap"] = gap_table(offline, offline_policies)
+    tables["information"] = value_of_information(evaluation)
     figs = _figures(out, tables)
-    seconds = {"tuning": t_tune, "evaluation": t_eval, "clairvoyant": t_cv}
-    text = study_markdown(tables, tune, cv, cv_policies, name, size, seconds, figs)
+    seconds = {"tuning": t_tune, "evaluation": t_eval, "offline": t_cv}
+    text = study_markdown(tables, tune, offline, offline_policies, name, size, seconds, figs)
     path = out / "STUDY.md"
     path.write_text(text)
     report.done(f"study {path} ({sum(seconds.values()):.0f} s)")
@@ -225,13 +251,20 @@ def study_rows(
     policies: dict[str, StrategyFactory],
     cv: bool = False,
     bound_window: float = 0.0,
+    warnings: list[float] | None = None,
 ) -> list[Row]:
-    """Every evaluation row (``cv``: only the periodic single-defender policies, for the
-    clairvoyant instances). ``picks``: indexed by period, columns ``idle_radius`` and
+    """Every evaluation row (``cv``: only the periodic single-defender policies, for the short
+    instances of the offline optimum). ``picks``: indexed by period, columns ``idle_radius`` and
     ``decline_threshold`` (NaN: the default game won the tuning). ``bound_window``: the chain
-    bound rows' windows (`windowed_chain_bound`; 0: one chain over the horizon)."""
+    bound rows' windows (`windowed_chain_bound`; 0: one chain over the horizon). ``warnings``
+    (multiples of T > 0): Earliest Breach and rollout again with that warning time."""
     rows: list[Row] = []
-    roll = functools.partial(rollout_factory, samples=int(rollout["samples"]), lookahead=float(rollout["lookahead"]))
+    roll = functools.partial(
+        rollout_factory,
+        samples=int(rollout["samples"]),
+        lookahead=float(rollout["lookahead"]),
+        end=str(rollout.get("end", "fates")),
+    )
     processes = ("periodic",) if cv else ("periodic", "poisson")
     for t in periods:
         radius, threshold = (
@@ -247,9 +280,14 @@ def study_rows(
             ]
             if not cv:
                 rows.append(Row("upper_bound", process, t, kind="bound", bound_window=bound_window))
-        if cv or t in [float(x) for x in rollout["periods"]]:
+        with_rollout = cv or t in [float(x) for x in rollout["periods"]]
+        if with_rollout:
             rows.append(Row("rollout", "periodic", t, factory=roll))
         rows += [Row(label, "periodic", t, factory=f) for label, f in policies.items()]
+        for w in warnings or []:
+            rows.append(Row("earliest_breach", "periodic", t, warning_time=w * t))
+            if with_rollout:
+                rows.append(Row("rollout", "periodic", t, factory=roll, warning_time=w * t))
         if not cv:
             rows += [
                 Row("team2_earliest_breach", "periodic", t, team=TEAM),
@@ -300,7 +338,10 @@ def tuning_tables(tune: Path) -> dict[str, pd.DataFrame]:
 
 
 def _paired(df: pd.DataFrame, label: str, process: str, ref: str = "earliest_breach") -> pd.DataFrame:
-    """Per period: mean and interval of ``label``, and its paired difference against ``ref``."""
+    """Per period: mean and interval of ``label``, and its paired difference against ``ref``
+    (both without warning time)."""
+    if "warning_time" in df.columns:
+        df = df[df["warning_time"] == 0.0]
     a = df[(df["label"] == label) & (df["process"] == process)]
     b = df[(df["label"] == ref) & (df["process"] == process)][["period", "trial", "capture_fraction"]]
     m = a.merge(b.rename(columns={"capture_fraction": "ref"}), on=["period", "trial"], how="left")
@@ -400,73 +441,12 @@ def bound_check(evaluation: pd.DataFrame) -> pd.DataFrame:
     return pd.concat([m, t], ignore_index=True)[cols]
 
 
-def clairvoyant_table(
-    path: Path,
-    periods: list[float],
-    horizon: float,
-    trials: int,
-    limit: float,
-    log: Callable[[str], None] | None = None,
-) -> pd.DataFrame:
-    """Clairvoyant captures against Earliest Breach's on the same arrivals and horizon, per trial,
-    with the chain bound of the same instance.
-
-    Rows already in ``path`` (same period, trial, horizon, limit) are kept, so a rerun resumes.
-    ``log`` receives a line per instance (default: stderr).
-    """
-    say = log or _log
-    from tdsim.engine import EngineOptions, TrialSpec, run_trial
-    from tdsim.io.trial_specs import trial_rng
-    from tdsim.model.arrivals import PeriodicArrivals
-    from tdsim.model.capture_rate_bound import capture_chain_bound
-    from tdsim.model.params import PAPER_PARAMS
-    from tdsim.strategies import make_strategy
-    from tdsim.studies.clairvoyant import clairvoyant
-
-    old = pd.read_csv(path) if path.exists() else pd.DataFrame()
-    rows: list[dict[str, Any]] = [{str(k): v for k, v in r.items()} for r in old.to_dict("records")]
-    have = {(r["period"], r["trial"], r["horizon"], r["limit"]) for r in rows}
-    for period in periods:
-        for trial in range(trials):
-            if (period, trial, horizon, limit) in have:
-                continue
-            arrivals = PeriodicArrivals(period).schedule(horizon, trial_rng(SEED, trial))
-            spec = TrialSpec(
-                PAPER_PARAMS, PeriodicArrivals(period), make_strategy("earliest_breach"), horizon, EngineOptions()
-            )
-            online = int(run_trial(spec, trial_rng(SEED, trial)).summary["n_captured"])
-            res = clairvoyant(PAPER_PARAMS, arrivals, horizon, time_limit=limit)
-            chain = capture_chain_bound(PAPER_PARAMS, arrivals, horizon).captures
-            rows.append(
-                {
-                    "period": period,
-                    "trial": trial,
-                    "horizon": horizon,
-                    "limit": limit,
-                    "arrivals": len(arrivals),
-                    "online": online,
-                    "clairvoyant": res.captures,
-                    "bound": res.bound,
-                    "chain_bound": chain,
-                    "proven": res.proven,
-                    "nodes": res.nodes,
-                    "solves": res.solves,
-                    "seconds": res.seconds,
-                }
-            )
-            say(
-                f"clairvoyant T={period:g} trial {trial}: online {online}, clairvoyant {res.captures} "
-                f"({'proven' if res.proven else f'not proven, bound {res.bound}'}, {res.seconds:.1f} s), "
-                f"chain bound {chain}"
-            )
-            pd.DataFrame(rows).to_csv(path, index=False)
-    df = pd.DataFrame(rows)
-    return df[df["period"].isin(periods) & (df["horizon"] == horizon) & (df["limit"] == limit)].reset_index(drop=True)
-
-
 def _figures(out: Path, tables: dict[str, Any]) -> list[Path]:
     try:
-        from tdsim.viz.study import fig_study_periods
+        from tdsim.viz.study import fig_study_periods, fig_value_of_information
     except ImportError:  # pragma: no cover - matplotlib is a dependency
         return []
-    return [fig_study_periods(tables, out / "figures" / "study_capture_vs_period.png")]
+    return [
+        fig_study_periods(tables, out / "figures" / "study_capture_vs_period.png"),
+        fig_value_of_information(tables["information"], out / "figures" / "study_value_of_information.png"),
+    ]

@@ -9,6 +9,7 @@ from typing import Any
 import pandas as pd
 
 from tdsim.studies.study import SEED, TUNE_SEED
+from tdsim.studies.study_gap_report import gap_markdown, information_markdown, yardsticks_markdown
 
 NAMES = {
     "earliest_breach": "Earliest Breach",
@@ -54,14 +55,16 @@ def _policy_name(label: str, picks: pd.DataFrame, period: float) -> str:
 def study_markdown(
     tables: dict[str, Any],
     tune: dict[str, pd.DataFrame],
-    cv: pd.DataFrame,
-    cv_policies: pd.DataFrame,
+    offline: pd.DataFrame,
+    offline_policies: pd.DataFrame,
     size_name: str,
     size: dict[str, Any],
     seconds: dict[str, float],
     figures: list[Path],
 ) -> str:
-    """The report: size, the capture fraction tables, the gains, Poisson, team, competitive ratios."""
+    """The report: size, the yardsticks, the per-T table of the short instances (online, warned,
+    offline, bound), the competitive ratios and the gap, the value of information, the capture
+    fraction tables, the gains, Poisson, team, tuning."""
     ev, tu, ro = size["eval"], size["tune"], size["rollout"]
     per = tables["periodic"]
     picks = tables["picks"].set_index("period")
@@ -83,8 +86,9 @@ def study_markdown(
         )
         + f", the team of 2 on {ev['team_trials']} (its bound on {team_bound_trials}), "
         f"rollout (M = {ro['samples']}, "
-        f"H = {ro['lookahead']:g}) on {ro['trials']}. Wall time here: tuning {seconds['tuning']:.0f} s, "
-        f"evaluation {seconds['evaluation']:.0f} s, clairvoyant {seconds['clairvoyant']:.0f} s (resumed parts "
+        f"H = {ro['lookahead']:g}, window end: {ro.get('end', 'fates')}) on {ro['trials']}. Wall time here: "
+        f"tuning {seconds['tuning']:.0f} s, evaluation {seconds['evaluation']:.0f} s, offline optimum and "
+        f"short instances {seconds['offline']:.0f} s (resumed parts "
         "count only what ran now). Paper parameters (r_T = 4, rho_A = 1, rho_T = 5, nu = 0.75). Intervals: "
         "95% normal over trials; differences paired by trial against Earliest Breach (same arrivals).",
         "",
@@ -95,9 +99,15 @@ def study_markdown(
         "threshold and rollout (and any extra row): a maximum of up to three means, biased upward by at "
         "most the spread of their intervals.",
         "",
-        "## Capture fraction against T (periodic arrivals)",
-        "",
     ]
+    warned = bool(
+        ev.get("warnings") and "warning_time" in offline_policies and (offline_policies["warning_time"] > 0).any()
+    )
+    lines += yardsticks_markdown()
+    lines += gap_markdown(tables["gap"], offline, warned)
+    voi = next((f for f in figures if "information" in f.name), None)
+    lines += information_markdown(tables["information"], str(voi.relative_to(voi.parents[1])) if voi else None)
+    lines += ["", "## Capture fraction against T (periodic arrivals)", ""]
     head = ["T", "Earliest Breach", "radius (tuned)", "its fraction", "minus EB", "threshold (tuned)", "its fraction"]
     head += ["minus EB", "rollout", "minus EB"] + [f"{x}" for x in extra] + [f"{x} minus EB" for x in extra]
     head += ["upper bound (chain)", "lower bound (Lemmas 1-2)"]
@@ -218,7 +228,6 @@ def study_markdown(
         + " Single-defender pairs only where the bound has the same trial; the team against its 2-chain bound.",
     ]
 
-    lines += _clairvoyant_section(cv, cv_policies)
     for key, col, title in (
         ("wait_all", "idle_radius", "idle radius"),
         ("decline_all", "decline_threshold", "threshold"),
@@ -267,46 +276,3 @@ def _learned_note(periods: list[float]) -> str:
             "Breach's weights, i.e. Earliest Breach itself (a difference of 0)."
         )
     return text
-
-
-def _clairvoyant_section(cv: pd.DataFrame, pol: pd.DataFrame) -> list[str]:
-    lines = ["", "## Clairvoyant yardstick and competitive ratios (short horizons)", ""]
-    if cv.empty:
-        return [*lines, "(not run)"]
-    labels = list(dict.fromkeys(pol["label"])) if not pol.empty else []
-    lines += [
-        f"Horizon {cv['horizon'].iloc[0]:g}, time limit {cv['limit'].iloc[0]:g} s per trial "
-        "(`tdsim.studies.clairvoyant`: the simplified game stated there, so a policy of the real game can "
-        "beat it on a trial). Competitive ratio = the policy's captures / clairvoyant captures, per trial, "
-        "then the mean (the worst trial in brackets); cut searches use the best sequence found (their ratio "
-        "is an upper estimate). The chain bound is on the same instance.",
-        "",
-        "| T | trials | proven | arrivals | chain bound | clairvoyant | "
-        + " | ".join(f"{NAMES.get(lab, lab)} captures | ratio" for lab in labels)
-        + " |",
-        "|---|---|---|---|---|---|" + "---|---|" * len(labels),
-    ]
-    for period, g in cv.groupby("period"):
-        t = float(period)  # type: ignore[arg-type]
-        cells = [
-            f"{t:g}",
-            str(len(g)),
-            str(int(g["proven"].sum())),
-            f"{g['arrivals'].mean():.1f}",
-            f"{g['chain_bound'].mean():.2f}" if "chain_bound" in g else "",
-            f"{g['clairvoyant'].mean():.2f}",
-        ]
-        for lab in labels:
-            p = pol[(pol["label"] == lab) & (pol["period"] == t)][["trial", "n_captured"]]
-            m = g.merge(p, on="trial", how="inner")
-            ratio = m["n_captured"] / m["clairvoyant"].where(m["clairvoyant"] > 0)
-            cells += [f"{m['n_captured'].mean():.2f}", f"{ratio.mean():.3f} ({ratio.min():.3f})"]
-        lines.append("| " + " | ".join(cells) + " |")
-    if not pol.empty:
-        eb = pol[pol["label"] == "earliest_breach"].merge(cv, on=["period", "trial"])
-        same = int((eb["n_captured"] == eb["online"]).sum())
-        lines += [
-            "",
-            f"Check: Earliest Breach's captures here equal the search's own online run on {same} of {len(eb)} trials.",
-        ]
-    return lines

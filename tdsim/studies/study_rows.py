@@ -18,6 +18,7 @@ policy trained in the Gymnasium environment (`tdsim.strategies.linear_score`).
 
 from __future__ import annotations
 
+import functools
 import math
 import os
 import sys
@@ -35,7 +36,7 @@ from tdsim.io.integrity import write_text_atomic
 from tdsim.strategies.registry import Strategy
 
 GAME = "{target_radius: 4, sensing_radius: 1, tsr_width: 5, speed_ratio: 0.75}"
-KEYS = ["label", "process", "period", "trial", "horizon", "seed", "bound_window"]
+KEYS = ["label", "process", "period", "trial", "horizon", "seed", "bound_window", "warning_time"]
 BOUND_RULE = "arrival-windows"
 """The ``bound_rule`` of windowed bound rows. Written with each such row, so a resume reuses
 only windows of this rule: commits 12e6e7f to 369403d summed windows of *contact* time under the
@@ -57,6 +58,34 @@ class Row:
     kind: str = "policy"  # 'policy', or 'bound' (the chain bound on the same arrivals)
     defenders: int = 1
     bound_window: float = 0.0  # bound rows: windows of arrival time summed (0: one chain over the horizon)
+    warning_time: float = 0.0  # how long before its spawn each arrival is announced (added to ``defender``)
+
+
+@functools.lru_cache(maxsize=1)
+def warning_supported() -> bool:
+    """Does this game have warning time (the ``defender: {warning_time: w}`` key)? The study's rows
+    at w > 0 are played only where it does; their columns are there either way."""
+    from tdsim.io.scenario import ScenarioError, parse_scenario
+
+    text = (
+        f"name: probe\ngame: {GAME}\narrivals: {{process: periodic, period: 2.0}}\n"
+        "defender: {strategy: earliest_breach, warning_time: 1.0}\nrun: {horizon: 10.0, trials: 1}\n"
+    )
+    try:
+        parse_scenario(text)
+    except (ScenarioError, ValueError):
+        return False
+    return True
+
+
+def with_warning(defender: str, warning_time: float) -> str:
+    """A ``defender`` YAML fragment with ``warning_time`` added (unchanged at 0: today's game)."""
+    if warning_time == 0.0:
+        return defender
+    body = defender.strip()
+    if not (body.startswith("{") and body.endswith("}")):
+        raise ValueError(f"defender={defender!r}: give a flow mapping {{...}}")
+    return body[:-1].rstrip() + f", warning_time: {warning_time!r}}}"
 
 
 def _bound_rule(kind: str, window: float) -> str:
@@ -80,7 +109,7 @@ def row_cell(row: Row, horizon: float, seed: int) -> Any:
 
     text = (
         f"name: study-{row.label}\ngame: {GAME}\narrivals: {_arrivals_yaml(row.process, row.period)}\n"
-        f"defender: {row.defender}\n" + (f"team: {row.team}\n" if row.team else "") + ""
+        f"defender: {with_warning(row.defender, row.warning_time)}\n" + (f"team: {row.team}\n" if row.team else "") + ""
         f"run: {{horizon: {horizon!r}, trials: 1, seed: {seed}}}\nrecord: [trials]\n"
     )
     plan = parse_scenario(text)
@@ -129,6 +158,7 @@ def _play(row: Row, trials: list[int], horizon: float, seed: int) -> list[dict[s
                 "horizon": horizon,
                 "seed": seed,
                 "bound_window": row.bound_window,
+                "warning_time": row.warning_time,
                 "bound_rule": _bound_rule(row.kind, row.bound_window),
                 "kind": row.kind,
                 "n_arrived": n,
@@ -159,6 +189,8 @@ def evaluate_rows(
     old = pd.read_csv(path) if path.exists() else pd.DataFrame(columns=[*KEYS, "kind", "bound_rule"])
     if "bound_window" not in old.columns:  # written before windowed bounds: every bound was one chain
         old["bound_window"] = 0.0
+    if "warning_time" not in old.columns:  # written before warning time: every row had none
+        old["warning_time"] = 0.0
     if "bound_rule" not in old.columns:  # written before the rule was recorded: known except for windows
         old["bound_rule"] = [
             "" if k == "bound" and w > 0.0 else _bound_rule(k, w)
@@ -177,7 +209,7 @@ def evaluate_rows(
     tasks: list[tuple[Row, list[int]]] = []
     for row in rows:
         key = (row.label, row.process, row.period)
-        todo = [i for i in range(n_of(row)) if (*key, i, horizon, seed, row.bound_window) not in have]
+        todo = [i for i in range(n_of(row)) if (*key, i, horizon, seed, row.bound_window, row.warning_time) not in have]
         # chunks of a few trials: the pool balances, and a stop loses little
         for k in range(0, len(todo), 4):
             tasks.append((row, todo[k : k + 4]))
@@ -221,11 +253,13 @@ def evaluate_rows(
     df = pd.DataFrame(records)
     if df.empty:
         return df
-    wanted = {(r.label, r.process, r.period, r.bound_window) for r in rows}
+    wanted = {(r.label, r.process, r.period, r.bound_window, r.warning_time) for r in rows}
     keep = pd.Series(
         [
-            (a, b, c, w) in wanted
-            for a, b, c, w in zip(df["label"], df["process"], df["period"], df["bound_window"], strict=True)
+            (a, b, c, w, v) in wanted
+            for a, b, c, w, v in zip(
+                df["label"], df["process"], df["period"], df["bound_window"], df["warning_time"], strict=True
+            )
         ],
         index=df.index,
     )
@@ -238,12 +272,14 @@ def _write_atomically(table: pd.DataFrame, path: Path) -> None:
     write_text_atomic(path, table.to_csv(index=False, lineterminator="\n"))  # "\n" on every OS
 
 
-def rollout_factory(period: float, samples: int = 4, lookahead: float = 20.0, seed: int = 0) -> Strategy:
+def rollout_factory(
+    period: float, samples: int = 4, lookahead: float = 20.0, seed: int = 0, end: str = "fates"
+) -> Strategy:
     """The study's rollout policy at a period (picklable with ``functools.partial``)."""
     from tdsim.model.params import PAPER_PARAMS
     from tdsim.strategies import Rollout
 
-    return Rollout(PAPER_PARAMS, period, samples=samples, lookahead=lookahead, seed=seed)
+    return Rollout(PAPER_PARAMS, period, samples=samples, lookahead=lookahead, seed=seed, end=end)
 
 
 LEARNED_GAME = "paper-replan-capture"

@@ -1,6 +1,7 @@
-"""The study figure: capture fraction against the period for Earliest Breach, the tuned
+"""The study figures: capture fraction against the period for Earliest Breach, the tuned
 waiting radius, the tuned declining threshold and rollout (95% error bars), with the chain upper
-bound and the Lemma 1-2 lower bound; policies whose means coincide are named in a note."""
+bound and the Lemma 1-2 lower bound (policies whose means coincide are named in a note); and the
+value of information, capture fraction against warning time."""
 
 from __future__ import annotations
 
@@ -45,6 +46,47 @@ def fig_study_periods(tables: dict[str, Any], path: Path) -> Path:
     ax.grid(alpha=0.3)
     ax.legend(loc="lower right", fontsize=8)
     _note(ax, coincidence_note(drawn, 1.02, what="policies"))
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=120, bbox_inches="tight")
+    return path
+
+
+def fig_value_of_information(information: pd.DataFrame, path: Path) -> Path:
+    """Capture fraction against warning time (in multiples of T) from
+    `tdsim.studies.study_offline.value_of_information`: Earliest Breach solid, rollout dashed, one
+    colour per period (at most six periods, spread over the range), 95% error bars. Without warning
+    time in the game only the points at 0 are drawn, and the figure says so."""
+    fig = Figure(figsize=(7.0, 4.5))
+    FigureCanvasAgg(fig)
+    ax = fig.add_subplot(1, 1, 1)
+    periods = sorted(set(information["period"])) if not information.empty else []
+    if len(periods) > 6:
+        periods = [periods[round(i * (len(periods) - 1) / 5)] for i in range(6)]
+    for i, t in enumerate(periods):
+        colour = f"C{i}"
+        for label, style, name in (("earliest_breach", "-", "Earliest Breach"), ("rollout", "--", "rollout")):
+            g = information[(information["period"] == t) & (information["label"] == label)].sort_values("warning")
+            if g.empty:
+                continue
+            ax.errorbar(
+                g["warning"],
+                g["mean"],
+                yerr=g["ci95"],
+                fmt=style,
+                color=colour,
+                marker="o",
+                ms=3,
+                capsize=2,
+                label=f"T = {t:g}, {name}",
+            )
+    ax.set_xlabel("warning time w / T")
+    ax.set_ylabel("capture fraction")
+    ax.set_ylim(0, 1.02)
+    ax.grid(alpha=0.3)
+    if periods:
+        ax.legend(loc="lower right", fontsize=7, ncol=2)
+    if information.empty or information["warning"].max() == 0:
+        _note(ax, "no warning time in this game: only w = 0")
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path, dpi=120, bbox_inches="tight")
     return path

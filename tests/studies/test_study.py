@@ -16,7 +16,7 @@ TINY = {
     "tune": {"run.trials": 2, "run.horizon": 25.0},
     "eval": {"trials": 2, "horizon": 40.0, "bound_trials": 2, "team_trials": 1},
     "rollout": {"periods": [8.0], "trials": 1, "samples": 1, "lookahead": 5.0},
-    "clairvoyant": {"periods": [8.0], "horizon": 30.0, "trials": 2, "limit": 5.0},
+    "offline": {"periods": [8.0], "arrivals": 4, "trials": 2, "limit": 5.0},
 }
 
 
@@ -31,7 +31,11 @@ def test_study_writes_its_report_and_resumes(tmp_path: Path) -> None:
         "Poisson arrivals of the same rate",
         "A team of 2",
         "The upper bound holds trial by trial",
-        "Clairvoyant yardstick and competitive ratios",
+        "What each yardstick is and is not",
+        "Online, warned, offline and the bound, per T (short instances)",
+        "Competitive ratios against the free-motion optimum",
+        "The online/offline gap, decomposed",
+        "The value of information",
     ):
         assert heading in text
     assert "lookahead_10" in text
@@ -49,9 +53,16 @@ def test_study_writes_its_report_and_resumes(tmp_path: Path) -> None:
         key = (r["process"], r["period"], r["trial"])
         if key in bound.index:
             assert r["n_captured"] <= bound[key]
-    cv = pd.read_csv(tmp_path / "clairvoyant.csv")
-    assert len(cv) == 2 and (cv["chain_bound"] >= cv["clairvoyant"]).all()
-    assert (tmp_path / "figures" / "study_capture_vs_period.png").stat().st_size > 0
+    offline = pd.read_csv(tmp_path / "offline.csv")
+    assert len(offline) == 2 and (offline["horizon"] == 32.0).all()
+    # the yardsticks in order on every instance: online <= free-motion optimum <= chain bound
+    assert (offline["chain_bound"] >= offline["free"]).all() and (offline["free"] >= offline["online"]).all()
+    short = pd.read_csv(tmp_path / "offline_rows.csv")
+    m = short.merge(offline, on=["period", "trial"])
+    assert len(m) >= 2 * 4 and (m["n_captured"] <= m["free"]).all()  # every policy there, none above
+    assert "warning_time" in rows.columns and "warning_time" in short.columns
+    for figure in ("study_capture_vs_period.png", "study_value_of_information.png"):
+        assert (tmp_path / "figures" / figure).stat().st_size > 0
     assert not math.isnan(rows["capture_fraction"].mean())
     before = rows.to_dict("records")
     run_study(tmp_path, workers=1, size=TINY, policies=extra)  # everything resumes: the same rows
