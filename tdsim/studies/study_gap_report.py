@@ -65,7 +65,8 @@ def gap_markdown(gap: pd.DataFrame, offline: pd.DataFrame, warned: bool) -> list
             if warned
             else "This game has no warning time yet (`defender: {warning_time: w}`): the warned columns say 'not run'. "
         )
-        + "A cut free-motion search gives its best plan found (a lower estimate of the optimum).",
+        + "A cut free-motion search gives its best plan found, or the api class's with non-target contacts "
+        "rejected where that is more (a lower estimate of the optimum; 'proven' counts the finished searches).",
         "",
     ]
     head = ["T", "trials", "proven", "Earliest Breach", "best online"]
@@ -85,7 +86,9 @@ def gap_markdown(gap: pd.DataFrame, offline: pd.DataFrame, warned: bool) -> list
     lines += [
         "",
         f"Checks on these instances: {checks[0]} (policy, trial) pairs of {checks[2]} above a proven free-motion "
-        f"optimum, {checks[1]} above the chain bound (counting the search's own plans); both must be 0.",
+        f"optimum, {checks[1]} above the chain bound (counting the offline plans), "
+        f"{int(gap['free_below_api'].sum())} proven free-motion optima below the api class with contacts "
+        "rejected; all must be 0.",
         "",
         "## Competitive ratios against the free-motion optimum",
         "",

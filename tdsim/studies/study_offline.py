@@ -8,7 +8,10 @@ arrivals), short enough for the free-motion search to prove its optimum in secon
   ``motion="free"``): the most captures of a defender that knows every arrival and may fly ahead
   to waiting points on the next arrival's ray, with plans valid in the game's physics; a cut search
   gives its best plan and a bound;
-- **the best of the strategy API** (``motion="api"``, the historical yardstick), for comparison;
+- **the best of the strategy API** (``motion="api"``, the historical yardstick), for comparison,
+  and the same with non-target contacts rejected (``api_valid``): a class inside the free one, so
+  the reported optimum ``offline`` is the larger of the two (they differ only where the free
+  search was cut);
 - **the chain upper bound** (`capture_chain_bound`) of the same arrivals;
 - **the policies** (`tdsim.studies.study_rows`), played by the engine on the same arrivals and
   horizon: the online ones (no warning) and, where the game has warning time, Earliest Breach and
@@ -80,6 +83,9 @@ def offline_table(
             online = int(run_trial(spec, trial_rng(SEED, trial)).summary["n_captured"])
             api = clairvoyant(PAPER_PARAMS, schedule, horizon, time_limit=limit)
             free = clairvoyant(PAPER_PARAMS, schedule, horizon, motion="free", time_limit=limit)
+            # the api class with contacts rejected lies inside the free class: a cut free search is
+            # never reported below it
+            valid = clairvoyant(PAPER_PARAMS, schedule, horizon, contacts="reject", time_limit=limit)
             chain = capture_chain_bound(PAPER_PARAMS, schedule, horizon).captures
             rows.append(
                 {
@@ -91,16 +97,19 @@ def offline_table(
                     "online": online,
                     "api": api.captures,
                     "api_proven": api.proven,
+                    "api_valid": valid.captures,
                     "free": free.captures,
                     "free_bound": free.bound,
                     "free_proven": free.proven,
                     "free_nodes": free.nodes,
+                    "offline": max(free.captures, valid.captures),
                     "chain_bound": chain,
-                    "seconds": api.seconds + free.seconds,
+                    "seconds": api.seconds + free.seconds + valid.seconds,
                 }
             )
             say(
-                f"offline T={period:g} trial {trial}: online {online}, api {api.captures}, free {free.captures} "
+                f"offline T={period:g} trial {trial}: online {online}, api {api.captures} ({valid.captures} with "
+                f"contacts rejected), free {free.captures} "
                 f"({'proven' if free.proven else f'not proven, bound {free.bound}'}, {free.seconds:.1f} s), "
                 f"chain bound {chain}"
             )
@@ -160,7 +169,7 @@ def gap_table(offline: pd.DataFrame, policies: pd.DataFrame) -> pd.DataFrame:
         n = g["arrivals"].astype(float)
         row: dict[str, Any] = {"period": t, "trials": len(g), "arrivals": float(n.mean())}
         row["free_proven"] = int(g["free_proven"].sum())
-        free = g["free"].astype(float)
+        free = g["offline"].astype(float)
         for key, s in (("free", free), ("api", g["api"].astype(float)), ("bound", g["chain_bound"].astype(float))):
             row[key], row[f"{key}_ci"] = _mean_ci(s / n)
         series: dict[str, pd.Series] = {}
@@ -187,9 +196,13 @@ def gap_table(offline: pd.DataFrame, policies: pd.DataFrame) -> pd.DataFrame:
             row["remaining"], row["remaining_ci"] = _mean_ci((free - warned) / n)
         # checks: no policy above the offline optimum where it is proven, none above the bound
         played = policies[policies["period"] == t]
-        m = played.merge(g[["free", "free_proven", "chain_bound"]], left_on="trial", right_index=True)
-        row["above_free"] = int(((m["n_captured"] > m["free"]) & m["free_proven"]).sum())
-        row["above_bound"] = int((m["n_captured"] > m["chain_bound"]).sum()) + int((g["free"] > g["chain_bound"]).sum())
+        m = played.merge(g[["offline", "free_proven", "chain_bound"]], left_on="trial", right_index=True)
+        row["above_free"] = int(((m["n_captured"] > m["offline"]) & m["free_proven"]).sum())
+        row["above_bound"] = int((m["n_captured"] > m["chain_bound"]).sum()) + int(
+            (g["offline"] > g["chain_bound"]).sum()
+        )
+        # a proven free-motion optimum below the api class it contains would be a search error
+        row["free_below_api"] = int(((g["free"] < g["api_valid"]) & g["free_proven"]).sum())
         row["pairs"] = len(m)
         rows.append(row)
     return pd.DataFrame(rows)

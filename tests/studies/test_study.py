@@ -5,6 +5,7 @@ from __future__ import annotations
 import functools
 import math
 from pathlib import Path
+from typing import Any
 
 import pandas as pd
 
@@ -56,10 +57,11 @@ def test_study_writes_its_report_and_resumes(tmp_path: Path) -> None:
     offline = pd.read_csv(tmp_path / "offline.csv")
     assert len(offline) == 2 and (offline["horizon"] == 32.0).all()
     # the yardsticks in order on every instance: online <= free-motion optimum <= chain bound
-    assert (offline["chain_bound"] >= offline["free"]).all() and (offline["free"] >= offline["online"]).all()
+    assert (offline["chain_bound"] >= offline["offline"]).all() and (offline["offline"] >= offline["online"]).all()
+    assert (offline["offline"] >= offline["api_valid"]).all() and offline["free_proven"].all()
     short = pd.read_csv(tmp_path / "offline_rows.csv")
     m = short.merge(offline, on=["period", "trial"])
-    assert len(m) >= 2 * 4 and (m["n_captured"] <= m["free"]).all()  # every policy there, none above
+    assert len(m) >= 2 * 4 and (m["n_captured"] <= m["offline"]).all()  # every policy there, none above
     assert "warning_time" in rows.columns and "warning_time" in short.columns
     for figure in ("study_capture_vs_period.png", "study_value_of_information.png"):
         assert (tmp_path / "figures" / figure).stat().st_size > 0
@@ -67,6 +69,26 @@ def test_study_writes_its_report_and_resumes(tmp_path: Path) -> None:
     before = rows.to_dict("records")
     run_study(tmp_path, workers=1, size=TINY, policies=extra)  # everything resumes: the same rows
     assert pd.read_csv(tmp_path / "rows.csv").to_dict("records") == before
+
+
+def test_the_study_command_writes_the_new_tables_and_figures(tmp_path: Path, monkeypatch: Any) -> None:
+    # `tdsim study --quick` as a user runs it, with the quick size shrunk to seconds
+    from typer.testing import CliRunner
+
+    from tdsim.cli import app
+    from tdsim.studies import study
+
+    monkeypatch.setitem(study.SIZES, "quick", TINY)
+    res = CliRunner().invoke(app, ["study", "--quick", "--out", str(tmp_path), "--workers", "1", "--no-progress"])
+    assert res.exit_code == 0, res.output
+    text = (tmp_path / "STUDY.md").read_text()
+    assert "Size: **quick** (REDUCED SIZE)" in text
+    per_t = text.split("## Online, warned, offline and the bound, per T (short instances)")[1].split("## ")[0]
+    assert "| T | trials | proven | Earliest Breach | best online | best warned, w = 1T |" in per_t
+    assert "| 8 | 2 | 2/2 |" in per_t  # one row per period of the short instances, both searches proven
+    assert "| T | gap | recovered by warning (4T) | remains |" in text
+    for name in ("offline.csv", "offline_rows.csv", "figures/study_value_of_information.png"):
+        assert (tmp_path / name).stat().st_size > 0
 
 
 def test_study_size_errors(tmp_path: Path) -> None:
