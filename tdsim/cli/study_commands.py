@@ -198,6 +198,9 @@ def rollout_grid(
     lookahead: Annotated[str, typer.Option(help="comma-separated windows H")] = "10,20",
     end: Annotated[str, typer.Option(help="comma-separated window ends: fates, lost, captures")] = "fates",
     warning: Annotated[str, typer.Option(help="comma-separated warning times, multiples of T (0: none)")] = "0",
+    told: Annotated[
+        str, typer.Option(help="comma-separated multiples of T: rollout also told the true arrivals that far ahead")
+    ] = "",
     quick: Annotated[
         bool, typer.Option(help="a sweep of seconds (what the tests run); the options are ignored")
     ] = False,
@@ -227,6 +230,7 @@ def rollout_grid(
                 _numbers("--lookahead", lookahead),
                 tuple(e.strip() for e in end.split(",")),
                 _numbers("--warning", warning),
+                _numbers("--told", told) if told else (),
             )
         except ValueError as exc:
             _fail(str(exc))

@@ -19,7 +19,7 @@ import math
 import time
 from collections.abc import Sequence
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, NamedTuple
 
 import pandas as pd
 
@@ -27,6 +27,7 @@ from tdsim.engine import run_trial
 from tdsim.engine.decisions import DecisionContext
 from tdsim.io.trial_specs import cell_spec, trial_rng
 from tdsim.model import jit
+from tdsim.model.arrivals import Arrival
 from tdsim.model.params import PAPER_PARAMS
 from tdsim.strategies import Rollout, make_strategy
 from tdsim.strategies.rollout import ENDS
@@ -47,6 +48,8 @@ class GridSize:
     ends: tuple[str, ...] = ("fates",)
     warnings: tuple[float, ...] = (0.0,)
     """warning times in multiples of T (0: the game without warning)"""
+    told: tuple[float, ...] = ()
+    """rollout told the true arrivals this far ahead (multiples of T > 0; `Telling`), without warning"""
 
     def __post_init__(self) -> None:
         if self.trials < 1:
@@ -64,9 +67,13 @@ class GridSize:
             raise ValueError(f"ends={list(self.ends)!r}: give one or more of {', '.join(ENDS)}")
         if not self.warnings or any(not (math.isfinite(w) and w >= 0) for w in self.warnings):
             raise ValueError(f"warnings={list(self.warnings)!r}: give one or more finite multiples of T >= 0")
+        if any(not (math.isfinite(w) and w > 0) for w in self.told):
+            raise ValueError(f"told={list(self.told)!r}: give finite multiples of T > 0")
 
 
-QUICK = GridSize(periods=(2.0,), trials=2, horizon=30.0, samples=(1, 2), lookaheads=(10.0,), ends=("fates", "captures"))
+QUICK = GridSize(
+    periods=(2.0,), trials=2, horizon=30.0, samples=(1, 2), lookaheads=(10.0,), ends=("fates", "captures"), told=(5.0,)
+)
 """Seconds: what the tests run."""
 FULL = GridSize(
     periods=(2.0, 4.0, 8.0),
@@ -74,10 +81,12 @@ FULL = GridSize(
     horizon=300.0,
     samples=(4, 16, 32),
     lookaheads=(10.0, 20.0, 40.0),
-    ends=("fates", "lost", "captures"),
+    ends=("fates", "captures"),
     warnings=(0.0, 2.0),
+    told=(10.0,),
 )
-"""``make rollout-grid``: about an hour on one core of this machine."""
+"""``make rollout-grid``: long (estimated one to two hours on one core of this machine from the ms
+per decision; not timed)."""
 
 
 @dataclass
@@ -98,12 +107,46 @@ class Timed:
         return out
 
 
-def play(decider: Any, period: float, horizon: float, trial: int, warning: float = 0.0) -> tuple[float, Timed]:
-    """Trial ``trial`` of the paper's game at ``period`` (warning time ``warning`` x T) with ``decider``:
-    its capture fraction and timer."""
-    timed = Timed(decider)
+class Foretold(NamedTuple):
+    """An arrival told to the decider: the shape of the game's announcements (time, angle, speed ratio)."""
+
+    time: float
+    angle: float
+    speed_ratio: float | None = None
+
+
+@dataclass
+class Telling:
+    """A decider told the trial's true arrivals of the next ``window`` time units, as announcements
+    in its context, while the game itself has no warning time (the engine's idle move sees
+    nothing): what exact knowledge of the next arrivals is worth to the decider alone."""
+
+    inner: Any
+    arrivals: Sequence[Arrival]
+    window: float
+    name: str = field(default="telling")
+    pure = True
+
+    def choose(self, ctx: DecisionContext) -> int | None:
+        now = ctx.time
+        told = tuple(Foretold(a.t, a.theta, a.speed_ratio) for a in self.arrivals if now < a.t <= now + self.window)
+        ctx.announced = told  # type: ignore[attr-defined]
+        out: int | None = self.inner.choose(ctx)
+        return out
+
+
+def play(
+    decider: Any, period: float, horizon: float, trial: int, warning: float = 0.0, told: float = 0.0
+) -> tuple[float, Timed]:
+    """Trial ``trial`` of the paper's game at ``period`` (warning time ``warning`` x T) with ``decider``
+    (told the true arrivals ``told`` x T ahead, `Telling`, when ``told`` > 0): its capture fraction
+    and timer."""
     row = Row("rollout-grid", "periodic", period, warning_time=warning * period)
-    spec = cell_spec(row_cell(row, horizon, SEED), "rollout-grid", trial, horizon, timed)
+    cell = row_cell(row, horizon, SEED)
+    if told > 0:
+        decider = Telling(decider, cell.arrivals.schedule(horizon, trial_rng(SEED, trial)), told * period)
+    timed = Timed(decider)
+    spec = cell_spec(cell, "rollout-grid", trial, horizon, timed)
     res = run_trial(spec, trial_rng(SEED, trial))
     return float(res.summary["capture_fraction"]), timed
 
@@ -138,11 +181,13 @@ def rollout_grid(
     horizon: float = 300.0,
     grid: Sequence[tuple[int, float] | tuple[int, float, str]] = ((4, 20.0),),
     warning: float = 0.0,
+    told: Sequence[float] = (),
 ) -> pd.DataFrame:
     """One row per policy at one period (Earliest Breach, then each (M, H[, end]) of ``grid``, end
     default "fates"), all at warning time ``warning`` x T: capture fraction, the mean paired
     difference against Earliest Breach with its normal 95% half-width, whether its interval lies
-    above 0 (``beats_eb``), ms per decision."""
+    above 0 (``beats_eb``), ms per decision. Each value of ``told`` (multiples of T > 0) adds the
+    grid's rollouts again, told the true arrivals that far ahead (`Telling`)."""
     if trials < 1:
         raise ValueError(f"trials={trials}: must be >= 1")
     if warning > 0 and not warning_supported():
@@ -151,14 +196,15 @@ def rollout_grid(
     keys = {"period": period, "warning": warning}
     base = [play(make_strategy("earliest_breach"), period, horizon, i, warning) for i in range(trials)]
     eb = [f for f, _ in base]
-    rows = [_row("Earliest Breach", base, None, **keys, samples=math.nan, lookahead=math.nan, end="")]
-    for entry in grid:
-        samples, lookahead = int(entry[0]), float(entry[1])
-        end = str(entry[2]) if len(entry) > 2 else "fates"
-        decider = Rollout(PAPER_PARAMS, period, samples, lookahead, end=end)
-        runs = [play(decider, period, horizon, i, warning) for i in range(trials)]
-        name = f"rollout M = {samples}, H = {lookahead:g}, end {end}"
-        rows.append(_row(name, runs, eb, **keys, samples=samples, lookahead=lookahead, end=end))
+    rows = [_row("Earliest Breach", base, None, **keys, samples=math.nan, lookahead=math.nan, end="", told=0.0)]
+    for ahead in [0.0, *told]:
+        for entry in grid:
+            samples, lookahead = int(entry[0]), float(entry[1])
+            end = str(entry[2]) if len(entry) > 2 else "fates"
+            decider = Rollout(PAPER_PARAMS, period, samples, lookahead, end=end)
+            runs = [play(decider, period, horizon, i, warning, ahead) for i in range(trials)]
+            name = f"rollout M = {samples}, H = {lookahead:g}, end {end}" + (f", told {ahead:g} T" if ahead else "")
+            rows.append(_row(name, runs, eb, **keys, samples=samples, lookahead=lookahead, end=end, told=ahead))
     return pd.DataFrame(rows)
 
 
@@ -172,7 +218,11 @@ def sweep(size: GridSize, skip_unsupported: bool = False) -> pd.DataFrame:
             f"warnings={list(size.warnings)!r}: this game has no warning time (defender: warning_time); give 0"
         )
     grid = list(itertools.product(size.samples, size.lookaheads, size.ends))
-    tables = [rollout_grid(t, size.trials, size.horizon, grid, w) for t in size.periods for w in warnings]
+    tables = [
+        rollout_grid(t, size.trials, size.horizon, grid, w, size.told if w == 0 else ())
+        for t in size.periods
+        for w in warnings
+    ]
     return pd.concat(tables, ignore_index=True)
 
 

@@ -37,7 +37,9 @@ def test_rows_are_paired_on_the_same_trials() -> None:
 def test_the_quick_sweep_crosses_samples_windows_and_ends() -> None:
     table = sweep(QUICK, skip_unsupported=True)
     rollouts = table[table["policy"] != "Earliest Breach"]
-    assert len(rollouts) == len(QUICK.samples) * len(QUICK.lookaheads) * len(QUICK.ends) * len(QUICK.periods)
+    told = 1 + len(QUICK.told)  # each rollout again, told the true arrivals ahead
+    assert len(rollouts) == len(QUICK.samples) * len(QUICK.lookaheads) * len(QUICK.ends) * len(QUICK.periods) * told
+    assert set(rollouts["told"]) == {0.0, *QUICK.told}
     assert set(rollouts["end"]) == set(QUICK.ends) and set(rollouts["samples"]) == set(QUICK.samples)
     r = CliRunner().invoke(app, ["rollout-grid", "--quick"])
     assert r.exit_code == 0, r.output
@@ -49,6 +51,8 @@ def test_bad_sizes_are_refused() -> None:
         rollout_grid(trials=0)
     with pytest.raises(ValueError, match=r"ends=\['soon'\]: give one or more of fates, lost, captures"):
         GridSize((2.0,), 1, 10.0, (1,), (5.0,), ("soon",))
+    with pytest.raises(ValueError, match=r"told=\[0.0\]: give finite multiples of T > 0"):
+        GridSize((2.0,), 1, 10.0, (1,), (5.0,), told=(0.0,))
     with pytest.raises(ValueError, match=r"samples=\[0\]: give one or more integers >= 1"):
         GridSize((2.0,), 1, 10.0, (0,), (5.0,))
     r = CliRunner().invoke(app, ["rollout-grid", "--trials", "0"])
@@ -62,3 +66,25 @@ def test_bad_sizes_are_refused() -> None:
     if not warning_supported():
         r = CliRunner().invoke(app, ["rollout-grid", "--warning", "2", "--trials", "1", "--horizon", "10"])
         assert r.exit_code == 2 and "no warning time" in r.output
+
+
+def test_a_told_decider_sees_exactly_the_next_true_arrivals() -> None:
+    from tdsim.io.trial_specs import trial_rng
+    from tdsim.model.arrivals import PeriodicArrivals
+
+    seen: list[tuple[float, tuple]] = []
+
+    class Recorder:
+        name, pure = "recorder", True
+
+        def choose(self, ctx: object) -> int | None:
+            seen.append((ctx.time, ctx.announced))  # type: ignore[attr-defined]
+            return make_strategy("earliest_breach").choose(ctx)  # type: ignore[arg-type]
+
+    told, _ = play(Recorder(), 2.0, 30.0, 1, told=3.0)
+    assert told == play(make_strategy("earliest_breach"), 2.0, 30.0, 1)[0]  # telling changes no choice of EB
+    arrivals = PeriodicArrivals(2.0).schedule(30.0, trial_rng(2023, 1))
+    assert seen
+    for now, announced in seen:
+        expected = [(a.t, a.theta) for a in arrivals if now < a.t <= now + 6.0]
+        assert [(a.time, a.angle) for a in announced] == expected
