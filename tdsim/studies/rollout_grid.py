@@ -79,9 +79,9 @@ FULL = GridSize(
     periods=(2.0, 4.0, 8.0),
     trials=20,
     horizon=300.0,
-    samples=(4, 16, 32),
+    samples=(4, 32),
     lookaheads=(10.0, 20.0, 40.0),
-    ends=("fates", "captures"),
+    ends=("fates", "lost", "captures"),
     warnings=(0.0, 2.0),
     told=(10.0,),
 )

@@ -119,7 +119,7 @@ def run_study(
     FULL). ``policies``: extra single-defender policies evaluated like rollout (label -> picklable
     factory ``period -> Strategy``): the hook for the learned policy.
     Says one line per step on stderr, with progress bars on a terminal (``progress``: True / False to
-    force them); ``verbose`` adds a line per task and per clairvoyant instance.
+    force them); ``verbose`` adds a line per task and per offline instance.
     """
     from tdsim.io.runner import warm_kernels
 
