@@ -2,9 +2,10 @@
 
 A contact is the defender coming within the intruder's sensing radius: the first root of a
 quadratic along each leg, in the intruder's frame (`geometry.first_contact_time`). Touches
-shallower than `LENGTH_TOL` (grazing) are not counted, so rounding cannot alternate entry and
-exit at one instant. An exact box prune skips the leg scan when the two paths' bounding boxes
-over the window are farther apart than the radius.
+shallower than `tolerances.sensing_tol` (grazing: relative to the radius, never below what rounding
+leaves at the clock's time) are not counted, so rounding cannot alternate entry and exit at one
+instant. An exact box prune skips the leg scan when the two paths' bounding boxes over the window
+are farther apart than the radius.
 """
 
 from __future__ import annotations
@@ -12,11 +13,8 @@ from __future__ import annotations
 import math
 
 from tdsim.engine.bodies import Defender, Intruder
-from tdsim.engine.specification import LENGTH_TOL
 from tdsim.model import geometry as geo
-
-PRUNE_MARGIN = 1e-6
-"""Slack of the contact prune's box test: far above the rounding of any leg position."""
+from tdsim.model import tolerances
 
 
 def first_entry(it: Intruder, d: Defender, now: float, radius: float, t_max: float) -> float:
@@ -36,9 +34,10 @@ def first_entry(it: Intruder, d: Defender, now: float, radius: float, t_max: flo
     xlo, xhi, ylo, yhi = d.box
     gx = ax - xhi if ax > xhi else (xlo - bx if xlo > bx else 0.0)
     gy = ay - yhi if ay > yhi else (ylo - by if ylo > by else 0.0)
-    reach = radius + PRUNE_MARGIN
+    reach = radius + tolerances.prune_margin(it.p, t_max, d.speed)
     if gx * gx + gy * gy > reach * reach:
         return math.inf
+    tol = tolerances.sensing_tol(it.p, radius, t_max, d.speed)
     for t0, t1, x0, y0, vx, vy in d.segs:
         if t1 <= now:
             continue
@@ -51,13 +50,14 @@ def first_entry(it: Intruder, d: Defender, now: float, radius: float, t_max: flo
         rvx, rvy = vx - ivx, vy - ivy
         span = (t1 if t1 < t_max else t_max) - s0
         t = geo.first_contact_time((px, py), (rvx, rvy), radius, span)
-        if t is not None and penetrates(px, py, rvx, rvy, span, radius):
+        if t is not None and penetrates(px, py, rvx, rvy, span, radius, tol):
             return s0 + t
     return math.inf
 
 
 def first_exit(it: Intruder, d: Defender, now: float, radius: float, t_max: float) -> float:
     """The first time in [now, t_max) at which ``d``, inside ``it``'s disc, leaves it (inf: none)."""
+    tol = tolerances.sensing_tol(it.p, radius, t_max, d.speed)
     for t0, t1, x0, y0, vx, vy in d.segs:
         if t1 <= now:
             continue
@@ -66,22 +66,22 @@ def first_exit(it: Intruder, d: Defender, now: float, radius: float, t_max: floa
             break
         ix, iy = it.pos(s0)
         rel, relv = (x0 + vx * (s0 - t0) - ix, y0 + vy * (s0 - t0) - iy), (vx - it.vx, vy - it.vy)
-        if math.hypot(*rel) > radius + LENGTH_TOL:
-            return s0  # already outside at this piece's start (beyond the length tolerance)
+        if math.hypot(*rel) > radius + tol:
+            return s0  # already outside at this piece's start (beyond the graze tolerance)
         t = geo.exit_time(rel, relv, radius)
         if s0 + t < t1:
             return s0 + t
     return math.inf
 
 
-def penetrates(px: float, py: float, vx: float, vy: float, span: float, radius: float) -> bool:
-    """Does the relative motion p + v t, 0 <= t <= span, come within radius - LENGTH_TOL?
+def penetrates(px: float, py: float, vx: float, vy: float, span: float, radius: float, tol: float) -> bool:
+    """Does the relative motion p + v t, 0 <= t <= span, come within radius - tol?
 
-    Contacts shallower than the length tolerance (grazing touches) are not sensing events:
+    Contacts shallower than the graze tolerance ``tol`` (`tolerances.sensing_tol`) are not sensing events:
     counting them would let rounding alternate entry and exit at one instant.
     """
     v2 = vx * vx + vy * vy
     t = 0.0 if v2 == 0.0 else min(span, max(0.0, -(px * vx + py * vy) / v2))
     if not math.isfinite(t):
         t = 0.0
-    return math.hypot(px + vx * t, py + vy * t) < radius - LENGTH_TOL
+    return math.hypot(px + vx * t, py + vy * t) < radius - tol

@@ -51,12 +51,12 @@ from tdsim.engine.epochs import Diverged, Epochs
 from tdsim.engine.intersection_contacts import joint_full_info, members
 from tdsim.engine.recorder import Recorder
 from tdsim.engine.rules import capture_duration_formula, contact_response
-from tdsim.engine.specification import TIME_TOL, TrialResult, TrialSpec
+from tdsim.engine.specification import TrialResult, TrialSpec
 
 __all__ = ["INTERVAL_SAMPLES", "Diverged", "Game", "run_trial"]
 from tdsim.model import engagement as eng
 from tdsim.model import geometry as geo
-from tdsim.model import jit
+from tdsim.model import jit, tolerances
 from tdsim.model.arrivals import Arrival
 from tdsim.model.defender_speed import at_defender_speed, check_pairs, pair_params
 from tdsim.model.engagement import Engagement, Leg
@@ -273,7 +273,7 @@ class Game:
                     if d.mode == "engage" and math.isfinite(d.plan_t):
                         # watchdog: the planned contact must have happened by then
                         version = d.version
-                        slack = 10 * TIME_TOL + 8 * math.ulp(d.plan_t)  # absolute 1e-9 fails at huge t
+                        slack = 10 * tolerances.time_tol(self.p, d.plan_t) + 8 * math.ulp(d.plan_t)
                         yield env.timeout(max(0.0, d.plan_t - env.now) + slack)
                         if d.version == version and d.mode == "engage":
                             self._plan_failed(d)
@@ -316,7 +316,7 @@ class Game:
         a = it.p.sensing_radius
         if d.target == it.id and d.mode == "engage" and math.isfinite(d.plan_t):
             t_early = first_entry(it, d, now, a, min(d.plan_t, t_b))
-            if t_early < d.plan_t - TIME_TOL:
+            if t_early < d.plan_t - tolerances.time_tol(it.p, d.plan_t):
                 return (t_early, "contact", d.id)
             return (d.plan_t, "planned", d.id)
         if d.id in it.in_contact:
@@ -347,7 +347,8 @@ class Game:
             d = self.defenders[who]
             xd = d.pos(now)
             xa = it.pos(now)
-            if math.hypot(xd[0] - xa[0], xd[1] - xa[1]) > it.p.sensing_radius + 1e-7:
+            a = it.p.sensing_radius
+            if math.hypot(xd[0] - xa[0], xd[1] - xa[1]) > a + tolerances.planned_tol(it.p, a, now, d.speed):
                 # the plan promised a contact the physics does not grant
                 self.plan_deviations += 1
                 self.log(now, "deviation", it.id, d.id, xd)
@@ -398,7 +399,10 @@ class Game:
         if math.isnan(it.t_sensed):
             it.t_sensed = now
         self.log(now, "sensed", it.id, d.id, xa)
-        resp = contact_response(it.pair_p[d.id], xa, xd, is_target, self.opt.non_target_escape, self.opt.breach_run)
+        tol = tolerances.tangency_tol(it.pair_p[d.id], now, d.speed)
+        resp = contact_response(
+            it.pair_p[d.id], xa, xd, is_target, self.opt.non_target_escape, self.opt.breach_run, tol
+        )
         nu = it.p.speed_ratio  # the intruder's own speed; the pair's ratio is it.pair_p[d.id]'s
         if resp.action != "resume" and len(self.defenders) > 1:
             for o in self.defenders:
@@ -503,11 +507,12 @@ class Game:
         if self.idle == "station":
             sx, sy = d.station
             dist = math.hypot(sx - xd[0], sy - xd[1])
-            legs = [Leg(now, now + dist / d.speed, xd[0], xd[1], sx, sy)] if dist > 1e-12 else hold
+            moves = dist > tolerances.tiny_length(self.p)
+            legs = [Leg(now, now + dist / d.speed, xd[0], xd[1], sx, sy)] if moves else hold
         else:
             r = math.hypot(*xd)
             r_stop = self.r_stop[d.id]
-            if r > r_stop + 1e-12:
+            if r > r_stop + tolerances.tiny_length(self.p):
                 s = r_stop / r
                 end = (xd[0] * s, xd[1] * s)
                 legs = [Leg(now, now + (r - r_stop) / d.speed, xd[0], xd[1], end[0], end[1])]

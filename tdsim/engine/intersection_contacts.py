@@ -25,7 +25,7 @@ from typing import TYPE_CHECKING
 
 from tdsim.engine.bodies import CHASE, RUN, Defender, Intruder
 from tdsim.engine.rules import intersection_response
-from tdsim.engine.specification import LENGTH_TOL
+from tdsim.model import tolerances
 from tdsim.model.engagement import Leg
 
 if TYPE_CHECKING:
@@ -37,7 +37,6 @@ def members(game: Game, it: Intruder, d: Defender, now: float) -> list[Defender]
     if d.mode == "chase" and d.target != it.id:
         return [d]
     xa = it.pos(now)
-    reach = it.p.sensing_radius + LENGTH_TOL
     out = []
     for o in game.defenders:
         if o is d:
@@ -49,6 +48,7 @@ def members(game: Game, it: Intruder, d: Defender, now: float) -> list[Defender]
             out.append(o)
             continue
         xo = o.pos(now)
+        reach = it.p.sensing_radius + tolerances.sensing_tol(it.p, it.p.sensing_radius, now, o.speed)
         if math.hypot(xo[0] - xa[0], xo[1] - xa[1]) <= reach:
             out.append(o)
     return out
@@ -68,6 +68,7 @@ def joint_full_info(game: Game, it: Intruder, d: Defender, team: list[Defender],
         engaged,
         game.opt.non_target_escape,
         game.opt.breach_run,
+        max(tolerances.tangency_tol(it.pair_p[o.id], now, o.speed) for o in team),
     )
     resp = joint.response
     nu = it.p.speed_ratio

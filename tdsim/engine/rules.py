@@ -113,9 +113,11 @@ def contact_response(
     is_target: bool,
     non_target_escape: str,
     breach_run: str = "rational",
+    tol: float = geo.TANGENCY_TOL,
 ) -> Response:
-    """The intruder's response to a contact with one pursuer (the pair's Apollonius circle)."""
-    out = geo.classify_contact(p, intruder, defender)
+    """The intruder's response to a contact with one pursuer (the pair's Apollonius circle); ``tol``:
+    the tangency tolerance (`tolerances.tangency_tol` of the bodies' clock time)."""
+    out = geo.classify_contact(p, intruder, defender, tol)
     if out.outcome == "breach":
         if breach_run == "rational":
             return Response("breach_run", "breached", rational_breach_point(p, intruder, defender))
@@ -143,14 +145,16 @@ def intersection_response(
     engaged: bool,
     non_target_escape: str,
     breach_run: str = "rational",
+    tol: float = geo.TANGENCY_TOL,
 ) -> JointResponse:
     """The intruder's response to several sensed defenders: the intersection of the pairs'
     Apollonius discs decides (module docstring). ``pairs[k]`` is the game of the intruder against
-    ``defenders[k]`` (its own speed ratio); ``engaged``: one of them is engaging the intruder."""
+    ``defenders[k]`` (its own speed ratio); ``engaged``: one of them is engaging the intruder; ``tol``:
+    the tangency tolerance (`tolerances.tangency_tol`)."""
     discs = [geo.apollonius_circle(pp, intruder, xd) for pp, xd in zip(pairs, defenders, strict=True)]
     p = pairs[0]
     fallback = ai.unit_toward(intruder, (1.0, 0.0))
-    out = ai.classify_intersection(discs, p.target_radius, p.spawn_radius, fallback)
+    out = ai.classify_intersection(discs, p.target_radius, p.spawn_radius, fallback, tol)
     far = out.farthest
     if far is None:
         raise RuntimeError(

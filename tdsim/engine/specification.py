@@ -14,9 +14,11 @@ from tdsim.model.params import GameParams
 
 OUTCOMES = ("captured", "breached", "escaped", "active")
 TIME_TOL = 1e-9
-"""Time tolerance: a contact of the target within this of the planned instant is the planned one."""
+"""The time tolerance at the paper's rho_A = 1 and early in a trial (`tolerances.time_tol` in general:
+relative to rho_A, never below what rounding leaves at the clock's time)."""
 LENGTH_TOL = 1e-9
-"""Length tolerance: the target senses the defender early only if it comes within rho_A - LENGTH_TOL."""
+"""The graze tolerance at the paper's rho_A = 1 and early in a trial (`tolerances.sensing_tol` in
+general): the target senses the defender early only if it comes within rho_A - that tolerance."""
 
 
 @dataclass(frozen=True, slots=True)

@@ -31,8 +31,9 @@ from tdsim.model.surface import BranchConstants
 TWO_PI = 2.0 * math.pi
 
 HOPELESS_MARGIN = 1e-9
-"""A detour side is skipped only if its fastest vertex time beats tau by this much: far above
-rounding, so the search it saves could not have found a point either."""
+"""A detour side is skipped only if its fastest vertex time beats tau by this much times rho_A (in
+the defender's time, speed 1): far above rounding, so the search it saves could not have found a
+point either."""
 
 
 @dataclass(frozen=True, slots=True)

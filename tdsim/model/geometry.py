@@ -187,7 +187,8 @@ def surface_phi(params: GameParams, r: float) -> float:
     Raises ValueError outside `GameParams.surface_radial_range`.
     """
     lo, hi = params.surface_radial_range
-    if not lo - 1e-12 <= r <= hi + 1e-12:
+    slack = 1e-12 * params.sensing_radius  # relative: the radial range is a few rho_A wide
+    if not lo - slack <= r <= hi + slack:
         raise ValueError(f"r={r!r}: engagement surface exists only for {lo:.12g} <= r <= {hi:.12g}")
     s2 = min(1.0, max(0.0, surface_sin2(params, r)))
     return 2.0 * math.asin(math.sqrt(s2))

@@ -158,7 +158,7 @@ def polygon_pieces(
         if idx >= 3 * n + 1:
             return -1
         min_const = base + (g[prefix0 + idx] - p_b0)
-        if min_const > (r_a - formulas.radius(g[BETA_RHO], g[K_SQUARED], hi)) / g[NU] + HOPELESS_MARGIN:
+        if min_const > (r_a - formulas.radius(g[BETA_RHO], g[K_SQUARED], hi)) / g[NU] + HOPELESS_MARGIN * g[RHO_A]:
             return 0
     for p in range(1, count):  # stable insertion sort by start
         q = p

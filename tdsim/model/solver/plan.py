@@ -62,7 +62,7 @@ def waypoints(g: np.ndarray, qx: float, qy: float, rho0: float, phi: float, kind
     rho = g[A_S] / math.cos(u - (k + 0.5) * step)
     wx, wy = rho * math.cos(psi), rho * math.sin(psi)
     dx, dy = wx - out[count - 1, 0], wy - out[count - 1, 1]
-    if math.sqrt(dx * dx + dy * dy) > 1e-15:
+    if math.sqrt(dx * dx + dy * dy) > 1e-15 * a:  # relative to rho_A: W(u) on the last vertex
         out[count, 0], out[count, 1] = wx, wy
         count += 1
     out[count, 0], out[count, 1] = a * math.cos(psi), a * math.sin(psi)

@@ -180,14 +180,14 @@ def breaks(g: np.ndarray, r_a: float, qx: float, qy: float, out: np.ndarray) -> 
     w = be * be * a * a - g[K_SQUARED]
     tba = 2.0 * be * a
     found = np.empty((4, 3))
-    n_found = real_roots(co, wr, wi, lo - 1e-4 * (1.0 + lo), hi + 1e-4 * (1.0 + hi), found)
+    n_found = real_roots(co, wr, wi, lo - 1e-4 * (a + lo), hi + 1e-4 * (a + hi), found)  # rho_A: the unit
     if n_found == DEGENERATE:
         return DEGENERATE
     count = 0
     for i in range(n_found):
         r, dp, d2p = found[i, 0], found[i, 1], found[i, 2]
         cos_phi = (r * r + w) / (tba * r)
-        if not (lo - 1e-6 <= r <= hi + 1e-6 and abs(cos_phi) <= 1.0 + 1e-6):
+        if not (lo - 1e-6 * a <= r <= hi + 1e-6 * a and abs(cos_phi) <= 1.0 + 1e-6):
             continue  # not a surface point, even allowing for the root's error
         # how well the root fixes phi: acos amplifies dc by 1/sin(phi), which grows like 1/sqrt(dc)
         # near |cos phi| = 1

@@ -43,6 +43,8 @@ SAFE, EQ8_ONLY, INFIMUM = 0, 1, 2
 sensing ignored), the tangent-and-arc infimum (straight, tangent and arc: a bound, never flown)."""
 
 TWO_PI = 2.0 * math.pi
+REACH_RTOL = 1e-12
+"""Slack of `reach_possible`, relative to rho_A (far above rounding of a time of the game)."""
 
 
 @kernel
@@ -50,12 +52,13 @@ def reach_possible(g: np.ndarray, r_a: float, qx: float, qy: float) -> bool:
     """Cheap necessary condition for any surface engagement: a surface point at intruder radius r' lies
     within rho_A of x_A(tau) = r' u(theta_A), so it is reachable in time only if
     g(r') = |x_D - r' u| - rho_A - (r_A - r')/nu <= 0 for some r' in [r_low, min(r_A, r_high)]; g is
-    increasing in r' (its derivative is cos(angle) + 1/nu > 0), so the test is g(r_low) <= 0."""
+    increasing in r' (its derivative is cos(angle) + 1/nu > 0), so the test is g(r_low) <= 0 (to
+    `REACH_RTOL` of rho_A: a necessary test only, so its slack never grants what the search refuses)."""
     lo = g[R_LOW]
     if r_a < lo:
         return False
     dx = qx + (r_a - lo)  # x_D - r_lo u = q0 + (r_A - r_lo, 0) in intruder-aligned axes
-    return math.sqrt(dx * dx + qy * qy) - g[RHO_A] <= (r_a - lo) / g[NU] + 1e-12
+    return math.sqrt(dx * dx + qy * qy) - g[RHO_A] <= (r_a - lo) / g[NU] + REACH_RTOL * g[RHO_A]
 
 
 @kernel
