@@ -84,6 +84,10 @@ DESCRIPTIONS: dict[str, str] = {
     "defender.decline_threshold": "For strategies that take one (`declining`): engage only captures ending "
     "within this many time units of the decision; `.inf` is Earliest Breach. Recorded as "
     "`trials.decline_threshold`.",
+    "defender.warning_time": "Warning time w >= 0: the defender learns each arrival's time, angle and speed "
+    "ratio w time units before it spawns (at time 0 if it spawns earlier), as a long-range sensor would "
+    "tell it; strategies see the announced arrivals (`DecisionContext.announced`). 0 is the paper's game. "
+    "Recorded as `trials.warning_time`.",
     "defender.detour_sides": "Directions of the polygon that sensing-safe detours fly around the "
     "intruder's sensing disc.",
     "defender.detour_margin": "Clearance of that polygon outside the sensing disc (relative).",
@@ -130,6 +134,8 @@ RULES: dict[str, str] = {
     "defender.strategy": "a registered name or a dotted path `package.module:Class`",
     "defender.idle_radius": "only with `idle_stop: radius`; at most the capture circle's radius",
     "defender.detour_sides": "even",
+    "defender.warning_time": "finite; above 0 not with `arrivals.process: sequential` (its arrival times are "
+    "not known in advance)",
     "arrivals.period": "required by periodic and batch; not with poisson or sequential",
     "arrivals.rate": "required by poisson; not with the other processes",
     "arrivals.count": "only with sequential",
@@ -364,6 +370,7 @@ COLUMN_NOTES: dict[str, str] = {
     "trials.contact": "`pair` or `intersect`.",
     "trials.idle_radius": "The idle stop radius of `idle_stop: radius`; NaN otherwise.",
     "trials.decline_threshold": "The declining strategy's threshold; NaN otherwise.",
+    "trials.warning_time": "The warning time: how long before its spawn each arrival was announced (0: none).",
     "trials.horizon": "The trial's end (with `arrivals.count`: the instant of the N-th end).",
     "trials.n_arrived": "Intruders that arrived before the horizon.",
     "trials.n_captured": "Of them, captured.",
@@ -413,7 +420,8 @@ COLUMN_NOTES: dict[str, str] = {
     "intruder_path.mode": "`radial`, `capture_run`, `breach_run` or `escape_run`.",
     "intruder_path.defender": "The defender the segment reacts to; -1 on the radial run.",
     "events.t": "Time of the event.",
-    "events.kind": "`arrival`, `epoch`, `plan`, `sensed`, `engaged`, `deviation`, `captured`, `breached` or `escaped`.",
+    "events.kind": "`announced` (with a warning time; at the spawn point), `arrival`, "
+    "`epoch`, `plan`, `sensed`, `engaged`, `deviation`, `captured`, `breached` or `escaped`.",
     "events.intruder": "The intruder concerned (-1 for none).",
     "events.defender": "The defender concerned; -1 for arrivals and for the ends of radial runs.",
     "events.x": "Position of the event, x.",

@@ -308,7 +308,8 @@ def cell_summary(trials: pd.DataFrame | str | Path) -> pd.DataFrame:
     as its share of the shared games). Sorted by strategy, weight, planner, replan, period.
     """
     tr = _with_replan(trials) if isinstance(trials, pd.DataFrame) else _trials(trials)
-    g = tr.groupby(list(CELL_COLUMNS), dropna=False, sort=False)
+    warned = ["warning_time"] if "warning_time" in tr.columns else []
+    g = tr.groupby([*CELL_COLUMNS, *warned], dropna=False, sort=False)
     df = g.agg(
         trials=("trial", "size"),
         capture_fraction=("capture_fraction", "mean"),
@@ -324,7 +325,7 @@ def cell_summary(trials: pd.DataFrame | str | Path) -> pd.DataFrame:
     df = _ci(df, "capture_fraction", "sd", "trials").drop(columns=["sd", "lo", "hi"])
     df["events_per_s"] = df["events"] / df["wall"]
     df["us_per_intruder"] = 1e6 * df["wall"] / df["arrived"]
-    order = ["strategy", "weight", "planner", "replan", "period", "cell"]
+    order = ["strategy", "weight", "planner", "replan", "period", *warned, "cell"]
     return df.sort_values(order, kind="stable").reset_index(drop=True)
 
 
@@ -345,7 +346,7 @@ def paired_differences(out: str | Path) -> pd.DataFrame:
     without a reference (or the reference itself) are left out.
     """
     tr = _trials(out)
-    group = ["period", "planner", "replan", "arrivals", *GAME_COLUMNS, "horizon"]
+    group = ["period", "planner", "replan", "warning_time", "arrivals", *GAME_COLUMNS, "horizon"]
     is_ref = _is_reference(tr["strategy"], tr["weight"])
     ref = tr[is_ref][[*group, "trial", "cell", "capture_fraction"]].rename(
         columns={"cell": "ref_cell", "capture_fraction": "ref_cf"}
@@ -394,19 +395,23 @@ def game_parameters(out: str | Path) -> list[dict[str, float]]:
 
 
 def format_summary(df: pd.DataFrame) -> str:
-    """The summary table as text; a replan column appears when a cell re-decides at arrivals."""
+    """The summary table as text; a replan column appears when a cell re-decides at arrivals, a
+    warning-time column when a cell has one."""
     show_replan = "replan" in df.columns and bool((df["replan"] != "capture").any())
     rp_h = f" {'replan':>7}" if show_replan else ""
+    show_warning = "warning_time" in df.columns and bool((df["warning_time"] != 0).any())
+    wt_h = f" {'warning':>7}" if show_warning else ""
     lines = [
-        f"{'strategy':<18} {'w':>5} {'T':>6} {'planner':>7}{rp_h} {'trials':>6} {'capture fraction':>22} "
+        f"{'strategy':<18} {'w':>5} {'T':>6} {'planner':>7}{rp_h}{wt_h} {'trials':>6} {'capture fraction':>22} "
         f"{'arrived':>9} {'capt':>7} {'breach':>7} {'esc':>5} {'dev':>4} {'ev/s':>8} {'us/intr':>8}"
     ]
     for r in df.itertuples(index=False):
         w = "-" if pd.isna(r.weight) else f"{r.weight:g}"
         rp = f" {r.replan:>7}" if show_replan else ""
+        wt = f" {r.warning_time:>7g}" if show_warning else ""
         ci = "n/a" if pd.isna(r.ci95) else f"{r.ci95:.4f}"
         lines.append(
-            f"{r.strategy:<18} {w:>5} {r.period:>6g} {r.planner:>7}{rp} {r.trials:>6d} "
+            f"{r.strategy:<18} {w:>5} {r.period:>6g} {r.planner:>7}{rp}{wt} {r.trials:>6d} "
             f"{r.capture_fraction:>12.4f} ± {ci:<7} {r.arrived:>9d} {r.captured:>7d} {r.breached:>7d} "
             f"{r.escaped:>5d} {r.deviations:>4d} {r.events_per_s:>8.0f} {r.us_per_intruder:>8.1f}"
         )

@@ -46,6 +46,7 @@ CONDITION_COLUMNS = (
     "speed_ratio",
     "idle_radius",
     "decline_threshold",
+    "warning_time",
     "horizon",
     *TEAM_AXES,
 )

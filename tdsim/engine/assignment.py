@@ -19,7 +19,7 @@ from typing import Any, Protocol, runtime_checkable
 import numpy as np
 from scipy.optimize import linear_sum_assignment
 
-from tdsim.engine.decisions import Candidate, DecisionContext, Strategy
+from tdsim.engine.decisions import Announcement, Candidate, DecisionContext, Strategy
 from tdsim.model.engagement import Engagement
 from tdsim.model.geometry import Point
 
@@ -34,8 +34,12 @@ class TeamContext:
         speeds: Mapping[int, float],
         candidates: Mapping[int, Sequence[Candidate]],
         solve: Callable[[int, int], Engagement | None],
+        *,
+        announced: Sequence[Announcement] = (),
     ) -> None:
         self.time = time
+        self.announced: tuple[Announcement, ...] = tuple(announced)
+        """The arrivals announced and not yet spawned, by spawn time (`DecisionContext.announced`)."""
         self.free = sorted(positions)
         """The free defenders' ids, lowest first."""
         self.positions = dict(positions)
@@ -175,7 +179,11 @@ class PendingTeamDecision:
         """The single-defender view of ``defender`` (for a `Strategy`), without the ``exclude`` ids."""
         cands = [c for c in self.candidates(defender) if c.id not in exclude]
         return DecisionContext(
-            self.time, self.context.positions[defender], cands, lambda i: self.engagement(defender, i)
+            self.time,
+            self.context.positions[defender],
+            cands,
+            lambda i: self.engagement(defender, i),
+            announced=self.context.announced,
         )
 
     def engine_answer(self, strategy: Strategy) -> dict[int, int | None]:

@@ -8,6 +8,10 @@ solves it asks for. A `Strategy` is any object with a ``name`` and ``choose(ctx)
 A strategy that ranks the candidates and takes the first capturable one in that order may also
 offer ``rank(ids, radii, distances)`` (`Ranking`): the engine then decides on those plain lists
 without building a context at each epoch. ``rank`` must order exactly as ``choose`` chooses.
+
+With a warning time w > 0 (``EngineOptions.warning_time``) the context also lists the arrivals
+announced and not yet spawned (``announced``, `Announcement`): each arrival is announced w time
+units before it spawns (at time 0 if it spawns before w).
 """
 
 from __future__ import annotations
@@ -15,7 +19,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
-from typing import Protocol, runtime_checkable
+from typing import NamedTuple, Protocol, runtime_checkable
 
 from tdsim.model.engagement import Engagement
 from tdsim.model.geometry import Point
@@ -35,8 +39,22 @@ class Candidate:
     """when its radial run would breach the target (NaN where the builder does not know it)"""
 
 
+class Announcement(NamedTuple):
+    """An arrival announced before it spawns (a long-range sensor's report)."""
+
+    time: float
+    """when it spawns"""
+    angle: float
+    """where: its angle on the spawn circle"""
+    speed_ratio: float
+    """its speed ratio nu (the game's, unless intruders differ)"""
+
+
 class DecisionContext:
-    """What a strategy sees at a decision epoch."""
+    """What a strategy sees at a decision epoch.
+
+    ``announced``: the arrivals announced and not yet spawned at ``time``, sorted by spawn time
+    (empty without a warning time)."""
 
     def __init__(
         self,
@@ -44,10 +62,13 @@ class DecisionContext:
         defender: Point,
         candidates: Sequence[Candidate],
         solve: Callable[[int], Engagement | None],
+        *,
+        announced: Sequence[Announcement] = (),
     ) -> None:
         self.time = time
         self.defender = defender
         self.candidates = list(candidates)
+        self.announced: tuple[Announcement, ...] = tuple(announced)
         self._solve = solve
         self._cache: dict[int, Engagement | None] = {}
 

@@ -136,7 +136,9 @@ class Epochs:
             self._commit_choice(d, xd, cands, cid, plan)
             return None
         by_id = {it.id: it for it in cands}
-        ctx = DecisionContext(now, xd, self.views(xd, cands), lambda i: game.solve(by_id[i], d, xd))
+        ctx = DecisionContext(
+            now, xd, self.views(xd, cands), lambda i: game.solve(by_id[i], d, xd), announced=game.announced()
+        )
         answered = simpy.Event(game.env)
 
         def apply(cid: int | None) -> None:
@@ -187,7 +189,8 @@ class Epochs:
             ctxs: list[DecisionContext] = []
         else:
             views = self.views(xd, cands)
-            ctxs = [DecisionContext(now, xd, views, solve) for _ in self.members]
+            announced = game.announced()
+            ctxs = [DecisionContext(now, xd, views, solve, announced=announced) for _ in self.members]
             choices = [strat.choose(ctx) for strat, ctx in zip(self.members, ctxs, strict=True)]
         if any(c != choices[0] for c in choices):
             parts: dict[int | None, list[int]] = {}
@@ -319,6 +322,7 @@ class Epochs:
             {d.id: d.speed for d in free},
             views,
             lambda k, i: game.solve(by_id[i], game.defenders[k], positions[k]),
+            announced=game.announced(),
         )
         return tctx, by_id
 

@@ -43,10 +43,11 @@ import numpy as np
 import simpy
 from simpy.events import URGENT
 
+from tdsim.engine.announcements import Announcements
 from tdsim.engine.assignment import PendingTeamDecision
 from tdsim.engine.bodies import CHASE, DONE, RADIAL, RUN, Defender, Intruder, leg_geometry
 from tdsim.engine.contacts import first_entry, first_exit
-from tdsim.engine.decisions import PendingDecision, Strategy
+from tdsim.engine.decisions import Announcement, PendingDecision, Strategy
 from tdsim.engine.epochs import Diverged, Epochs
 from tdsim.engine.intersection_contacts import joint_full_info, members
 from tdsim.engine.recorder import Recorder
@@ -147,6 +148,13 @@ class Game:
         # the defenders first: they must be waiting before the first arrival wakes them
         for d in self.defenders:
             d.proc = self.env.process(self._defender(d))
+        self.announcements: Announcements | None = None
+        """The arrivals announced before they spawn (None without a warning time)."""
+        if self.opt.warning_time > 0:  # announced before the arrivals of the same instant spawn
+            self.announcements = Announcements(
+                self.schedule, self.opt.warning_time, self.p.speed_ratio, self.p.spawn_radius
+            )
+            self.env.process(self.announcements.process(self))
         self.env.process(self._arrivals())
 
     @property
@@ -213,6 +221,11 @@ class Game:
                 f"arrivals: sequential: all {len(self.schedule)} angles drawn up front are used before the horizon "
                 f"{self.spec.horizon!r}; set arrivals.count or a shorter horizon"
             )
+
+    def announced(self) -> tuple[Announcement, ...]:
+        """The arrivals announced and not yet spawned, by spawn time (empty without a warning time)."""
+        a = self.announcements
+        return () if a is None else a.announced(len(self.intruders))
 
     def _wants_arrivals(self, d: Defender) -> bool:
         return d.mode == "idle" or (d.mode == "engage" and self.opt.replan == "arrival")
@@ -289,7 +302,13 @@ class Game:
         cause, version = wake
         if version != d.version or cause == "rearm":
             return False
+        if cause == "announcement":
+            return d.mode == "idle"
         return not (cause == "arrival" and not self._wants_arrivals(d))
+
+    def wake(self, d: Defender, cause: Wake) -> None:
+        """Wake ``d``'s process with ``cause`` (a new epoch if `_wakes` agrees); never itself, nor mid-decision."""
+        self._wake(d, cause)
 
     def _wake(self, d: Defender, cause: Wake) -> None:
         if d.proc is not None and d.proc.is_alive and d.proc is not self.env.active_process and not d.deciding:

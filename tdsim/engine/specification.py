@@ -50,6 +50,10 @@ class EngineOptions:
         'interval' (a hypothesis for the orderings of the paper's Figs. 4-5: it must also lie in
         Eq. (7)'s interval |theta_A - theta_D| <= theta_max(r_D, r_A), `geometry.is_capturable`,
         so the strategies choose among that set; the planner still gives the engagement).
+    warning_time: w >= 0 (finite): the defender learns each arrival's time, angle and speed
+        ratio w time units before it spawns (at time 0 if it spawns before w), as a long-range
+        sensor would tell it; deciders see them in ``DecisionContext.announced``
+        (`tdsim.engine.announcements`). 0: the paper's game, nothing announced.
     record_path, record_intruder_path, record_events: which optional tables to record.
     """
 
@@ -66,6 +70,7 @@ class EngineOptions:
     capture_time: Literal["exact", "printed"] = "exact"
     capturable_set: Literal["solver", "interval"] = "solver"
     idle_radius: float | None = None
+    warning_time: float = 0.0
 
     def __post_init__(self) -> None:
         for name, allowed in (
@@ -87,6 +92,9 @@ class EngineOptions:
                 raise ValueError(f"idle_radius={r!r}: idle_stop='radius' needs a finite idle_radius >= 0")
         elif r is not None:
             raise ValueError(f"idle_radius={r!r}: given with idle_stop={self.idle_stop!r}; it needs idle_stop='radius'")
+        w = self.warning_time
+        if isinstance(w, bool) or not isinstance(w, (int, float)) or not (math.isfinite(w) and w >= 0):
+            raise ValueError(f"warning_time={w!r}: must be a finite number >= 0 (time units before each arrival)")
 
 
 ASSIGNMENTS = ("independent", "optimal")
@@ -203,6 +211,11 @@ class TrialSpec:
             raise ValueError(f"team={self.team!r}: must be a TeamSpec (TeamSpec() is the one-defender game)")
         if not (isinstance(self.horizon, (int, float)) and math.isfinite(self.horizon) and self.horizon > 0):
             raise ValueError(f"horizon={self.horizon!r}: must be a finite number > 0")
+        if self.options.warning_time > 0 and getattr(getattr(self.arrivals, "base", self.arrivals), "triggered", False):
+            raise ValueError(
+                f"warning_time={self.options.warning_time!r}: sequential arrivals appear when the last intruder "
+                "ends, so no arrival can be announced before it spawns; use warning_time 0"
+            )
         r = self.options.idle_radius
         if r is not None and r > self.params.capture_radius:
             raise ValueError(

@@ -263,6 +263,7 @@ def _expand(sc: Scenario, source: str, trust_code: bool = True) -> tuple[Cell, .
     replans = _as_list(de.replan)
     idle_radii: list[float | None] = _as_list(de.idle_radius) if de.idle_radius is not None else [None]
     thresholds: list[float | None] = _as_list(de.decline_threshold) if de.decline_threshold is not None else [None]
+    warning_times: list[float] = _as_list(de.warning_time)
     problems: list[str] = []
     if de.decline_threshold is not None and not any(
         strategy_takes(s, "decline_threshold", trust_code) for s in strategies
@@ -273,7 +274,7 @@ def _expand(sc: Scenario, source: str, trust_code: bool = True) -> tuple[Cell, .
         )
     problems.extend(_repeated_values(sc))
     cells: list[Cell] = []
-    # typed as Any: a product of 14 iterables of mixed types has no useful static type
+    # typed as Any: a product of 15 iterables of mixed types has no useful static type
     grid: Any = itertools.product(
         _as_list(g.target_radius),
         _as_list(g.sensing_radius),
@@ -286,6 +287,7 @@ def _expand(sc: Scenario, source: str, trust_code: bool = True) -> tuple[Cell, .
         replans,
         idle_radii,
         thresholds,
+        warning_times,
         [None] if sc.team is None else _as_list(sc.team.size),
         [None] if sc.team is None else _as_list(sc.team.assignment),
         [None] if sc.team is None else _as_list(sc.team.contact),
@@ -294,7 +296,7 @@ def _expand(sc: Scenario, source: str, trust_code: bool = True) -> tuple[Cell, .
     from tdsim.strategies.teams import make_team_strategy
 
     seen_params: set[tuple[float, float, float, float]] = set()
-    for rt, ra, rho, nu, rate, strat, w, planner, replan, idle_r, threshold, size, assignment, contact in grid:
+    for rt, ra, rho, nu, rate, strat, w, planner, replan, idle_r, threshold, warning, size, assignment, contact in grid:
         if threshold is not None and not strategy_takes(strat, "decline_threshold", trust_code):
             if threshold != thresholds[0]:
                 continue  # a strategy without a threshold plays once, not once per threshold
@@ -395,6 +397,7 @@ def _expand(sc: Scenario, source: str, trust_code: bool = True) -> tuple[Cell, .
             record_intruder_path="intruder_path" in sc.record,
             planner_config=PlannerConfig(de.detour_sides, de.detour_margin),
             idle_radius=None if idle_r is None else float(idle_r),
+            warning_time=float(warning) + 0.0,
         )
         if idle_r is not None and idle_r > params.capture_radius:
             problems.append(
@@ -422,6 +425,8 @@ def _expand(sc: Scenario, source: str, trust_code: bool = True) -> tuple[Cell, .
             desc["idle_radius"] = float(idle_r) + 0.0
         if threshold is not None:
             desc["decline_threshold"] = float(threshold)
+        if warning != 0:
+            desc["warning_time"] = float(warning)
         if de.capture_time != "exact":
             desc["capture_time"] = de.capture_time
         if de.capturable_set != "solver":
@@ -437,6 +442,7 @@ def _expand(sc: Scenario, source: str, trust_code: bool = True) -> tuple[Cell, .
             if v is not None:
                 desc[f"intruders.{cap}"] = v if isinstance(v, (int, float)) else v.model_dump()
         key = hashlib.sha1(json.dumps(desc, sort_keys=True).encode()).hexdigest()[:12]
+        swept = (rt, ra, rho, nu, rate, strat, w, planner, replan, idle_r, threshold, warning, size, assignment)
         cells.append(
             Cell(
                 len(cells),
@@ -450,10 +456,7 @@ def _expand(sc: Scenario, source: str, trust_code: bool = True) -> tuple[Cell, .
                 options,
                 team=team,
                 strategy_options=strategy_options,
-                sweep=_sweep(
-                    ar.process,
-                    (rt, ra, rho, nu, rate, strat, w, planner, replan, idle_r, threshold, size, assignment, contact),
-                ),
+                sweep=_sweep(ar.process, (*swept, contact)),
             )
         )
     if problems:
@@ -467,7 +470,8 @@ def _expand(sc: Scenario, source: str, trust_code: bool = True) -> tuple[Cell, .
 SWEEPS = (
     "game.target_radius", "game.sensing_radius", "game.tsr_width", "game.speed_ratio", "arrivals.period",
     "arrivals.rate", "defender.strategy", "defender.weight", "defender.planner", "defender.replan",
-    "defender.idle_radius", "defender.decline_threshold", "team.size", "team.assignment", "team.contact",
+    "defender.idle_radius", "defender.decline_threshold", "defender.warning_time", "team.size", "team.assignment",
+    "team.contact",
 )  # fmt: skip
 """The keys whose lists sweep (the grid is their cartesian product)."""
 
@@ -475,7 +479,7 @@ SWEEPS = (
 _GRID_KEYS = (
     "game.target_radius", "game.sensing_radius", "game.tsr_width", "game.speed_ratio", "arrivals.period",
     "defender.strategy", "defender.weight", "defender.planner", "defender.replan", "defender.idle_radius",
-    "defender.decline_threshold", "team.size", "team.assignment", "team.contact",
+    "defender.decline_threshold", "defender.warning_time", "team.size", "team.assignment", "team.contact",
 )  # fmt: skip
 """The key of each coordinate of the grid `_expand` walks (the rate of a Poisson process in place of the period)."""
 

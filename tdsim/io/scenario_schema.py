@@ -156,6 +156,10 @@ class DefenderSection(_Model):
     """the stop radius of idle_stop 'radius' (required then); list ok; <= the capture circle's radius"""
     decline_threshold: Annotated[float, Field(gt=0)] | list[Annotated[float, Field(gt=0)]] | None = None
     """strategies that take one (declining): engage only captures ending within it; list ok; .inf ok"""
+    warning_time: (
+        Annotated[float, Field(ge=0, allow_inf_nan=False)] | list[Annotated[float, Field(ge=0, allow_inf_nan=False)]]
+    ) = 0.0
+    """the defender learns each arrival's time and angle this long before it spawns; list ok"""
     detour_sides: Annotated[int, Field(ge=16, le=4096)] = 256
     detour_margin: Annotated[float, Field(gt=0, lt=1e-2)] = 1e-6
 
@@ -182,7 +186,7 @@ class DefenderSection(_Model):
             raise ValueError(f"idle_radius={self.idle_radius!r} needs idle_stop 'radius' (got {self.idle_stop!r})")
         return self
 
-    @field_validator("strategy", "weight", "planner", "replan", "idle_radius", "decline_threshold")
+    @field_validator("strategy", "weight", "planner", "replan", "idle_radius", "decline_threshold", "warning_time")
     @classmethod
     def _nonempty(cls, v: Any) -> Any:
         return _nonempty_list(v)
@@ -336,6 +340,7 @@ class Scenario(_Model):
                 [None] if de.weight is None else de.weight,
                 de.planner,
                 de.replan,
+                de.warning_time,
                 [1] if self.team is None else self.team.size,
                 [1] if self.team is None else self.team.assignment,
                 [1] if self.team is None else self.team.contact,
@@ -345,6 +350,11 @@ class Scenario(_Model):
             raise ValueError(
                 f"the grid has {n_cells} cells, more than run.max_cells={self.run.max_cells}; "
                 "shorten a list or raise run.max_cells"
+            )
+        if ar.process == "sequential" and any(w > 0 for w in _as_list(de.warning_time)):
+            raise ValueError(
+                f"defender.warning_time={de.warning_time!r}: sequential arrivals appear when the last intruder "
+                "ends, so none can be announced before it spawns; use warning_time 0 or another process"
             )
         if ar.process == "sequential":
             per_trial = float(SEQUENTIAL_ANGLE_LIMIT if ar.count is None else ar.count)

@@ -43,6 +43,7 @@ TRIALS_COLUMNS = [
     "contact",
     "idle_radius",
     "decline_threshold",
+    "warning_time",
     "horizon",
     "n_arrived",
     "n_captured",
