@@ -55,6 +55,11 @@ def run_reference(spec: TrialSpec, rng: np.random.Generator, dt: float) -> Trial
             f"arrivals={type(spec.arrivals).__name__}: the time-stepped reference plays scheduled arrivals only; "
             "sequential arrivals depend on the game (use run_trial)"
         )
+    if spec.options.warning_time > 0:
+        raise ValueError(
+            f"warning_time={spec.options.warning_time!r}: the time-stepped reference plays the game without "
+            "announcements (use run_trial)"
+        )
     p, opt = spec.params, spec.options
     a, nu, rt = p.sensing_radius, p.speed_ratio, p.target_radius
     schedule = spec.arrivals.schedule(spec.horizon, rng)

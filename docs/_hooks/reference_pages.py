@@ -88,6 +88,11 @@ DESCRIPTIONS: dict[str, str] = {
     "ratio w time units before it spawns (at time 0 if it spawns earlier), as a long-range sensor would "
     "tell it; strategies see the announced arrivals (`DecisionContext.announced`). 0 is the paper's game. "
     "Recorded as `trials.warning_time`.",
+    "defender.warned_idle": "With a warning time, what the defender does when it has nothing to capture: "
+    "`waiting_point` flies to the point of the earliest announced arrival's ray farthest out that it reaches "
+    "by the spawn (at most rho_A inside the spawn circle) and holds there, so the head-on engagement starts "
+    "soonest after the spawn (a team's defenders each wait for a different arrival); `idle_run` flies the "
+    "idle run, as without a warning. Recorded as `trials.warned_idle`.",
     "defender.detour_sides": "Directions of the polygon that sensing-safe detours fly around the "
     "intruder's sensing disc.",
     "defender.detour_margin": "Clearance of that polygon outside the sensing disc (relative).",
@@ -371,6 +376,7 @@ COLUMN_NOTES: dict[str, str] = {
     "trials.idle_radius": "The idle stop radius of `idle_stop: radius`; NaN otherwise.",
     "trials.decline_threshold": "The declining strategy's threshold; NaN otherwise.",
     "trials.warning_time": "The warning time: how long before its spawn each arrival was announced (0: none).",
+    "trials.warned_idle": "`waiting_point` or `idle_run` (what a warned defender does with nothing to capture).",
     "trials.horizon": "The trial's end (with `arrivals.count`: the instant of the N-th end).",
     "trials.n_arrived": "Intruders that arrived before the horizon.",
     "trials.n_captured": "Of them, captured.",
@@ -405,8 +411,9 @@ COLUMN_NOTES: dict[str, str] = {
     "defender_path.y_end": "End position, y.",
     "defender_path.vx": "The velocity flown, x (exact; one derived from the end points differs by their rounding).",
     "defender_path.vy": "The velocity flown, y.",
-    "defender_path.mode": "`engage`, `chase`, `idle` or `hold`.",
-    "defender_path.target": "The intruder pursued; -1 when none.",
+    "defender_path.mode": "`engage`, `chase`, `idle`, `hold`, or `wait` (the flight to a waiting point of an "
+    "announced arrival, with a warning time).",
+    "defender_path.target": "The intruder pursued (for `wait`: the announced arrival waited for); -1 when none.",
     "intruder_path.intruder": "The intruder's id.",
     "intruder_path.seg": "The segment's number, per intruder.",
     "intruder_path.t_start": "Start time of the segment.",

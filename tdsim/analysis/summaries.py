@@ -308,7 +308,7 @@ def cell_summary(trials: pd.DataFrame | str | Path) -> pd.DataFrame:
     as its share of the shared games). Sorted by strategy, weight, planner, replan, period.
     """
     tr = _with_replan(trials) if isinstance(trials, pd.DataFrame) else _trials(trials)
-    warned = ["warning_time"] if "warning_time" in tr.columns else []
+    warned = [c for c in ("warning_time", "warned_idle") if c in tr.columns]
     g = tr.groupby([*CELL_COLUMNS, *warned], dropna=False, sort=False)
     df = g.agg(
         trials=("trial", "size"),
@@ -346,7 +346,7 @@ def paired_differences(out: str | Path) -> pd.DataFrame:
     without a reference (or the reference itself) are left out.
     """
     tr = _trials(out)
-    group = ["period", "planner", "replan", "warning_time", "arrivals", *GAME_COLUMNS, "horizon"]
+    group = ["period", "planner", "replan", "warning_time", "warned_idle", "arrivals", *GAME_COLUMNS, "horizon"]
     is_ref = _is_reference(tr["strategy"], tr["weight"])
     ref = tr[is_ref][[*group, "trial", "cell", "capture_fraction"]].rename(
         columns={"cell": "ref_cell", "capture_fraction": "ref_cf"}
@@ -400,7 +400,8 @@ def format_summary(df: pd.DataFrame) -> str:
     show_replan = "replan" in df.columns and bool((df["replan"] != "capture").any())
     rp_h = f" {'replan':>7}" if show_replan else ""
     show_warning = "warning_time" in df.columns and bool((df["warning_time"] != 0).any())
-    wt_h = f" {'warning':>7}" if show_warning else ""
+    show_rule = show_warning and "warned_idle" in df.columns and bool((df["warned_idle"] != "waiting_point").any())
+    wt_h = (f" {'warning':>7}" if show_warning else "") + (f" {'warned idle':>13}" if show_rule else "")
     lines = [
         f"{'strategy':<18} {'w':>5} {'T':>6} {'planner':>7}{rp_h}{wt_h} {'trials':>6} {'capture fraction':>22} "
         f"{'arrived':>9} {'capt':>7} {'breach':>7} {'esc':>5} {'dev':>4} {'ev/s':>8} {'us/intr':>8}"
@@ -408,7 +409,7 @@ def format_summary(df: pd.DataFrame) -> str:
     for r in df.itertuples(index=False):
         w = "-" if pd.isna(r.weight) else f"{r.weight:g}"
         rp = f" {r.replan:>7}" if show_replan else ""
-        wt = f" {r.warning_time:>7g}" if show_warning else ""
+        wt = (f" {r.warning_time:>7g}" if show_warning else "") + (f" {r.warned_idle:>13}" if show_rule else "")
         ci = "n/a" if pd.isna(r.ci95) else f"{r.ci95:.4f}"
         lines.append(
             f"{r.strategy:<18} {w:>5} {r.period:>6g} {r.planner:>7}{rp}{wt} {r.trials:>6d} "

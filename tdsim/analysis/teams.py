@@ -47,6 +47,7 @@ CONDITION_COLUMNS = (
     "idle_radius",
     "decline_threshold",
     "warning_time",
+    "warned_idle",
     "horizon",
     *TEAM_AXES,
 )

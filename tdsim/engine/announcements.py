@@ -20,11 +20,18 @@ import math
 from collections.abc import Sequence
 from typing import TYPE_CHECKING, Any
 
+from tdsim.engine.bodies import Defender
 from tdsim.engine.decisions import Announcement
 from tdsim.model.arrivals import Arrival
+from tdsim.model.geometry import Point
+from tdsim.model.waiting import earliest_ray_point
 
 if TYPE_CHECKING:
     from tdsim.engine.game import Game
+
+WAIT_CLEARANCE = 1e-6
+"""A waiting point stays this much (relative) more than rho_A inside the spawn circle, so the
+intruder never spawns in contact with a waiting defender."""
 
 SAME_INSTANT_DEFERRALS = 64
 """How often an announcement lets the other events of its instant run before it wakes anyone."""
@@ -33,12 +40,14 @@ SAME_INSTANT_DEFERRALS = 64
 class Announcements:
     """The announcements of one trial: their times, contents and how many are out at the clock."""
 
-    __slots__ = ("items", "released", "spawn_radius", "times")
+    __slots__ = ("items", "released", "spawn_radius", "times", "waiting")
 
     def __init__(
         self, schedule: Sequence[Arrival], warning_time: float, speed_ratio: float, spawn_radius: float
     ) -> None:
         self.spawn_radius = spawn_radius
+        self.waiting: dict[int, int] = {}
+        """Per defender flying to (or holding at) a waiting point: the arrival it waits for."""
         self.times = [max(0.0, a.t - warning_time) for a in schedule]
         """When each arrival is announced (nondecreasing: the schedule is sorted by time)."""
         self.items = [
@@ -85,3 +94,26 @@ class Announcements:
             for d, version in zip(game.defenders, versions, strict=True):
                 if d.mode == "idle" and d.version == version:
                     game.wake(d, ("announcement", d.version))
+
+    def waiting_flight(self, game: Game, d: Defender, x: Point) -> tuple[Point, int] | None:
+        """Where ``d`` (at ``x``, with nothing to capture) waits, and for which arrival; None: no
+        announced arrival is left to it (it flies its idle run).
+
+        ``d`` waits for the earliest announced arrival no other defender waits for (a team's
+        defenders decide lowest id first), at the point of that arrival's ray farthest out that
+        it reaches by the spawn, at most ``R - rho_A (1 + WAIT_CLEARANCE)`` from the centre
+        (`tdsim.model.waiting.earliest_ray_point`): from there the intruder's head-on contact
+        comes soonest after it spawns."""
+        self.waiting.pop(d.id, None)
+        spawned = len(game.intruders)
+        taken = set(self.waiting.values())
+        for k in range(spawned, self.released):
+            if k in taken:
+                continue
+            a = self.items[k]
+            reach = max(0.0, a.time - game.env.now) * d.speed
+            outer = self.spawn_radius - game.sensing_radius_of(k) * (1.0 + WAIT_CLEARANCE)
+            point = earliest_ray_point(x, reach, a.angle, outer)
+            self.waiting[d.id] = k
+            return point, k
+        return None

@@ -222,6 +222,11 @@ class Game:
                 f"{self.spec.horizon!r}; set arrivals.count or a shorter horizon"
             )
 
+    def sensing_radius_of(self, k: int) -> float:
+        """Arrival ``k``'s sensing radius (its own, or the game's)."""
+        r = self.schedule[k].sensing_radius
+        return self.p.sensing_radius if r is None else r
+
     def announced(self) -> tuple[Announcement, ...]:
         """The arrivals announced and not yet spawned, by spawn time (empty without a warning time)."""
         a = self.announcements
@@ -493,6 +498,8 @@ class Game:
         """Act on the epoch's decision: fly the plan toward ``it``, or go idle."""
         now = self.env.now
         self.log(now, "epoch", -1 if it is None else it.id, d.id, xd)
+        if self.announcements is not None:
+            self.announcements.waiting.pop(d.id, None)  # whatever it decides now, it waits for no one
         if it is None or plan is None:
             self._go_idle(d, xd)
             return
@@ -519,6 +526,14 @@ class Game:
         d.plan = None
         d.plan_t = math.nan
         hold = [Leg(now, now, xd[0], xd[1], xd[0], xd[1])]
+        if self.announcements is not None:
+            wait = self.announcements.waiting_flight(self, d, xd) if self.opt.warned_idle == "waiting_point" else None
+            if wait is not None:  # fly to the waiting point of an announced arrival and hold there
+                (wx, wy), k = wait
+                dist = math.hypot(wx - xd[0], wy - xd[1])
+                legs = [Leg(now, now + dist / d.speed, xd[0], xd[1], wx, wy)] if dist > 1e-12 else hold
+                self.set_legs(d, legs, [("wait", k)], "idle", -1)
+                return
         if self.idle == "station":
             sx, sy = d.station
             dist = math.hypot(sx - xd[0], sy - xd[1])

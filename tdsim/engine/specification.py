@@ -54,6 +54,10 @@ class EngineOptions:
         ratio w time units before it spawns (at time 0 if it spawns before w), as a long-range
         sensor would tell it; deciders see them in ``DecisionContext.announced``
         (`tdsim.engine.announcements`). 0: the paper's game, nothing announced.
+    warned_idle: what a warned defender with nothing to capture does (only with warning_time > 0):
+        'waiting_point' (fly to the waiting point of the earliest announced arrival, on its ray,
+        `tdsim.model.waiting`, and hold there; a team's defenders each wait for a different
+        arrival) or 'idle_run' (the idle run, as without a warning).
     record_path, record_intruder_path, record_events: which optional tables to record.
     """
 
@@ -71,6 +75,7 @@ class EngineOptions:
     capturable_set: Literal["solver", "interval"] = "solver"
     idle_radius: float | None = None
     warning_time: float = 0.0
+    warned_idle: Literal["waiting_point", "idle_run"] = "waiting_point"
 
     def __post_init__(self) -> None:
         for name, allowed in (
@@ -82,6 +87,7 @@ class EngineOptions:
             ("breach_run", ("apollonius_center", "rational")),
             ("capture_time", ("exact", "printed")),
             ("capturable_set", ("solver", "interval")),
+            ("warned_idle", ("waiting_point", "idle_run")),
         ):
             v = getattr(self, name)
             if v not in allowed:

@@ -264,6 +264,7 @@ def _expand(sc: Scenario, source: str, trust_code: bool = True) -> tuple[Cell, .
     idle_radii: list[float | None] = _as_list(de.idle_radius) if de.idle_radius is not None else [None]
     thresholds: list[float | None] = _as_list(de.decline_threshold) if de.decline_threshold is not None else [None]
     warning_times: list[float] = _as_list(de.warning_time)
+    warned_idles: list[str] = _as_list(de.warned_idle)
     problems: list[str] = []
     if de.decline_threshold is not None and not any(
         strategy_takes(s, "decline_threshold", trust_code) for s in strategies
@@ -274,7 +275,7 @@ def _expand(sc: Scenario, source: str, trust_code: bool = True) -> tuple[Cell, .
         )
     problems.extend(_repeated_values(sc))
     cells: list[Cell] = []
-    # typed as Any: a product of 15 iterables of mixed types has no useful static type
+    # typed as Any: a product of 16 iterables of mixed types has no useful static type
     grid: Any = itertools.product(
         _as_list(g.target_radius),
         _as_list(g.sensing_radius),
@@ -288,6 +289,7 @@ def _expand(sc: Scenario, source: str, trust_code: bool = True) -> tuple[Cell, .
         idle_radii,
         thresholds,
         warning_times,
+        warned_idles,
         [None] if sc.team is None else _as_list(sc.team.size),
         [None] if sc.team is None else _as_list(sc.team.assignment),
         [None] if sc.team is None else _as_list(sc.team.contact),
@@ -296,7 +298,11 @@ def _expand(sc: Scenario, source: str, trust_code: bool = True) -> tuple[Cell, .
     from tdsim.strategies.teams import make_team_strategy
 
     seen_params: set[tuple[float, float, float, float]] = set()
-    for rt, ra, rho, nu, rate, strat, w, planner, replan, idle_r, threshold, warning, size, assignment, contact in grid:
+    for values in grid:
+        rt, ra, rho, nu, rate, strat, w, planner, replan, idle_r, threshold, warning, warned, *team_axes = values
+        size, assignment, contact = team_axes
+        if warning == 0 and warned != warned_idles[0]:
+            continue  # without a warning the rule never applies: the game plays once, not once per rule
         if threshold is not None and not strategy_takes(strat, "decline_threshold", trust_code):
             if threshold != thresholds[0]:
                 continue  # a strategy without a threshold plays once, not once per threshold
@@ -398,6 +404,7 @@ def _expand(sc: Scenario, source: str, trust_code: bool = True) -> tuple[Cell, .
             planner_config=PlannerConfig(de.detour_sides, de.detour_margin),
             idle_radius=None if idle_r is None else float(idle_r),
             warning_time=float(warning) + 0.0,
+            warned_idle=warned,
         )
         if idle_r is not None and idle_r > params.capture_radius:
             problems.append(
@@ -427,6 +434,8 @@ def _expand(sc: Scenario, source: str, trust_code: bool = True) -> tuple[Cell, .
             desc["decline_threshold"] = float(threshold)
         if warning != 0:
             desc["warning_time"] = float(warning)
+            if warned != "waiting_point":
+                desc["warned_idle"] = warned
         if de.capture_time != "exact":
             desc["capture_time"] = de.capture_time
         if de.capturable_set != "solver":
@@ -442,7 +451,7 @@ def _expand(sc: Scenario, source: str, trust_code: bool = True) -> tuple[Cell, .
             if v is not None:
                 desc[f"intruders.{cap}"] = v if isinstance(v, (int, float)) else v.model_dump()
         key = hashlib.sha1(json.dumps(desc, sort_keys=True).encode()).hexdigest()[:12]
-        swept = (rt, ra, rho, nu, rate, strat, w, planner, replan, idle_r, threshold, warning, size, assignment)
+        swept = (rt, ra, rho, nu, rate, strat, w, planner, replan, idle_r, threshold, warning, warned, *team_axes)
         cells.append(
             Cell(
                 len(cells),
@@ -456,7 +465,7 @@ def _expand(sc: Scenario, source: str, trust_code: bool = True) -> tuple[Cell, .
                 options,
                 team=team,
                 strategy_options=strategy_options,
-                sweep=_sweep(ar.process, (*swept, contact)),
+                sweep=_sweep(ar.process, swept),
             )
         )
     if problems:
@@ -470,8 +479,8 @@ def _expand(sc: Scenario, source: str, trust_code: bool = True) -> tuple[Cell, .
 SWEEPS = (
     "game.target_radius", "game.sensing_radius", "game.tsr_width", "game.speed_ratio", "arrivals.period",
     "arrivals.rate", "defender.strategy", "defender.weight", "defender.planner", "defender.replan",
-    "defender.idle_radius", "defender.decline_threshold", "defender.warning_time", "team.size", "team.assignment",
-    "team.contact",
+    "defender.idle_radius", "defender.decline_threshold", "defender.warning_time", "defender.warned_idle",
+    "team.size", "team.assignment", "team.contact",
 )  # fmt: skip
 """The keys whose lists sweep (the grid is their cartesian product)."""
 
@@ -479,7 +488,8 @@ SWEEPS = (
 _GRID_KEYS = (
     "game.target_radius", "game.sensing_radius", "game.tsr_width", "game.speed_ratio", "arrivals.period",
     "defender.strategy", "defender.weight", "defender.planner", "defender.replan", "defender.idle_radius",
-    "defender.decline_threshold", "defender.warning_time", "team.size", "team.assignment", "team.contact",
+    "defender.decline_threshold", "defender.warning_time", "defender.warned_idle", "team.size", "team.assignment",
+    "team.contact",
 )  # fmt: skip
 """The key of each coordinate of the grid `_expand` walks (the rate of a Poisson process in place of the period)."""
 

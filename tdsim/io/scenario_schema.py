@@ -133,6 +133,7 @@ class ArrivalsSection(_Model):
 
 
 Planner = Literal["safe", "eq8"]
+WarnedIdle = Literal["waiting_point", "idle_run"]
 
 
 class DefenderSection(_Model):
@@ -160,6 +161,8 @@ class DefenderSection(_Model):
         Annotated[float, Field(ge=0, allow_inf_nan=False)] | list[Annotated[float, Field(ge=0, allow_inf_nan=False)]]
     ) = 0.0
     """the defender learns each arrival's time and angle this long before it spawns; list ok"""
+    warned_idle: WarnedIdle | list[WarnedIdle] = "waiting_point"
+    """with a warning time and nothing to capture: fly to an announced arrival's waiting point, or the idle run"""
     detour_sides: Annotated[int, Field(ge=16, le=4096)] = 256
     detour_margin: Annotated[float, Field(gt=0, lt=1e-2)] = 1e-6
 
@@ -186,7 +189,9 @@ class DefenderSection(_Model):
             raise ValueError(f"idle_radius={self.idle_radius!r} needs idle_stop 'radius' (got {self.idle_stop!r})")
         return self
 
-    @field_validator("strategy", "weight", "planner", "replan", "idle_radius", "decline_threshold", "warning_time")
+    @field_validator(
+        "strategy", "weight", "planner", "replan", "idle_radius", "decline_threshold", "warning_time", "warned_idle"
+    )
     @classmethod
     def _nonempty(cls, v: Any) -> Any:
         return _nonempty_list(v)
@@ -341,6 +346,7 @@ class Scenario(_Model):
                 de.planner,
                 de.replan,
                 de.warning_time,
+                de.warned_idle,
                 [1] if self.team is None else self.team.size,
                 [1] if self.team is None else self.team.assignment,
                 [1] if self.team is None else self.team.contact,

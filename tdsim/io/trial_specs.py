@@ -50,12 +50,13 @@ def cell_strategy(cell: Cell) -> Strategy:
 
 def trial_columns(cell: Cell, seed: int) -> dict[str, list[Any]]:
     """The columns `tdsim run` adds to a trial's ``trials`` row: seed, planner, replan, arrivals, game,
-    idle_radius and decline_threshold (NaN when the cell has none), warning_time."""
+    idle_radius and decline_threshold (NaN when the cell has none), warning_time and warned_idle."""
     r = cell.options.idle_radius
     return {
         "idle_radius": [math.nan if r is None else float(r)],
         "decline_threshold": [dict(cell.strategy_options).get("decline_threshold", math.nan)],
         "warning_time": [float(cell.options.warning_time)],
+        "warned_idle": [cell.options.warned_idle],
         "seed": [seed],
         "planner": [cell.options.planner],
         "replan": [cell.options.replan],

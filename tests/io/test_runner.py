@@ -44,6 +44,7 @@ TRIALS_COLUMNS = [
     "idle_radius",
     "decline_threshold",
     "warning_time",
+    "warned_idle",
     "horizon",
     "n_arrived",
     "n_captured",
