@@ -84,6 +84,15 @@ DESCRIPTIONS: dict[str, str] = {
     "defender.decline_threshold": "For strategies that take one (`declining`): engage only captures ending "
     "within this many time units of the decision; `.inf` is Earliest Breach. Recorded as "
     "`trials.decline_threshold`.",
+    "defender.warning_time": "Warning time w >= 0: the defender learns each arrival's time, angle and speed "
+    "ratio w time units before it spawns (at time 0 if it spawns earlier), as a long-range sensor would "
+    "tell it; strategies see the announced arrivals (`DecisionContext.announced`). 0 is the paper's game. "
+    "Recorded as `trials.warning_time`.",
+    "defender.warned_idle": "With a warning time, what the defender does when it has nothing to capture: "
+    "`waiting_point` flies to the point of the earliest announced arrival's ray farthest out that it reaches "
+    "by the spawn (at most rho_A inside the spawn circle) and holds there, so the head-on engagement starts "
+    "soonest after the spawn (a team's defenders each wait for a different arrival); `idle_run` flies the "
+    "idle run, as without a warning. Recorded as `trials.warned_idle`.",
     "defender.detour_sides": "Directions of the polygon that sensing-safe detours fly around the "
     "intruder's sensing disc.",
     "defender.detour_margin": "Clearance of that polygon outside the sensing disc (relative).",
@@ -130,6 +139,8 @@ RULES: dict[str, str] = {
     "defender.strategy": "a registered name or a dotted path `package.module:Class`",
     "defender.idle_radius": "only with `idle_stop: radius`; at most the capture circle's radius",
     "defender.detour_sides": "even",
+    "defender.warning_time": "finite; above 0 not with `arrivals.process: sequential` (its arrival times are "
+    "not known in advance)",
     "arrivals.period": "required by periodic and batch; not with poisson or sequential",
     "arrivals.rate": "required by poisson; not with the other processes",
     "arrivals.count": "only with sequential",
@@ -364,6 +375,8 @@ COLUMN_NOTES: dict[str, str] = {
     "trials.contact": "`pair` or `intersect`.",
     "trials.idle_radius": "The idle stop radius of `idle_stop: radius`; NaN otherwise.",
     "trials.decline_threshold": "The declining strategy's threshold; NaN otherwise.",
+    "trials.warning_time": "The warning time: how long before its spawn each arrival was announced (0: none).",
+    "trials.warned_idle": "`waiting_point` or `idle_run` (what a warned defender does with nothing to capture).",
     "trials.horizon": "The trial's end (with `arrivals.count`: the instant of the N-th end).",
     "trials.n_arrived": "Intruders that arrived before the horizon.",
     "trials.n_captured": "Of them, captured.",
@@ -398,8 +411,9 @@ COLUMN_NOTES: dict[str, str] = {
     "defender_path.y_end": "End position, y.",
     "defender_path.vx": "The velocity flown, x (exact; one derived from the end points differs by their rounding).",
     "defender_path.vy": "The velocity flown, y.",
-    "defender_path.mode": "`engage`, `chase`, `idle` or `hold`.",
-    "defender_path.target": "The intruder pursued; -1 when none.",
+    "defender_path.mode": "`engage`, `chase`, `idle`, `hold`, or `wait` (the flight to a waiting point of an "
+    "announced arrival, with a warning time).",
+    "defender_path.target": "The intruder pursued (for `wait`: the announced arrival waited for); -1 when none.",
     "intruder_path.intruder": "The intruder's id.",
     "intruder_path.seg": "The segment's number, per intruder.",
     "intruder_path.t_start": "Start time of the segment.",
@@ -413,7 +427,8 @@ COLUMN_NOTES: dict[str, str] = {
     "intruder_path.mode": "`radial`, `capture_run`, `breach_run` or `escape_run`.",
     "intruder_path.defender": "The defender the segment reacts to; -1 on the radial run.",
     "events.t": "Time of the event.",
-    "events.kind": "`arrival`, `epoch`, `plan`, `sensed`, `engaged`, `deviation`, `captured`, `breached` or `escaped`.",
+    "events.kind": "`announced` (with a warning time; at the spawn point), `arrival`, "
+    "`epoch`, `plan`, `sensed`, `engaged`, `deviation`, `captured`, `breached` or `escaped`.",
     "events.intruder": "The intruder concerned (-1 for none).",
     "events.defender": "The defender concerned; -1 for arrivals and for the ends of radial runs.",
     "events.x": "Position of the event, x.",

@@ -43,6 +43,8 @@ TRIALS_COLUMNS = [
     "contact",
     "idle_radius",
     "decline_threshold",
+    "warning_time",
+    "warned_idle",
     "horizon",
     "n_arrived",
     "n_captured",
