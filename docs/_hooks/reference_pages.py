@@ -59,7 +59,11 @@ DESCRIPTIONS: dict[str, str] = {
     "arrivals.rate": "Arrivals per time unit (poisson).",
     "arrivals.size": "Intruders per batch (batch).",
     "arrivals.count": "Sequential: the trial ends when this many intruders have ended (absent: at the horizon).",
-    "arrivals.angles.distribution": "`uniform` on the circle, or `von_mises` around `mu`.",
+    "arrivals.angles.distribution": "`uniform` on the circle, `von_mises` around `mu`, or `adversarial`: "
+    "each spawn takes the candidate angle whose earliest capture by any defender is latest (worst-case "
+    "arrivals, chosen at the spawn, no random draw; see the worst-case arrivals guide). Recorded as `trials.angles`.",
+    "arrivals.angles.candidates": "Adversarial angles: how many equally spaced angles, from -pi, the spawn "
+    "chooses among (default 360).",
     "arrivals.angles.mu": "The von Mises mean angle (radians).",
     "arrivals.angles.kappa": "The von Mises concentration.",
     "defender.strategy": "Which capturable intruder to pursue: a registered name (`weighted_distance`, "
@@ -133,6 +137,7 @@ RULES: dict[str, str] = {
     "arrivals.period": "required by periodic and batch; not with poisson or sequential",
     "arrivals.rate": "required by poisson; not with the other processes",
     "arrivals.count": "only with sequential",
+    "arrivals.angles.candidates": "an integer from 1 to 100000; only with `distribution: adversarial`",
     "intruders.speed_ratio": "0 < value < 1 (every value of a distribution)",
     "team.assignment": "`independent`, `optimal` or a dotted path `package.module:Class`",
     "name": "not `.` or `..`",
@@ -355,6 +360,7 @@ COLUMN_NOTES: dict[str, str] = {
     "trials.planner": "`safe` or `eq8`.",
     "trials.replan": "`capture` or `arrival`.",
     "trials.arrivals": "The arrival process and its parameters, as text.",
+    "trials.angles": "The spawn angles' distribution: `uniform`, `von_mises` or `adversarial` (worst case).",
     "trials.target_radius": "r_T.",
     "trials.sensing_radius": "rho_A.",
     "trials.tsr_width": "rho_T.",

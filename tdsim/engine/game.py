@@ -51,13 +51,14 @@ from tdsim.engine.epochs import Diverged, Epochs
 from tdsim.engine.intersection_contacts import joint_full_info, members
 from tdsim.engine.recorder import Recorder
 from tdsim.engine.rules import capture_duration_formula, contact_response
+from tdsim.engine.spawn_angles import AngleRule, angle_rule_for, angles_of
 from tdsim.engine.specification import TIME_TOL, TrialResult, TrialSpec
 
 __all__ = ["INTERVAL_SAMPLES", "Diverged", "Game", "run_trial"]
 from tdsim.model import engagement as eng
 from tdsim.model import geometry as geo
 from tdsim.model import jit
-from tdsim.model.arrivals import Arrival
+from tdsim.model.arrivals import Arrival, angles_name
 from tdsim.model.defender_speed import at_defender_speed, check_pairs, pair_params
 from tdsim.model.engagement import Engagement, Leg
 from tdsim.model.geometry import Point
@@ -103,6 +104,9 @@ class Game:
         self.triggered: bool = getattr(source, "triggered", False)
         self.count: int | None = getattr(source, "count", None) if self.triggered else None
         self.next_due: simpy.Event | None = None
+        self.angle_rule: AngleRule | None = angle_rule_for(spec.arrivals)
+        """Chooses each spawn's angle at the spawn (`tdsim.engine.spawn_angles`); None: the schedule's.
+        May be replaced before the game is played (an outside attacker)."""
         self.n_ended = 0
         self.finished = False
         self.end_time = spec.horizon
@@ -193,6 +197,10 @@ class Game:
                 arr = replace(arr, t=env.now)
             elif arr.t > env.now:
                 yield env.timeout(arr.t - env.now)
+            if self.angle_rule is not None:
+                arr = replace(arr, theta=float(self.angle_rule.choose_angle(self, arr, env.now)))
+            elif arr.theta != arr.theta:
+                raise ValueError(f"arrival {idx}: its angle is chosen at the spawn, and the game has no angle rule")
             it = Intruder(idx, arr, self._params_for(arr))
             it.pair_next = [None] * n_def
             it.pair_p = self._pairs(it.p)
@@ -563,6 +571,7 @@ class Game:
         }
         team = self.team
         team_columns = {  # table columns only: the summary stays the one-defender game's
+            "angles": angles_name(angles_of(self.spec.arrivals)),
             "team_size": len(self.defenders),
             "assignment": team.assignment_name,
             "contact": team.contact,

@@ -35,6 +35,7 @@ COLUMNS: dict[str, list[tuple[str, str]]] = {
         ("planner", "str"),
         ("replan", "str"),
         ("arrivals", "str"),
+        ("angles", "str"),
         ("target_radius", "float"),
         ("sensing_radius", "float"),
         ("tsr_width", "float"),

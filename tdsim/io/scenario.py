@@ -58,6 +58,7 @@ from tdsim.io.scenario_schema import (  # noqa: F401  (re-exported: the schema i
 )
 from tdsim.io.scenario_yaml import read_yaml
 from tdsim.model.arrivals import (
+    AdversarialAngles,
     AngleDistribution,
     ArrivalProcess,
     BatchArrivals,
@@ -249,6 +250,8 @@ def parse_scenario(
 def _angles(a: AnglesSection) -> AngleDistribution:
     if a.distribution == "uniform":
         return UniformAngles()
+    if a.distribution == "adversarial":
+        return AdversarialAngles(**({} if a.candidates is None else {"candidates": a.candidates}))
     return VonMisesAngles(a.mu, a.kappa)
 
 
@@ -405,7 +408,7 @@ def _expand(sc: Scenario, source: str, trust_code: bool = True) -> tuple[Cell, .
         desc = {
             "game": params.as_dict(),
             "arrivals": label,
-            "angles": ar.angles.model_dump(),
+            "angles": ar.angles.key_fields(),
             "strategy": strat,
             "weight": None if w is None else w + 0.0,  # + 0.0: -0.0 and 0.0 are one weight
             "planner": planner,

@@ -16,6 +16,7 @@ from tdsim.engine.specification import ASSIGNMENTS
 from tdsim.io.records import TABLES
 from tdsim.model.arrivals import (
     SEQUENTIAL_ANGLE_LIMIT,
+    AdversarialAngles,
     ArrivalProcess,
 )
 from tdsim.model.intruder_types import Capability, Choice, Fixed, HeterogeneousArrivals, Uniform
@@ -90,9 +91,27 @@ class GameSection(_Model):
 
 
 class AnglesSection(_Model):
-    distribution: Literal["uniform", "von_mises"] = "uniform"
+    """arrivals.angles: uniform, von_mises (mu, kappa) or adversarial (candidates: the worst of K angles)."""
+
+    distribution: Literal["uniform", "von_mises", "adversarial"] = "uniform"
     mu: Annotated[float, Field(allow_inf_nan=False)] = 0.0
     kappa: Annotated[float, Field(ge=0, allow_inf_nan=False)] = 1.0
+    candidates: Annotated[int, Field(ge=1, le=100_000)] | None = None
+    """adversarial: how many equally spaced angles the spawn chooses among (default 360)"""
+
+    @model_validator(mode="after")
+    def _candidates_only_adversarial(self) -> AnglesSection:
+        if self.candidates is not None and self.distribution != "adversarial":
+            raise ValueError(f"'candidates' is an option of distribution 'adversarial', not of {self.distribution!r}")
+        return self
+
+    def key_fields(self) -> dict[str, Any]:
+        """The fields a cell's key hashes: the first three always (keys recorded before 'adversarial'
+        existed stay valid), 'candidates' only for adversarial angles."""
+        out: dict[str, Any] = {"distribution": self.distribution, "mu": self.mu, "kappa": self.kappa}
+        if self.distribution == "adversarial":
+            out["candidates"] = AdversarialAngles().candidates if self.candidates is None else self.candidates
+        return out
 
 
 class ArrivalsSection(_Model):

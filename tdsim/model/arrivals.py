@@ -35,6 +35,8 @@ class AngleDistribution(Protocol):
 class UniformAngles:
     """theta ~ U(-pi, pi), independent of earlier arrivals (the paper's)."""
 
+    name: ClassVar[str] = "uniform"
+
     def sample(self, rng: np.random.Generator, n: int) -> np.ndarray:
         return rng.uniform(-math.pi, math.pi, size=n)
 
@@ -45,6 +47,7 @@ class VonMisesAngles:
 
     mu: float = 0.0
     kappa: float = 1.0
+    name: ClassVar[str] = "von_mises"
 
     def __post_init__(self) -> None:
         if not self.kappa >= 0.0:
@@ -52,6 +55,44 @@ class VonMisesAngles:
 
     def sample(self, rng: np.random.Generator, n: int) -> np.ndarray:
         return rng.vonmises(self.mu, self.kappa, size=n)
+
+
+def candidate_angles(candidates: int) -> tuple[float, ...]:
+    """The K equally spaced candidate angles of `AdversarialAngles`: ``theta_k = -pi + 2 pi k / K``, k = 0..K-1."""
+    if isinstance(candidates, bool) or not isinstance(candidates, int) or candidates < 1:
+        raise ValueError(f"candidates={candidates!r}: must be an integer >= 1")
+    return tuple(-math.pi + 2.0 * math.pi * k / candidates for k in range(candidates))
+
+
+@dataclass(frozen=True, slots=True)
+class AdversarialAngles:
+    """Worst-case angles: chosen by the game at each spawn, not drawn (`tdsim.engine.spawn_angles`).
+
+    Each intruder spawns at the one of `candidates` equally spaced angles (`candidate_angles`) whose
+    earliest capture by any defender is latest. `sample` returns NaN placeholders, which the game
+    replaces at each spawn, after consuming the stream exactly as `UniformAngles` would: the trial's
+    other draws (Poisson times before the angles, intruder capabilities after them) are the uniform
+    trial's, so the two are paired intruder by intruder.
+    """
+
+    candidates: int = 360
+    name: ClassVar[str] = "adversarial"
+    chosen_at_spawn: ClassVar[bool] = True
+
+    def __post_init__(self) -> None:
+        candidate_angles(self.candidates)  # checks the count
+
+    def sample(self, rng: np.random.Generator, n: int) -> np.ndarray:
+        rng.uniform(-math.pi, math.pi, size=n)  # the uniform trial's draws, unused
+        return np.full(n, math.nan)
+
+
+def angles_name(angles: AngleDistribution | None) -> str:
+    """The name `trials.angles` records: 'uniform', 'von_mises', 'adversarial' (a plug-in: its ``name``
+    or class name; 'unspecified' for an arrival process without an angle distribution)."""
+    if angles is None:
+        return "unspecified"
+    return str(getattr(angles, "name", type(angles).__name__))
 
 
 @runtime_checkable

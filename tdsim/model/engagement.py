@@ -46,6 +46,7 @@ __all__ = [
     "Kind",
     "Leg",
     "PlannerConfig",
+    "earliest_capture_delay",
     "earliest_engagement",
     "eq8_engagement",
     "first_intruder_engagement",
@@ -332,6 +333,38 @@ def earliest_engagement(
         inf = _solve(params, fr, KINDS_INF, config)
         eng = _replace(eng, tau_infimum=math.nan if inf is None else _tau_of(params, config, fr.r_a, inf[0]))
     return eng
+
+
+def earliest_capture_delay(
+    params: GameParams, defender_xy: Point, intruder_xy: Point, *, config: PlannerConfig = DEFAULT_PLANNER
+) -> float:
+    """tau + capture duration of `earliest_engagement` (inf when there is none), without building the plan.
+
+    One solver call: the plan's tau (``plan_tau`` of the solver's offset, as the plan is timed) plus the
+    capture duration of the surface engagement at that offset (`geometry.surface_engagement_outcome`).
+    It agrees with ``earliest_engagement(...).capture_time`` to rounding (the plan computes the
+    duration from its legs' end point); an uncapturable intruder costs the solver's cheap rejection only.
+    """
+    xa_x, xa_y = float(intruder_xy[0]), float(intruder_xy[1])
+    r_a = math.hypot(xa_x, xa_y)
+    if r_a == 0.0:
+        raise ValueError("intruder at the target centre has no radial direction")
+    c, s = xa_x / r_a, xa_y / r_a
+    dx, dy = float(defender_xy[0]) - xa_x, float(defender_xy[1]) - xa_y
+    qx, qy = c * dx + s * dy, -s * dx + c * dy
+    rho0 = math.hypot(qx, qy)
+    if rho0 <= params.sensing_radius:
+        contact = _contact_engagement(params, _frame(defender_xy, intruder_xy), "earliest")
+        return math.inf if contact is None else contact.capture_duration
+    g = _game(params, config)
+    solve_kernel = solver.solve
+    status, phi, _code, _branch = (_fast_calls.get(id(solve_kernel)) or _fast(solve_kernel))(
+        g, r_a, qx, qy, rho0, solver.SAFE, False
+    )
+    if status != solver.FOUND:
+        _failed(status)
+        return math.inf
+    return float(plan.plan_tau(g, r_a, phi)) + geo.surface_engagement_outcome(params, phi)[1]
 
 
 def infimum_tau(params: GameParams, defender_xy: Point, intruder_xy: Point) -> float | None:

@@ -34,6 +34,7 @@ TRIALS_COLUMNS = [
     "planner",
     "replan",
     "arrivals",
+    "angles",
     "target_radius",
     "sensing_radius",
     "tsr_width",
@@ -132,6 +133,7 @@ def test_datasets_and_columns(base_run: tuple[Path, dict[str, object]]) -> None:
     }
     assert set(trials.period) == {2.0} and set(trials.planner) == {"safe"}
     assert set(trials.arrivals) == {"periodic(T=2)"} and set(trials.horizon) == {40.0}
+    assert set(trials.angles) == {"uniform"}
     game = trials[["target_radius", "sensing_radius", "tsr_width", "speed_ratio"]].drop_duplicates()
     assert game.to_numpy().tolist() == [[4.0, 1.0, 5.0, 0.75]]
     assert (trials.n_arrived == 20).all()

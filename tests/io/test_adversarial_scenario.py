@@ -1,0 +1,69 @@
+"""Scenario files with worst-case angles: ``arrivals: {angles: {distribution: adversarial, candidates: K}}``."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from tdsim.analysis.summaries import load
+from tdsim.io.runner import execute
+from tdsim.io.scenario import ScenarioError, parse_scenario
+from tdsim.model.arrivals import AdversarialAngles, SequentialArrivals
+
+BASE = "name: t\narrivals: {process: periodic, period: 2, angles: {distribution: adversarial"
+
+
+def test_adversarial_angles_from_a_file() -> None:
+    cell = parse_scenario(BASE + ", candidates: 90}}\n").cells[0]
+    assert cell.arrivals.angles == AdversarialAngles(90)  # type: ignore[attr-defined]
+    default = parse_scenario(BASE + "}}\n").cells[0]
+    assert default.arrivals.angles == AdversarialAngles(360)  # type: ignore[attr-defined]
+    assert default.key != cell.key  # the count enters the key
+    seq = parse_scenario(
+        "name: s\narrivals: {process: sequential, count: 3, angles: {distribution: adversarial}}\n"
+    ).cells[0]
+    assert isinstance(seq.arrivals, SequentialArrivals) and seq.arrivals.angles == AdversarialAngles()
+
+
+@pytest.mark.parametrize(
+    ("text", "message"),
+    [
+        (
+            "name: t\narrivals: {process: periodic, period: 2, angles: {candidates: 8}}\n",
+            "'candidates' is an option of distribution 'adversarial', not of 'uniform'",
+        ),
+        (BASE + ", candidates: 0}}\n", r"arrivals\.angles\.candidates.*greater than or equal to 1"),
+        (BASE + ", candidates: 2.5}}\n", r"arrivals\.angles\.candidates"),
+        (
+            "name: t\narrivals: {process: periodic, period: 2, angles: {distribution: worst}}\n",
+            r"arrivals\.angles\.distribution.*'uniform', 'von_mises' or 'adversarial'",
+        ),
+    ],
+)
+def test_bad_angles_are_refused_naming_the_field(text: str, message: str) -> None:
+    with pytest.raises(ScenarioError, match=message):
+        parse_scenario(text)
+
+
+def test_uniform_and_von_mises_cell_keys_do_not_move() -> None:
+    # the keys hash the angles as before the adversarial distribution existed (values from then)
+    assert parse_scenario("name: t\narrivals: {process: periodic, period: 2}\n").cells[0].key == "8e5f1fe36350"
+    vm = "name: t\narrivals: {process: periodic, period: 2, angles: {distribution: von_mises, mu: 1, kappa: 2}}\n"
+    assert parse_scenario(vm + "team: {size: 3}\n").cells[0].key == "fe7ddc231cf2"
+
+
+def test_a_run_records_the_distribution(tmp_path: Path) -> None:
+    text = (
+        "name: t\narrivals: {process: periodic, period: 4, angles: {distribution: adversarial, candidates: 12}}\n"
+        "team: {size: 2}\nrun: {trials: 2, horizon: 30, seed: 1}\nrecord: [trials, intruders]\n"
+    )
+    f = tmp_path / "s.yaml"
+    f.write_text(text)
+    from tdsim.io.scenario import load_scenario
+
+    execute(load_scenario(f), tmp_path / "out", workers=1)
+    tr = load(tmp_path / "out", "trials")
+    assert list(tr["angles"]) == ["adversarial", "adversarial"]
+    th = load(tmp_path / "out", "intruders")["theta_arrival"]
+    assert th.notna().all() and len(th) == 2 * 8
