@@ -35,7 +35,8 @@ SECTIONS: dict[str, str] = {
     "arrivals": "When and where intruders appear.",
     "arrivals.angles": "The distribution of the spawn angle on the circle of radius r_T + rho_T.",
     "defender": "The defender's strategy, planner and modelling options (every defender of a team).",
-    "intruders": "How intruders react to contacts; each intruder's own speed ratio and sensing radius.",
+    "intruders": "How intruders react to contacts and where they are taken; each intruder's own speed ratio and "
+    "sensing radius.",
     "intruders.speed_ratio": "A capability drawn per arrival (when a mapping is given instead of a number).",
     "intruders.sensing_radius": "A capability drawn per arrival (when a mapping is given instead of a number).",
     "team": "Several defenders. Absent: one defender at the centre, the paper's game.",
@@ -91,6 +92,12 @@ DESCRIPTIONS: dict[str, str] = {
     "`resume` its radial run (the paper) or `escape`.",
     "intruders.breach_run": "Where a breaching intruder runs: `rational`, the nearest target point in its "
     "Apollonius disc, or `apollonius_center`, r_T u(theta_C).",
+    "intruders.capture_point": "Where an intruder whose capture is inevitable is taken, in its reachable "
+    "capture set (the closed Apollonius disc): `farthest`, the point farthest from the target (Eq. 10); "
+    "`lure`, the candidate that makes the defenders' earliest capture of the next arrival latest; or a "
+    "plug-in `package.module:Class`. A list sweeps. Recorded as `trials.capture_point`.",
+    "intruders.capture_candidates": "The points of the Apollonius circle `lure` compares, equally spaced, "
+    "the farthest point first (ties keep it).",
     "intruders.speed_ratio": "Each intruder's own speed ratio: a number, or a distribution (below). "
     "Absent: `game.speed_ratio`.",
     "intruders.sensing_radius": "Each intruder's own sensing radius: a number, or a distribution (below). "
@@ -134,6 +141,9 @@ RULES: dict[str, str] = {
     "arrivals.rate": "required by poisson; not with the other processes",
     "arrivals.count": "only with sequential",
     "intruders.speed_ratio": "0 < value < 1 (every value of a distribution)",
+    "intruders.capture_point": "`farthest`, `lure` or a dotted path `package.module:Class`; not `lure` or a "
+    "plug-in with `defender.capture_time: printed`",
+    "intruders.capture_candidates": "1 to 4096",
     "team.assignment": "`independent`, `optimal` or a dotted path `package.module:Class`",
     "name": "not `.` or `..`",
     "record": "table names: " + ", ".join(("trials", "intruders", "defender_path", "intruder_path", "events")),
@@ -362,6 +372,7 @@ COLUMN_NOTES: dict[str, str] = {
     "trials.team_size": "The number of defenders.",
     "trials.assignment": "The team assignment rule.",
     "trials.contact": "`pair` or `intersect`.",
+    "trials.capture_point": "Where inevitable captures happen: `farthest`, `lure` or the plug-in's dotted path.",
     "trials.idle_radius": "The idle stop radius of `idle_stop: radius`; NaN otherwise.",
     "trials.decline_threshold": "The declining strategy's threshold; NaN otherwise.",
     "trials.horizon": "The trial's end (with `arrivals.count`: the instant of the N-th end).",

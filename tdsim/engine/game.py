@@ -45,6 +45,7 @@ from simpy.events import URGENT
 
 from tdsim.engine.assignment import PendingTeamDecision
 from tdsim.engine.bodies import CHASE, DONE, RADIAL, RUN, Defender, Intruder, leg_geometry
+from tdsim.engine.capture_points import CapturePoints
 from tdsim.engine.contacts import first_entry, first_exit
 from tdsim.engine.decisions import PendingDecision, Strategy
 from tdsim.engine.epochs import Diverged, Epochs
@@ -58,6 +59,7 @@ from tdsim.model import engagement as eng
 from tdsim.model import geometry as geo
 from tdsim.model import jit
 from tdsim.model.arrivals import Arrival
+from tdsim.model.capture_set import capture_run
 from tdsim.model.defender_speed import at_defender_speed, check_pairs, pair_params
 from tdsim.model.engagement import Engagement, Leg
 from tdsim.model.geometry import Point
@@ -127,6 +129,12 @@ class Game:
         self.plan_deviations = 0
         self.running: Intruder | None = None
         """The intruder whose event is being handled (it recomputes its next event itself)."""
+        self.capture_points = (
+            None
+            if self.opt.capture_point == "farthest"
+            else CapturePoints(self, self.opt.capture_point, self.opt.capture_candidates)
+        )
+        """The intruders' capture-point rule; None: the farthest point, the engine's own path."""
         self.epochs = Epochs(self, [spec.strategy] if members is None else list(members), outside)
         """The decisions: requests, pending decisions, the first-intruder rule, the counters."""
         self.rec = Recorder(self.opt.record_events, self.opt.record_path, self.opt.record_intruder_path)
@@ -413,15 +421,19 @@ class Game:
         elif resp.action == "capture_run":
             it.state = CHASE
             it.t_engaged = now
-            if self.opt.capture_time == "printed":  # the hypothesis: the capture ends when the printed formula says
+            point = resp.point
+            if self.capture_points is not None:  # the intruder chooses where it is taken
+                point = self.capture_points.choose(it, d, now, xa, xd, point)
+                nu = capture_run(it.pair_p[d.id], xa, xd, point, nu, d.speed).intruder_speed
+            elif self.opt.capture_time == "printed":  # the hypothesis: the capture ends when the printed formula says
                 dur = capture_duration_formula(it.pair_p[d.id], xa, xd, +1.0)
                 dist = math.hypot(resp.point[0] - xa[0], resp.point[1] - xa[1])
                 nu = dist / dur if dur > 0.0 else nu
-            it.run_to(now, resp.point, nu, "captured", d.id)
+            it.run_to(now, point, nu, "captured", d.id)
             self.log(now, "engaged", it.id, d.id, xd)
             d.plan_t = math.nan
             self.set_legs(
-                d, [Leg(now, it.t_stop, xd[0], xd[1], resp.point[0], resp.point[1])], [("chase", it.id)], "chase", it.id
+                d, [Leg(now, it.t_stop, xd[0], xd[1], point[0], point[1])], [("chase", it.id)], "chase", it.id
             )
         else:
             it.in_contact.add(d.id)  # the defender is after someone else: resume the radial run
@@ -566,6 +578,7 @@ class Game:
             "team_size": len(self.defenders),
             "assignment": team.assignment_name,
             "contact": team.contact,
+            "capture_point": self.opt.capture_point,
         }
         tables, trial = self.rec.tables(self.end_time, self.intruders, self.defenders, counters, labels, team_columns)
         return TrialResult(tables, trial)

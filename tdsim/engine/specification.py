@@ -7,6 +7,7 @@ from dataclasses import dataclass, field
 from typing import Any, Literal
 
 from tdsim.engine.assignment import TeamStrategy
+from tdsim.engine.capture_points import DEFAULT_CAPTURE_CANDIDATES, check_capture_point
 from tdsim.engine.decisions import Strategy
 from tdsim.model.arrivals import ArrivalProcess
 from tdsim.model.engagement import PlannerConfig
@@ -50,6 +51,11 @@ class EngineOptions:
         'interval' (a hypothesis for the orderings of the paper's Figs. 4-5: it must also lie in
         Eq. (7)'s interval |theta_A - theta_D| <= theta_max(r_D, r_A), `geometry.is_capturable`,
         so the strategies choose among that set; the planner still gives the engagement).
+    capture_point: where an intruder whose capture is inevitable is taken, in its reachable
+        capture set (the closed Apollonius disc): 'farthest' (the point farthest from the target,
+        Eq. 10), 'lure' (the candidate that makes the defenders' earliest capture of the next
+        arrival latest) or a plug-in ``package.module:Class`` (`tdsim.engine.capture_points`).
+    capture_candidates: the points of the Apollonius circle 'lure' compares (>= 1; the farthest first).
     record_path, record_intruder_path, record_events: which optional tables to record.
     """
 
@@ -66,6 +72,8 @@ class EngineOptions:
     capture_time: Literal["exact", "printed"] = "exact"
     capturable_set: Literal["solver", "interval"] = "solver"
     idle_radius: float | None = None
+    capture_point: str = "farthest"
+    capture_candidates: int = DEFAULT_CAPTURE_CANDIDATES
 
     def __post_init__(self) -> None:
         for name, allowed in (
@@ -81,6 +89,15 @@ class EngineOptions:
             v = getattr(self, name)
             if v not in allowed:
                 raise ValueError(f"{name}={v!r}: must be one of {', '.join(allowed)}")
+        check_capture_point(self.capture_point)
+        k = self.capture_candidates
+        if isinstance(k, bool) or not isinstance(k, int) or k < 1:
+            raise ValueError(f"capture_candidates={k!r}: must be an integer >= 1")
+        if self.capture_time == "printed" and self.capture_point != "farthest":
+            raise ValueError(
+                f"capture_point={self.capture_point!r}: capture_time='printed' is a hypothesis about the farthest "
+                "capture point's duration; it needs capture_point='farthest'"
+            )
         r = self.idle_radius
         if self.idle_stop == "radius":
             if isinstance(r, bool) or not isinstance(r, (int, float)) or not (math.isfinite(r) and r >= 0):

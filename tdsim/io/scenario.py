@@ -242,7 +242,8 @@ def parse_scenario(
         raise ScenarioError(f"{source}: invalid scenario:\n{_fmt_errors(exc)}") from None
     cells = _expand(sc, source, trust_code)
     canon = yaml.safe_dump(data, sort_keys=False)
-    plugins = tuple(dict.fromkeys(s for s in _as_list(sc.defender.strategy) if ":" in s))
+    named = [*_as_list(sc.defender.strategy), *_as_list(sc.intruders.capture_point)]
+    plugins = tuple(dict.fromkeys(s for s in named if ":" in s))
     return Plan(sc, canon, cells, plugins)
 
 
@@ -272,8 +273,17 @@ def _expand(sc: Scenario, source: str, trust_code: bool = True) -> tuple[Cell, .
             f"takes a threshold ({', '.join(strategies)}); use strategy: declining"
         )
     problems.extend(_repeated_values(sc))
+    if trust_code:  # a capture-point plug-in is imported and constructed once, here, to check it
+        from tdsim.engine.capture_points import CAPTURE_POINTS, load_plugin
+
+        for name in _as_list(sc.intruders.capture_point):
+            if name not in CAPTURE_POINTS:
+                try:
+                    load_plugin(name)
+                except ValueError as exc:
+                    problems.append(f"  intruders.capture_point: {exc}")
     cells: list[Cell] = []
-    # typed as Any: a product of 14 iterables of mixed types has no useful static type
+    # typed as Any: a product of 15 iterables of mixed types has no useful static type
     grid: Any = itertools.product(
         _as_list(g.target_radius),
         _as_list(g.sensing_radius),
@@ -289,12 +299,13 @@ def _expand(sc: Scenario, source: str, trust_code: bool = True) -> tuple[Cell, .
         [None] if sc.team is None else _as_list(sc.team.size),
         [None] if sc.team is None else _as_list(sc.team.assignment),
         [None] if sc.team is None else _as_list(sc.team.contact),
+        _as_list(sc.intruders.capture_point),
     )
     from tdsim.strategies import make_strategy
     from tdsim.strategies.teams import make_team_strategy
 
     seen_params: set[tuple[float, float, float, float]] = set()
-    for rt, ra, rho, nu, rate, strat, w, planner, replan, idle_r, threshold, size, assignment, contact in grid:
+    for rt, ra, rho, nu, rate, strat, w, planner, replan, idle_r, threshold, size, assignment, contact, cpoint in grid:
         if threshold is not None and not strategy_takes(strat, "decline_threshold", trust_code):
             if threshold != thresholds[0]:
                 continue  # a strategy without a threshold plays once, not once per threshold
@@ -395,6 +406,8 @@ def _expand(sc: Scenario, source: str, trust_code: bool = True) -> tuple[Cell, .
             record_intruder_path="intruder_path" in sc.record,
             planner_config=PlannerConfig(de.detour_sides, de.detour_margin),
             idle_radius=None if idle_r is None else float(idle_r),
+            capture_point=cpoint,
+            capture_candidates=sc.intruders.capture_candidates,
         )
         if idle_r is not None and idle_r > params.capture_radius:
             problems.append(
@@ -430,6 +443,10 @@ def _expand(sc: Scenario, source: str, trust_code: bool = True) -> tuple[Cell, .
         # 'rational' keep their key and are never resumed as rational ones
         if sc.intruders.breach_run != "apollonius_center":
             desc["breach_run"] = sc.intruders.breach_run
+        if cpoint != "farthest":
+            desc["capture_point"] = cpoint
+            if cpoint == "lure":
+                desc["capture_candidates"] = sc.intruders.capture_candidates
         if sc.team is not None:
             desc["team"] = {**sc.team.model_dump(), "size": size, "assignment": assignment, "contact": contact}
         for cap in ("speed_ratio", "sensing_radius"):
@@ -452,7 +469,23 @@ def _expand(sc: Scenario, source: str, trust_code: bool = True) -> tuple[Cell, .
                 strategy_options=strategy_options,
                 sweep=_sweep(
                     ar.process,
-                    (rt, ra, rho, nu, rate, strat, w, planner, replan, idle_r, threshold, size, assignment, contact),
+                    (
+                        rt,
+                        ra,
+                        rho,
+                        nu,
+                        rate,
+                        strat,
+                        w,
+                        planner,
+                        replan,
+                        idle_r,
+                        threshold,
+                        size,
+                        assignment,
+                        contact,
+                        cpoint,
+                    ),
                 ),
             )
         )
@@ -468,6 +501,7 @@ SWEEPS = (
     "game.target_radius", "game.sensing_radius", "game.tsr_width", "game.speed_ratio", "arrivals.period",
     "arrivals.rate", "defender.strategy", "defender.weight", "defender.planner", "defender.replan",
     "defender.idle_radius", "defender.decline_threshold", "team.size", "team.assignment", "team.contact",
+    "intruders.capture_point",
 )  # fmt: skip
 """The keys whose lists sweep (the grid is their cartesian product)."""
 
@@ -475,7 +509,7 @@ SWEEPS = (
 _GRID_KEYS = (
     "game.target_radius", "game.sensing_radius", "game.tsr_width", "game.speed_ratio", "arrivals.period",
     "defender.strategy", "defender.weight", "defender.planner", "defender.replan", "defender.idle_radius",
-    "defender.decline_threshold", "team.size", "team.assignment", "team.contact",
+    "defender.decline_threshold", "team.size", "team.assignment", "team.contact", "intruders.capture_point",
 )  # fmt: skip
 """The key of each coordinate of the grid `_expand` walks (the rate of a Poisson process in place of the period)."""
 

@@ -12,6 +12,7 @@ from typing import Annotated, Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
 
+from tdsim.engine.capture_points import DEFAULT_CAPTURE_CANDIDATES, check_capture_point
 from tdsim.engine.specification import ASSIGNMENTS
 from tdsim.io.records import TABLES
 from tdsim.model.arrivals import (
@@ -238,6 +239,18 @@ class IntrudersSection(_Model):
     """where a breaching intruder runs: the nearest target point in its Apollonius disc (default), or r_T u(theta_C)"""
     speed_ratio: PosFloat | CapabilitySection | None = None
     sensing_radius: PosFloat | CapabilitySection | None = None
+    capture_point: str | list[str] = "farthest"
+    """where an intruder whose capture is inevitable is taken: farthest, lure or package.module:Class; list ok"""
+    capture_candidates: Annotated[int, Field(ge=1, le=4096)] = DEFAULT_CAPTURE_CANDIDATES
+    """the points of the Apollonius circle lure compares, the farthest first"""
+
+    @field_validator("capture_point")
+    @classmethod
+    def _capture_point(cls, v: str | list[str]) -> str | list[str]:
+        _nonempty_list(v)
+        for x in _as_list(v):
+            check_capture_point(x)
+        return v
 
     @field_validator("speed_ratio")
     @classmethod
@@ -339,8 +352,16 @@ class Scenario(_Model):
                 [1] if self.team is None else self.team.size,
                 [1] if self.team is None else self.team.assignment,
                 [1] if self.team is None else self.team.contact,
+                self.intruders.capture_point,
             )
         )
+        if self.defender.capture_time == "printed" and any(
+            c != "farthest" for c in _as_list(self.intruders.capture_point)
+        ):
+            raise ValueError(
+                "defender.capture_time 'printed' is a hypothesis about the farthest capture point's duration; "
+                f"it needs intruders.capture_point 'farthest' (got {self.intruders.capture_point!r})"
+            )
         if n_cells > self.run.max_cells:
             raise ValueError(
                 f"the grid has {n_cells} cells, more than run.max_cells={self.run.max_cells}; "

@@ -41,6 +41,7 @@ TRIALS_COLUMNS = [
     "team_size",
     "assignment",
     "contact",
+    "capture_point",
     "idle_radius",
     "decline_threshold",
     "horizon",
