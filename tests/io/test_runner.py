@@ -42,6 +42,7 @@ TRIALS_COLUMNS = [
     "team_size",
     "assignment",
     "contact",
+    "capture_point",
     "idle_radius",
     "decline_threshold",
     "warning_time",
