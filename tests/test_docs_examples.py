@@ -176,7 +176,6 @@ def test_files_named_exist(path: Path) -> None:
     assert not missing, f"{path.name} names files that do not exist: {missing}"
 
 
-
 @pytest.mark.parametrize("path", DOCUMENTS, ids=_ids(DOCUMENTS))
 def test_prose_names_commands_that_exist(path: Path) -> None:
     """Inline code such as `tdsim replay OUT` or `make paper-quick` names a real command or target."""

@@ -313,8 +313,8 @@ def _expand(sc: Scenario, source: str, trust_code: bool = True) -> tuple[Cell, .
 
     seen_params: set[tuple[float, float, float, float]] = set()
     for values in grid:
-        rt, ra, rho, nu, rate, strat, w, planner, replan, idle_r, threshold, warning, warned, *team_axes, cpoint = values
-        size, assignment, contact = team_axes
+        *game_axes, size, assignment, contact, cpoint = values
+        rt, ra, rho, nu, rate, strat, w, planner, replan, idle_r, threshold, warning, warned = game_axes
         if warning == 0 and warned != warned_idles[0]:
             continue  # without a warning the rule never applies: the game plays once, not once per rule
         if threshold is not None and not strategy_takes(strat, "decline_threshold", trust_code):
@@ -471,7 +471,7 @@ def _expand(sc: Scenario, source: str, trust_code: bool = True) -> tuple[Cell, .
             if v is not None:
                 desc[f"intruders.{cap}"] = v if isinstance(v, (int, float)) else v.model_dump()
         key = hashlib.sha1(json.dumps(desc, sort_keys=True).encode()).hexdigest()[:12]
-        swept = (rt, ra, rho, nu, rate, strat, w, planner, replan, idle_r, threshold, warning, warned, *team_axes, cpoint)
+        swept = tuple(values)
         cells.append(
             Cell(
                 len(cells),
