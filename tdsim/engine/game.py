@@ -43,21 +43,25 @@ import numpy as np
 import simpy
 from simpy.events import URGENT
 
+from tdsim.engine.announcements import Announcements
 from tdsim.engine.assignment import PendingTeamDecision
 from tdsim.engine.bodies import CHASE, DONE, RADIAL, RUN, Defender, Intruder, leg_geometry
+from tdsim.engine.capture_points import CapturePoints
 from tdsim.engine.contacts import first_entry, first_exit
-from tdsim.engine.decisions import PendingDecision, Strategy
+from tdsim.engine.decisions import Announcement, PendingDecision, Strategy
 from tdsim.engine.epochs import Diverged, Epochs
 from tdsim.engine.intersection_contacts import joint_full_info, members
 from tdsim.engine.recorder import Recorder
 from tdsim.engine.rules import capture_duration_formula, contact_response
-from tdsim.engine.specification import TIME_TOL, TrialResult, TrialSpec
+from tdsim.engine.spawn_angles import AngleRule, angle_rule_for, angles_of
+from tdsim.engine.specification import TrialResult, TrialSpec
 
 __all__ = ["INTERVAL_SAMPLES", "Diverged", "Game", "run_trial"]
 from tdsim.model import engagement as eng
 from tdsim.model import geometry as geo
-from tdsim.model import jit
-from tdsim.model.arrivals import Arrival
+from tdsim.model import jit, tolerances
+from tdsim.model.arrivals import Arrival, angles_name
+from tdsim.model.capture_set import capture_run
 from tdsim.model.defender_speed import at_defender_speed, check_pairs, pair_params
 from tdsim.model.engagement import Engagement, Leg
 from tdsim.model.geometry import Point
@@ -103,6 +107,9 @@ class Game:
         self.triggered: bool = getattr(source, "triggered", False)
         self.count: int | None = getattr(source, "count", None) if self.triggered else None
         self.next_due: simpy.Event | None = None
+        self.angle_rule: AngleRule | None = angle_rule_for(spec.arrivals)
+        """Chooses each spawn's angle at the spawn (`tdsim.engine.spawn_angles`); None: the schedule's.
+        May be replaced before the game is played (an outside attacker)."""
         self.n_ended = 0
         self.finished = False
         self.end_time = spec.horizon
@@ -127,6 +134,12 @@ class Game:
         self.plan_deviations = 0
         self.running: Intruder | None = None
         """The intruder whose event is being handled (it recomputes its next event itself)."""
+        self.capture_points = (
+            None
+            if self.opt.capture_point == "farthest"
+            else CapturePoints(self, self.opt.capture_point, self.opt.capture_candidates)
+        )
+        """The intruders' capture-point rule; None: the farthest point, the engine's own path."""
         self.epochs = Epochs(self, [spec.strategy] if members is None else list(members), outside)
         """The decisions: requests, pending decisions, the first-intruder rule, the counters."""
         self.rec = Recorder(self.opt.record_events, self.opt.record_path, self.opt.record_intruder_path)
@@ -147,6 +160,13 @@ class Game:
         # the defenders first: they must be waiting before the first arrival wakes them
         for d in self.defenders:
             d.proc = self.env.process(self._defender(d))
+        self.announcements: Announcements | None = None
+        """The arrivals announced before they spawn (None without a warning time)."""
+        if self.opt.warning_time > 0:  # announced before the arrivals of the same instant spawn
+            self.announcements = Announcements(
+                self.schedule, self.opt.warning_time, self.p.speed_ratio, self.p.spawn_radius
+            )
+            self.env.process(self.announcements.process(self))
         self.env.process(self._arrivals())
 
     @property
@@ -193,6 +213,10 @@ class Game:
                 arr = replace(arr, t=env.now)
             elif arr.t > env.now:
                 yield env.timeout(arr.t - env.now)
+            if self.angle_rule is not None:
+                arr = replace(arr, theta=float(self.angle_rule.choose_angle(self, arr, env.now)))
+            elif arr.theta != arr.theta:
+                raise ValueError(f"arrival {idx}: its angle is chosen at the spawn, and the game has no angle rule")
             it = Intruder(idx, arr, self._params_for(arr))
             it.pair_next = [None] * n_def
             it.pair_p = self._pairs(it.p)
@@ -213,6 +237,16 @@ class Game:
                 f"arrivals: sequential: all {len(self.schedule)} angles drawn up front are used before the horizon "
                 f"{self.spec.horizon!r}; set arrivals.count or a shorter horizon"
             )
+
+    def sensing_radius_of(self, k: int) -> float:
+        """Arrival ``k``'s sensing radius (its own, or the game's)."""
+        r = self.schedule[k].sensing_radius
+        return self.p.sensing_radius if r is None else r
+
+    def announced(self) -> tuple[Announcement, ...]:
+        """The arrivals announced and not yet spawned, by spawn time (empty without a warning time)."""
+        a = self.announcements
+        return () if a is None else a.announced(len(self.intruders))
 
     def _wants_arrivals(self, d: Defender) -> bool:
         return d.mode == "idle" or (d.mode == "engage" and self.opt.replan == "arrival")
@@ -273,7 +307,7 @@ class Game:
                     if d.mode == "engage" and math.isfinite(d.plan_t):
                         # watchdog: the planned contact must have happened by then
                         version = d.version
-                        slack = 10 * TIME_TOL + 8 * math.ulp(d.plan_t)  # absolute 1e-9 fails at huge t
+                        slack = 10 * tolerances.time_tol(self.p, d.plan_t) + 8 * math.ulp(d.plan_t)
                         yield env.timeout(max(0.0, d.plan_t - env.now) + slack)
                         if d.version == version and d.mode == "engage":
                             self._plan_failed(d)
@@ -289,7 +323,13 @@ class Game:
         cause, version = wake
         if version != d.version or cause == "rearm":
             return False
+        if cause == "announcement":
+            return d.mode == "idle"
         return not (cause == "arrival" and not self._wants_arrivals(d))
+
+    def wake(self, d: Defender, cause: Wake) -> None:
+        """Wake ``d``'s process with ``cause`` (a new epoch if `_wakes` agrees); never itself, nor mid-decision."""
+        self._wake(d, cause)
 
     def _wake(self, d: Defender, cause: Wake) -> None:
         if d.proc is not None and d.proc.is_alive and d.proc is not self.env.active_process and not d.deciding:
@@ -316,7 +356,7 @@ class Game:
         a = it.p.sensing_radius
         if d.target == it.id and d.mode == "engage" and math.isfinite(d.plan_t):
             t_early = first_entry(it, d, now, a, min(d.plan_t, t_b))
-            if t_early < d.plan_t - TIME_TOL:
+            if t_early < d.plan_t - tolerances.time_tol(it.p, d.plan_t):
                 return (t_early, "contact", d.id)
             return (d.plan_t, "planned", d.id)
         if d.id in it.in_contact:
@@ -347,7 +387,8 @@ class Game:
             d = self.defenders[who]
             xd = d.pos(now)
             xa = it.pos(now)
-            if math.hypot(xd[0] - xa[0], xd[1] - xa[1]) > it.p.sensing_radius + 1e-7:
+            a = it.p.sensing_radius
+            if math.hypot(xd[0] - xa[0], xd[1] - xa[1]) > a + tolerances.planned_tol(it.p, a, now, d.speed):
                 # the plan promised a contact the physics does not grant
                 self.plan_deviations += 1
                 self.log(now, "deviation", it.id, d.id, xd)
@@ -398,7 +439,10 @@ class Game:
         if math.isnan(it.t_sensed):
             it.t_sensed = now
         self.log(now, "sensed", it.id, d.id, xa)
-        resp = contact_response(it.pair_p[d.id], xa, xd, is_target, self.opt.non_target_escape, self.opt.breach_run)
+        tol = tolerances.tangency_tol(it.pair_p[d.id], now, d.speed)
+        resp = contact_response(
+            it.pair_p[d.id], xa, xd, is_target, self.opt.non_target_escape, self.opt.breach_run, tol
+        )
         nu = it.p.speed_ratio  # the intruder's own speed; the pair's ratio is it.pair_p[d.id]'s
         if resp.action != "resume" and len(self.defenders) > 1:
             for o in self.defenders:
@@ -413,15 +457,19 @@ class Game:
         elif resp.action == "capture_run":
             it.state = CHASE
             it.t_engaged = now
-            if self.opt.capture_time == "printed":  # the hypothesis: the capture ends when the printed formula says
+            point = resp.point
+            if self.capture_points is not None:  # the intruder chooses where it is taken
+                point = self.capture_points.choose(it, d, now, xa, xd, point)
+                nu = capture_run(it.pair_p[d.id], xa, xd, point, nu, d.speed).intruder_speed
+            elif self.opt.capture_time == "printed":  # the hypothesis: the capture ends when the printed formula says
                 dur = capture_duration_formula(it.pair_p[d.id], xa, xd, +1.0)
                 dist = math.hypot(resp.point[0] - xa[0], resp.point[1] - xa[1])
                 nu = dist / dur if dur > 0.0 else nu
-            it.run_to(now, resp.point, nu, "captured", d.id)
+            it.run_to(now, point, nu, "captured", d.id)
             self.log(now, "engaged", it.id, d.id, xd)
             d.plan_t = math.nan
             self.set_legs(
-                d, [Leg(now, it.t_stop, xd[0], xd[1], resp.point[0], resp.point[1])], [("chase", it.id)], "chase", it.id
+                d, [Leg(now, it.t_stop, xd[0], xd[1], point[0], point[1])], [("chase", it.id)], "chase", it.id
             )
         else:
             it.in_contact.add(d.id)  # the defender is after someone else: resume the radial run
@@ -474,6 +522,8 @@ class Game:
         """Act on the epoch's decision: fly the plan toward ``it``, or go idle."""
         now = self.env.now
         self.log(now, "epoch", -1 if it is None else it.id, d.id, xd)
+        if self.announcements is not None:
+            self.announcements.waiting.pop(d.id, None)  # whatever it decides now, it waits for no one
         if it is None or plan is None:
             self._go_idle(d, xd)
             return
@@ -500,14 +550,23 @@ class Game:
         d.plan = None
         d.plan_t = math.nan
         hold = [Leg(now, now, xd[0], xd[1], xd[0], xd[1])]
+        if self.announcements is not None:
+            wait = self.announcements.waiting_flight(self, d, xd) if self.opt.warned_idle == "waiting_point" else None
+            if wait is not None:  # fly to the waiting point of an announced arrival and hold there
+                (wx, wy), k = wait
+                dist = math.hypot(wx - xd[0], wy - xd[1])
+                legs = [Leg(now, now + dist / d.speed, xd[0], xd[1], wx, wy)] if dist > 1e-12 else hold
+                self.set_legs(d, legs, [("wait", k)], "idle", -1)
+                return
         if self.idle == "station":
             sx, sy = d.station
             dist = math.hypot(sx - xd[0], sy - xd[1])
-            legs = [Leg(now, now + dist / d.speed, xd[0], xd[1], sx, sy)] if dist > 1e-12 else hold
+            moves = dist > tolerances.tiny_length(self.p)
+            legs = [Leg(now, now + dist / d.speed, xd[0], xd[1], sx, sy)] if moves else hold
         else:
             r = math.hypot(*xd)
             r_stop = self.r_stop[d.id]
-            if r > r_stop + 1e-12:
+            if r > r_stop + tolerances.tiny_length(self.p):
                 s = r_stop / r
                 end = (xd[0] * s, xd[1] * s)
                 legs = [Leg(now, now + (r - r_stop) / d.speed, xd[0], xd[1], end[0], end[1])]
@@ -563,9 +622,11 @@ class Game:
         }
         team = self.team
         team_columns = {  # table columns only: the summary stays the one-defender game's
+            "angles": angles_name(angles_of(self.spec.arrivals)),
             "team_size": len(self.defenders),
             "assignment": team.assignment_name,
             "contact": team.contact,
+            "capture_point": self.opt.capture_point,
         }
         tables, trial = self.rec.tables(self.end_time, self.intruders, self.defenders, counters, labels, team_columns)
         return TrialResult(tables, trial)
