@@ -63,9 +63,19 @@ def test_bad_sizes_are_refused() -> None:
     assert r.exit_code == 2 and "--samples='four': give comma-separated numbers" in r.output
     r = CliRunner().invoke(app, ["rollout-grid", "--quick", "--full"])
     assert r.exit_code == 2 and "give one of them" in r.output
-    if not warning_supported():
-        r = CliRunner().invoke(app, ["rollout-grid", "--warning", "2", "--trials", "1", "--horizon", "10"])
-        assert r.exit_code == 2 and "no warning time" in r.output
+
+
+def test_rows_with_warning_time_are_paired_against_earliest_breach_warned_alike() -> None:
+    assert warning_supported()
+    table = rollout_grid(2.0, trials=2, horizon=20.0, grid=((1, 5.0),), warning=2.0)
+    assert set(table["warning"]) == {2.0}
+    warned = [play(make_strategy("earliest_breach"), 2.0, 20.0, i, warning=2.0)[0] for i in range(2)]
+    assert table["capture_fraction"].iloc[0] == sum(warned) / 2
+    r = CliRunner().invoke(
+        app, ["rollout-grid", "--warning", "0,1", "--trials", "1", "--horizon", "10", "--samples", "1"]
+    )
+    assert r.exit_code == 0, r.output
+    assert "T = 2, warning 0 T" in r.output and "T = 2, warning 1 T" in r.output
 
 
 def test_a_told_decider_sees_exactly_the_next_true_arrivals() -> None:

@@ -15,7 +15,7 @@ from tdsim.studies.study_rows import BOUND_RULE, Row, evaluate_rows, rollout_fac
 TINY = {
     "periods": [3.0, 8.0],
     "tune": {"run.trials": 2, "run.horizon": 25.0},
-    "eval": {"trials": 2, "horizon": 40.0, "bound_trials": 2, "team_trials": 1},
+    "eval": {"trials": 2, "horizon": 40.0, "bound_trials": 2, "team_trials": 1, "warnings": [4.0]},
     "rollout": {"periods": [8.0], "trials": 1, "samples": 1, "lookahead": 5.0},
     "offline": {"periods": [8.0], "arrivals": 4, "trials": 2, "limit": 5.0},
 }
@@ -62,7 +62,8 @@ def test_study_writes_its_report_and_resumes(tmp_path: Path) -> None:
     short = pd.read_csv(tmp_path / "offline_rows.csv")
     m = short.merge(offline, on=["period", "trial"])
     assert len(m) >= 2 * 4 and (m["n_captured"] <= m["offline"]).all()  # every policy there, none above
-    assert "warning_time" in rows.columns and "warning_time" in short.columns
+    assert set(rows["warning_time"]) == {0.0, 12.0, 32.0}  # w = 4T at T = 3 and 8
+    assert set(short["warning_time"]) == {0.0, 32.0}
     for figure in ("study_capture_vs_period.png", "study_value_of_information.png"):
         assert (tmp_path / "figures" / figure).stat().st_size > 0
     assert not math.isnan(rows["capture_fraction"].mean())
@@ -86,6 +87,9 @@ def test_the_study_command_writes_the_new_tables_and_figures(tmp_path: Path, mon
     per_t = text.split("## Online, warned, offline and the bound, per T (short instances)")[1].split("## ")[0]
     assert "| T | trials | proven | Earliest Breach | best online | best warned, w = 1T |" in per_t
     assert "| 8 | 2 | 2/2 |" in per_t  # one row per period of the short instances, both searches proven
+    row = next(line for line in per_t.splitlines() if line.startswith("| 8 |")).split(" | ")
+    assert row[5:7] == ["not run", "not run"] and row[7] != "not run"  # only w = 4T was asked for
+    assert "| 8 | EB |" in text.split("## The value of information")[1]
     assert "| T | gap | recovered by warning (4T) | remains |" in text
     for name in ("offline.csv", "offline_rows.csv", "figures/study_value_of_information.png"):
         assert (tmp_path / name).stat().st_size > 0
