@@ -164,16 +164,8 @@ class Rollout:
         before the window's end exactly, then sampled arrivals after the last announced one."""
         p, now = self.params, ctx.time
         end = now + self.lookahead
-        announced = [
-            FutureIntruder(
-                float(a.time),
-                float(a.angle),
-                p.speed_ratio if getattr(a, "speed_ratio", None) is None else float(a.speed_ratio),
-            )
-            for a in getattr(ctx, "announced", ())
-            if now < a.time < end
-        ]
-        after = max([now] + [float(a.time) for a in getattr(ctx, "announced", ())])
+        announced = [FutureIntruder(a.time, a.angle, a.speed_ratio) for a in ctx.announced if now < a.time < end]
+        after = max([now] + [a.time for a in ctx.announced])
         k0 = math.floor(after / self.period + 1e-9) + 1
         times = []
         k = k0

@@ -19,12 +19,12 @@ import math
 import time
 from collections.abc import Sequence
 from dataclasses import dataclass, field
-from typing import Any, NamedTuple
+from typing import Any
 
 import pandas as pd
 
 from tdsim.engine import run_trial
-from tdsim.engine.decisions import DecisionContext
+from tdsim.engine.decisions import Announcement, DecisionContext
 from tdsim.io.trial_specs import cell_spec, trial_rng
 from tdsim.model import jit
 from tdsim.model.arrivals import Arrival
@@ -107,14 +107,6 @@ class Timed:
         return out
 
 
-class Foretold(NamedTuple):
-    """An arrival told to the decider: the shape of the game's announcements (time, angle, speed ratio)."""
-
-    time: float
-    angle: float
-    speed_ratio: float | None = None
-
-
 @dataclass
 class Telling:
     """A decider told the trial's true arrivals of the next ``window`` time units, as announcements
@@ -129,8 +121,11 @@ class Telling:
 
     def choose(self, ctx: DecisionContext) -> int | None:
         now = ctx.time
-        told = tuple(Foretold(a.t, a.theta, a.speed_ratio) for a in self.arrivals if now < a.t <= now + self.window)
-        ctx.announced = told  # type: ignore[attr-defined]
+        ctx.announced = tuple(
+            Announcement(a.t, a.theta, PAPER_PARAMS.speed_ratio if a.speed_ratio is None else a.speed_ratio)
+            for a in self.arrivals
+            if now < a.t <= now + self.window
+        )
         out: int | None = self.inner.choose(ctx)
         return out
 

@@ -3,14 +3,13 @@
 from __future__ import annotations
 
 import math
-from typing import Any, NamedTuple
 
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import tdsim.strategies.rollout as rollout_module
-from tdsim.engine.decisions import Candidate, DecisionContext
+from tdsim.engine.decisions import Announcement, Candidate, DecisionContext
 from tdsim.model.engagement import earliest_engagement
 from tdsim.model.geometry import Point
 from tdsim.model.params import GameParams
@@ -20,15 +19,9 @@ from tdsim.strategies.rollout import FutureIntruder, base_play
 P = GameParams(target_radius=4, sensing_radius=1, tsr_width=5, speed_ratio=0.75)
 
 
-class Announced(NamedTuple):
-    """The shape the game announces an arrival in (time, angle, speed ratio)."""
-
-    time: float
-    angle: float
-    speed_ratio: float | None = None
-
-
-def _context(now: float, defender: Point, intruders: list[tuple[float, float]], announced: tuple = ()) -> Any:
+def _context(
+    now: float, defender: Point, intruders: list[tuple[float, float]], announced: tuple[Announcement, ...] = ()
+) -> DecisionContext:
     """A decision at ``now`` with intruders at (radius, angle), solved by the game's planner."""
     candidates = []
     for i, (r, th) in enumerate(intruders):
@@ -36,10 +29,9 @@ def _context(now: float, defender: Point, intruders: list[tuple[float, float]], 
         breach = now + (r - P.target_radius) / P.speed_ratio
         candidates.append(Candidate(i, pos, r, math.dist(pos, defender), False, breach))
     by_id = {c.id: c for c in candidates}
-    ctx = DecisionContext(now, defender, candidates, lambda i: earliest_engagement(P, defender, by_id[i].position))
-    if announced:
-        ctx.announced = announced  # type: ignore[attr-defined]
-    return ctx
+    return DecisionContext(
+        now, defender, candidates, lambda i: earliest_engagement(P, defender, by_id[i].position), announced=announced
+    )
 
 
 def test_every_option_is_scored_on_the_same_futures(monkeypatch: pytest.MonkeyPatch) -> None:
@@ -66,7 +58,7 @@ def test_every_option_is_scored_on_the_same_futures(monkeypatch: pytest.MonkeyPa
 
 
 def test_announced_arrivals_are_used_exactly_and_only_the_rest_is_sampled() -> None:
-    announced = (Announced(12.0, 1.25), Announced(14.0, -2.0, 0.6))
+    announced = (Announcement(12.0, 1.25, 0.75), Announcement(14.0, -2.0, 0.6))
     ctx = _context(10.0, (0.0, 0.0), [(8.0, 0.3)], announced)
     r = Rollout(P, 2.0, samples=4, lookahead=11.0)
     for future in r.futures(ctx):
