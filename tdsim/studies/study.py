@@ -77,7 +77,7 @@ MEDIUM: dict[str, Any] = {
         "warnings": [1.0, 2.0, 4.0],
     },
     "rollout": {"periods": [1.0, 2.0, 4.0, 8.0], "trials": 4, "samples": 8, "lookahead": 20.0},
-    "offline": {"periods": [2.0, 4.0, 6.0, 8.0, 12.0], "arrivals": 9, "trials": 6, "limit": 20.0},
+    "offline": {"periods": [2.0, 4.0, 6.0, 8.0, 12.0], "arrivals": 8, "trials": 6, "limit": 30.0},
 }
 QUICK: dict[str, Any] = {
     "periods": PERIODS,
