@@ -61,7 +61,12 @@ def fig_value_of_information(information: pd.DataFrame, path: Path) -> Path:
     ax = fig.add_subplot(1, 1, 1)
     periods = sorted(set(information["period"])) if not information.empty else []
     if len(periods) > 6:
-        periods = [periods[round(i * (len(periods) - 1) / 5)] for i in range(6)]
+        # the periods with rollout first, then others spread over the range
+        chosen = sorted(set(information.loc[information["label"] == "rollout", "period"]))[:6]
+        rest = [t for t in periods if t not in chosen]
+        k = 6 - len(chosen)
+        chosen += [rest[round(i * (len(rest) - 1) / max(1, k - 1))] for i in range(k)] if k > 0 and rest else []
+        periods = sorted(set(chosen))
     for i, t in enumerate(periods):
         colour = f"C{i}"
         for label, style, name in (("earliest_breach", "-", "Earliest Breach"), ("rollout", "--", "rollout")):
@@ -84,7 +89,7 @@ def fig_value_of_information(information: pd.DataFrame, path: Path) -> Path:
     ax.set_ylim(0, 1.02)
     ax.grid(alpha=0.3)
     if periods:
-        ax.legend(loc="lower right", fontsize=7, ncol=2)
+        ax.legend(loc="center left", bbox_to_anchor=(1.02, 0.5), fontsize=7)
     if information.empty or information["warning"].max() == 0:
         _note(ax, "no warning time in this game: only w = 0")
     path.parent.mkdir(parents=True, exist_ok=True)
