@@ -71,7 +71,7 @@ study-medium: venv   # a mid-size run (about 19 min here) between --quick and th
 study-quick: venv
 	$(BIN)/tdsim study --out results/study-quick --quick $(W)
 
-rollout-grid: venv   # rollout against M x H x window end at T = 2, 4, 8 (20 trials x 300, paired with EB); long: an estimated 1-2 hours on one core
+rollout-grid: venv   # rollout against M x H x window end at T = 2, 4, 8 (20 trials x 300, paired with EB); 28 min wall (9.5 min CPU) here without its warned half, which doubles it
 	$(BIN)/tdsim rollout-grid --full
 
 rollout-grid-quick: venv   # the same sweep at a size of seconds (what the tests run)

@@ -85,8 +85,8 @@ FULL = GridSize(
     warnings=(0.0, 2.0),
     told=(10.0,),
 )
-"""``make rollout-grid``: long (estimated one to two hours on one core of this machine from the ms
-per decision; not timed)."""
+"""``make rollout-grid``: 28 min of wall time (9.5 min of CPU) on this shared machine for warning 0
+alone; the warned half doubles it."""
 
 
 @dataclass
