@@ -118,9 +118,12 @@ class Intruder:
         if self.path is not None:
             self.path.append(self.segment_to(t))
 
-    def run_to(self, t: float, target: Point, speed: float, kind: str, defender: int) -> None:
-        """Leave the radial run at ``t``: run straight to ``target`` at ``speed``, ending as ``kind``."""
-        self.close_segment(t)
+    def run_to(self, t: float, target: Point, speed: float, kind: str, defender: int, close: bool = True) -> None:
+        """Leave the radial run at ``t``: run straight to ``target`` at ``speed``, ending as ``kind``.
+
+        ``close=False``: the current segment starts at ``t`` (a hold) and is replaced, not recorded."""
+        if close:
+            self.close_segment(t)
         x, y = self.pos(t)
         d = math.hypot(target[0] - x, target[1] - y)
         dur = d / speed

@@ -28,6 +28,7 @@ import time as _time
 import numpy as np
 
 from tdsim.engine.assignment import PendingTeamDecision
+from tdsim.engine.attacker import PendingCapture, PendingSpawn
 from tdsim.engine.decisions import PendingDecision
 from tdsim.engine.game import Game
 from tdsim.engine.specification import TrialResult, TrialSpec
@@ -35,13 +36,18 @@ from tdsim.engine.specification import TrialResult, TrialSpec
 Decision = PendingDecision | PendingTeamDecision
 """What `Driver.next_decision` returns: one defender deciding alone, or a team epoch."""
 
+AnyDecision = Decision | PendingSpawn | PendingCapture
+"""With ``attacker=True`` also the intruders' decisions (`tdsim.engine.attacker`)."""
+
 
 class Driver:
     """One trial played step by step; the spec's strategy is not consulted."""
 
-    def __init__(self, spec: TrialSpec, rng: np.random.Generator) -> None:
+    def __init__(self, spec: TrialSpec, rng: np.random.Generator, attacker: bool = False) -> None:
         self.spec = spec
-        self.game = Game(spec, rng, outside=True)
+        self.game = Game(spec, rng, outside=True, attacker=attacker)
+        self.attacker = self.game.attacker
+        """With ``attacker=True``: the intruders' side decides from outside too (`tdsim.engine.attacker`)."""
         self._wall = 0.0
         self._closed = False
 
@@ -53,7 +59,7 @@ class Driver:
     def done(self) -> bool:
         return self._closed
 
-    def next_decision(self) -> Decision | None:
+    def next_decision(self) -> AnyDecision | None:
         """Run the game until a decision is pending (returned) or the horizon (None).
 
         Events strictly before the horizon are played, as in `run_trial`.
@@ -61,6 +67,9 @@ class Driver:
         if self._closed:
             return None
         game = self.game
+        side = self.attacker
+        if side is not None and side.pending_capture is not None:
+            return side.pending_capture
         if game.pending is not None:
             return game.pending
         env = game.env
@@ -68,7 +77,11 @@ class Driver:
         t0 = _time.perf_counter()
         try:
             while not game.finished and env.peek() < horizon:
+                if side is not None and (spawn := side.spawn_due()) is not None:
+                    return spawn
                 env.step()
+                if side is not None and side.pending_capture is not None:
+                    return side.pending_capture
                 if game.pending is not None:
                     return game.pending
             game.close()
@@ -81,7 +94,11 @@ class Driver:
         """The trial's tables; plays the rest with the spec's strategy (and team rule) answering if needed."""
         strategy = self.spec.strategy
         while (decision := self.next_decision()) is not None:
-            if isinstance(decision, PendingTeamDecision):
+            if isinstance(decision, PendingSpawn):
+                decision.answer(decision.engine_theta)
+            elif isinstance(decision, PendingCapture):
+                decision.answer(decision.engine_point)
+            elif isinstance(decision, PendingTeamDecision):
                 decision.answer(decision.engine_answer(strategy))
             else:
                 decision.answer(strategy.choose(decision.context))

@@ -44,6 +44,7 @@ import simpy
 from simpy.events import URGENT
 
 from tdsim.engine.assignment import PendingTeamDecision
+from tdsim.engine.attacker import OutsideAttacker
 from tdsim.engine.bodies import CHASE, DONE, RADIAL, RUN, Defender, Intruder, leg_geometry
 from tdsim.engine.capture_points import CapturePoints
 from tdsim.engine.contacts import first_entry, first_exit
@@ -92,6 +93,7 @@ class Game:
         rng: np.random.Generator,
         members: Sequence[Strategy] | None = None,
         outside: bool = False,
+        attacker: bool = False,
     ):
         jit.warm_if_compiled()  # compile (or load) the kernels now, before any clock of this game starts
         self.spec = spec
@@ -135,6 +137,9 @@ class Game:
             else CapturePoints(self, self.opt.capture_point, self.opt.capture_candidates)
         )
         """The intruders' capture-point rule; None: the farthest point, the engine's own path."""
+        self.attacker = OutsideAttacker(self) if attacker else None
+        """The intruders' spawn angles and capture points decided from outside (`tdsim.engine.attacker`)."""
+        self.arrivals_process: simpy.Process | None = None
         self.epochs = Epochs(self, [spec.strategy] if members is None else list(members), outside)
         """The decisions: requests, pending decisions, the first-intruder rule, the counters."""
         self.rec = Recorder(self.opt.record_events, self.opt.record_path, self.opt.record_intruder_path)
@@ -155,7 +160,7 @@ class Game:
         # the defenders first: they must be waiting before the first arrival wakes them
         for d in self.defenders:
             d.proc = self.env.process(self._defender(d))
-        self.env.process(self._arrivals())
+        self.arrivals_process = self.env.process(self._arrivals())
 
     @property
     def pending(self) -> PendingDecision | PendingTeamDecision | None:
@@ -201,6 +206,8 @@ class Game:
                 arr = replace(arr, t=env.now)
             elif arr.t > env.now:
                 yield env.timeout(arr.t - env.now)
+            if self.attacker is not None:
+                arr = self.attacker.spawned(idx, arr)
             it = Intruder(idx, arr, self._params_for(arr))
             it.pair_next = [None] * n_def
             it.pair_p = self._pairs(it.p)
@@ -422,6 +429,11 @@ class Game:
             it.state = CHASE
             it.t_engaged = now
             point = resp.point
+            if self.attacker is not None:  # the outside decider chooses the point: hold until it does
+                self.attacker.park(it, d, now, xa, xd, point)
+                self.moved(it)
+                self.reschedule(it)
+                return
             if self.capture_points is not None:  # the intruder chooses where it is taken
                 point = self.capture_points.choose(it, d, now, xa, xd, point)
                 nu = capture_run(it.pair_p[d.id], xa, xd, point, nu, d.speed).intruder_speed

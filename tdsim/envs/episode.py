@@ -31,6 +31,7 @@ from tdsim.engine import (
     TrialResult,
     TrialSpec,
 )
+from tdsim.engine.attacker import PendingCapture, PendingSpawn
 from tdsim.engine.decisions import DecisionContext, Strategy
 from tdsim.envs.arguments import MAX_SEED, integer, max_candidates_of, trial_of
 from tdsim.envs.observation import capturable_mask, ordered
@@ -40,6 +41,8 @@ from tdsim.model.engagement import Engagement
 from tdsim.model.geometry import Point
 
 ScenarioSource = str | Path | Mapping[str, Any] | Plan
+AttackerDecision = PendingSpawn | PendingCapture
+"""The intruders' side's decisions (`tdsim.engine.attacker`), when an attacker plays."""
 """A scenario file's path, a mapping in the scenario schema, or a parsed `Plan`."""
 
 
@@ -159,8 +162,10 @@ class Counts:
 class Episode:
     """A trial of one scenario cell played decision by decision."""
 
-    def __init__(self, plan: Plan, cell: Cell, max_candidates: int) -> None:
+    def __init__(self, plan: Plan, cell: Cell, max_candidates: int, attacker: bool = False) -> None:
         max_candidates = max_candidates_of(max_candidates)
+        self.attacker = attacker
+        """the intruders' spawn angles and capture points are decided by an agent too"""
         self.plan = plan
         self.cell = cell
         self.max_candidates = max_candidates
@@ -168,7 +173,7 @@ class Episode:
         self.seed = plan.scenario.run.seed
         self.trial = 0
         self.driver: Driver | None = None
-        self.pending: Decision | None = None
+        self.pending: Decision | AttackerDecision | None = None
         self.views: dict[int, View] = {}
         """Per free defender of the pending decision: what its agent sees (empty at the horizon)."""
         self._seen = 0
@@ -208,7 +213,7 @@ class Episode:
         trial = trial_of(trial)
         seed = integer(seed, "seed", 0, MAX_SEED)
         self.seed, self.trial = seed, trial
-        self.driver = Driver(self.spec(trial), trial_rng(seed, trial))
+        self.driver = Driver(self.spec(trial), trial_rng(seed, trial), attacker=self.attacker)
         self._seen = 0
         self._watch = []
         self._result = None
@@ -236,6 +241,10 @@ class Episode:
             raise RuntimeError("the episode has not started: call reset() first")
         counts = Counts()
         while (decision := driver.next_decision()) is not None:
+            if isinstance(decision, (PendingSpawn, PendingCapture)):
+                self.pending, self.views = decision, {}
+                self._count(counts)
+                return counts
             views, truncated = views_of(decision, self.max_candidates)
             counts.decisions_truncated += truncated
             if any(v.deciding for v in views.values()):
@@ -257,10 +266,19 @@ class Episode:
 
     def answer_slots(self, slots: Mapping[int, int | None]) -> None:
         """Answer the pending decision: per free defender a shown slot, or None (idle; also if left out)."""
-        if self.pending is None:
+        pending = self.pending
+        if pending is None:
             raise RuntimeError("no pending decision: the episode is at its horizon; call reset()")
+        if isinstance(pending, (PendingSpawn, PendingCapture)):
+            raise RuntimeError(f"the pending decision is the intruders' ({type(pending).__name__}), not a defender's")
         choices = {d: None if k is None else self.views[d].slots[k].id for d, k in slots.items()}
-        _answer(self.pending, choices)
+        _answer(pending, choices)
+
+    @property
+    def attacker_pending(self) -> AttackerDecision | None:
+        """The intruders' decision waiting for the attacker (None: none now)."""
+        pending = self.pending
+        return pending if isinstance(pending, (PendingSpawn, PendingCapture)) else None
 
     def _count(self, counts: Counts) -> None:
         game = self.driver.game if self.driver is not None else None
@@ -297,6 +315,8 @@ class Episode:
         pending = self.pending
         if pending is None:
             raise RuntimeError("no pending decision: the episode is at its horizon")
+        if isinstance(pending, (PendingSpawn, PendingCapture)):
+            return {}  # the intruders decide now: no defender does
         strategy = self.scenario_strategy()
         if isinstance(pending, PendingTeamDecision):
             return pending.engine_answer(strategy)
