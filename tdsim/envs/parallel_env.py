@@ -33,6 +33,13 @@ loss as well). Reset, termination at the horizon, ``info["dt"]``, ``info["events
 ``info["summary"]`` are as in `tdsim.envs.TargetDefenseEnv`. `engine_actions` gives the actions
 that follow the scenario's own rules (its strategy and ``team.assignment``): with them the trial
 is the one `tdsim run` plays (tests/envs/test_envs_teams.py).
+
+Two sides: with ``attackers=True`` the agent ``attacker`` plays the intruders, choosing each spawn
+angle (one of ``angle_bins``) and, when a capture is inevitable, the capture point (one of
+``capture_bins`` points of the Apollonius circle), with zero-sum rewards (`tdsim.envs.attacker`).
+At its steps every defender waits; at the defenders' steps it waits. `engine_actions` then also
+gives the attacker's action under the scenario's own rules; with ``angle_bins`` equal to the
+adversarial arrivals' ``candidates`` and the default ``capture_bins`` the trial is `tdsim run`'s.
 """
 
 from __future__ import annotations
@@ -46,7 +53,8 @@ from numpy.typing import NDArray
 from pettingzoo import ParallelEnv
 
 from tdsim.engine import Game, TrialResult
-from tdsim.envs.arguments import action_index, options_of, seed_of
+from tdsim.envs.arguments import action_index, integer, options_of, seed_of
+from tdsim.envs.attacker import AGENT, AttackerSide
 from tdsim.envs.drawing import draw_frame
 from tdsim.envs.episode import Counts, Episode, ScenarioSource, load_cell
 from tdsim.envs.gym_env import check_weights, reward_of, warn_unknown_options
@@ -77,6 +85,9 @@ class TargetDefenseParallelEnv(ParallelEnv[AgentID, Observation, int]):
         reward_weights: tuple[float, float, float] = (1.0, 1.0, 0.0),
         conflicts: Literal["earliest", "error"] = "earliest",
         render_mode: str | None = None,
+        attackers: bool = False,
+        angle_bins: int = 360,
+        capture_bins: int | None = None,
     ) -> None:
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f"render_mode={render_mode!r}: must be None or one of {self.metadata['render_modes']}")
@@ -84,8 +95,12 @@ class TargetDefenseParallelEnv(ParallelEnv[AgentID, Observation, int]):
             raise ValueError(f"reward={reward!r}: must be 'team' or 'individual'")
         if conflicts not in ("earliest", "error"):
             raise ValueError(f"conflicts={conflicts!r}: must be 'earliest' or 'error'")
+        if not isinstance(attackers, bool):
+            raise ValueError(f"attackers={attackers!r}: must be True or False")
         plan, chosen = load_cell(scenario, cell, overrides)
-        self.episode = Episode(plan, chosen, max_candidates)
+        if attackers and chosen.options.capture_time == "printed":
+            raise ValueError("attackers=True: the capture points need defender.capture_time 'exact' (got 'printed')")
+        self.episode = Episode(plan, chosen, max_candidates, attacker=attackers)
         self.max_candidates = max_candidates = self.episode.max_candidates
         self.reward = reward
         self.reward_weights = check_weights(reward_weights)
@@ -96,15 +111,28 @@ class TargetDefenseParallelEnv(ParallelEnv[AgentID, Observation, int]):
         # the team as the engine builds it for this spec (a game is cheap to construct: arrivals only)
         probe = Game(self.episode.spec(0), trial_rng(self.episode.seed, 0), outside=True)
         self.possible_agents: list[AgentID] = [agent_name(d.id) for d in probe.defenders]
+        self.attacker: AttackerSide | None = None
+        """The intruders' agent (``attackers=True``)."""
+        if attackers:
+            bins = integer(angle_bins, "angle_bins", 1, 1 << 16)
+            cbins = chosen.options.capture_candidates if capture_bins is None else capture_bins
+            self.attacker = AttackerSide(probe, self.episode.horizon, bins, integer(cbins, "capture_bins", 1, 1 << 16))
+            self.possible_agents.append(AGENT)
         self.agents: list[AgentID] = []
         bounds = observation_bounds(chosen.params, self.episode.horizon, max_candidates)
         self.bounds = bounds
         self._observation_space = spaces.Box(bounds.low, bounds.high, dtype=np.float64)
-        self._action_spaces = {a: spaces.Discrete(max_candidates + 2) for a in self.possible_agents}
+        self._action_spaces: dict[AgentID, spaces.Space[Any]] = {
+            a: spaces.Discrete(max_candidates + 2) for a in self.possible_agents if a != AGENT
+        }
+        if self.attacker is not None:
+            self._action_spaces[AGENT] = self.attacker.action_space
 
     # -- spaces (the same object on every call, as PettingZoo asks) ----------------------------
     def observation_space(self, agent: AgentID) -> spaces.Space[Any]:
         self._known(agent)
+        if agent == AGENT and self.attacker is not None:
+            return self.attacker.observation_space
         return self._observation_space
 
     def action_space(self, agent: AgentID) -> spaces.Space[Any]:
@@ -141,8 +169,11 @@ class TargetDefenseParallelEnv(ParallelEnv[AgentID, Observation, int]):
         if ep.done or not self.agents:
             raise RuntimeError("step() after the episode terminated at its horizon: call reset()")
         deciding = {agent_name(d): d for d in ep.deciding}
+        attacking = ep.attacker_pending
         for agent, action in actions.items():
             self._known(agent)
+            if agent == AGENT:
+                continue
             if agent not in deciding:
                 k = self._integer(agent, action)
                 if k != self.cont:
@@ -150,6 +181,20 @@ class TargetDefenseParallelEnv(ParallelEnv[AgentID, Observation, int]):
                         f"actions[{agent!r}]={action!r}: {agent} has no pending decision; "
                         f"the only allowed action is continue ({self.cont})"
                     )
+        if self.attacker is not None:
+            side = self.attacker
+            chosen = action_index(actions.get(AGENT, side.cont), f"actions[{AGENT!r}]", side.cont)
+            mask = side.mask(attacking)
+            if chosen is None or not mask[chosen]:
+                allowed = [int(i) for i in np.flatnonzero(mask)]
+                raise ValueError(
+                    f"actions[{AGENT!r}]={actions.get(AGENT)!r}: not allowed at t={ep.now!r}; allowed actions: "
+                    f"{allowed} (infos[{AGENT!r}]['action_mask'])"
+                )
+            if attacking is not None:
+                t0 = ep.now
+                side.answer(attacking, chosen)
+                return self._advance(t0, 0)
         missing = [a for a in deciding if a not in actions]
         if missing:
             raise ValueError(
@@ -163,6 +208,18 @@ class TargetDefenseParallelEnv(ParallelEnv[AgentID, Observation, int]):
         overruled = self._resolve(slots)
         t0 = ep.now
         ep.answer_slots(slots)
+        return self._advance(t0, overruled)
+
+    def _advance(
+        self, t0: float, overruled: int
+    ) -> tuple[
+        dict[AgentID, Observation],
+        dict[AgentID, float],
+        dict[AgentID, bool],
+        dict[AgentID, bool],
+        dict[AgentID, dict[str, Any]],
+    ]:
+        ep = self.episode
         counts = ep.advance()
         done = ep.done
         infos = self._infos(counts, ep.now - t0, overruled)
@@ -186,7 +243,9 @@ class TargetDefenseParallelEnv(ParallelEnv[AgentID, Observation, int]):
         ep = self.episode
         choices = ep.engine_choices()
         out: dict[AgentID, int] = {}
-        for d in range(len(self.possible_agents)):
+        if self.attacker is not None:
+            out[AGENT] = self.attacker.engine_action(ep.attacker_pending)
+        for d in range(len(self.possible_agents) - (self.attacker is not None)):
             view = ep.views.get(d)
             choice = choices.get(d)
             if view is None or not view.deciding:
@@ -274,6 +333,8 @@ class TargetDefenseParallelEnv(ParallelEnv[AgentID, Observation, int]):
         return overruled
 
     def _mask(self, agent: AgentID) -> NDArray[np.int8]:
+        if agent == AGENT and self.attacker is not None:
+            return self.attacker.mask(self.episode.attacker_pending)
         mask = np.zeros(self.max_candidates + 2, dtype=np.int8)
         view = self.episode.views.get(self.possible_agents.index(agent))
         if view is not None and view.deciding:
@@ -284,6 +345,8 @@ class TargetDefenseParallelEnv(ParallelEnv[AgentID, Observation, int]):
         return mask
 
     def _reward(self, agent: AgentID, counts: Counts) -> float:
+        if agent == AGENT:  # zero-sum against the team
+            return -reward_of(counts, self.reward_weights)
         if self.reward == "team":
             return reward_of(counts, self.reward_weights)
         defender = self.possible_agents.index(agent)
@@ -304,11 +367,15 @@ class TargetDefenseParallelEnv(ParallelEnv[AgentID, Observation, int]):
                 slots = ordered(radial_candidates(game, xd, now), self.max_candidates)
                 obs = build(game, slots, None, xd, now, self.max_candidates, self.bounds)
             out[agent_name(d.id)] = obs
+        if self.attacker is not None:
+            out[AGENT] = self.attacker.observe(game, ep.attacker_pending, now)
         return out
 
     def _infos(self, counts: Counts, dt: float, overruled: int) -> dict[AgentID, dict[str, Any]]:
         ep = self.episode
         deciding = {agent_name(d) for d in ep.deciding}
+        if ep.attacker_pending is not None:
+            deciding.add(AGENT)
         return {
             a: {
                 "action_mask": self._mask(a),
