@@ -103,6 +103,11 @@ class OutsideAttacker:
     """A game's intruder side played from outside (module docstring)."""
 
     def __init__(self, game: Game) -> None:
+        if game.opt.warning_time > 0:
+            raise ValueError(
+                f"attacker: the spawn angles are chosen at the spawn, but warning_time={game.opt.warning_time!r} "
+                "announces them before; use warning_time 0 with an outside attacker"
+            )
         self.game = game
         self.angles: dict[int, float] = {}
         """answered spawn angles by arrival index, until the arrival spawns"""
@@ -131,11 +136,20 @@ class OutsideAttacker:
         if idx >= len(schedule):
             return None
         arr = schedule[idx]
-        return PendingSpawn(self, idx, t_head, arr, self.engine_theta(idx, arr))
+        return PendingSpawn(self, idx, t_head, arr, self.engine_theta(idx, arr, t_head))
 
-    def engine_theta(self, idx: int, arr: Arrival) -> float:
-        """The scenario's own angle for arrival ``idx``: the schedule's."""
-        return arr.theta
+    def engine_theta(self, idx: int, arr: Arrival, now: float) -> float:
+        """The scenario's own angle for arrival ``idx`` spawning at ``now``: its angle rule's (adversarial
+        arrivals: from the defenders' states, which nothing changes before the spawn), else the schedule's."""
+        game = self.game
+        if game.triggered and idx > 0:
+            arr = replace(arr, t=now)  # as the arrivals process sees it
+        rule = game.angle_rule
+        return arr.theta if rule is None else float(rule.choose_angle(game, arr, now))
+
+    def decided(self, idx: int) -> bool:
+        """Has the outside decider given arrival ``idx``'s angle?"""
+        return idx in self.angles
 
     def decide_spawn(self, pending: PendingSpawn, theta: float) -> None:
         if pending.index in self.angles or pending.index < len(self.game.intruders):

@@ -3,9 +3,9 @@
 `TargetDefenseParallelEnv(scenario, attackers=True, angle_bins=K)` adds the agent ``attacker``.
 It acts at two kinds of steps (every defender waits with "continue" then):
 
-* **spawn**: an arrival is about to appear; action k < K puts it at angle ``2 pi k / K`` on the
-  spawn circle (`spawn_bin_angle`; the adversarial arrivals' candidate angles when K equals their
-  ``candidates``).
+* **spawn**: an arrival is about to appear; action k < K puts it at angle ``-pi + 2 pi k / K`` on
+  the spawn circle (`spawn_bin_angle`: the adversarial arrivals' candidate angles when K equals their
+  ``candidates``, `tdsim.model.arrivals.candidate_angles`).
 * **capture**: a contact made an intruder's capture inevitable; action k < C takes it at the k-th
   of C equally spaced points of its Apollonius circle, the farthest from the target first
   (`tdsim.model.capture_set.circle_points`; C = ``capture_bins``, by default the scenario's
@@ -30,6 +30,7 @@ from numpy.typing import NDArray
 
 from tdsim.engine import Game
 from tdsim.engine.attacker import PendingCapture, PendingSpawn
+from tdsim.model.arrivals import candidate_angles
 from tdsim.model.geometry import Point, wrap_angle
 
 AGENT = "attacker"
@@ -57,16 +58,16 @@ LIMIT = 4.0
 
 
 def spawn_bin_angle(k: int, bins: int) -> float:
-    """The spawn angle of bin k of ``bins``: 2 pi k / bins, wrapped to (-pi, pi]."""
-    return wrap_angle(2.0 * math.pi * k / bins)
+    """The spawn angle of bin k of ``bins``: -pi + 2 pi k / bins, the adversarial arrivals' candidate k."""
+    return candidate_angles(bins)[k]
 
 
 def nearest_bin(theta: float, bins: int) -> int:
     """The bin whose angle is nearest to ``theta`` (exact for a bin's own angle)."""
-    for k in range(bins):
-        if spawn_bin_angle(k, bins) == theta:
-            return k
-    return round((theta % (2.0 * math.pi)) / (2.0 * math.pi) * bins) % bins
+    angles = candidate_angles(bins)
+    if theta in angles:
+        return angles.index(theta)
+    return min(range(bins), key=lambda k: abs(wrap_angle(theta - angles[k])))
 
 
 class AttackerSide:

@@ -58,6 +58,7 @@ from tdsim.io.scenario_schema import (  # noqa: F401  (re-exported: the schema i
 )
 from tdsim.io.scenario_yaml import read_yaml
 from tdsim.model.arrivals import (
+    AdversarialAngles,
     AngleDistribution,
     ArrivalProcess,
     BatchArrivals,
@@ -250,6 +251,8 @@ def parse_scenario(
 def _angles(a: AnglesSection) -> AngleDistribution:
     if a.distribution == "uniform":
         return UniformAngles()
+    if a.distribution == "adversarial":
+        return AdversarialAngles(**({} if a.candidates is None else {"candidates": a.candidates}))
     return VonMisesAngles(a.mu, a.kappa)
 
 
@@ -264,6 +267,8 @@ def _expand(sc: Scenario, source: str, trust_code: bool = True) -> tuple[Cell, .
     replans = _as_list(de.replan)
     idle_radii: list[float | None] = _as_list(de.idle_radius) if de.idle_radius is not None else [None]
     thresholds: list[float | None] = _as_list(de.decline_threshold) if de.decline_threshold is not None else [None]
+    warning_times: list[float] = _as_list(de.warning_time)
+    warned_idles: list[str] = _as_list(de.warned_idle)
     problems: list[str] = []
     if de.decline_threshold is not None and not any(
         strategy_takes(s, "decline_threshold", trust_code) for s in strategies
@@ -283,7 +288,7 @@ def _expand(sc: Scenario, source: str, trust_code: bool = True) -> tuple[Cell, .
                 except ValueError as exc:
                     problems.append(f"  intruders.capture_point: {exc}")
     cells: list[Cell] = []
-    # typed as Any: a product of 15 iterables of mixed types has no useful static type
+    # typed as Any: a product of 17 iterables of mixed types has no useful static type
     grid: Any = itertools.product(
         _as_list(g.target_radius),
         _as_list(g.sensing_radius),
@@ -296,6 +301,8 @@ def _expand(sc: Scenario, source: str, trust_code: bool = True) -> tuple[Cell, .
         replans,
         idle_radii,
         thresholds,
+        warning_times,
+        warned_idles,
         [None] if sc.team is None else _as_list(sc.team.size),
         [None] if sc.team is None else _as_list(sc.team.assignment),
         [None] if sc.team is None else _as_list(sc.team.contact),
@@ -305,7 +312,11 @@ def _expand(sc: Scenario, source: str, trust_code: bool = True) -> tuple[Cell, .
     from tdsim.strategies.teams import make_team_strategy
 
     seen_params: set[tuple[float, float, float, float]] = set()
-    for rt, ra, rho, nu, rate, strat, w, planner, replan, idle_r, threshold, size, assignment, contact, cpoint in grid:
+    for values in grid:
+        *game_axes, size, assignment, contact, cpoint = values
+        rt, ra, rho, nu, rate, strat, w, planner, replan, idle_r, threshold, warning, warned = game_axes
+        if warning == 0 and warned != warned_idles[0]:
+            continue  # without a warning the rule never applies: the game plays once, not once per rule
         if threshold is not None and not strategy_takes(strat, "decline_threshold", trust_code):
             if threshold != thresholds[0]:
                 continue  # a strategy without a threshold plays once, not once per threshold
@@ -406,6 +417,8 @@ def _expand(sc: Scenario, source: str, trust_code: bool = True) -> tuple[Cell, .
             record_intruder_path="intruder_path" in sc.record,
             planner_config=PlannerConfig(de.detour_sides, de.detour_margin),
             idle_radius=None if idle_r is None else float(idle_r),
+            warning_time=float(warning) + 0.0,
+            warned_idle=warned,
             capture_point=cpoint,
             capture_candidates=sc.intruders.capture_candidates,
         )
@@ -418,7 +431,7 @@ def _expand(sc: Scenario, source: str, trust_code: bool = True) -> tuple[Cell, .
         desc = {
             "game": params.as_dict(),
             "arrivals": label,
-            "angles": ar.angles.model_dump(),
+            "angles": ar.angles.key_fields(),
             "strategy": strat,
             "weight": None if w is None else w + 0.0,  # + 0.0: -0.0 and 0.0 are one weight
             "planner": planner,
@@ -435,6 +448,10 @@ def _expand(sc: Scenario, source: str, trust_code: bool = True) -> tuple[Cell, .
             desc["idle_radius"] = float(idle_r) + 0.0
         if threshold is not None:
             desc["decline_threshold"] = float(threshold)
+        if warning != 0:
+            desc["warning_time"] = float(warning)
+            if warned != "waiting_point":
+                desc["warned_idle"] = warned
         if de.capture_time != "exact":
             desc["capture_time"] = de.capture_time
         if de.capturable_set != "solver":
@@ -454,6 +471,7 @@ def _expand(sc: Scenario, source: str, trust_code: bool = True) -> tuple[Cell, .
             if v is not None:
                 desc[f"intruders.{cap}"] = v if isinstance(v, (int, float)) else v.model_dump()
         key = hashlib.sha1(json.dumps(desc, sort_keys=True).encode()).hexdigest()[:12]
+        swept = tuple(values)
         cells.append(
             Cell(
                 len(cells),
@@ -467,26 +485,7 @@ def _expand(sc: Scenario, source: str, trust_code: bool = True) -> tuple[Cell, .
                 options,
                 team=team,
                 strategy_options=strategy_options,
-                sweep=_sweep(
-                    ar.process,
-                    (
-                        rt,
-                        ra,
-                        rho,
-                        nu,
-                        rate,
-                        strat,
-                        w,
-                        planner,
-                        replan,
-                        idle_r,
-                        threshold,
-                        size,
-                        assignment,
-                        contact,
-                        cpoint,
-                    ),
-                ),
+                sweep=_sweep(ar.process, swept),
             )
         )
     if problems:
@@ -500,8 +499,8 @@ def _expand(sc: Scenario, source: str, trust_code: bool = True) -> tuple[Cell, .
 SWEEPS = (
     "game.target_radius", "game.sensing_radius", "game.tsr_width", "game.speed_ratio", "arrivals.period",
     "arrivals.rate", "defender.strategy", "defender.weight", "defender.planner", "defender.replan",
-    "defender.idle_radius", "defender.decline_threshold", "team.size", "team.assignment", "team.contact",
-    "intruders.capture_point",
+    "defender.idle_radius", "defender.decline_threshold", "defender.warning_time", "defender.warned_idle",
+    "team.size", "team.assignment", "team.contact", "intruders.capture_point",
 )  # fmt: skip
 """The keys whose lists sweep (the grid is their cartesian product)."""
 
@@ -509,7 +508,8 @@ SWEEPS = (
 _GRID_KEYS = (
     "game.target_radius", "game.sensing_radius", "game.tsr_width", "game.speed_ratio", "arrivals.period",
     "defender.strategy", "defender.weight", "defender.planner", "defender.replan", "defender.idle_radius",
-    "defender.decline_threshold", "team.size", "team.assignment", "team.contact", "intruders.capture_point",
+    "defender.decline_threshold", "defender.warning_time", "defender.warned_idle", "team.size", "team.assignment",
+    "team.contact", "intruders.capture_point",
 )  # fmt: skip
 """The key of each coordinate of the grid `_expand` walks (the rate of a Poisson process in place of the period)."""
 

@@ -154,4 +154,4 @@ def test_bad_arguments() -> None:
     printed["defender"]["capture_time"] = "printed"
     with pytest.raises(ValueError, match=r"need defender.capture_time 'exact'"):
         TargetDefenseParallelEnv(printed, attackers=True)
-    assert math.isclose(spawn_bin_angle(3, 4), -math.pi / 2)
+    assert math.isclose(spawn_bin_angle(3, 4), math.pi / 2) and spawn_bin_angle(0, 4) == -math.pi

@@ -34,6 +34,7 @@ TRIALS_COLUMNS = [
     "planner",
     "replan",
     "arrivals",
+    "angles",
     "target_radius",
     "sensing_radius",
     "tsr_width",
@@ -44,6 +45,8 @@ TRIALS_COLUMNS = [
     "capture_point",
     "idle_radius",
     "decline_threshold",
+    "warning_time",
+    "warned_idle",
     "horizon",
     "n_arrived",
     "n_captured",
@@ -133,6 +136,7 @@ def test_datasets_and_columns(base_run: tuple[Path, dict[str, object]]) -> None:
     }
     assert set(trials.period) == {2.0} and set(trials.planner) == {"safe"}
     assert set(trials.arrivals) == {"periodic(T=2)"} and set(trials.horizon) == {40.0}
+    assert set(trials.angles) == {"uniform"}
     game = trials[["target_radius", "sensing_radius", "tsr_width", "speed_ratio"]].drop_duplicates()
     assert game.to_numpy().tolist() == [[4.0, 1.0, 5.0, 0.75]]
     assert (trials.n_arrived == 20).all()
