@@ -12,7 +12,7 @@ import pytest
 
 from tdsim.engine import Driver, EngineOptions, PendingTeamDecision, TeamSpec, TrialResult, TrialSpec, run_trial
 from tdsim.engine.attacker import PendingCapture, PendingSpawn
-from tdsim.model.arrivals import BatchArrivals, PeriodicArrivals, SequentialArrivals
+from tdsim.model.arrivals import AdversarialAngles, BatchArrivals, PeriodicArrivals, SequentialArrivals
 from tdsim.model.params import GameParams
 from tdsim.strategies import make_strategy
 
@@ -57,6 +57,14 @@ SPECS = {
     "team-lure": TrialSpec(P, PeriodicArrivals(3.0), make_strategy("earliest_breach"), 60.0,
                            EngineOptions(capture_point="lure", capture_candidates=16, **RECORD),
                            team=TeamSpec(size=2, start="ring")),
+    "adversarial-lure": TrialSpec(P, PeriodicArrivals(8.0, AdversarialAngles(24)), make_strategy("earliest_breach"),
+                                  100.0, EngineOptions(capture_point="lure", capture_candidates=8, **RECORD)),
+    "adversarial-batch-team": TrialSpec(P, BatchArrivals(5.0, 2, AdversarialAngles(12)),
+                                        make_strategy("earliest_breach"), 40.0, EngineOptions(**RECORD),
+                                        team=TeamSpec(size=2, start="ring")),
+    "adversarial-sequential": TrialSpec(P, SequentialArrivals(6, AdversarialAngles(16)),
+                                        make_strategy("earliest_breach"), 500.0,
+                                        EngineOptions(capture_point="lure", capture_candidates=8, **RECORD)),
     "team-intersect": TrialSpec(P, PeriodicArrivals(1.5), make_strategy("earliest_breach"), 40.0,
                                 EngineOptions(**RECORD), team=TeamSpec(size=3, start="ring", contact="intersect")),
 }  # fmt: skip

@@ -143,6 +143,28 @@ def same_tables(got: Any, ref: Any) -> None:
     assert ref.summary["n_captured"] > 0
 
 
+@pytest.mark.parametrize("size", [1, 2])
+def test_agents_following_the_engine_reproduce_tdsim_run_under_adversarial_arrivals(size: int) -> None:
+    """adversarial arrivals with angle_bins = candidates and lure capture points: every action through step()."""
+    sc = scenario(size, horizon=60.0, period=6.0)
+    sc["arrivals"]["angles"] = {"distribution": "adversarial", "candidates": 24}
+    plan = parse_scenario(yaml.safe_dump(sc))
+    env = TargetDefenseParallelEnv(sc, max_candidates=K, attackers=True, angle_bins=24)
+    env.reset(seed=5, options={"trial": 1})
+    spawns = 0
+    while env.agents:
+        actions = env.engine_actions()
+        pending = env.episode.attacker_pending
+        if isinstance(pending, PendingSpawn):
+            assert spawn_bin_angle(actions[AGENT], 24) == pending.engine_theta  # a bin, exactly
+            spawns += 1
+        env.step(actions)
+    ref = run_trial(cell_spec(plan.cells[0], plan.scenario.name, 1, 60.0), trial_rng(5, 1))
+    same_tables(env.trial_result, ref)
+    assert spawns == ref.summary["n_arrived"]
+    assert ref.tables["trials"]["angles"] == ["adversarial"]
+
+
 def test_bad_arguments() -> None:
     with pytest.raises(ValueError, match=r"angle_bins=0: must be an integer with 1 <= angle_bins"):
         TargetDefenseParallelEnv(scenario(), attackers=True, angle_bins=0)
