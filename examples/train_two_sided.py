@@ -19,7 +19,9 @@ running mean), simultaneously:
 The evaluation plays trials 0..N-1 of seed 2023 (never trained on) four ways and prints the mean
 capture fraction: the scenario's own rules on both sides (uniform angles rounded to the bins, the
 farthest capture point), the learned attacker against the scenario's defender, the learned
-defender against the uniform attacker, and learned against learned.
+defender against the uniform attacker, learned against learned, and the scenario's defender against
+the scenario rules' worst case (adversarial arrivals on the same bins, with the farthest and the lure
+capture points).
 """
 
 from __future__ import annotations
@@ -39,13 +41,18 @@ from tdsim.envs.observation import F
 DEFENDER = "defender_0"
 
 
-def scenario(period: float, horizon: float, bins: int) -> dict[str, Any]:
+def scenario(
+    period: float, horizon: float, bins: int, angles: str = "uniform", capture: str = "farthest"
+) -> dict[str, Any]:
+    arrivals: dict[str, Any] = {"process": "periodic", "period": period}
+    if angles == "adversarial":
+        arrivals["angles"] = {"distribution": "adversarial", "candidates": bins}
     return {
         "name": "two-sided",
         "game": {"target_radius": 4, "sensing_radius": 1, "tsr_width": 5, "speed_ratio": 0.75},
-        "arrivals": {"process": "periodic", "period": period},
+        "arrivals": arrivals,
         "defender": {"strategy": "earliest_breach"},
-        "intruders": {"capture_point": "farthest", "capture_candidates": bins},
+        "intruders": {"capture_point": capture, "capture_candidates": bins},
         "run": {"horizon": horizon, "seed": 2023},
     }
 
@@ -186,7 +193,7 @@ def main() -> None:
             defender.update(d_trace, advantage, args.rate)
             attacker.update(a_trace, -advantage, args.rate)
             baseline += 0.1 * (ret - baseline)
-            spread += 0.1 * (abs(ret - baseline) - spread)
+            spread = max(1.0, spread + 0.1 * (abs(ret - baseline) - spread))  # floor: a settled game
             returns.append(ret)
         if it % 10 == 9 or it == args.iterations - 1:
             print(f"iteration {it + 1}: defender return {np.mean(returns):+.2f} (attacker {-np.mean(returns):+.2f})")
@@ -205,6 +212,10 @@ def main() -> None:
         print(f"  scenario's defender vs learned attacker  {evaluate(env, attacker, None, n):.4f}")
         print(f"  learned defender vs uniform attacker     {evaluate(env, uniform(), defender, n):.4f}")
         print(f"  learned defender vs learned attacker     {evaluate(env, attacker, defender, n):.4f}")
+        for capture in ("farthest", "lure"):  # the scenario's own worst-case rules, as engine actions
+            rules = scenario(args.period, args.horizon, args.bins, "adversarial", capture)
+            env_rules = TargetDefenseParallelEnv(rules, max_candidates=8, attackers=True, angle_bins=args.bins)
+            print(f"  scenario's defender vs adversarial + {capture:8s} {evaluate(env_rules, None, None, n):.4f}")
 
 
 if __name__ == "__main__":

@@ -15,7 +15,7 @@ from tdsim.engine.bodies import Intruder
 from tdsim.engine.capture_points import CaptureContext
 from tdsim.model import engagement as eng
 from tdsim.model import geometry as geo
-from tdsim.model.arrivals import Arrival, PeriodicArrivals, SequentialArrivals
+from tdsim.model.arrivals import AdversarialAngles, Arrival, PeriodicArrivals, SequentialArrivals
 from tdsim.model.params import GameParams
 from tdsim.strategies import make_strategy
 
@@ -133,6 +133,41 @@ def test_lure_never_makes_the_next_capture_earlier(monkeypatch: pytest.MonkeyPat
     assert moved > 0
     base = _tables(_spec(period=8.0, horizon=200.0))
     assert lure["intruders"]["x_end"] != base["intruders"]["x_end"]
+
+
+def test_lure_under_adversarial_arrivals_foresees_the_rule(monkeypatch: pytest.MonkeyPatch) -> None:
+    """The next angle is the adversarial rule's: each candidate's value is the rule's value with the chaser
+    ready at the candidate; the choice is the first maximiser, so never earlier than the farthest point's."""
+    decisions: list[tuple[list[float], int]] = []
+    real = cp.lure_index
+
+    def spy(game: Game, it: Intruder, d: Any, now: float, xa: Any, xd: Any, points: Any) -> int:
+        k = real(game, it, d, now, xa, xd, points)
+        decisions.append((cp.lure_values(game, it, d, now, xa, xd, points), k))
+        return k
+
+    monkeypatch.setattr(cp, "lure_index", spy)
+    options = EngineOptions(capture_point="lure", capture_candidates=12)
+    arrivals = PeriodicArrivals(15.0, AdversarialAngles(12))
+    team = TeamSpec(size=2, start="ring")  # one defender: the farthest point already leaves the next uncapturable
+    spec = TrialSpec(P, arrivals, make_strategy("earliest_breach"), 120.0, options, team=team)
+    res = run_trial(spec, np.random.default_rng(2))
+    assert decisions and res.tables["trials"]["angles"] == ["adversarial"]
+    for values, k in decisions:
+        assert values[k] >= values[0] and values.index(max(values)) == k
+    assert any(k != 0 for _, k in decisions)
+
+
+class NoAngle:
+    def choose_angle(self, game: Any, arrival: Any, now: float) -> float:
+        return 0.0
+
+
+def test_lure_refuses_an_angle_rule_it_cannot_foresee() -> None:
+    game = Game(_spec("lure", period=8.0, horizon=100.0), np.random.default_rng(3))
+    game.angle_rule = NoAngle()
+    with pytest.raises(ValueError, match=r"chosen at its spawn by NoAngle, which the intruders cannot foresee"):
+        game.run()
 
 
 def _sequential_game(theta_next: float) -> tuple[Game, Intruder]:
