@@ -312,3 +312,18 @@ def test_lure_with_a_team_and_the_recorded_column() -> None:
     res = run_trial(spec, np.random.default_rng(5)).tables
     assert res["trials"]["capture_point"] == ["lure"]
     assert res["trials"]["n_captured"][0] > 0
+
+
+def test_lure_in_lockstep_equals_alone() -> None:
+    from tdsim.engine import run_lockstep
+
+    options = EngineOptions(capture_point="lure", capture_candidates=16, record_events=True)
+    specs = [
+        TrialSpec(P, PeriodicArrivals(3.0), make_strategy(name, *w), 90.0, options)
+        for name, w in (("weighted_distance", (0.25,)), ("weighted_distance", (0.5,)), ("earliest_breach", ()))
+    ]
+    together = run_lockstep(specs, lambda: np.random.default_rng(8))
+    for spec, res in zip(specs, together, strict=True):
+        alone = run_trial(spec, np.random.default_rng(8))
+        for table in ("intruders", "events"):
+            assert repr(res.tables[table]) == repr(alone.tables[table])
