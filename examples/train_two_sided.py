@@ -1,7 +1,7 @@
 """Train both sides against each other in the two-sided environment (numpy only, no torch).
 
     PYTHONPATH=. python examples/train_two_sided.py [--iterations 40] [--episodes 4] [--period 6]
-        [--bins 16] [--horizon 120] [--eval-trials 20] [--seed 0]
+        [--bins 16] [--horizon 120] [--eval-trials 20] [--seed 0] [--replan capture|arrival]
 
 `TargetDefenseParallelEnv(..., attackers=True)`: the defender (``defender_0``) chooses its target at
 decision epochs, the attacker chooses every spawn angle (one of ``--bins``) and every inevitable
@@ -42,7 +42,12 @@ DEFENDER = "defender_0"
 
 
 def scenario(
-    period: float, horizon: float, bins: int, angles: str = "uniform", capture: str = "farthest"
+    period: float,
+    horizon: float,
+    bins: int,
+    angles: str = "uniform",
+    capture: str = "farthest",
+    replan: str = "capture",
 ) -> dict[str, Any]:
     arrivals: dict[str, Any] = {"process": "periodic", "period": period}
     if angles == "adversarial":
@@ -51,7 +56,7 @@ def scenario(
         "name": "two-sided",
         "game": {"target_radius": 4, "sensing_radius": 1, "tsr_width": 5, "speed_ratio": 0.75},
         "arrivals": arrivals,
-        "defender": {"strategy": "earliest_breach"},
+        "defender": {"strategy": "earliest_breach", "replan": replan},
         "intruders": {"capture_point": capture, "capture_candidates": bins},
         "run": {"horizon": horizon, "seed": 2023},
     }
@@ -177,8 +182,9 @@ def main() -> None:
     ap.add_argument("--rate", type=float, default=0.05)
     ap.add_argument("--eval-trials", type=int, default=20)
     ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--replan", choices=("capture", "arrival"), default="capture")
     args = ap.parse_args()
-    sc = scenario(args.period, args.horizon, args.bins)
+    sc = scenario(args.period, args.horizon, args.bins, replan=args.replan)
     env = TargetDefenseParallelEnv(sc, max_candidates=8, attackers=True, angle_bins=args.bins)
     rng = np.random.default_rng(args.seed)
     scale = np.maximum(np.abs(env.bounds.low), np.abs(env.bounds.high))
@@ -213,7 +219,7 @@ def main() -> None:
         print(f"  learned defender vs uniform attacker     {evaluate(env, uniform(), defender, n):.4f}")
         print(f"  learned defender vs learned attacker     {evaluate(env, attacker, defender, n):.4f}")
         for capture in ("farthest", "lure"):  # the scenario's own worst-case rules, as engine actions
-            rules = scenario(args.period, args.horizon, args.bins, "adversarial", capture)
+            rules = scenario(args.period, args.horizon, args.bins, "adversarial", capture, args.replan)
             env_rules = TargetDefenseParallelEnv(rules, max_candidates=8, attackers=True, angle_bins=args.bins)
             print(f"  scenario's defender vs adversarial + {capture:8s} {evaluate(env_rules, None, None, n):.4f}")
 
