@@ -6,7 +6,8 @@ Apollonius disc (`tdsim.model.capture_set`), and both bodies run straight to it:
 
 * ``farthest``: the circle's point farthest from the target (Eq. 10), today's rule. The engine
   then takes its own code path, untouched (results bit for bit as before).
-* ``lure``: the intruders coordinate and know their own next spawn (time and angle). Among the
+* ``lure``: the intruders coordinate and know their own next spawn (time and angle; under adversarial
+  arrivals they foresee the rule's choice, `_adversarial_values`). Among the
   candidates, ``capture_candidates`` equally spaced points of the Apollonius circle starting at
   the farthest one (`capture_set.circle_points`), the intruder takes the one that makes the
   defenders' earliest capture of the next arrival latest (`next_arrival_capture`); ties, and
@@ -237,6 +238,8 @@ def lure_values(
         return [math.inf] * len(points)  # no next arrival: nothing to lure for
     nxt = game.schedule[idx]
     nu = it.p.speed_ratio
+    if game.angle_rule is not None:
+        return _adversarial_values(game, it, d, now, xa, xd, points, nxt)
     others = [e for e in game.defenders if e is not d]
     # with a schedule the other defenders do not depend on the point: their best, from their legs
     fixed = (
@@ -253,6 +256,34 @@ def lure_values(
         if game.triggered:
             value = min([value, *(next_arrival_capture(game, nxt, e, t_spawn) for e in others)])
         values.append(min(value, fixed))
+    return values
+
+
+def _adversarial_values(
+    game: Game, it: Intruder, d: Defender, now: float, xa: Point, xd: Point, points: Sequence[Point], nxt: Arrival
+) -> list[float]:
+    """`lure_values` when the next angle is chosen at its spawn by the adversarial rule: the intruders
+    foresee that choice, the rule's own value (its candidate whose earliest capture is latest) with the
+    chasing defender ready where the point and its idle run put it, the others from their current states."""
+    from tdsim.engine.spawn_angles import AdversarialAngleRule, ready_state  # imports the game's modules
+
+    rule = game.angle_rule
+    if not isinstance(rule, AdversarialAngleRule):
+        raise ValueError(
+            f"capture_point='lure': the next arrival's angle is chosen at its spawn by {type(rule).__name__}, "
+            "which the intruders cannot foresee; lure needs scheduled or adversarial angles"
+        )
+    p = game._params_for(nxt)
+    pairs = game._pairs(p)
+    values = []
+    for point in points:
+        t_capture = now + capture_set.capture_run(it.pair_p[d.id], xa, xd, point, it.p.speed_ratio, d.speed).duration
+        t_spawn = t_capture if game.triggered else nxt.t
+        t_ready = max(t_spawn, t_capture)
+        ready = [(t_ready, idle_position(game, d, point, t_capture, t_ready), d.speed, pairs[d.id])]
+        ready += [(*ready_state(game, e, t_spawn), e.speed, pairs[e.id]) for e in game.defenders if e is not d]
+        k = rule._best(p, ready, t_spawn)
+        values.append(min(rule._capture(p, r, k, t_spawn) for r in ready))
     return values
 
 

@@ -45,6 +45,7 @@ from simpy.events import URGENT
 
 from tdsim.engine.announcements import Announcements
 from tdsim.engine.assignment import PendingTeamDecision
+from tdsim.engine.attacker import OutsideAttacker
 from tdsim.engine.bodies import CHASE, DONE, RADIAL, RUN, Defender, Intruder, leg_geometry
 from tdsim.engine.capture_points import CapturePoints
 from tdsim.engine.contacts import first_entry, first_exit
@@ -94,6 +95,7 @@ class Game:
         rng: np.random.Generator,
         members: Sequence[Strategy] | None = None,
         outside: bool = False,
+        attacker: bool = False,
     ):
         jit.warm_if_compiled()  # compile (or load) the kernels now, before any clock of this game starts
         self.spec = spec
@@ -140,6 +142,9 @@ class Game:
             else CapturePoints(self, self.opt.capture_point, self.opt.capture_candidates)
         )
         """The intruders' capture-point rule; None: the farthest point, the engine's own path."""
+        self.attacker = OutsideAttacker(self) if attacker else None
+        """The intruders' spawn angles and capture points decided from outside (`tdsim.engine.attacker`)."""
+        self.arrivals_process: simpy.Process | None = None
         self.epochs = Epochs(self, [spec.strategy] if members is None else list(members), outside)
         """The decisions: requests, pending decisions, the first-intruder rule, the counters."""
         self.rec = Recorder(self.opt.record_events, self.opt.record_path, self.opt.record_intruder_path)
@@ -167,7 +172,7 @@ class Game:
                 self.schedule, self.opt.warning_time, self.p.speed_ratio, self.p.spawn_radius
             )
             self.env.process(self.announcements.process(self))
-        self.env.process(self._arrivals())
+        self.arrivals_process = self.env.process(self._arrivals())
 
     @property
     def pending(self) -> PendingDecision | PendingTeamDecision | None:
@@ -213,7 +218,9 @@ class Game:
                 arr = replace(arr, t=env.now)
             elif arr.t > env.now:
                 yield env.timeout(arr.t - env.now)
-            if self.angle_rule is not None:
+            if self.attacker is not None and self.attacker.decided(idx):
+                arr = self.attacker.spawned(idx, arr)
+            elif self.angle_rule is not None:
                 arr = replace(arr, theta=float(self.angle_rule.choose_angle(self, arr, env.now)))
             elif arr.theta != arr.theta:
                 raise ValueError(f"arrival {idx}: its angle is chosen at the spawn, and the game has no angle rule")
@@ -458,6 +465,11 @@ class Game:
             it.state = CHASE
             it.t_engaged = now
             point = resp.point
+            if self.attacker is not None:  # the outside decider chooses the point: hold until it does
+                self.attacker.park(it, d, now, xa, xd, point)
+                self.moved(it)
+                self.reschedule(it)
+                return
             if self.capture_points is not None:  # the intruder chooses where it is taken
                 point = self.capture_points.choose(it, d, now, xa, xd, point)
                 nu = capture_run(it.pair_p[d.id], xa, xd, point, nu, d.speed).intruder_speed
