@@ -282,8 +282,8 @@ def _adversarial_values(
         t_ready = max(t_spawn, t_capture)
         ready = [(t_ready, idle_position(game, d, point, t_capture, t_ready), d.speed, pairs[d.id])]
         ready += [(*ready_state(game, e, t_spawn), e.speed, pairs[e.id]) for e in game.defenders if e is not d]
-        k = rule._best(p, ready, t_spawn)
-        values.append(min(rule._capture(p, r, k, t_spawn) for r in ready))
+        k = rule.best_index(p, ready, t_spawn)
+        values.append(min(rule.capture_time(p, r, k, t_spawn) for r in ready))
     return values
 
 

@@ -104,17 +104,18 @@ class AdversarialAngleRule:
         p = game._params_for(arrival)
         pairs = game._pairs(p)
         ready = [(*ready_state(game, d, now), d.speed, pairs[d.id]) for d in game.defenders]
-        return self._best(p, ready, now)
+        return self.best_index(p, ready, now)
 
     def values(self, game: Game, arrival: Arrival, now: float) -> list[float]:
         """Every candidate's earliest capture time (inf: nobody captures it); the choice needs only some."""
         p = game._params_for(arrival)
         pairs = game._pairs(p)
         ready = [(*ready_state(game, d, now), d.speed, pairs[d.id]) for d in game.defenders]
-        return [min(self._capture(p, r, k, now) for r in ready) for k in range(self.candidates)]
+        return [min(self.capture_time(p, r, k, now) for r in ready) for k in range(self.candidates)]
 
-    def _capture(self, p: GameParams, ready: tuple[float, Point, float, GameParams], k: int, now: float) -> float:
-        """Earliest capture time of candidate k by one ready defender (inf: none)."""
+    def capture_time(self, p: GameParams, ready: tuple[float, Point, float, GameParams], k: int, now: float) -> float:
+        """Earliest capture time of candidate k, spawning at ``now``, by one defender ``ready`` as
+        (t_r, x_r, speed, pair) (`ready_state`, its speed and its pair game); inf: it cannot capture it."""
         t_r, x_r, speed, pair = ready
         wait = t_r - now
         rs = p.spawn_radius
@@ -132,8 +133,9 @@ class AdversarialAngleRule:
             self._cache[key] = delay
         return t_r + delay / speed
 
-    def _best(self, p: GameParams, ready: list[tuple[float, Point, float, GameParams]], now: float) -> int:
-        """argmax_k min_d capture(d, k), ties within TIME_TOL to the smallest k, with pruning.
+    def best_index(self, p: GameParams, ready: list[tuple[float, Point, float, GameParams]], now: float) -> int:
+        """The rule's choice for defenders ``ready`` (as in `capture_time`): argmax_k min_d
+        capture_time(d, k), ties within TIME_TOL to the smallest k, with pruning.
 
         Phase 1 finds the largest value V: a candidate is dropped as soon as one defender captures it no
         later than the best value so far (defenders nearest in angle first, the likeliest to). Phase 2
@@ -161,7 +163,7 @@ class AdversarialAngleRule:
             """Evaluate defenders for k until its running minimum is <= stop_at or all are done."""
             o = order(k)
             while done[k] < len(o) and upper[k] > stop_at:
-                v = self._capture(p, ready[o[done[k]]], k, now)
+                v = self.capture_time(p, ready[o[done[k]]], k, now)
                 done[k] += 1
                 if v < upper[k]:
                     upper[k] = v
