@@ -74,6 +74,7 @@ nav:
       - Using tdsim from Python: guides/python.md
       - Teams of defenders: guides/teams.md
       - Sequential arrivals: guides/sequential.md
+      - Warning time: guides/warning-time.md
       - Learning environments: guides/learning.md
       - Replay and animation: guides/replay.md
       - Studies: guides/studies.md

@@ -33,7 +33,7 @@ from tdsim.engine import (
 )
 from tdsim.engine.decisions import DecisionContext, Strategy
 from tdsim.envs.arguments import MAX_SEED, integer, max_candidates_of, trial_of
-from tdsim.envs.observation import capturable_mask, ordered
+from tdsim.envs.observation import announced_slots, capturable_mask, ordered
 from tdsim.io.scenario import Cell, Plan, load_scenario, parse_scenario
 from tdsim.io.trial_specs import cell_spec, trial_columns, trial_rng
 from tdsim.model.engagement import Engagement
@@ -164,6 +164,9 @@ class Episode:
         self.plan = plan
         self.cell = cell
         self.max_candidates = max_candidates
+        self.warning_time = cell.options.warning_time
+        self.max_announced = announced_slots(cell.arrivals, self.warning_time)
+        """Announcement slots of the observation (0 without a warning time)."""
         self.horizon = plan.scenario.run.horizon
         self.seed = plan.scenario.run.seed
         self.trial = 0

@@ -15,8 +15,8 @@ reset uses the scenario's ``run.seed``, later ones the next trial of the same se
 ``trial`` a seeded reset starts at trial 0.
 
 Observation: `tdsim.envs.observation` (K slots sorted by distance to the target centre,
-closest first; the defender's position; the time), a float64 ``Box`` with the bounds documented
-there.
+closest first; the defender's position; the time; with a warning time, the announced arrivals),
+a float64 ``Box`` with the bounds documented there.
 
 Action: ``Discrete(K + 1)``: k < K pursues the intruder in slot k, K is the idle run.
 ``info["action_mask"]`` (int8, in every reset and step info; also `action_masks()`) marks the
@@ -119,7 +119,8 @@ class TargetDefenseEnv(gym.Env[Observation, np.int64]):
         self.max_candidates = max_candidates = self.episode.max_candidates
         self.reward_weights = check_weights(reward_weights)
         self.render_mode = render_mode
-        self.bounds = observation_bounds(chosen.params, self.episode.horizon, max_candidates)
+        ep = self.episode
+        self.bounds = observation_bounds(chosen.params, ep.horizon, max_candidates, ep.max_announced, ep.warning_time)
         self.observation_space = spaces.Box(self.bounds.low, self.bounds.high, dtype=np.float64)
         self.action_space = IdleDefaultDiscrete(max_candidates + 1)
         self.idle = max_candidates
@@ -206,10 +207,11 @@ class TargetDefenseEnv(gym.Env[Observation, np.int64]):
         now = ep.now
         if ep.pending is not None:
             view = ep.views[ep.deciding[0]]
-            return build(game, view.slots, view.engagement, view.position, now, self.max_candidates, self.bounds)
+            k, bounds, announced = self.max_candidates, self.bounds, ep.max_announced
+            return build(game, view.slots, view.engagement, view.position, now, k, bounds, announced)
         xd = game.defenders[0].pos(now)
         slots = sorted(radial_candidates(game, xd, now), key=lambda c: (c.radius, c.id))[: self.max_candidates]
-        return build(game, slots, None, xd, now, self.max_candidates, self.bounds)
+        return build(game, slots, None, xd, now, self.max_candidates, self.bounds, ep.max_announced)
 
     def _info(self, counts: Counts, dt: float) -> dict[str, Any]:
         return {

@@ -23,7 +23,7 @@ K intruder slots sorted by distance to the target centre (closest first) with di
 defender. An acting or free agent sees the team epoch's candidates (intruders in their radial
 run that no busy defender engages) with capturability, tau and time to capture for this
 defender; a busy agent sees every intruder in its radial run and zeros in the engagement
-entries.
+entries. With a warning time every agent also sees the announced arrivals (the same slots).
 
 Reward: the team reward ``capture * captures - breach * breaches + escape * escapes`` for every
 agent (default), or with ``reward="individual"`` each capture credited to the capturing defender
@@ -97,7 +97,8 @@ class TargetDefenseParallelEnv(ParallelEnv[AgentID, Observation, int]):
         probe = Game(self.episode.spec(0), trial_rng(self.episode.seed, 0), outside=True)
         self.possible_agents: list[AgentID] = [agent_name(d.id) for d in probe.defenders]
         self.agents: list[AgentID] = []
-        bounds = observation_bounds(chosen.params, self.episode.horizon, max_candidates)
+        ep = self.episode
+        bounds = observation_bounds(chosen.params, ep.horizon, max_candidates, ep.max_announced, ep.warning_time)
         self.bounds = bounds
         self._observation_space = spaces.Box(bounds.low, bounds.high, dtype=np.float64)
         self._action_spaces = {a: spaces.Discrete(max_candidates + 2) for a in self.possible_agents}
@@ -298,11 +299,14 @@ class TargetDefenseParallelEnv(ParallelEnv[AgentID, Observation, int]):
         for d in game.defenders:
             view = ep.views.get(d.id)
             if view is not None:
-                obs = build(game, view.slots, view.engagement, view.position, now, self.max_candidates, self.bounds)
+                obs = build(
+                    game, view.slots, view.engagement, view.position, now, self.max_candidates, self.bounds,
+                    ep.max_announced,
+                )  # fmt: skip
             else:
                 xd = d.pos(now)
                 slots = ordered(radial_candidates(game, xd, now), self.max_candidates)
-                obs = build(game, slots, None, xd, now, self.max_candidates, self.bounds)
+                obs = build(game, slots, None, xd, now, self.max_candidates, self.bounds, ep.max_announced)
             out[agent_name(d.id)] = obs
         return out
 
