@@ -178,3 +178,17 @@ def test_warning_time_errors(bad: Any) -> None:
 def test_warning_time_refused_with_sequential_arrivals() -> None:
     with pytest.raises(ValueError, match=r"warning_time=2.0: sequential arrivals"):
         TrialSpec(P, SequentialArrivals(5), make_strategy("earliest_breach"), 10.0, EngineOptions(warning_time=2.0))
+
+
+def test_lockstep_with_a_warning_is_each_trial_alone() -> None:
+    from tdsim.engine import run_lockstep
+
+    specs = [
+        TrialSpec(P, PeriodicArrivals(3.0), make_strategy(name, w), 90.0, EngineOptions(warning_time=6.0))
+        for name, w in (("weighted_distance", 0.0), ("weighted_distance", 1.0), ("earliest_breach", None))
+    ]
+    together = run_lockstep(specs, lambda: np.random.default_rng(4))
+    for spec, got in zip(specs, together, strict=True):
+        alone = run_trial(spec, np.random.default_rng(4))
+        assert got.tables["intruders"] == alone.tables["intruders"]
+        assert got.summary["epochs"] == alone.summary["epochs"]
