@@ -90,7 +90,7 @@ DESCRIPTIONS: dict[str, str] = {
     "Recorded as `trials.warning_time`.",
     "defender.warned_idle": "With a warning time, what the defender does when it has nothing to capture: "
     "`waiting_point` flies to the point of the earliest announced arrival's ray farthest out that it reaches "
-    "by the spawn (at most rho_A inside the spawn circle) and holds there, so the head-on engagement starts "
+    "by the spawn (at most rho_A inside the spawn circle) and holds there, so the engagement can start "
     "soonest after the spawn (a team's defenders each wait for a different arrival); `idle_run` flies the "
     "idle run, as without a warning. Recorded as `trials.warned_idle`.",
     "defender.detour_sides": "Directions of the polygon that sensing-safe detours fly around the "

@@ -102,8 +102,8 @@ class Announcements:
         ``d`` waits for the earliest announced arrival no other defender waits for (a team's
         defenders decide lowest id first), at the point of that arrival's ray farthest out that
         it reaches by the spawn, at most ``R - rho_A (1 + WAIT_CLEARANCE)`` from the centre
-        (`tdsim.model.waiting.earliest_ray_point`): from there the intruder's head-on contact
-        comes soonest after it spawns."""
+        (`tdsim.model.waiting.earliest_ray_point`): from there the planner's engagement can
+        start soonest after the spawn."""
         self.waiting.pop(d.id, None)
         spawned = len(game.intruders)
         taken = set(self.waiting.values())

@@ -1,14 +1,14 @@
 """Where a warned defender waits for an announced arrival (pure geometry, no engine).
 
 An arrival announced before it spawns has a known ray: it spawns at ``R u(theta)`` (R = r_T +
-rho_T) and runs inward along ``u(theta)``. A defender with nothing to capture can wait on that
-ray instead of flying its idle run. From a point of the ray at radius r the intruder comes
-straight at it: contact when it reaches r + rho_A, at ``t_spawn + (R - rho_A - r) / nu`` if the
-defender only waits (sooner if the planner flies it outward at the spawn), and the head-on
-contact is a capture whenever the intruder's Apollonius disc then stays off the target,
-``r + rho_A - nu rho_A / (1 + nu) > r_T`` (the disc's nearest point to the centre lies on the
-ray). The farther out the defender waits, the sooner the engagement starts after the spawn, and
-the sooner the defender is free again.
+rho_T) and runs inward along ``u(theta)`` at speed nu. A defender with nothing to capture can
+wait on that ray instead of flying its idle run. After the spawn the engagement is the
+planner's (the earliest sensing-safe engagement from wherever the defender is); the farther out
+on the ray the defender waits, the nearer it is to where the intruder is just after its spawn,
+and the sooner that engagement can start and the capture end. (Waiting is not a head-on trap:
+with the defender inward of it the intruder's capture point, the Apollonius point farthest from
+the target, lies outward, a chase of rho_A / (1 - nu) or an escape; the planner engages from
+the side.)
 
 `earliest_ray_point` is that choice: the point of the ray segment ``[0, outer] u(theta)``
 (``outer`` just inside ``R - rho_A``, so the intruder never spawns in contact) farthest out that
