@@ -287,11 +287,11 @@ def period_summary(out: str | Path) -> pd.DataFrame:
     Columns: cell, strategy, weight, period, planner, replan, arrivals, the four game
     parameters, horizon, n (trials), mean, sd, ci95, lo, hi (normal 95% interval
     over trials of the per-trial capture fraction), arrivals_mean (mean intruders
-    arrived per trial), captured_mean. Sorted by strategy, weight, planner, replan, period.
-    Grouping is by cell, so grids over game parameters are never pooled.
+    arrived per trial), captured_mean, warning_time, warned_idle. Sorted by strategy, weight,
+    planner, replan, period. Grouping is by cell, so grids over game parameters are never pooled.
     """
     tr = _trials(out)
-    keys = [*CELL_COLUMNS, "arrivals", *GAME_COLUMNS, "horizon"]
+    keys = [*CELL_COLUMNS, "arrivals", *GAME_COLUMNS, "horizon", "warning_time", "warned_idle"]
     g = tr.groupby(keys, dropna=False, sort=False)
     res = fraction_intervals(g, arrivals_mean=("n_arrived", "mean"), captured_mean=("n_captured", "mean"))
     order = ["strategy", "weight", "planner", "replan", "period", "cell"]
@@ -339,9 +339,9 @@ def paired_differences(out: str | Path) -> pd.DataFrame:
 
     The reference is the Earliest Breach cell (``earliest_breach``, or
     ``weighted_distance`` with w = 0) with the same period, planner, replan, arrivals,
-    game parameters and horizon. Trial i of both cells meets the same arrivals, so the
+    game parameters, horizon and warning time. Trial i of both cells meets the same arrivals, so the
     per-trial differences remove the arrival noise the two means share. Columns: the
-    cell columns, arrivals, the game parameters, horizon, ref_cell, n (paired trials),
+    cell columns, arrivals, the game parameters, horizon, warning_time, warned_idle, ref_cell, n (paired trials),
     mean, sd, ci95, lo, hi of the difference. Cells
     without a reference (or the reference itself) are left out.
     """
@@ -351,12 +351,13 @@ def paired_differences(out: str | Path) -> pd.DataFrame:
     ref = tr[is_ref][[*group, "trial", "cell", "capture_fraction"]].rename(
         columns={"cell": "ref_cell", "capture_fraction": "ref_cf"}
     )
+    warned = ["warning_time", "warned_idle"]
     if ref.empty:
-        cols = [*CELL_COLUMNS, "arrivals", *GAME_COLUMNS, "horizon", "ref_cell", "n", "mean", "sd", "ci95", "lo", "hi"]
-        return pd.DataFrame(columns=cols)
+        cols = [*CELL_COLUMNS, "arrivals", *GAME_COLUMNS, "horizon", *warned, "ref_cell"]
+        return pd.DataFrame(columns=[*cols, "n", "mean", "sd", "ci95", "lo", "hi"])
     m = tr[~is_ref].merge(ref, on=[*group, "trial"], how="inner")
     m["diff"] = m["capture_fraction"] - m["ref_cf"]
-    g = m.groupby([*CELL_COLUMNS, "arrivals", *GAME_COLUMNS, "horizon", "ref_cell"], dropna=False, sort=False)
+    g = m.groupby([*CELL_COLUMNS, "arrivals", *GAME_COLUMNS, "horizon", *warned, "ref_cell"], dropna=False, sort=False)
     res = g.agg(n=("diff", "count"), mean=("diff", "mean"), sd=("diff", "std")).reset_index()
     res = _ci(res, "mean", "sd", "n")
     return res.sort_values(["strategy", "weight", "planner", "replan", "period"], kind="stable").reset_index(drop=True)

@@ -18,7 +18,9 @@ from tdsim.viz.style import _is_weighted, arrival_kind, strategy_label, weight_c
 
 _PLANNER_STYLES = ("-", "--", ":", "-.")
 _PLANNER_MARKERS = ("o", "s", "^", "v")
-_SERIES_ATTRS = ("strategy", "weight", "planner", "replan", "arrivals", *analysis.GAME_COLUMNS)
+_SERIES_ATTRS = (
+    "strategy", "weight", "planner", "replan", "arrivals", *analysis.GAME_COLUMNS, "warning_time", "warned_idle",
+)  # fmt: skip
 _GAME_SYMBOLS = {
     "target_radius": "r_T",
     "sensing_radius": "ρ_A",
@@ -38,14 +40,16 @@ class _Series:
     """The lines of a figure: cells grouped by everything but the period."""
 
     def __init__(self, attrs: pd.DataFrame) -> None:
-        dims = ("planner", "replan", "arrivals", *analysis.GAME_COLUMNS)
+        dims = ("planner", "replan", "arrivals", *analysis.GAME_COLUMNS, "warning_time", "warned_idle")
         self.vary = [c for c in dims if attrs[c].nunique(dropna=False) > 1]
-        # line style and marker tell planners (and replan rules) apart
-        self.planners = sorted(set(zip(attrs["planner"], attrs["replan"], strict=True)))
+        # line style and marker tell planners (and replan rules, warning times) apart
+        self.planners = sorted(
+            set(zip(attrs["planner"], attrs["replan"], attrs["warning_time"], attrs["warned_idle"], strict=True))
+        )
         keys = attrs[list(_SERIES_ATTRS)].drop_duplicates()
         fam = keys["strategy"].map(_is_weighted)
         keys = keys.assign(_fam=~fam).sort_values(
-            ["_fam", "weight", "strategy", "planner", "replan"], na_position="last"
+            ["_fam", "weight", "strategy", "planner", "replan", "warning_time", "warned_idle"], na_position="last"
         )
         self.keys = [tuple(r) for r in keys[list(_SERIES_ATTRS)].itertuples(index=False)]
         others = [k for k in self.keys if not (_is_weighted(k[0]) and not math.isnan(k[1]))]
@@ -58,7 +62,9 @@ class _Series:
         for c in self.vary:
             if c in ("planner", "replan"):
                 extra.append(f"{c} {row[c]}")
-            elif c == "arrivals":
+            elif c == "warning_time":
+                extra.append(f"warning {row[c]:g}")
+            elif c in ("arrivals", "warned_idle"):
                 extra.append(str(row[c]))
             else:
                 extra.append(f"{_GAME_SYMBOLS[c]} = {row[c]:g}")
@@ -69,7 +75,9 @@ class _Series:
 
         Fig. 4 draws solid lines for the first planner, Fig. 5 dashed ones (as the paper).
         """
-        strategy, weight, planner = key[0], key[1], (key[2], key[3])
+        row = dict(zip(_SERIES_ATTRS, key, strict=True))
+        strategy, weight = row["strategy"], row["weight"]
+        planner = (row["planner"], row["replan"], row["warning_time"], row["warned_idle"])
         colour = weight_colour(strategy, weight, fig5=fig5, index=self._other_index.get(strategy, 0))
         styles = _PLANNER_STYLES[1:] + _PLANNER_STYLES[:1] if fig5 else _PLANNER_STYLES
         i = self.planners.index(planner) if planner in self.planners else 0
