@@ -7,6 +7,7 @@ from dataclasses import dataclass, field
 from typing import Any, Literal
 
 from tdsim.engine.assignment import TeamStrategy
+from tdsim.engine.capture_points import DEFAULT_CAPTURE_CANDIDATES, check_capture_point
 from tdsim.engine.decisions import Strategy
 from tdsim.model.arrivals import ArrivalProcess
 from tdsim.model.engagement import PlannerConfig
@@ -14,9 +15,11 @@ from tdsim.model.params import GameParams
 
 OUTCOMES = ("captured", "breached", "escaped", "active")
 TIME_TOL = 1e-9
-"""Time tolerance: a contact of the target within this of the planned instant is the planned one."""
+"""The time tolerance at the paper's rho_A = 1 and early in a trial (`tolerances.time_tol` in general:
+relative to rho_A, never below what rounding leaves at the clock's time)."""
 LENGTH_TOL = 1e-9
-"""Length tolerance: the target senses the defender early only if it comes within rho_A - LENGTH_TOL."""
+"""The graze tolerance at the paper's rho_A = 1 and early in a trial (`tolerances.sensing_tol` in
+general): the target senses the defender early only if it comes within rho_A - that tolerance."""
 
 
 @dataclass(frozen=True, slots=True)
@@ -58,6 +61,11 @@ class EngineOptions:
         'waiting_point' (fly to the waiting point of the earliest announced arrival, on its ray,
         `tdsim.model.waiting`, and hold there; a team's defenders each wait for a different
         arrival) or 'idle_run' (the idle run, as without a warning).
+    capture_point: where an intruder whose capture is inevitable is taken, in its reachable
+        capture set (the closed Apollonius disc): 'farthest' (the point farthest from the target,
+        Eq. 10), 'lure' (the candidate that makes the defenders' earliest capture of the next
+        arrival latest) or a plug-in ``package.module:Class`` (`tdsim.engine.capture_points`).
+    capture_candidates: the points of the Apollonius circle 'lure' compares (>= 1; the farthest first).
     record_path, record_intruder_path, record_events: which optional tables to record.
     """
 
@@ -76,6 +84,8 @@ class EngineOptions:
     idle_radius: float | None = None
     warning_time: float = 0.0
     warned_idle: Literal["waiting_point", "idle_run"] = "waiting_point"
+    capture_point: str = "farthest"
+    capture_candidates: int = DEFAULT_CAPTURE_CANDIDATES
 
     def __post_init__(self) -> None:
         for name, allowed in (
@@ -92,6 +102,15 @@ class EngineOptions:
             v = getattr(self, name)
             if v not in allowed:
                 raise ValueError(f"{name}={v!r}: must be one of {', '.join(allowed)}")
+        check_capture_point(self.capture_point)
+        k = self.capture_candidates
+        if isinstance(k, bool) or not isinstance(k, int) or k < 1:
+            raise ValueError(f"capture_candidates={k!r}: must be an integer >= 1")
+        if self.capture_time == "printed" and self.capture_point != "farthest":
+            raise ValueError(
+                f"capture_point={self.capture_point!r}: capture_time='printed' is a hypothesis about the farthest "
+                "capture point's duration; it needs capture_point='farthest'"
+            )
         r = self.idle_radius
         if self.idle_stop == "radius":
             if isinstance(r, bool) or not isinstance(r, (int, float)) or not (math.isfinite(r) and r >= 0):

@@ -58,6 +58,7 @@ from tdsim.io.scenario_schema import (  # noqa: F401  (re-exported: the schema i
 )
 from tdsim.io.scenario_yaml import read_yaml
 from tdsim.model.arrivals import (
+    AdversarialAngles,
     AngleDistribution,
     ArrivalProcess,
     BatchArrivals,
@@ -242,13 +243,16 @@ def parse_scenario(
         raise ScenarioError(f"{source}: invalid scenario:\n{_fmt_errors(exc)}") from None
     cells = _expand(sc, source, trust_code)
     canon = yaml.safe_dump(data, sort_keys=False)
-    plugins = tuple(dict.fromkeys(s for s in _as_list(sc.defender.strategy) if ":" in s))
+    named = [*_as_list(sc.defender.strategy), *_as_list(sc.intruders.capture_point)]
+    plugins = tuple(dict.fromkeys(s for s in named if ":" in s))
     return Plan(sc, canon, cells, plugins)
 
 
 def _angles(a: AnglesSection) -> AngleDistribution:
     if a.distribution == "uniform":
         return UniformAngles()
+    if a.distribution == "adversarial":
+        return AdversarialAngles(**({} if a.candidates is None else {"candidates": a.candidates}))
     return VonMisesAngles(a.mu, a.kappa)
 
 
@@ -274,8 +278,17 @@ def _expand(sc: Scenario, source: str, trust_code: bool = True) -> tuple[Cell, .
             f"takes a threshold ({', '.join(strategies)}); use strategy: declining"
         )
     problems.extend(_repeated_values(sc))
+    if trust_code:  # a capture-point plug-in is imported and constructed once, here, to check it
+        from tdsim.engine.capture_points import CAPTURE_POINTS, load_plugin
+
+        for name in _as_list(sc.intruders.capture_point):
+            if name not in CAPTURE_POINTS:
+                try:
+                    load_plugin(name)
+                except ValueError as exc:
+                    problems.append(f"  intruders.capture_point: {exc}")
     cells: list[Cell] = []
-    # typed as Any: a product of 16 iterables of mixed types has no useful static type
+    # typed as Any: a product of 17 iterables of mixed types has no useful static type
     grid: Any = itertools.product(
         _as_list(g.target_radius),
         _as_list(g.sensing_radius),
@@ -293,14 +306,15 @@ def _expand(sc: Scenario, source: str, trust_code: bool = True) -> tuple[Cell, .
         [None] if sc.team is None else _as_list(sc.team.size),
         [None] if sc.team is None else _as_list(sc.team.assignment),
         [None] if sc.team is None else _as_list(sc.team.contact),
+        _as_list(sc.intruders.capture_point),
     )
     from tdsim.strategies import make_strategy
     from tdsim.strategies.teams import make_team_strategy
 
     seen_params: set[tuple[float, float, float, float]] = set()
     for values in grid:
-        rt, ra, rho, nu, rate, strat, w, planner, replan, idle_r, threshold, warning, warned, *team_axes = values
-        size, assignment, contact = team_axes
+        *game_axes, size, assignment, contact, cpoint = values
+        rt, ra, rho, nu, rate, strat, w, planner, replan, idle_r, threshold, warning, warned = game_axes
         if warning == 0 and warned != warned_idles[0]:
             continue  # without a warning the rule never applies: the game plays once, not once per rule
         if threshold is not None and not strategy_takes(strat, "decline_threshold", trust_code):
@@ -405,6 +419,8 @@ def _expand(sc: Scenario, source: str, trust_code: bool = True) -> tuple[Cell, .
             idle_radius=None if idle_r is None else float(idle_r),
             warning_time=float(warning) + 0.0,
             warned_idle=warned,
+            capture_point=cpoint,
+            capture_candidates=sc.intruders.capture_candidates,
         )
         if idle_r is not None and idle_r > params.capture_radius:
             problems.append(
@@ -415,7 +431,7 @@ def _expand(sc: Scenario, source: str, trust_code: bool = True) -> tuple[Cell, .
         desc = {
             "game": params.as_dict(),
             "arrivals": label,
-            "angles": ar.angles.model_dump(),
+            "angles": ar.angles.key_fields(),
             "strategy": strat,
             "weight": None if w is None else w + 0.0,  # + 0.0: -0.0 and 0.0 are one weight
             "planner": planner,
@@ -444,6 +460,10 @@ def _expand(sc: Scenario, source: str, trust_code: bool = True) -> tuple[Cell, .
         # 'rational' keep their key and are never resumed as rational ones
         if sc.intruders.breach_run != "apollonius_center":
             desc["breach_run"] = sc.intruders.breach_run
+        if cpoint != "farthest":
+            desc["capture_point"] = cpoint
+            if cpoint == "lure":
+                desc["capture_candidates"] = sc.intruders.capture_candidates
         if sc.team is not None:
             desc["team"] = {**sc.team.model_dump(), "size": size, "assignment": assignment, "contact": contact}
         for cap in ("speed_ratio", "sensing_radius"):
@@ -451,7 +471,7 @@ def _expand(sc: Scenario, source: str, trust_code: bool = True) -> tuple[Cell, .
             if v is not None:
                 desc[f"intruders.{cap}"] = v if isinstance(v, (int, float)) else v.model_dump()
         key = hashlib.sha1(json.dumps(desc, sort_keys=True).encode()).hexdigest()[:12]
-        swept = (rt, ra, rho, nu, rate, strat, w, planner, replan, idle_r, threshold, warning, warned, *team_axes)
+        swept = tuple(values)
         cells.append(
             Cell(
                 len(cells),
@@ -480,7 +500,7 @@ SWEEPS = (
     "game.target_radius", "game.sensing_radius", "game.tsr_width", "game.speed_ratio", "arrivals.period",
     "arrivals.rate", "defender.strategy", "defender.weight", "defender.planner", "defender.replan",
     "defender.idle_radius", "defender.decline_threshold", "defender.warning_time", "defender.warned_idle",
-    "team.size", "team.assignment", "team.contact",
+    "team.size", "team.assignment", "team.contact", "intruders.capture_point",
 )  # fmt: skip
 """The keys whose lists sweep (the grid is their cartesian product)."""
 
@@ -489,7 +509,7 @@ _GRID_KEYS = (
     "game.target_radius", "game.sensing_radius", "game.tsr_width", "game.speed_ratio", "arrivals.period",
     "defender.strategy", "defender.weight", "defender.planner", "defender.replan", "defender.idle_radius",
     "defender.decline_threshold", "defender.warning_time", "defender.warned_idle", "team.size", "team.assignment",
-    "team.contact",
+    "team.contact", "intruders.capture_point",
 )  # fmt: skip
 """The key of each coordinate of the grid `_expand` walks (the rate of a Poisson process in place of the period)."""
 

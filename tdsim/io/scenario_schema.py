@@ -12,10 +12,12 @@ from typing import Annotated, Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
 
+from tdsim.engine.capture_points import DEFAULT_CAPTURE_CANDIDATES, check_capture_point
 from tdsim.engine.specification import ASSIGNMENTS
 from tdsim.io.records import TABLES
 from tdsim.model.arrivals import (
     SEQUENTIAL_ANGLE_LIMIT,
+    AdversarialAngles,
     ArrivalProcess,
 )
 from tdsim.model.intruder_types import Capability, Choice, Fixed, HeterogeneousArrivals, Uniform
@@ -90,9 +92,27 @@ class GameSection(_Model):
 
 
 class AnglesSection(_Model):
-    distribution: Literal["uniform", "von_mises"] = "uniform"
+    """arrivals.angles: uniform, von_mises (mu, kappa) or adversarial (candidates: the worst of K angles)."""
+
+    distribution: Literal["uniform", "von_mises", "adversarial"] = "uniform"
     mu: Annotated[float, Field(allow_inf_nan=False)] = 0.0
     kappa: Annotated[float, Field(ge=0, allow_inf_nan=False)] = 1.0
+    candidates: Annotated[int, Field(ge=1, le=100_000)] | None = None
+    """adversarial: how many equally spaced angles the spawn chooses among (default 360)"""
+
+    @model_validator(mode="after")
+    def _candidates_only_adversarial(self) -> AnglesSection:
+        if self.candidates is not None and self.distribution != "adversarial":
+            raise ValueError(f"'candidates' is an option of distribution 'adversarial', not of {self.distribution!r}")
+        return self
+
+    def key_fields(self) -> dict[str, Any]:
+        """The fields a cell's key hashes: the first three always (keys recorded before 'adversarial'
+        existed stay valid), 'candidates' only for adversarial angles."""
+        out: dict[str, Any] = {"distribution": self.distribution, "mu": self.mu, "kappa": self.kappa}
+        if self.distribution == "adversarial":
+            out["candidates"] = AdversarialAngles().candidates if self.candidates is None else self.candidates
+        return out
 
 
 class ArrivalsSection(_Model):
@@ -247,6 +267,18 @@ class IntrudersSection(_Model):
     """where a breaching intruder runs: the nearest target point in its Apollonius disc (default), or r_T u(theta_C)"""
     speed_ratio: PosFloat | CapabilitySection | None = None
     sensing_radius: PosFloat | CapabilitySection | None = None
+    capture_point: str | list[str] = "farthest"
+    """where an intruder whose capture is inevitable is taken: farthest, lure or package.module:Class; list ok"""
+    capture_candidates: Annotated[int, Field(ge=1, le=4096)] = DEFAULT_CAPTURE_CANDIDATES
+    """the points of the Apollonius circle lure compares, the farthest first"""
+
+    @field_validator("capture_point")
+    @classmethod
+    def _capture_point(cls, v: str | list[str]) -> str | list[str]:
+        _nonempty_list(v)
+        for x in _as_list(v):
+            check_capture_point(x)
+        return v
 
     @field_validator("speed_ratio")
     @classmethod
@@ -350,8 +382,16 @@ class Scenario(_Model):
                 [1] if self.team is None else self.team.size,
                 [1] if self.team is None else self.team.assignment,
                 [1] if self.team is None else self.team.contact,
+                self.intruders.capture_point,
             )
         )
+        if self.defender.capture_time == "printed" and any(
+            c != "farthest" for c in _as_list(self.intruders.capture_point)
+        ):
+            raise ValueError(
+                "defender.capture_time 'printed' is a hypothesis about the farthest capture point's duration; "
+                f"it needs intruders.capture_point 'farthest' (got {self.intruders.capture_point!r})"
+            )
         if n_cells > self.run.max_cells:
             raise ValueError(
                 f"the grid has {n_cells} cells, more than run.max_cells={self.run.max_cells}; "
