@@ -151,7 +151,7 @@ RULES: dict[str, str] = {
     "defender.idle_radius": "only with `idle_stop: radius`; at most the capture circle's radius",
     "defender.detour_sides": "even",
     "defender.warning_time": "finite; above 0 not with `arrivals.process: sequential` (its arrival times are "
-    "not known in advance)",
+    "not known in advance) nor with `angles.distribution: adversarial` (its angles are chosen at the spawn)",
     "arrivals.period": "required by periodic and batch; not with poisson or sequential",
     "arrivals.rate": "required by poisson; not with the other processes",
     "arrivals.count": "only with sequential",

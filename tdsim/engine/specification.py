@@ -236,10 +236,17 @@ class TrialSpec:
             raise ValueError(f"team={self.team!r}: must be a TeamSpec (TeamSpec() is the one-defender game)")
         if not (isinstance(self.horizon, (int, float)) and math.isfinite(self.horizon) and self.horizon > 0):
             raise ValueError(f"horizon={self.horizon!r}: must be a finite number > 0")
-        if self.options.warning_time > 0 and getattr(getattr(self.arrivals, "base", self.arrivals), "triggered", False):
+        source = getattr(self.arrivals, "base", self.arrivals)
+        if self.options.warning_time > 0 and getattr(source, "triggered", False):
             raise ValueError(
                 f"warning_time={self.options.warning_time!r}: sequential arrivals appear when the last intruder "
                 "ends, so no arrival can be announced before it spawns; use warning_time 0"
+            )
+        angles = getattr(source, "angles", None)
+        if self.options.warning_time > 0 and getattr(angles, "chosen_at_spawn", False):
+            raise ValueError(
+                f"warning_time={self.options.warning_time!r}: these spawn angles are chosen at the spawn "
+                f"({type(angles).__name__}), so they cannot be announced before it; use warning_time 0"
             )
         r = self.options.idle_radius
         if r is not None and r > self.params.capture_radius:

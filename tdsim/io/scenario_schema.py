@@ -397,6 +397,11 @@ class Scenario(_Model):
                 f"the grid has {n_cells} cells, more than run.max_cells={self.run.max_cells}; "
                 "shorten a list or raise run.max_cells"
             )
+        if ar.angles.distribution == "adversarial" and any(w > 0 for w in _as_list(de.warning_time)):
+            raise ValueError(
+                f"defender.warning_time={de.warning_time!r}: adversarial angles are chosen at each spawn, so none "
+                "can be announced before it; use warning_time 0 or another angle distribution"
+            )
         if ar.process == "sequential" and any(w > 0 for w in _as_list(de.warning_time)):
             raise ValueError(
                 f"defender.warning_time={de.warning_time!r}: sequential arrivals appear when the last intruder "

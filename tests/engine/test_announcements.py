@@ -192,3 +192,16 @@ def test_lockstep_with_a_warning_is_each_trial_alone() -> None:
         alone = run_trial(spec, np.random.default_rng(4))
         assert got.tables["intruders"] == alone.tables["intruders"]
         assert got.summary["epochs"] == alone.summary["epochs"]
+
+
+def test_warning_time_refused_with_angles_chosen_at_the_spawn() -> None:
+    from tdsim.model.arrivals import AdversarialAngles
+
+    with pytest.raises(ValueError, match=r"warning_time=1.0: these spawn angles are chosen at the spawn"):
+        TrialSpec(
+            P,
+            PeriodicArrivals(2.0, AdversarialAngles(12)),
+            make_strategy("earliest_breach"),
+            10.0,
+            EngineOptions(warning_time=1.0),
+        )

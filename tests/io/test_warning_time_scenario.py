@@ -79,3 +79,10 @@ def test_the_shipped_warning_time_scenario_runs(tmp_path: Path) -> None:
     trials = pd.read_parquet(out / "trials")
     assert len(trials) == len(plan.cells)
     assert sorted(set(trials["warning_time"])) == [0.0, 2.0, 4.0, 8.0, 16.0, 32.0]
+
+
+def test_warning_time_refused_with_adversarial_angles() -> None:
+    text = _text("[0, 2]", "periodic, period: 2, angles: {distribution: adversarial}")
+    with pytest.raises(ScenarioError, match=r"defender\.warning_time=\[0\.0, 2\.0\]: adversarial angles"):
+        parse_scenario(text)
+    parse_scenario(_text("0", "periodic, period: 2, angles: {distribution: adversarial}"))
