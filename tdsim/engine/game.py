@@ -567,7 +567,8 @@ class Game:
             if wait is not None:  # fly to the waiting point of an announced arrival and hold there
                 (wx, wy), k = wait
                 dist = math.hypot(wx - xd[0], wy - xd[1])
-                legs = [Leg(now, now + dist / d.speed, xd[0], xd[1], wx, wy)] if dist > 1e-12 else hold
+                moves = dist > tolerances.tiny_length(self.p)
+                legs = [Leg(now, now + dist / d.speed, xd[0], xd[1], wx, wy)] if moves else hold
                 self.set_legs(d, legs, [("wait", k)], "idle", -1)
                 return
         if self.idle == "station":
