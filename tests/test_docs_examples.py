@@ -26,6 +26,8 @@ import yaml
 from sybil import Example, Sybil
 from sybil.parsers.markdown import CodeBlockParser
 
+from tdsim.strategies import registry
+
 ROOT = next(p for p in Path(__file__).resolve().parents if (p / "pyproject.toml").exists())
 """The checkout (found upwards, so the file may move within tests/)."""
 DOCUMENTS = sorted([ROOT / "README.md", *(p for p in (ROOT / "docs").rglob("*.md") if "_hooks" not in p.parts)])
@@ -96,6 +98,9 @@ PYTHON_DOCUMENTS = [p for p in DOCUMENTS if "```python" in p.read_text()]
 def test_python_blocks_run(path: Path, docs_workdir: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     monkeypatch.chdir(docs_workdir)
     monkeypatch.setenv("MPLBACKEND", "Agg")
+    # a page may register a strategy name: the registry is left as the page found it, so later
+    # tests see only the built-in names
+    monkeypatch.setattr(registry, "_REGISTRY", dict(registry._REGISTRY))
     document = Sybil([CodeBlockParser(language="python", evaluator=_run_python)], path=str(ROOT)).parse(path)
     examples = list(document.examples())
     assert examples, f"{path.name}: no python block found"
