@@ -1,6 +1,6 @@
 # Intruders that plan for the next one: at each inevitable capture the intruder is taken at the point of
 # its Apollonius circle that makes the defender's earliest capture of the next arrival latest (lure),
-# against today's farthest point, at two periods.
+# against the paper's farthest point (the default), at two periods.
 name: intruders-lure
 game: {target_radius: 4, sensing_radius: 1, tsr_width: 5, speed_ratio: 0.75}
 arrivals: {process: periodic, period: [8, 15]}

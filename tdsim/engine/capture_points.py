@@ -4,8 +4,8 @@ At a capture contact (the pair's Apollonius disc inside the TSR, clear of the ta
 defender coming for it) the intruder picks a point of its reachable capture set, the closed
 Apollonius disc (`tdsim.model.capture_set`), and both bodies run straight to it:
 
-* ``farthest``: the circle's point farthest from the target (Eq. 10), today's rule. The engine
-  then takes its own code path, untouched (results bit for bit as before).
+* ``farthest``: the circle's point farthest from the target (Eq. 10), the paper's rule and
+  the default. The engine then takes its own code path, untouched by the other rules.
 * ``lure``: the intruders coordinate and know their own next spawn (time and angle; under adversarial
   arrivals they foresee the rule's choice, `_adversarial_values`). Among the
   candidates, ``capture_candidates`` equally spaced points of the Apollonius circle starting at
@@ -88,7 +88,7 @@ class CaptureContext:
     radius: float
     """the reachable capture set: the closed disc of this centre and radius"""
     farthest: Point
-    """today's capture point, the disc's point farthest from the target"""
+    """the default capture point, the disc's point farthest from the target (the paper's rule)"""
     schedule: tuple[Arrival, ...]
     """the intruders' arrivals still to come, in order (their own schedule)"""
     sequential: bool

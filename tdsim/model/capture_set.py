@@ -16,9 +16,10 @@ capture). The *reachable capture set* is the closed disc D:
   decreasing there (``g'(1) <= |P - x_A| - t_P < 0`` since |P - x_A| <= nu t_P), so positive
   on [0, 1).
 
-On the Apollonius circle both run at full speed (|P - x_A| = nu t_P); today's rule takes the
-circle's point farthest from the target, x_p = x_C + r_C u(theta_C) (Eq. 10). Contacts,
-captures and breaches stay closed-form: the capture time and both legs follow from P alone.
+On the Apollonius circle both run at full speed (|P - x_A| = nu t_P); the paper's rule (the
+default, ``farthest``) takes the circle's point farthest from the target,
+x_p = x_C + r_C u(theta_C) (Eq. 10). Contacts, captures and breaches stay closed-form: the capture
+time and both legs follow from P alone.
 """
 
 from __future__ import annotations
@@ -39,7 +40,7 @@ def circle_points(params: GameParams, x_a: Point, x_d: Point, count: int) -> lis
     """``count`` equally spaced points of the pair's Apollonius circle, the first the farthest point x_p.
 
     Point k sits at angle theta_C + 2 pi k / count around the centre; point 0 is exactly
-    `geometry.capture_point` (today's capture point, bit for bit).
+    `geometry.capture_point` (the default capture point, bit for bit).
     """
     if count < 1:
         raise ValueError(f"count={count!r}: must be >= 1")

@@ -79,7 +79,7 @@ def warning_supported() -> bool:
 
 
 def with_warning(defender: str, warning_time: float) -> str:
-    """A ``defender`` YAML fragment with ``warning_time`` added (unchanged at 0: today's game)."""
+    """A ``defender`` YAML fragment with ``warning_time`` added (unchanged at 0: the game without warning)."""
     if warning_time == 0.0:
         return defender
     body = defender.strip()
