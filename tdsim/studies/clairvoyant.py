@@ -232,6 +232,12 @@ class _Instance:
             if waiting_points == 1:
                 return [lo]
             return [lo + (top - lo) * i / (waiting_points - 1) for i in range(waiting_points)]
+        if isinstance(waiting_points, str) or not isinstance(waiting_points, Sequence):
+            raise ValueError(
+                f"waiting_points={waiting_points!r}: give a count >= 1 (an integer) or a sequence of radii"
+            )
+        if any(isinstance(r, bool) or not isinstance(r, (int, float)) for r in waiting_points):
+            raise ValueError(f"waiting_points={list(waiting_points)!r}: every radius must be a number")
         radii = [float(r) for r in waiting_points]
         if not radii or any(not (math.isfinite(r) and 0.0 <= r <= top) for r in radii):
             raise ValueError(

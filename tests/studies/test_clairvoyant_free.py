@@ -143,6 +143,12 @@ def test_errors() -> None:
         clairvoyant(P, arrivals, 10.0, motion="free", waiting_points=[9.5])
     with pytest.raises(ValueError, match="ahead=-1"):
         clairvoyant(P, arrivals, 10.0, motion="free", ahead=-1)
+    with pytest.raises(ValueError, match=r"waiting_points=1.5: give a count >= 1 \(an integer\) or a sequence"):
+        clairvoyant(P, arrivals, 10.0, motion="free", waiting_points=1.5)  # type: ignore[arg-type]
+    with pytest.raises(ValueError, match=r"waiting_points='35': give a count"):
+        clairvoyant(P, arrivals, 10.0, motion="free", waiting_points="35")  # type: ignore[arg-type]
+    with pytest.raises(ValueError, match=r"waiting_points=\[3.0, 'x'\]: every radius must be a number"):
+        clairvoyant(P, arrivals, 10.0, motion="free", waiting_points=[3.0, "x"])  # type: ignore[list-item]
 
 
 @pytest.mark.parametrize("trial", range(3))
