@@ -170,3 +170,31 @@ def test_free_is_never_below_an_online_policy_of_the_game(trial: int) -> None:
             spec = TrialSpec(PAPER_PARAMS, process, make_strategy(name), horizon, EngineOptions(**rule))  # type: ignore[arg-type]
             online = int(run_trial(spec, trial_rng(2023, trial)).summary["n_captured"])
             assert online <= free.captures, (name, rule)
+
+
+@pytest.mark.xfail(
+    strict=True,
+    raises=AssertionError,
+    reason="known gaps of the free class: contacts='reject' drops every plan that touches another intruder's "
+    "disc, also a harmless contact the game plays (99, 3, 4: chasing intruder 0 senses intruder 1, which "
+    "breaches anyway); the default grid of 3 waiting radii misses an idle hold at radius 6 (99, 4, 3)",
+)
+@pytest.mark.parametrize(("seed", "period", "trial"), [(99, 3.0, 4), (99, 4.0, 3)])
+def test_free_is_never_below_the_online_policies_on_these_small_instances(seed: int, period: float, trial: int) -> None:
+    # found by a sweep of 6 (4) arrivals x periods x 10 trials x 3 strategies x 6 idle radii: (99, 3, 4) Earliest
+    # Breach with the default idle run captures 2, the free class 1 at every waiting-point grid (3, 5, 9 radii);
+    # (99, 4, 3) Earliest Breach idling at radius 6 captures 2, the default grid of 3 radii 1 (5 radii: 2)
+    from tdsim.engine import EngineOptions, TrialSpec, run_trial
+    from tdsim.io.trial_specs import trial_rng
+    from tdsim.model.params import PAPER_PARAMS
+    from tdsim.strategies import make_strategy
+
+    process = PeriodicArrivals(period)
+    horizon = (6.0 if period == 3.0 else 4.0) * period
+    arrivals = process.schedule(horizon, trial_rng(seed, trial))
+    free = clairvoyant(PAPER_PARAMS, arrivals, horizon, motion="free")
+    assert free.proven
+    for options in (EngineOptions(), EngineOptions(idle_stop="radius", idle_radius=6.0)):
+        spec = TrialSpec(PAPER_PARAMS, process, make_strategy("earliest_breach"), horizon, options)
+        online = int(run_trial(spec, trial_rng(seed, trial)).summary["n_captured"])
+        assert online <= free.captures, options
