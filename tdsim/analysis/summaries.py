@@ -55,6 +55,10 @@ CELL_COLUMNS = ("cell", "strategy", "weight", "period", "planner", "replan")
 
 OUTCOMES = ("captured", "breached", "escaped", "active")
 
+SIDE_COLUMNS = ("angles", "capture_point")
+"""The intruders' side of a cell (the angle distribution, the capture-point rule): summarised apart, and
+printed when a cell leaves the default (uniform angles, the farthest capture point)."""
+
 _STRING_COLUMNS = ("scenario", "cell", "strategy", "planner", "replan", "arrivals", "outcome", "mode", "kind")
 _FLOAT_COLUMNS = ("weight", "period")
 _INT_COLUMNS = ("trial", "intruder", "seg", "target", "captured_by", "defender")
@@ -301,15 +305,16 @@ def period_summary(out: str | Path) -> pd.DataFrame:
 def cell_summary(trials: pd.DataFrame | str | Path) -> pd.DataFrame:
     """Per cell: the run's summary (what `tdsim run` prints), from a trials frame or a folder.
 
-    Columns: the cell columns, trials, capture_fraction (mean over trials), ci95 (normal
+    Columns: the cell columns, warning_time, warned_idle, angles and capture_point (those the
+    trials have), trials, capture_fraction (mean over trials), ci95 (normal
     95% half-width, NaN below two trials), arrived, captured, breached, escaped,
     deviations (summed), events_per_s and us_per_intruder (over the cell's trials'
     ``wall_seconds``: the engine's speed, or, for cells run in lockstep, what the cell cost
     as its share of the shared games). Sorted by strategy, weight, planner, replan, period.
     """
     tr = _with_replan(trials) if isinstance(trials, pd.DataFrame) else _trials(trials)
-    warned = [c for c in ("warning_time", "warned_idle") if c in tr.columns]
-    g = tr.groupby([*CELL_COLUMNS, *warned], dropna=False, sort=False)
+    apart = [c for c in ("warning_time", "warned_idle", *SIDE_COLUMNS) if c in tr.columns]
+    g = tr.groupby([*CELL_COLUMNS, *apart], dropna=False, sort=False)
     df = g.agg(
         trials=("trial", "size"),
         capture_fraction=("capture_fraction", "mean"),
@@ -325,7 +330,7 @@ def cell_summary(trials: pd.DataFrame | str | Path) -> pd.DataFrame:
     df = _ci(df, "capture_fraction", "sd", "trials").drop(columns=["sd", "lo", "hi"])
     df["events_per_s"] = df["events"] / df["wall"]
     df["us_per_intruder"] = 1e6 * df["wall"] / df["arrived"]
-    order = ["strategy", "weight", "planner", "replan", "period", *warned, "cell"]
+    order = ["strategy", "weight", "planner", "replan", "period", *apart, "cell"]
     return df.sort_values(order, kind="stable").reset_index(drop=True)
 
 
@@ -397,9 +402,17 @@ def game_parameters(out: str | Path) -> list[dict[str, float]]:
 
 def format_summary(df: pd.DataFrame) -> str:
     """The summary table as text; a replan column appears when a cell re-decides at arrivals, a
-    warning-time column when a cell has one."""
+    warning-time column when a cell has one, angle and capture-point columns when a cell's
+    intruders leave the defaults (uniform angles, the farthest point)."""
     show_replan = "replan" in df.columns and bool((df["replan"] != "capture").any())
     rp_h = f" {'replan':>7}" if show_replan else ""
+    sides = [
+        c
+        for c, default in zip(SIDE_COLUMNS, ("uniform", "farthest"), strict=True)
+        if c in df.columns and bool((df[c] != default).any())
+    ]
+    widths = {c: max(len(c), *(len(str(v)) for v in df[c])) for c in sides}
+    rp_h += "".join(f" {c.replace('_', ' '):>{widths[c]}}" for c in sides)
     show_warning = "warning_time" in df.columns and bool((df["warning_time"] != 0).any())
     show_rule = show_warning and "warned_idle" in df.columns and bool((df["warned_idle"] != "waiting_point").any())
     wt_h = (f" {'warning':>7}" if show_warning else "") + (f" {'warned idle':>13}" if show_rule else "")
@@ -409,7 +422,7 @@ def format_summary(df: pd.DataFrame) -> str:
     ]
     for r in df.itertuples(index=False):
         w = "-" if pd.isna(r.weight) else f"{r.weight:g}"
-        rp = f" {r.replan:>7}" if show_replan else ""
+        rp = (f" {r.replan:>7}" if show_replan else "") + "".join(f" {getattr(r, c)!s:>{widths[c]}}" for c in sides)
         wt = (f" {r.warning_time:>7g}" if show_warning else "") + (f" {r.warned_idle:>13}" if show_rule else "")
         ci = "n/a" if pd.isna(r.ci95) else f"{r.ci95:.4f}"
         lines.append(

@@ -261,6 +261,28 @@ run: {horizon: 60, trials: 3, seed: 5}
     assert math.isnan(single["ci95"].iloc[0]) and "n/a" in format_summary(single)
 
 
+def test_the_summary_names_the_intruders_rule_of_each_cell(tmp_path: Path) -> None:
+    """Cells that differ only in the capture-point rule (or the angle distribution) are printed with it:
+    without the column the two rows of a farthest/lure sweep were indistinguishable."""
+    from tdsim.analysis import cell_summary as summarize
+    from tdsim.analysis import format_summary
+
+    text = """
+name: capture-point-pair
+arrivals: {process: periodic, period: 8}
+defender: {strategy: earliest_breach}
+intruders: {capture_point: [farthest, lure], capture_candidates: 8}
+run: {horizon: 40, trials: 2, seed: 5}
+"""
+    execute(parse_scenario(text), tmp_path, workers=1, progress=False)
+    s = summarize(analysis.load(tmp_path, "trials"))
+    assert list(s["capture_point"]) == ["farthest", "lure"] and set(s["angles"]) == {"uniform"}
+    lines = format_summary(s).splitlines()
+    assert "capture point" in lines[0] and "angles" not in lines[0]
+    assert [line.split()[4] for line in lines[1:]] == ["farthest", "lure"]
+    assert "capture point" not in format_summary(s[s["capture_point"] == "farthest"]).splitlines()[0]
+
+
 def test_paired_differences_against_earliest_breach(tmp_path: Path) -> None:
     """Each cell's difference is the mean over trials of its capture fraction minus Earliest
     Breach's on the same trial (same period and replan rule); the reference is left out."""
