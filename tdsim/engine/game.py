@@ -48,6 +48,7 @@ from tdsim.engine.bodies import CHASE, DONE, RADIAL, RUN, Defender, Intruder, le
 from tdsim.engine.contacts import first_entry, first_exit
 from tdsim.engine.decisions import PendingDecision, Strategy
 from tdsim.engine.epochs import Diverged, Epochs
+from tdsim.engine.idle_paths import guard
 from tdsim.engine.intersection_contacts import joint_full_info, members
 from tdsim.engine.recorder import Recorder
 from tdsim.engine.rules import capture_duration_formula, contact_response
@@ -501,6 +502,10 @@ class Game:
         d.plan_t = t_e
         self.set_legs(d, legs, modes, "engage", it.id)
         self.log(now, "plan", it.id, d.id, plan.point)
+        if len(self.defenders) > 1:  # the new reservation may lie on a teammate's idle flight
+            for o in self.defenders:
+                if o is not d and o.mode == "idle":
+                    self._reguard(o)
 
     def _go_idle(self, d: Defender, xd: Point) -> None:
         """No target: fly to the station, or radially toward the centre down to the stop radius."""
@@ -521,7 +526,32 @@ class Game:
                 legs = [Leg(now, now + (r - r_stop) / d.speed, xd[0], xd[1], end[0], end[1])]
             else:
                 legs = hold
+        if len(self.defenders) > 1:
+            legs = self._guarded(d, legs)
         self.set_legs(d, legs, [("idle", -1)], "idle", -1)
+
+    def _guarded(self, d: Defender, legs: list[Leg]) -> list[Leg]:
+        """The idle legs cut short before an intruder a teammate is about to engage (`idle_paths.guard`)."""
+        g = guard(self, d, legs, self.env.now)
+        if g.resume == g.resume:  # a hold: decide again when the reservation it respects ends
+            self.env.process(self._resume_idle(d, d.version, g.resume))
+        return g.legs
+
+    def _reguard(self, d: Defender) -> None:
+        """An idle defender's remaining flight (or hold), guarded against a reservation made after it was planned."""
+        now = self.env.now
+        last = d.legs[-1]
+        x, y = d.pos(now)
+        g = guard(self, d, [Leg(now, max(now, last.t1), x, y, last.x1, last.y1)], now)
+        if g.resume == g.resume:
+            self.set_legs(d, g.legs, [("idle", -1)], "idle", -1)
+            self.env.process(self._resume_idle(d, d.version, g.resume))
+
+    def _resume_idle(self, d: Defender, version: int, t: float) -> Any:
+        """Wake a holding idle defender at ``t`` unless it has decided since."""
+        yield self.env.timeout(max(0.0, t - self.env.now))
+        if d.version == version and d.mode == "idle":
+            self._wake(d, ("hold", version))
 
     def _plan_failed(self, d: Defender) -> None:
         """The planned engagement did not happen: hold here and decide again."""

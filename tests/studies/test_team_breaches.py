@@ -14,13 +14,14 @@ from tdsim.io.runner import execute
 from tdsim.io.scenario import load_scenario
 from tdsim.studies.team_breaches import breach_summary, classify
 
-# T = 6 >= A/3 (A = 17.03, the pooled availability bound): covered, and yet breaches happen
+# T = 6 >= A/3 (A = 17.03, the pooled availability bound): covered, and yet breaches happen (idle flights
+# keep out of reserved intruders; trial 13 of these still loses one)
 SCENARIO = """name: team-periodic
 game: {target_radius: 4, sensing_radius: 1, tsr_width: 5, speed_ratio: 0.75}
 arrivals: {process: periodic, period: [6]}
 defender: {strategy: weighted_distance, weight: 0.25}
 team: {size: [3], assignment: [independent], contact: pair}
-run: {horizon: 2000, trials: 2, seed: 2023}
+run: {horizon: 2000, trials: 14, seed: 2023}
 record: [trials]
 """
 
