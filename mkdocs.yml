@@ -73,6 +73,7 @@ nav:
       - Reading results: guides/analysis.md
       - Using tdsim from Python: guides/python.md
       - Teams of defenders: guides/teams.md
+      - Worst-case arrivals: guides/worst-case.md
       - Sequential arrivals: guides/sequential.md
       - Learning environments: guides/learning.md
       - Replay and animation: guides/replay.md

@@ -105,7 +105,7 @@ class Game:
         self.triggered: bool = getattr(source, "triggered", False)
         self.count: int | None = getattr(source, "count", None) if self.triggered else None
         self.next_due: simpy.Event | None = None
-        self.angle_rule: AngleRule | None = angle_rule_for(spec.arrivals)
+        self.angle_rule: AngleRule | None = angle_rule_for(spec.arrivals, spec.options.planner_config)
         """Chooses each spawn's angle at the spawn (`tdsim.engine.spawn_angles`); None: the schedule's.
         May be replaced before the game is played (an outside attacker)."""
         self.n_ended = 0

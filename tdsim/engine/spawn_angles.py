@@ -42,6 +42,7 @@ from tdsim.engine.bodies import Defender
 from tdsim.engine.specification import TIME_TOL
 from tdsim.model import engagement as eng
 from tdsim.model.arrivals import AdversarialAngles, AngleDistribution, Arrival, ArrivalProcess, candidate_angles
+from tdsim.model.detour import DEFAULT_PLANNER, PlannerConfig
 from tdsim.model.geometry import Point
 from tdsim.model.params import GameParams
 
@@ -67,11 +68,13 @@ def angles_of(arrivals: ArrivalProcess) -> AngleDistribution | None:
     return getattr(source, "angles", None)
 
 
-def angle_rule_for(arrivals: ArrivalProcess) -> AngleRule | None:
-    """The rule a process's angles need at each spawn: `AdversarialAngleRule` for `AdversarialAngles`, else None."""
+def angle_rule_for(arrivals: ArrivalProcess, config: PlannerConfig = DEFAULT_PLANNER) -> AngleRule | None:
+    """The rule a process's angles need at each spawn: `AdversarialAngleRule` for `AdversarialAngles`, else None.
+
+    ``config``: the game's planner configuration (its detour polygon), which the solves use."""
     angles = angles_of(arrivals)
     if isinstance(angles, AdversarialAngles):
-        return AdversarialAngleRule(angles.candidates)
+        return AdversarialAngleRule(angles.candidates, config)
     return None
 
 
@@ -86,10 +89,12 @@ def ready_state(game: Game, d: Defender, now: float) -> tuple[float, Point]:
 class AdversarialAngleRule:
     """The candidate angle whose earliest capture by any defender is latest (the module's rule)."""
 
-    def __init__(self, candidates: int) -> None:
+    def __init__(self, candidates: int, config: PlannerConfig = DEFAULT_PLANNER) -> None:
         if isinstance(candidates, bool) or not isinstance(candidates, int) or candidates < 1:
             raise ValueError(f"candidates={candidates!r}: must be an integer >= 1")
         self.candidates = candidates
+        self.config = config
+        """The planner's detour polygon (the game's ``planner_config``): the solves are the game's own."""
         self.thetas = candidate_angles(candidates)
         self._units = [(math.cos(t), math.sin(t)) for t in self.thetas]
         self._cache: dict[tuple[float, float, float, int, int], float] = {}
@@ -125,7 +130,7 @@ class AdversarialAngleRule:
         delay = self._cache.get(key)
         if delay is None:
             c, s = self._units[k]
-            delay = eng.earliest_capture_delay(pair, x_r, (r_a * c, r_a * s))
+            delay = eng.earliest_capture_delay(pair, x_r, (r_a * c, r_a * s), config=self.config)
             self.solves += 1
             if len(self._cache) >= CACHE_LIMIT:
                 self._cache.clear()
@@ -142,19 +147,22 @@ class AdversarialAngleRule:
         choice is the definition's, whatever the order of evaluation.
         """
         n = self.candidates
-        order_d = [math.atan2(r[1][1], r[1][0]) if r[1] != (0.0, 0.0) else math.nan for r in ready]
+        rs = p.spawn_radius
         upper = [math.inf] * n  # the running minimum over the defenders evaluated so far
         done = [0] * n  # how many defenders (in candidate k's order) are evaluated
+        # a cheap estimate of each defender's capture of each candidate: ready time + straight flight to the
+        # spawn point; it only orders the work (the likeliest to capture early first), never decides
+        guess = [
+            [t_r + math.hypot(x_r[0] - rs * c, x_r[1] - rs * s) / speed for t_r, x_r, speed, _ in ready]
+            for c, s in self._units
+        ]
         orders: list[list[int] | None] = [None] * n
 
         def order(k: int) -> list[int]:
             o = orders[k]
             if o is None:
-                th = self.thetas[k]
-                o = orders[k] = sorted(
-                    range(len(ready)),
-                    key=lambda j: 0.0 if order_d[j] != order_d[j] else abs(math.remainder(th - order_d[j], math.tau)),
-                )
+                g = guess[k]
+                o = orders[k] = sorted(range(len(ready)), key=g.__getitem__)
             return o
 
         def refine(k: int, stop_at: float) -> None:
@@ -166,13 +174,7 @@ class AdversarialAngleRule:
                 if v < upper[k]:
                     upper[k] = v
 
-        # seed: the candidate farthest in angle from every ready defender
-        def clearance(k: int) -> float:
-            th = self.thetas[k]
-            gaps = [abs(math.remainder(th - a, math.tau)) for a in order_d if a == a]
-            return min(gaps) if gaps else 0.0
-
-        seed = max(range(n), key=clearance)
+        seed = max(range(n), key=lambda k: min(guess[k]))  # the candidate farthest from every ready defender
         refine(seed, -math.inf)
         best = upper[seed]
         for k in range(n):

@@ -364,7 +364,20 @@ def earliest_capture_delay(
     if status != solver.FOUND:
         _failed(status)
         return math.inf
-    return float(plan.plan_tau(g, r_a, phi)) + geo.surface_engagement_outcome(params, phi)[1]
+    terms = _last_terms
+    if terms[0] is not params:
+        beta_rho, k_squared = surface.shape_terms(params)
+        terms[:] = [params, beta_rho, k_squared, params.alpha * params.sensing_radius, params.speed_ratio]
+    _, beta_rho, k_squared, alpha_rho, nu = terms
+    # the capture duration of the surface engagement at phi, as `geometry.surface_engagement_outcome` has it
+    rp = surface.radius(beta_rho, k_squared, phi, math)
+    theta_c = math.atan2(-beta_rho * math.sin(phi), rp - beta_rho * math.cos(phi))
+    duration = alpha_rho * math.sqrt(max(0.0, 1.0 + nu * nu - 2.0 * nu * math.cos(phi - theta_c)))
+    return float(plan.plan_tau(g, r_a, phi)) + duration
+
+
+_last_terms: list[Any] = [None, 0.0, 0.0, 0.0, 0.0]
+"""(params, beta rho_A, K^2, alpha rho_A, nu) of the last `earliest_capture_delay`: one game at a time."""
 
 
 def infimum_tau(params: GameParams, defender_xy: Point, intruder_xy: Point) -> float | None:

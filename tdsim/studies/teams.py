@@ -4,7 +4,9 @@
 ``scenarios/team-intersect.yaml`` (pair against intersect contact rule, on the same trials) into
 ``OUT/team-intersect/`` and ``scenarios/team-heterogeneous.yaml`` once per share s of fast intruders
 (``intruders.speed_ratio`` p = [1 - s, s]: the schema cannot sweep p) into
-``OUT/team-heterogeneous/share-<s>/``, resumably, then `write_teams_report`. Every run uses the
+``OUT/team-heterogeneous/share-<s>/`` and the worst-case stage (`tdsim.studies.team_worst_case`: the periodic
+sweep under adversarial angles, optimal assignment, into ``OUT/team-adversarial/``), resumably, then
+`write_teams_report`. Every run uses the
 scenario's seed, so trial i of every cell and share meets the same arrival times and angles (paired
 comparisons). The shares are coupled too: numpy's ``Generator.choice`` inverts the CDF of one uniform
 draw per intruder, so an intruder that is fast at share s is fast at every larger share (checked on a
@@ -24,7 +26,9 @@ from typing import TYPE_CHECKING, Any
 
 import pandas as pd
 
+from tdsim.studies import team_worst_case
 from tdsim.studies.progress import Reporter
+from tdsim.studies.team_worst_case import ADVERSARIAL
 
 if TYPE_CHECKING:
     from tdsim.io.scenario import Plan
@@ -36,10 +40,12 @@ INTERSECT = "team-intersect"
 SHARES = (0.0, 0.25, 0.5, 0.75, 1.0)
 SLOW, FAST = 0.6, 0.78
 
-FULL: dict[str, Any] = {PERIODIC: {}, HETEROGENEOUS: {}, INTERSECT: {}}
-"""The scenario files' own sizes (team-periodic: 20 trials x 2000; heterogeneous and intersect: 10 x 1000)."""
+FULL: dict[str, Any] = {PERIODIC: {}, HETEROGENEOUS: {}, INTERSECT: {}, ADVERSARIAL: {}}
+"""The scenario files' own sizes (team-periodic and its worst-case stage: 20 trials x 2000; heterogeneous and
+intersect: 10 x 1000)."""
 QUICK: dict[str, Any] = {
     PERIODIC: {"run.trials": 3, "run.horizon": 300.0},
+    ADVERSARIAL: {"run.trials": 3, "run.horizon": 300.0},
     HETEROGENEOUS: {"run.trials": 3, "run.horizon": 300.0},
     INTERSECT: {"run.trials": 2, "run.horizon": 100.0, "arrivals.period": [2.0]},
 }
@@ -76,6 +82,10 @@ def run_teams(
     ]
     if INTERSECT in size:
         runs.append((INTERSECT, out / INTERSECT, load_scenario(SCENARIOS / f"{INTERSECT}.yaml", size[INTERSECT])))
+    if ADVERSARIAL in size:  # the worst-case stage: the periodic sweep's size, worst-case angles
+        runs += team_worst_case.runs(
+            out, SCENARIOS / f"{PERIODIC}.yaml", {**size.get(PERIODIC, {}), **size[ADVERSARIAL]}
+        )
     for share in SHARES:
         speeds = {"distribution": "choice", "values": [SLOW, FAST], "p": [1.0 - share, share]}
         over = {**size.get(HETEROGENEOUS, {}), "intruders.speed_ratio": speeds}
@@ -324,6 +334,7 @@ def write_teams_report(out: Path, figures: bool = True) -> Path:
         "## Pair minus intersect contact rule",
         differences_table(teams.contact_differences(contact_trials), "pair - intersect", "assignment"),
     ]
+    parts += team_worst_case.worst_case_parts(out, trials, params)
     if shares:
         fs = teams.fast_share_summary(shares)
         if figures:
