@@ -11,6 +11,7 @@ from tdsim.engine.decisions import Strategy
 from tdsim.model.arrivals import ArrivalProcess
 from tdsim.model.engagement import PlannerConfig
 from tdsim.model.params import GameParams
+from tdsim.model.ring import RING_INSET
 
 OUTCOMES = ("captured", "breached", "escaped", "active")
 TIME_TOL = 1e-9
@@ -100,7 +101,7 @@ class TeamSpec:
 
     size: number of defenders (>= 1).
     start: 'center', 'ring' (evenly spaced on the guaranteed radius of the game's parameters,
-        the first at angle 0), a tuple of (x, y) per defender, or 'default' (centre for a team
+        `RING_INSET` inside it, the first at angle 0), a tuple of (x, y) per defender, or 'default' (centre for a team
         of one, ring otherwise).
     speeds: one per defender (default: all 1, the paper's defender speed).
     assignment: 'independent' (each free defender applies the trial's strategy, lowest id
@@ -171,13 +172,13 @@ class TeamSpec:
         return tuple(float(v) for v in self.speeds) if self.speeds is not None else (1.0,) * self.size
 
     def start_points(self, ring_radius: float) -> tuple[tuple[float, float], ...]:
-        """Each defender's start point; the ring is on ``ring_radius`` (the centre if <= 0)."""
+        """Each defender's start point; the ring is on ``ring_radius`` (the centre if <= 0), `RING_INSET` inside."""
         start = self.start
         if not isinstance(start, str):
             return tuple((float(x), float(y)) for x, y in start)
         if start == "center" or (start == "default" and self.size == 1):
             return ((0.0, 0.0),) * self.size
-        r = max(0.0, ring_radius)
+        r = max(0.0, ring_radius) * (1.0 - RING_INSET)
         return tuple(
             (r * math.cos(2.0 * math.pi * k / self.size), r * math.sin(2.0 * math.pi * k / self.size))
             for k in range(self.size)

@@ -48,13 +48,19 @@ from tdsim.model.params import GameParams
 
 Point = tuple[float, float]
 
+RING_INSET = 1e-12
+"""Ring stations sit this fraction inside the guaranteed radius (`ring_stations`, the engine's ``start: ring``).
+The spawn exactly opposite a station on r_g is a zero-slack engagement; the float r_g (rho_T/nu - r_T,
+rounded) can lie above the true one, where the solver's margin is -9e-16 and that spawn is lost by a
+rounding (worst-case arrivals find it); 1e-12 inside, it is captured."""
+
 
 def ring_stations(params: GameParams, size: int) -> tuple[Point, ...]:
-    """The N stations on the guaranteed radius, the first at angle 0 (the engine's ``start: ring``)."""
+    """The N stations on the guaranteed radius (`RING_INSET` inside), the first at angle 0 (``start: ring``)."""
     if isinstance(size, bool) or not isinstance(size, int) or size < 1:
         raise ValueError(f"size={size!r}: must be an integer >= 1")
-    r = params.guaranteed_radius
-    return tuple((r * math.cos(2 * math.pi * k / size), r * math.sin(2 * math.pi * k / size)) for k in range(size))
+    r = max(0.0, params.guaranteed_radius) * (1.0 - RING_INSET)
+    return tuple((r * math.cos(2.0 * math.pi * k / size), r * math.sin(2.0 * math.pi * k / size)) for k in range(size))
 
 
 def single_defender_cycle(params: GameParams) -> float:

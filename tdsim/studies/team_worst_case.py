@@ -4,8 +4,8 @@
 (`CANDIDATES` angles) and the optimal assignment, into ``OUT/team-adversarial/``, and, once the scenario
 schema has ``intruders.capture_point``, the same with ``capture_point: lure`` into
 ``OUT/team-adversarial-lure/`` (until then the report marks that column pending). Same seed, trials and
-horizon as the uniform run ``OUT/team-periodic/``: trial i meets the same arrival times in every run
-(adversarial angles consume the stream as uniform ones do), so the runs are paired by trial.
+horizon as the uniform run ``OUT/team-periodic/``, but one trial: periodic arrivals at worst-case angles
+draw nothing, so every trial would be the same game; the report pairs it with each uniform trial.
 
 `worst_case_parts` reads the tables only (and the closed forms of `tdsim.model.ring`) and gives the
 report's section: capture fraction against T for each team size under uniform, adversarial and
@@ -37,8 +37,10 @@ if TYPE_CHECKING:
 
 ADVERSARIAL = "team-adversarial"
 LURE = "team-adversarial-lure"
-CANDIDATES = 360
-"""Candidate angles of the stage's adversarial arrivals (the scenario key's default)."""
+CANDIDATES = 359
+"""Candidate angles of the stage's adversarial arrivals: odd, so that the spawn exactly opposite a single
+defender holding at the float guaranteed radius (a zero-slack engagement its solver loses by a rounding,
+docs: worst-case arrivals) is not a candidate after each frontal capture; ring stations sit inside r_g."""
 ASSIGNMENT = "optimal"
 """The stage plays the optimal assignment only (the nearest defender, as the ring argument's arc reading)."""
 ANGLE_LABELS = {"uniform": "uniform", "adversarial": "adversarial", "lure": "adversarial + lure"}
@@ -57,6 +59,7 @@ def overrides(size: dict[str, Any], lure: bool = False) -> dict[str, Any]:
         **size,
         "arrivals.angles": {"distribution": "adversarial", "candidates": CANDIDATES},
         "team.assignment": [ASSIGNMENT],
+        "run.trials": 1,  # periodic arrivals at worst-case angles draw nothing: every trial is this one game
     }
     if lure:
         over["intruders.capture_point"] = "lure"
@@ -123,11 +126,14 @@ def _stats(df: pd.DataFrame) -> pd.DataFrame:
 
 
 def _paired(df: pd.DataFrame, condition: str) -> pd.DataFrame:
-    """``condition`` minus uniform capture fraction, paired by (team size, period, trial)."""
+    """``condition`` minus uniform capture fraction, paired by (team size, period, trial); a condition run with
+    one trial (a game without a random draw) is paired with every uniform trial."""
     on = ["team_size", "period", "trial"]
+    if int(df[df["condition"] == condition]["trial"].max()) == 0:
+        on = ["team_size", "period"]
     a = df[df["condition"] == condition][[*on, "capture_fraction"]]
     b = df[df["condition"] == "uniform"][[*on, "capture_fraction"]]
-    m = a.merge(b, on=on, suffixes=("_a", "_u"), validate="one_to_one")
+    m = a.merge(b, on=on, suffixes=("_a", "_u"), validate="one_to_one" if "trial" in on else "one_to_many")
     m["diff"] = m["capture_fraction_a"] - m["capture_fraction_u"]
     g = m.groupby(["team_size", "period"], sort=True)["diff"]
     res = g.agg(["count", "mean", "std"]).reset_index()
@@ -168,7 +174,8 @@ def worst_case_parts(out: Path, uniform: pd.DataFrame, params: Any) -> list[str]
         f"at the one of {CANDIDATES} angles whose earliest capture by any defender is latest (worst-case "
         "arrivals); adversarial + lure: intruders also choose their capture point to delay the next capture"
         + ("" if "lure" in conditions else " (pending: the schema has no intruders.capture_point yet)")
-        + ". Same seed and trials in every column: paired by trial.",
+        + ". Periodic arrivals at worst-case angles draw nothing: the adversarial columns are one game (every "
+        "trial would repeat it), paired with each uniform trial.",
         _table(head, rows),
     ]
     for c in conditions[1:]:

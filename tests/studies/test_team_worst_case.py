@@ -33,10 +33,10 @@ def test_the_stage_runs_paired_and_reports(tmp_path: Path) -> None:
     uni = load(tmp_path / PERIODIC, "trials")
     assert set(adv["angles"]) == {"adversarial"} and set(uni["angles"]) == {"uniform"}
     assert set(adv["assignment"]) == {"optimal"}
-    assert len(adv) == len(uni[uni["assignment"] == "optimal"]) == 2 * 2 * 2
+    assert len(adv) == 2 * 2 and set(adv["trial"]) == {0}  # one game per cell: nothing is drawn
     key = ["team_size", "period", "trial"]
     m = adv.merge(uni[uni["assignment"] == "optimal"], on=key, validate="one_to_one")
-    assert len(m) == 8 and (m["n_arrived_x"] == m["n_arrived_y"]).all()  # paired: the same arrivals
+    assert len(m) == 4 and (m["n_arrived_x"] == m["n_arrived_y"]).all()  # the same arrivals
     assert "## What the worst case costs" in report
     assert "adversarial minus uniform, paired by trial:" in report
     assert "sufficient (ring argument)" in report
