@@ -189,6 +189,22 @@ def _numbers(option: str, text: str, kind: type = float) -> tuple[Any, ...]:
         raise  # unreachable: _fail exits
 
 
+GRID_OPTIONS = {
+    "samples": "--samples",
+    "lookaheads": "--lookahead",
+    "ends": "--end",
+    "warnings": "--warning",
+    "told": "--told",
+}
+"""The `GridSize` field each rollout-grid option fills (its errors name the field)."""
+
+
+def _grid_failure(message: str) -> str:
+    """A `GridSize` error as the command's user typed it: the option's name for the field's."""
+    field, sep, rest = message.partition("=")
+    return f"{GRID_OPTIONS[field]}={rest}" if sep and field in GRID_OPTIONS else message
+
+
 @app.command("rollout-grid")
 def rollout_grid(
     period: Annotated[str, typer.Option(help="comma-separated periods T of the paper's game")] = "2",
@@ -233,7 +249,7 @@ def rollout_grid(
                 _numbers("--told", told) if told else (),
             )
         except ValueError as exc:
-            _fail(str(exc))
+            _fail(_grid_failure(str(exc)))
     try:
         table = sweep(size, skip_unsupported=quick or full)
     except ValueError as exc:

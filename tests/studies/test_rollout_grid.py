@@ -63,6 +63,16 @@ def test_bad_sizes_are_refused() -> None:
     assert r.exit_code == 2 and "--samples='four': give comma-separated numbers" in r.output
     r = CliRunner().invoke(app, ["rollout-grid", "--quick", "--full"])
     assert r.exit_code == 2 and "give one of them" in r.output
+    # the options' own names, not the GridSize fields they fill
+    for option, value, rule in (
+        ("--samples", "0", "give one or more integers >= 1"),
+        ("--lookahead", "-1", "give one or more finite numbers >= 0"),
+        ("--end", "soon", "give one or more of fates, lost, captures"),
+        ("--warning", "-1", "give one or more finite multiples of T >= 0"),
+        ("--told", "0", "give finite multiples of T > 0"),
+    ):
+        r = CliRunner().invoke(app, ["rollout-grid", option, value])
+        assert r.exit_code == 2 and f"{option}=[" in r.output and rule in r.output, (option, r.output)
 
 
 def test_rows_with_warning_time_are_paired_against_earliest_breach_warned_alike() -> None:
