@@ -97,6 +97,10 @@ class TargetDefenseParallelEnv(ParallelEnv[AgentID, Observation, int]):
             raise ValueError(f"conflicts={conflicts!r}: must be 'earliest' or 'error'")
         if not isinstance(attackers, bool):
             raise ValueError(f"attackers={attackers!r}: must be True or False")
+        # checked with or without the attacker: a bad count is a mistake either way
+        angle_bins = integer(angle_bins, "angle_bins", 1, 1 << 16)
+        if capture_bins is not None:
+            capture_bins = integer(capture_bins, "capture_bins", 1, 1 << 16)
         plan, chosen = load_cell(scenario, cell, overrides)
         if attackers and chosen.options.capture_time == "printed":
             raise ValueError("attackers=True: the capture points need defender.capture_time 'exact' (got 'printed')")
@@ -114,9 +118,8 @@ class TargetDefenseParallelEnv(ParallelEnv[AgentID, Observation, int]):
         self.attacker: AttackerSide | None = None
         """The intruders' agent (``attackers=True``)."""
         if attackers:
-            bins = integer(angle_bins, "angle_bins", 1, 1 << 16)
             cbins = chosen.options.capture_candidates if capture_bins is None else capture_bins
-            self.attacker = AttackerSide(probe, self.episode.horizon, bins, integer(cbins, "capture_bins", 1, 1 << 16))
+            self.attacker = AttackerSide(probe, self.episode.horizon, angle_bins, cbins)
             self.possible_agents.append(AGENT)
         self.agents: list[AgentID] = []
         ep = self.episode

@@ -170,6 +170,10 @@ def test_bad_arguments() -> None:
         TargetDefenseParallelEnv(scenario(), attackers=True, angle_bins=0)
     with pytest.raises(TypeError, match=r"capture_bins=2.5: must be an integer"):
         TargetDefenseParallelEnv(scenario(), attackers=True, capture_bins=2.5)  # type: ignore[arg-type]
+    with pytest.raises(ValueError, match=r"angle_bins=0: must be an integer with 1 <= angle_bins"):
+        TargetDefenseParallelEnv(scenario(), angle_bins=0)  # refused without the attacker too
+    with pytest.raises(ValueError, match=r"capture_bins=0: must be an integer with 1 <= capture_bins"):
+        TargetDefenseParallelEnv(scenario(), capture_bins=0)
     with pytest.raises(ValueError, match=r"attackers='yes': must be True or False"):
         TargetDefenseParallelEnv(scenario(), attackers="yes")  # type: ignore[arg-type]
     printed = scenario(capture_point="farthest")
