@@ -25,13 +25,17 @@ from tdsim.cli.base import _fail, _load, app
 def validate(
     scenario: Annotated[Path, typer.Argument(help="scenario YAML file")],
     trust_code: Annotated[
-        bool, typer.Option("--trust-code", help="import dotted-path plug-in strategies to check them (runs their code)")
+        bool,
+        typer.Option(
+            "--trust-code",
+            help="import dotted-path plug-ins (strategies, capture points) to check them: runs their code",
+        ),
     ] = False,
     show: Annotated[
         bool, typer.Option("--show", help="print every cell with every resolved value, defaults included")
     ] = False,
 ) -> None:
-    """Check a scenario file without running it (plug-in strategies are listed, not imported,
+    """Check a scenario file without running it (plug-ins are listed, not imported,
     unless --trust-code)."""
     plan = _load(scenario, trust_code=trust_code)
     sc = plan.scenario
@@ -53,7 +57,7 @@ def validate(
             if trust_code
             else "NOT imported (their code runs at `tdsim run`: read them first, or pass --trust-code to check them)"
         )
-        typer.echo(f"plug-in strategies {how}: {', '.join(plan.plugins)}")
+        typer.echo(f"plug-ins (strategies, capture points) {how}: {', '.join(plan.plugins)}")
 
 
 def _repair(out: Path) -> None:

@@ -126,7 +126,7 @@ def test_validate_does_not_import_plugins_without_trust_code(tmp_path: Path) -> 
     scn.write_text(BASE + "defender: {strategy: 'noisy_plugin:S'}\n")
     r = tdsim("validate", scn, cwd=tmp_path)
     assert r.returncode == 0, r.stderr
-    assert "plug-in strategies NOT imported" in r.stdout and "noisy_plugin:S" in r.stdout
+    assert "plug-ins (strategies, capture points) NOT imported" in r.stdout and "noisy_plugin:S" in r.stdout
     assert not marker.exists()
     r = tdsim("validate", scn, "--trust-code", cwd=tmp_path)
     assert r.returncode == 0, r.stderr
