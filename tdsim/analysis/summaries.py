@@ -344,19 +344,22 @@ def paired_differences(out: str | Path) -> pd.DataFrame:
 
     The reference is the Earliest Breach cell (``earliest_breach``, or
     ``weighted_distance`` with w = 0) with the same period, planner, replan, arrivals,
-    game parameters, horizon and warning time. Trial i of both cells meets the same arrivals, so the
+    game parameters, horizon, warning time, angle distribution and capture-point rule. Trial i of both
+    cells meets the same arrivals, so the
     per-trial differences remove the arrival noise the two means share. Columns: the
-    cell columns, arrivals, the game parameters, horizon, warning_time, warned_idle, ref_cell, n (paired trials),
+    cell columns, arrivals, the game parameters, horizon, warning_time, warned_idle, angles and capture_point
+    (those the trials have), ref_cell, n (paired trials),
     mean, sd, ci95, lo, hi of the difference. Cells
     without a reference (or the reference itself) are left out.
     """
     tr = _trials(out)
-    group = ["period", "planner", "replan", "warning_time", "warned_idle", "arrivals", *GAME_COLUMNS, "horizon"]
+    sides = [c for c in SIDE_COLUMNS if c in tr.columns]  # a lure cell is paired with a lure reference
+    group = ["period", "planner", "replan", "warning_time", "warned_idle", *sides, "arrivals", *GAME_COLUMNS, "horizon"]
     is_ref = _is_reference(tr["strategy"], tr["weight"])
     ref = tr[is_ref][[*group, "trial", "cell", "capture_fraction"]].rename(
         columns={"cell": "ref_cell", "capture_fraction": "ref_cf"}
     )
-    warned = ["warning_time", "warned_idle"]
+    warned = ["warning_time", "warned_idle", *sides]
     if ref.empty:
         cols = [*CELL_COLUMNS, "arrivals", *GAME_COLUMNS, "horizon", *warned, "ref_cell"]
         return pd.DataFrame(columns=[*cols, "n", "mean", "sd", "ci95", "lo", "hi"])

@@ -283,6 +283,25 @@ run: {horizon: 40, trials: 2, seed: 5}
     assert "capture point" not in format_summary(s[s["capture_point"] == "farthest"]).splitlines()[0]
 
 
+def test_paired_differences_pair_each_capture_point_rule_with_its_own_reference(tmp_path: Path) -> None:
+    """A lure cell is paired with Earliest Breach under lure, never with Earliest Breach under farthest (a
+    capture-point sweep paired every cell with both references, mixing the rules and doubling the rows)."""
+    text = """
+name: capture-point-pairs
+arrivals: {process: periodic, period: 8}
+defender: {strategy: weighted_distance, weight: [0, 0.5]}
+intruders: {capture_point: [farthest, lure], capture_candidates: 8}
+run: {horizon: 80, trials: 3, seed: 2}
+"""
+    execute(parse_scenario(text), tmp_path, workers=1, progress=False)
+    tr = analysis.load(tmp_path, "trials").set_index("cell")
+    d = analysis.paired_differences(tmp_path)
+    assert sorted(d["capture_point"]) == ["farthest", "lure"] and (d["n"] == 3).all()
+    for r in d.itertuples(index=False):
+        ref = tr.loc[[r.ref_cell]]
+        assert set(ref["capture_point"]) == {r.capture_point} and set(ref["weight"]) == {0.0}
+
+
 def test_paired_differences_against_earliest_breach(tmp_path: Path) -> None:
     """Each cell's difference is the mean over trials of its capture fraction minus Earliest
     Breach's on the same trial (same period and replan rule); the reference is left out."""
