@@ -7,10 +7,12 @@ arrivals announced and not yet spawned, sorted by spawn time; those announced at
 known at the defenders' first epoch.
 
 An announcement is a decision epoch for every defender that is idle (no target) and has not
-decided at that instant already: the announcement process lets every other event of the instant
-run first (an arrival or a capture at the same instant starts its own epoch, which sees the
-announcement), then wakes the idle defenders whose version has not moved since the instant
-began. Defenders engaging or chasing a target are not woken (they decide again when their
+decided since it was released: the announcement process releases it, lets every other event of
+the instant run (an epoch among them sees it), then wakes the idle defenders whose version has
+not moved since the release. An epoch of the same instant that ran before the release does not
+list it: with periodic arrivals and w a multiple of T, the arrival epoch at t_i runs first and
+does not see the arrival announced at t_i; an idle defender then decides again at that instant
+with it. Defenders engaging or chasing a target are not woken (they decide again when their
 target's fate is known). With w = 0 nothing of this module runs: the game is the paper's.
 """
 
