@@ -31,7 +31,7 @@ from tdsim.viz.geometry import fig_geometry, theta_max_profile
 from tdsim.viz.periods import fig_capture_vs_period, fig_differences_vs_period
 from tdsim.viz.run import plot_run
 from tdsim.viz.sequential import fig_sequential_fig5, fig_sequential_map
-from tdsim.viz.study import fig_study_periods
+from tdsim.viz.study import fig_study_periods, fig_value_of_information
 from tdsim.viz.style import (
     BOUND_COLOUR,
     CAPTURE_CIRCLE_COLOUR,
@@ -76,6 +76,7 @@ __all__ = [
     "fig_team_capture_vs_period",
     "fig_team_differences",
     "fig_trajectories",
+    "fig_value_of_information",
     "plot_run",
     "strategy_label",
     "theta_max_profile",

@@ -84,6 +84,7 @@ def test_the_package_exports_every_figure() -> None:
         "fig_team_capture_vs_period",
         "fig_team_differences",
         "fig_trajectories",
+        "fig_value_of_information",
         "plot_run",
     }
     assert figures <= set(tdsim.viz.__all__)
