@@ -10,6 +10,7 @@ from tdsim.engine.assignment import TeamStrategy
 from tdsim.engine.decisions import Strategy
 from tdsim.model.arrivals import ArrivalProcess
 from tdsim.model.engagement import PlannerConfig
+from tdsim.model.numeric_limits import horizon_problem
 from tdsim.model.params import GameParams
 
 OUTCOMES = ("captured", "breached", "escaped", "active")
@@ -205,11 +206,25 @@ class TrialSpec:
             raise ValueError(f"team={self.team!r}: must be a TeamSpec (TeamSpec() is the one-defender game)")
         if not (isinstance(self.horizon, (int, float)) and math.isfinite(self.horizon) and self.horizon > 0):
             raise ValueError(f"horizon={self.horizon!r}: must be a finite number > 0")
+        problem = horizon_problem(
+            float(self.horizon), self.params.spawn_radius, least_sensing_radius(self.params, self.arrivals),
+            max(self.team.defender_speeds()),
+        )  # fmt: skip
+        if problem:
+            raise ValueError(problem)
         r = self.options.idle_radius
         if r is not None and r > self.params.capture_radius:
             raise ValueError(
                 f"idle_radius={r!r}: must be <= the capture circle's radius {self.params.capture_radius!r}"
             )
+
+
+def least_sensing_radius(params: GameParams, arrivals: ArrivalProcess) -> float:
+    """The smallest sensing radius of the trial's intruders (the game's, or its intruder types' least)."""
+    types = getattr(arrivals, "types", None)
+    if not callable(types):
+        return params.sensing_radius
+    return min(a for _, a in types(params.speed_ratio, params.sensing_radius))
 
 
 @dataclass

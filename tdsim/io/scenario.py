@@ -70,6 +70,7 @@ from tdsim.model.arrivals import (
 from tdsim.model.defender_speed import check_pairs
 from tdsim.model.engagement import PlannerConfig
 from tdsim.model.intruder_types import HeterogeneousArrivals
+from tdsim.model.numeric_limits import horizon_problem
 from tdsim.model.params import GameParams, ParameterError
 
 
@@ -294,6 +295,7 @@ def _expand(sc: Scenario, source: str, trust_code: bool = True) -> tuple[Cell, .
     from tdsim.strategies.teams import make_team_strategy
 
     seen_params: set[tuple[float, float, float, float]] = set()
+    problems_seen: set[str] = set()
     for rt, ra, rho, nu, rate, strat, w, planner, replan, idle_r, threshold, size, assignment, contact in grid:
         if threshold is not None and not strategy_takes(strat, "decline_threshold", trust_code):
             if threshold != thresholds[0]:
@@ -359,6 +361,14 @@ def _expand(sc: Scenario, source: str, trust_code: bool = True) -> tuple[Cell, .
                 if bad:
                     problems.extend(f"  intruders: {m}" for m in bad)
                     continue
+        kinds = sc.intruders.arrivals(PeriodicArrivals(1.0))
+        radii = [a for _, a in kinds.types(nu, ra)] if isinstance(kinds, HeterogeneousArrivals) else [ra]
+        late = horizon_problem(sc.run.horizon, params.spawn_radius, min(radii), max(team.defender_speeds()))
+        if late:
+            if late not in problems_seen:
+                problems.append(f"  {late}")
+                problems_seen.add(late)
+            continue
         try:
             if trust_code or ":" not in strat:
                 make_strategy(strat, w, **dict(strategy_options))

@@ -16,6 +16,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 from dataclasses import replace
 
+from tdsim.model import numeric_limits
 from tdsim.model.engagement import Engagement, Leg
 from tdsim.model.params import GameParams
 
@@ -69,6 +70,12 @@ def check_pairs(
             nu = v_a / v_d
             if not 0.0 < nu < 1.0:
                 out.append(f"{who}: the pair's nu = v_intruder / v_defender = {nu:.6g} must satisfy 0 < nu < 1")
+                continue
+            limits = numeric_limits.scale_problems(rt, a, rho, v_a)
+            if nu < numeric_limits.MIN_SPEED_RATIO:
+                limits.append(numeric_limits.speed_problem(nu, "the pair's nu = v_intruder / v_defender"))
+            if limits:  # what double precision cannot resolve: refused with or without the assumptions
+                out.extend(f"{who}: {m}" for m in dict.fromkeys(limits))
                 continue
             if not check:
                 continue

@@ -9,6 +9,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
+from tdsim.model.numeric_limits import scale_problems
+
 
 class ParameterError(ValueError):
     """Raised for inadmissible game parameters; the message names field, value and rule."""
@@ -24,7 +26,8 @@ class GameParams:
     speed_ratio     nu in (0,1) intruder speed (the defender's speed is 1)
 
     Assumption (2) of the paper, ``(1 + 2 nu / (1 - nu^2)) rho_A <= rho_T`` and
-    ``nu r_T <= rho_T``, is checked unless ``check_assumption=False``.
+    ``nu r_T <= rho_T``, is checked unless ``check_assumption=False``. The limits of double
+    precision (`tdsim.model.numeric_limits`: the scale, rho_A / (r_T + rho_T), nu) are always checked.
     """
 
     target_radius: float
@@ -48,6 +51,9 @@ class GameParams:
         nu = self.speed_ratio
         if not 0.0 < nu < 1.0:
             raise ParameterError(f"speed_ratio={nu!r}: must satisfy 0 < speed_ratio < 1 (the defender is faster)")
+        problems = scale_problems(self.target_radius, self.sensing_radius, self.tsr_width, nu)
+        if problems:  # what double precision cannot resolve: refused with or without the paper's assumptions
+            raise ParameterError("; ".join(problems))
         if self.check_assumption:
             need = (1.0 + 2.0 * nu / (1.0 - nu * nu)) * self.sensing_radius
             if need > self.tsr_width * (1.0 + 1e-12):

@@ -21,8 +21,10 @@ from __future__ import annotations
 
 import math
 import sys
+from typing import TYPE_CHECKING
 
-from tdsim.model.params import GameParams
+if TYPE_CHECKING:  # params imports the numeric limits, which import this module
+    from tdsim.model.params import GameParams
 
 EPS = sys.float_info.epsilon
 NOISE_ULPS = 16.0
