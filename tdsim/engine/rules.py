@@ -42,6 +42,7 @@ from typing import Literal, NamedTuple
 
 from tdsim.model import apollonius_intersection as ai
 from tdsim.model import geometry as geo
+from tdsim.model import tolerances
 from tdsim.model.geometry import Point
 from tdsim.model.params import GameParams
 
@@ -113,7 +114,7 @@ def contact_response(
     is_target: bool,
     non_target_escape: str,
     breach_run: str = "rational",
-    tol: float = geo.TANGENCY_TOL,
+    tol: float | None = None,
 ) -> Response:
     """The intruder's response to a contact with one pursuer (the pair's Apollonius circle); ``tol``:
     the tangency tolerance (`tolerances.tangency_tol` of the bodies' clock time)."""
@@ -145,7 +146,7 @@ def intersection_response(
     engaged: bool,
     non_target_escape: str,
     breach_run: str = "rational",
-    tol: float = geo.TANGENCY_TOL,
+    tol: float | None = None,
 ) -> JointResponse:
     """The intruder's response to several sensed defenders: the intersection of the pairs'
     Apollonius discs decides (module docstring). ``pairs[k]`` is the game of the intruder against
@@ -154,6 +155,8 @@ def intersection_response(
     discs = [geo.apollonius_circle(pp, intruder, xd) for pp, xd in zip(pairs, defenders, strict=True)]
     p = pairs[0]
     fallback = ai.unit_toward(intruder, (1.0, 0.0))
+    if tol is None:
+        tol = tolerances.tangency_tol(p)
     out = ai.classify_intersection(discs, p.target_radius, p.spawn_radius, fallback, tol)
     far = out.farthest
     if far is None:

@@ -18,7 +18,7 @@ from dataclasses import replace
 
 from tdsim.model import numeric_limits
 from tdsim.model.engagement import Engagement, Leg
-from tdsim.model.params import GameParams
+from tdsim.model.params import GameParams, margin_2b_problem
 
 
 def pair_params(intruder: GameParams, defender_speed: float, check: bool | None = None) -> GameParams:
@@ -90,4 +90,8 @@ def check_pairs(
                     f"{who}: Assumption (2b) nu * target_radius <= tsr_width fails with nu = {nu:.6g}: "
                     f"{nu * rt:.6g} > {rho!r}"
                 )
+            elif need <= rho * (1.0 + 1e-12):
+                problem = margin_2b_problem(GameParams(rt, a, rho, nu, check_assumption=False))
+                if problem:
+                    out.append(f"{who}, the pair's nu = {nu:.6g}: {problem}")
     return out

@@ -29,13 +29,14 @@ from typing import NamedTuple, TypeVar, cast
 import numpy as np
 from scipy.special import ellipeinc
 
-from tdsim.model import surface
+from tdsim.model import surface, tolerances
 from tdsim.model.params import GameParams
 
 TANGENCY_TOL = 1e-9
-"""Length tolerance of every tangency test: an Apollonius circle that comes within this
-distance of the target (or of the TSR boundary) without crossing it by more counts as
-capture. Surface engagements are tangent by construction and land within ~1e-14."""
+"""Length tolerance of the tangency tests at the paper's rho_A = 1 (`tolerances.tangency_tol` in
+general, relative to rho_A): an Apollonius circle that comes within it of the target (or of the TSR
+boundary) without crossing it by more counts as capture. Surface engagements are tangent by
+construction and land within ~1e-14."""
 
 REACH_TIE_RTOL = 1e-12
 """Relative tolerance of the straight-reach test from the centre, |x_eng| <= tau: a defender
@@ -94,18 +95,21 @@ class ContactOutcome(NamedTuple):
     """|x_C| - r_C - r_T: distance by which the circle clears the target (<0: meets it)."""
 
 
-def classify_contact(params: GameParams, x_a: Point, x_d: Point, tol: float = TANGENCY_TOL) -> ContactOutcome:
+def classify_contact(params: GameParams, x_a: Point, x_d: Point, tol: float | None = None) -> ContactOutcome:
     """Full-information outcome of an intruder at x_a that senses the defender at x_d.
 
     Rule (paper section III-B): breach if the Apollonius disc meets the target
     (|x_C| - r_C < r_T - tol); otherwise escape if it leaves the TSR
     (|x_C| + r_C > r_T + rho_T + tol); otherwise capture at the point of the circle
     farthest from the target, x_p = x_C + r_C u(theta_C) (Eq. 10). Tangency within
-    ``tol`` counts as capture. The breach (escape) point is the point of the target
+    ``tol`` counts as capture (default: `tolerances.tangency_tol` of the game, relative to rho_A;
+    the engine passes the one of its clock's time). The breach (escape) point is the point of the target
     (TSR boundary) deepest inside the Apollonius disc, r_T u(theta_C)
     ((r_T + rho_T) u(theta_C)); the intruder runs straight to it, which it reaches
     strictly before the defender can.
     """
+    if tol is None:
+        tol = tolerances.tangency_tol(params)
     cx, cy, rc = apollonius_circle(params, x_a, x_d)
     dc = math.hypot(cx, cy)
     rt = params.target_radius

@@ -10,6 +10,7 @@ import math
 from dataclasses import dataclass, field
 
 from tdsim.model.numeric_limits import scale_problems
+from tdsim.model.tolerances import EPS, NOISE_ULPS, SEARCH_RESOLUTION
 
 
 class ParameterError(ValueError):
@@ -70,6 +71,9 @@ class GameParams:
                     f"{nu * self.target_radius:.6g} for target_radius={self.target_radius!r}, "
                     f"speed_ratio={nu!r} (pass check_assumption=False to waive)"
                 )
+            problem = margin_2b_problem(self)
+            if problem:
+                raise ParameterError(problem)
 
     # --- Apollonius coefficients (Eq. 3) -------------------------------------------------
     @property
@@ -128,6 +132,52 @@ class GameParams:
             "tsr_width": self.tsr_width,
             "speed_ratio": self.speed_ratio,
         }
+
+
+MARGIN_FACTOR = 10.0
+"""Assumption (2b) must hold with this many times the solver's resolution to spare."""
+
+
+def resolved_margin(params: GameParams) -> float:
+    """The least guaranteed radius rho_T / nu - r_T (Assumption (2b)'s margin; at the defender's speed 1
+    also a time) whose captures the solver resolves.
+
+    A defender holding at the centre meets a fresh intruder at its best engagement (offset pi, the
+    surface point r_T - rho_A / (1 + nu) from the centre, reached after tau = rho_T / nu - rho_A / (1 + nu))
+    with slack tau - |x_eng| = rho_T / nu - r_T: exactly the guaranteed radius. At a margin of zero
+    every such capture is a tie decided by rounding; below the certified search's resolution
+    (lipschitz * SEARCH_RESOLUTION / 2, `tdsim.model.solver.search`) or the rounding of tau (16 ulps of
+    rho_T / nu) it may be missed. So the margin must be `MARGIN_FACTOR` times the larger of the two.
+    """
+    from tdsim.model import surface  # here: surface imports this module
+
+    lipschitz = surface.branch_constants(params).lipschitz
+    return MARGIN_FACTOR * max(lipschitz * SEARCH_RESOLUTION / 2.0, NOISE_ULPS * EPS * params.breach_time)
+
+
+def margin_2b_problem(params: GameParams) -> str | None:
+    """The message when Assumption (2b) holds (to rounding) with a margin the solver does not resolve."""
+    nu, r_t, rho = params.speed_ratio, params.target_radius, params.tsr_width
+    margin = rho / nu - r_t
+    need = resolved_margin(params)
+    if margin >= need:
+        return None
+    return (
+        f"tsr_width={rho!r}: Assumption (2b) of the paper, speed_ratio * target_radius <= tsr_width, needs "
+        f"a margin the solver resolves: tsr_width / speed_ratio - target_radius (the guaranteed radius) = "
+        f"{margin:.3g} is below {need:.3g}, i.e. tsr_width >= {nu * (r_t + need)!r} for "
+        f"target_radius={r_t!r}, speed_ratio={nu!r}: at a smaller margin a defender at the centre meets a "
+        "fresh intruder with a slack below the solver's resolution and rounding decides its captures "
+        "(pass check_assumption=False to waive)"
+    )
+
+
+def least_tsr_width(target_radius: float, sensing_radius: float, speed_ratio: float) -> float:
+    """The least rho_T that `GameParams` accepts (Assumption (2a), and (2b) with its resolved margin)."""
+    nu = speed_ratio
+    need_2a = (1.0 + 2.0 * nu / (1.0 - nu * nu)) * sensing_radius
+    probe = GameParams(target_radius, sensing_radius, max(need_2a, nu * target_radius) * 2.0, nu, False)
+    return max(need_2a, nu * (target_radius + resolved_margin(probe)) * (1.0 + 4.0 * EPS))
 
 
 PAPER_PARAMS = GameParams(target_radius=4.0, sensing_radius=1.0, tsr_width=5.0, speed_ratio=0.75)

@@ -44,6 +44,10 @@ TINY_RTOL = 1e-12
 """Lengths below this times rho_A are no move at all (a leg that short is a hold)."""
 PRUNE_RTOL = 1e-6
 """Slack of the contact prune's box test, far above the rounding of any leg position."""
+SEARCH_RESOLUTION = 1e-10
+"""The certified search's resolution in the engagement offset phi (radians, no unit): an interval
+narrower than this that is still unsettled is skipped, so a feasible sliver where f = tau - T exceeds 0
+by less than lipschitz * SEARCH_RESOLUTION / 2 can be missed (`tdsim.model.solver.search`)."""
 
 
 def length_unit(params: GameParams) -> float:

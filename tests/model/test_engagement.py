@@ -814,6 +814,7 @@ def test_min_total_time_is_earliest(cfg: tuple[GameParams, Point, Point]) -> Non
             sensing_radius=0.1,
             tsr_width=1.110185148973937,
             speed_ratio=0.32408984268924523,
+            check_assumption=False,  # on the (2b) boundary: the solver's degenerate tie, kept as a solver case
         ),
         (0.0, 0.0),
         (4.535732644575155, 0.0),
@@ -821,7 +822,9 @@ def test_min_total_time_is_earliest(cfg: tuple[GameParams, Point, Point]) -> Non
 )
 @example(
     (
-        GameParams(target_radius=3.0, sensing_radius=0.125, tsr_width=0.9375, speed_ratio=0.3125),
+        GameParams(
+            target_radius=3.0, sensing_radius=0.125, tsr_width=0.9375, speed_ratio=0.3125, check_assumption=False
+        ),
         (0.0, 0.0),
         (3.9375, 0.0),
     )

@@ -9,7 +9,7 @@ import re
 import pytest
 from hypothesis import given, settings
 
-from tdsim.model.params import PAPER_PARAMS, GameParams, ParameterError
+from tdsim.model.params import PAPER_PARAMS, GameParams, ParameterError, resolved_margin
 from tests.support.strategies import admissible_params
 
 # rounding tolerance for "exact" values: a few ulps
@@ -224,9 +224,12 @@ def test_check_assumption_false_waives(overrides: dict[str, float]) -> None:
 
 
 def test_assumption_boundary_accepted() -> None:
-    # exactly on the (2a) and the (2b) boundaries
+    # exactly on the (2a) boundary; (2b) with the least margin the solver resolves
     make(sensing_radius=5.0 * 7.0 / 31.0)
-    make(target_radius=5.0 / 0.75)
+    make(target_radius=5.0 / 0.75 - 4.0 * resolved_margin(make()))
+    # on the (2b) boundary itself a capture from the centre is a tie that rounding decides: refused
+    with pytest.raises(ParameterError, match=r"\(2b\).*needs a margin the solver resolves.* = 0 is below \d"):
+        make(target_radius=5.0 / 0.75)
     # clearly beyond them (relative 1e-9) rejected
     with pytest.raises(ParameterError, match=r"\(2a\)"):
         make(sensing_radius=5.0 * 7.0 / 31.0 * (1 + 1e-9))

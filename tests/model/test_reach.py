@@ -180,7 +180,9 @@ def test_degenerate_quartic_has_no_roots() -> None:
 def test_intruder_line_double_roots_fall_back() -> None:
     """Defender at the centre, intruder on the x axis: q0_y = 0, the quartic is M^2 (every root
     double). Its roots near the surface are not placed, and the certified search answers."""
-    p = GameParams(target_radius=3.0, sensing_radius=0.125, tsr_width=0.9375, speed_ratio=0.3125)
+    p = GameParams(
+        target_radius=3.0, sensing_radius=0.125, tsr_width=0.9375, speed_ratio=0.3125, check_assumption=False
+    )  # (2b) tight: the degenerate tie
     xa = (3.9375, 0.0)
     fr = eng._frame((0.0, 0.0), xa)
     assert fr.q0[1] == 0.0

@@ -9,7 +9,7 @@ import math
 
 from hypothesis import strategies as st
 
-from tdsim.model.params import GameParams
+from tdsim.model.params import GameParams, least_tsr_width
 
 R_T_RANGE = (0.5, 10.0)
 NU_RANGE = (0.05, 0.95)
@@ -22,9 +22,9 @@ def _finite(lo: float, hi: float) -> st.SearchStrategy[float]:
 
 
 def assumption_tsr_width(target_radius: float, sensing_radius: float, speed_ratio: float) -> float:
-    """The least rho_T allowed by Assumption (2): max((1 + 2nu/(1-nu^2)) rho_A, nu r_T)."""
-    nu = speed_ratio
-    return max((1.0 + 2.0 * nu / (1.0 - nu * nu)) * sensing_radius, nu * target_radius)
+    """The least rho_T allowed by Assumption (2): max((1 + 2nu/(1-nu^2)) rho_A, nu r_T), (2b) with the
+    margin the solver resolves (`tdsim.model.params.least_tsr_width`)."""
+    return least_tsr_width(target_radius, sensing_radius, speed_ratio)
 
 
 @st.composite

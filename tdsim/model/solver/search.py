@@ -28,13 +28,16 @@ from tdsim.model.jit import kernel
 from tdsim.model.solver import brent, pieces
 from tdsim.model.solver.game import LIPSCHITZ
 from tdsim.model.solver.pieces import Code
+from tdsim.model.tolerances import SEARCH_RESOLUTION
 
 NONE, FOUND, FAILED = 0, 1, -1
 """Statuses: no point, a point, the search could not finish (Brent met a NaN or did not converge, the
 subdivision stack or a piece table overflowed): the caller raises."""
 
-SPLIT, H_MIN, XTOL = 6, 1e-10, 1e-14
-"""Subintervals per split, the resolution, Brent's absolute tolerance."""
+SPLIT, XTOL = 6, 1e-14
+"""Subintervals per split, Brent's absolute tolerance (offsets are angles: no unit)."""
+H_MIN = SEARCH_RESOLUTION
+"""The resolution in the offset phi (`tolerances.SEARCH_RESOLUTION`)."""
 STACK = 256
 """Depth of the subdivision stack (a bracket of width pi reaches H_MIN after 14 splits: 71 entries)."""
 
