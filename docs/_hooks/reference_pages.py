@@ -35,7 +35,8 @@ SECTIONS: dict[str, str] = {
     "arrivals": "When and where intruders appear.",
     "arrivals.angles": "The distribution of the spawn angle on the circle of radius r_T + rho_T.",
     "defender": "The defender's strategy, planner and modelling options (every defender of a team).",
-    "intruders": "How intruders react to contacts; each intruder's own speed ratio and sensing radius.",
+    "intruders": "How intruders react to contacts and where they are taken; each intruder's own speed ratio and "
+    "sensing radius.",
     "intruders.speed_ratio": "A capability drawn per arrival (when a mapping is given instead of a number).",
     "intruders.sensing_radius": "A capability drawn per arrival (when a mapping is given instead of a number).",
     "team": "Several defenders. Absent: one defender at the centre, the paper's game.",
@@ -59,7 +60,11 @@ DESCRIPTIONS: dict[str, str] = {
     "arrivals.rate": "Arrivals per time unit (poisson).",
     "arrivals.size": "Intruders per batch (batch).",
     "arrivals.count": "Sequential: the trial ends when this many intruders have ended (absent: at the horizon).",
-    "arrivals.angles.distribution": "`uniform` on the circle, or `von_mises` around `mu`.",
+    "arrivals.angles.distribution": "`uniform` on the circle, `von_mises` around `mu`, or `adversarial`: "
+    "each spawn takes the candidate angle whose earliest capture by any defender is latest (worst-case "
+    "arrivals, chosen at the spawn, no random draw; see the worst-case arrivals guide). Recorded as `trials.angles`.",
+    "arrivals.angles.candidates": "Adversarial angles: how many equally spaced angles, from -pi, the spawn "
+    "chooses among (default 360).",
     "arrivals.angles.mu": "The von Mises mean angle (radians).",
     "arrivals.angles.kappa": "The von Mises concentration.",
     "defender.strategy": "Which capturable intruder to pursue: a registered name (`weighted_distance`, "
@@ -84,6 +89,15 @@ DESCRIPTIONS: dict[str, str] = {
     "defender.decline_threshold": "For strategies that take one (`declining`): engage only captures ending "
     "within this many time units of the decision; `.inf` is Earliest Breach. Recorded as "
     "`trials.decline_threshold`.",
+    "defender.warning_time": "Warning time w >= 0: the defender learns each arrival's time, angle and speed "
+    "ratio w time units before it spawns (at time 0 if it spawns earlier), as a long-range sensor would "
+    "tell it; strategies see the announced arrivals (`DecisionContext.announced`). 0 is the paper's game. "
+    "Recorded as `trials.warning_time`.",
+    "defender.warned_idle": "With a warning time, what the defender does when it has nothing to capture: "
+    "`waiting_point` flies to the point of the earliest announced arrival's ray farthest out that it reaches "
+    "by the spawn (at most rho_A inside the spawn circle) and holds there, so the head-on engagement starts "
+    "soonest after the spawn (a team's defenders each wait for a different arrival); `idle_run` flies the "
+    "idle run, as without a warning. Recorded as `trials.warned_idle`.",
     "defender.detour_sides": "Directions of the polygon that sensing-safe detours fly around the "
     "intruder's sensing disc.",
     "defender.detour_margin": "Clearance of that polygon outside the sensing disc (relative).",
@@ -91,6 +105,12 @@ DESCRIPTIONS: dict[str, str] = {
     "`resume` its radial run (the paper) or `escape`.",
     "intruders.breach_run": "Where a breaching intruder runs: `rational`, the nearest target point in its "
     "Apollonius disc, or `apollonius_center`, r_T u(theta_C).",
+    "intruders.capture_point": "Where an intruder whose capture is inevitable is taken, in its reachable "
+    "capture set (the closed Apollonius disc): `farthest`, the point farthest from the target (Eq. 10); "
+    "`lure`, the candidate that makes the defenders' earliest capture of the next arrival latest; or a "
+    "plug-in `package.module:Class`. A list sweeps. Recorded as `trials.capture_point`.",
+    "intruders.capture_candidates": "The points of the Apollonius circle `lure` compares, equally spaced, "
+    "the farthest point first (ties keep it).",
     "intruders.speed_ratio": "Each intruder's own speed ratio: a number, or a distribution (below). "
     "Absent: `game.speed_ratio`.",
     "intruders.sensing_radius": "Each intruder's own sensing radius: a number, or a distribution (below). "
@@ -130,10 +150,16 @@ RULES: dict[str, str] = {
     "defender.strategy": "a registered name or a dotted path `package.module:Class`",
     "defender.idle_radius": "only with `idle_stop: radius`; at most the capture circle's radius",
     "defender.detour_sides": "even",
+    "defender.warning_time": "finite; above 0 not with `arrivals.process: sequential` (its arrival times are "
+    "not known in advance)",
     "arrivals.period": "required by periodic and batch; not with poisson or sequential",
     "arrivals.rate": "required by poisson; not with the other processes",
     "arrivals.count": "only with sequential",
+    "arrivals.angles.candidates": "an integer from 1 to 100000; only with `distribution: adversarial`",
     "intruders.speed_ratio": "0 < value < 1 (every value of a distribution)",
+    "intruders.capture_point": "`farthest`, `lure` or a dotted path `package.module:Class`; not `lure` or a "
+    "plug-in with `defender.capture_time: printed`",
+    "intruders.capture_candidates": "1 to 4096",
     "team.assignment": "`independent`, `optimal` or a dotted path `package.module:Class`",
     "name": "not `.` or `..`",
     "record": "table names: " + ", ".join(("trials", "intruders", "defender_path", "intruder_path", "events")),
@@ -355,6 +381,7 @@ COLUMN_NOTES: dict[str, str] = {
     "trials.planner": "`safe` or `eq8`.",
     "trials.replan": "`capture` or `arrival`.",
     "trials.arrivals": "The arrival process and its parameters, as text.",
+    "trials.angles": "The spawn angles' distribution: `uniform`, `von_mises` or `adversarial` (worst case).",
     "trials.target_radius": "r_T.",
     "trials.sensing_radius": "rho_A.",
     "trials.tsr_width": "rho_T.",
@@ -362,8 +389,11 @@ COLUMN_NOTES: dict[str, str] = {
     "trials.team_size": "The number of defenders.",
     "trials.assignment": "The team assignment rule.",
     "trials.contact": "`pair` or `intersect`.",
+    "trials.capture_point": "Where inevitable captures happen: `farthest`, `lure` or the plug-in's dotted path.",
     "trials.idle_radius": "The idle stop radius of `idle_stop: radius`; NaN otherwise.",
     "trials.decline_threshold": "The declining strategy's threshold; NaN otherwise.",
+    "trials.warning_time": "The warning time: how long before its spawn each arrival was announced (0: none).",
+    "trials.warned_idle": "`waiting_point` or `idle_run` (what a warned defender does with nothing to capture).",
     "trials.horizon": "The trial's end (with `arrivals.count`: the instant of the N-th end).",
     "trials.n_arrived": "Intruders that arrived before the horizon.",
     "trials.n_captured": "Of them, captured.",
@@ -398,8 +428,9 @@ COLUMN_NOTES: dict[str, str] = {
     "defender_path.y_end": "End position, y.",
     "defender_path.vx": "The velocity flown, x (exact; one derived from the end points differs by their rounding).",
     "defender_path.vy": "The velocity flown, y.",
-    "defender_path.mode": "`engage`, `chase`, `idle` or `hold`.",
-    "defender_path.target": "The intruder pursued; -1 when none.",
+    "defender_path.mode": "`engage`, `chase`, `idle`, `hold`, or `wait` (the flight to a waiting point of an "
+    "announced arrival, with a warning time).",
+    "defender_path.target": "The intruder pursued (for `wait`: the announced arrival waited for); -1 when none.",
     "intruder_path.intruder": "The intruder's id.",
     "intruder_path.seg": "The segment's number, per intruder.",
     "intruder_path.t_start": "Start time of the segment.",
@@ -413,7 +444,8 @@ COLUMN_NOTES: dict[str, str] = {
     "intruder_path.mode": "`radial`, `capture_run`, `breach_run` or `escape_run`.",
     "intruder_path.defender": "The defender the segment reacts to; -1 on the radial run.",
     "events.t": "Time of the event.",
-    "events.kind": "`arrival`, `epoch`, `plan`, `sensed`, `engaged`, `deviation`, `captured`, `breached` or `escaped`.",
+    "events.kind": "`announced` (with a warning time; at the spawn point), `arrival`, "
+    "`epoch`, `plan`, `sensed`, `engaged`, `deviation`, `captured`, `breached` or `escaped`.",
     "events.intruder": "The intruder concerned (-1 for none).",
     "events.defender": "The defender concerned; -1 for arrivals and for the ends of radial runs.",
     "events.x": "Position of the event, x.",

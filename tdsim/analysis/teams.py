@@ -46,6 +46,8 @@ CONDITION_COLUMNS = (
     "speed_ratio",
     "idle_radius",
     "decline_threshold",
+    "warning_time",
+    "warned_idle",
     "horizon",
     *TEAM_AXES,
 )

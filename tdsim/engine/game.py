@@ -43,21 +43,26 @@ import numpy as np
 import simpy
 from simpy.events import URGENT
 
+from tdsim.engine.announcements import Announcements
 from tdsim.engine.assignment import PendingTeamDecision
+from tdsim.engine.attacker import OutsideAttacker
 from tdsim.engine.bodies import CHASE, DONE, RADIAL, RUN, Defender, Intruder, leg_geometry
+from tdsim.engine.capture_points import CapturePoints
 from tdsim.engine.contacts import first_entry, first_exit
-from tdsim.engine.decisions import PendingDecision, Strategy
+from tdsim.engine.decisions import Announcement, PendingDecision, Strategy
 from tdsim.engine.epochs import Diverged, Epochs
 from tdsim.engine.intersection_contacts import joint_full_info, members
 from tdsim.engine.recorder import Recorder
 from tdsim.engine.rules import capture_duration_formula, contact_response
+from tdsim.engine.spawn_angles import AngleRule, angle_rule_for, angles_of
 from tdsim.engine.specification import TrialResult, TrialSpec
 
 __all__ = ["INTERVAL_SAMPLES", "Diverged", "Game", "run_trial"]
 from tdsim.model import engagement as eng
 from tdsim.model import geometry as geo
 from tdsim.model import jit, tolerances
-from tdsim.model.arrivals import Arrival
+from tdsim.model.arrivals import Arrival, angles_name
+from tdsim.model.capture_set import capture_run
 from tdsim.model.defender_speed import at_defender_speed, check_pairs, pair_params
 from tdsim.model.engagement import Engagement, Leg
 from tdsim.model.geometry import Point
@@ -90,6 +95,7 @@ class Game:
         rng: np.random.Generator,
         members: Sequence[Strategy] | None = None,
         outside: bool = False,
+        attacker: bool = False,
     ):
         jit.warm_if_compiled()  # compile (or load) the kernels now, before any clock of this game starts
         self.spec = spec
@@ -103,6 +109,9 @@ class Game:
         self.triggered: bool = getattr(source, "triggered", False)
         self.count: int | None = getattr(source, "count", None) if self.triggered else None
         self.next_due: simpy.Event | None = None
+        self.angle_rule: AngleRule | None = angle_rule_for(spec.arrivals)
+        """Chooses each spawn's angle at the spawn (`tdsim.engine.spawn_angles`); None: the schedule's.
+        May be replaced before the game is played (an outside attacker)."""
         self.n_ended = 0
         self.finished = False
         self.end_time = spec.horizon
@@ -127,6 +136,15 @@ class Game:
         self.plan_deviations = 0
         self.running: Intruder | None = None
         """The intruder whose event is being handled (it recomputes its next event itself)."""
+        self.capture_points = (
+            None
+            if self.opt.capture_point == "farthest"
+            else CapturePoints(self, self.opt.capture_point, self.opt.capture_candidates)
+        )
+        """The intruders' capture-point rule; None: the farthest point, the engine's own path."""
+        self.attacker = OutsideAttacker(self) if attacker else None
+        """The intruders' spawn angles and capture points decided from outside (`tdsim.engine.attacker`)."""
+        self.arrivals_process: simpy.Process | None = None
         self.epochs = Epochs(self, [spec.strategy] if members is None else list(members), outside)
         """The decisions: requests, pending decisions, the first-intruder rule, the counters."""
         self.rec = Recorder(self.opt.record_events, self.opt.record_path, self.opt.record_intruder_path)
@@ -147,7 +165,14 @@ class Game:
         # the defenders first: they must be waiting before the first arrival wakes them
         for d in self.defenders:
             d.proc = self.env.process(self._defender(d))
-        self.env.process(self._arrivals())
+        self.announcements: Announcements | None = None
+        """The arrivals announced before they spawn (None without a warning time)."""
+        if self.opt.warning_time > 0:  # announced before the arrivals of the same instant spawn
+            self.announcements = Announcements(
+                self.schedule, self.opt.warning_time, self.p.speed_ratio, self.p.spawn_radius
+            )
+            self.env.process(self.announcements.process(self))
+        self.arrivals_process = self.env.process(self._arrivals())
 
     @property
     def pending(self) -> PendingDecision | PendingTeamDecision | None:
@@ -193,6 +218,12 @@ class Game:
                 arr = replace(arr, t=env.now)
             elif arr.t > env.now:
                 yield env.timeout(arr.t - env.now)
+            if self.attacker is not None and self.attacker.decided(idx):
+                arr = self.attacker.spawned(idx, arr)
+            elif self.angle_rule is not None:
+                arr = replace(arr, theta=float(self.angle_rule.choose_angle(self, arr, env.now)))
+            elif arr.theta != arr.theta:
+                raise ValueError(f"arrival {idx}: its angle is chosen at the spawn, and the game has no angle rule")
             it = Intruder(idx, arr, self._params_for(arr))
             it.pair_next = [None] * n_def
             it.pair_p = self._pairs(it.p)
@@ -213,6 +244,16 @@ class Game:
                 f"arrivals: sequential: all {len(self.schedule)} angles drawn up front are used before the horizon "
                 f"{self.spec.horizon!r}; set arrivals.count or a shorter horizon"
             )
+
+    def sensing_radius_of(self, k: int) -> float:
+        """Arrival ``k``'s sensing radius (its own, or the game's)."""
+        r = self.schedule[k].sensing_radius
+        return self.p.sensing_radius if r is None else r
+
+    def announced(self) -> tuple[Announcement, ...]:
+        """The arrivals announced and not yet spawned, by spawn time (empty without a warning time)."""
+        a = self.announcements
+        return () if a is None else a.announced(len(self.intruders))
 
     def _wants_arrivals(self, d: Defender) -> bool:
         return d.mode == "idle" or (d.mode == "engage" and self.opt.replan == "arrival")
@@ -289,7 +330,13 @@ class Game:
         cause, version = wake
         if version != d.version or cause == "rearm":
             return False
+        if cause == "announcement":
+            return d.mode == "idle"
         return not (cause == "arrival" and not self._wants_arrivals(d))
+
+    def wake(self, d: Defender, cause: Wake) -> None:
+        """Wake ``d``'s process with ``cause`` (a new epoch if `_wakes` agrees); never itself, nor mid-decision."""
+        self._wake(d, cause)
 
     def _wake(self, d: Defender, cause: Wake) -> None:
         if d.proc is not None and d.proc.is_alive and d.proc is not self.env.active_process and not d.deciding:
@@ -417,15 +464,24 @@ class Game:
         elif resp.action == "capture_run":
             it.state = CHASE
             it.t_engaged = now
-            if self.opt.capture_time == "printed":  # the hypothesis: the capture ends when the printed formula says
+            point = resp.point
+            if self.attacker is not None:  # the outside decider chooses the point: hold until it does
+                self.attacker.park(it, d, now, xa, xd, point)
+                self.moved(it)
+                self.reschedule(it)
+                return
+            if self.capture_points is not None:  # the intruder chooses where it is taken
+                point = self.capture_points.choose(it, d, now, xa, xd, point)
+                nu = capture_run(it.pair_p[d.id], xa, xd, point, nu, d.speed).intruder_speed
+            elif self.opt.capture_time == "printed":  # the hypothesis: the capture ends when the printed formula says
                 dur = capture_duration_formula(it.pair_p[d.id], xa, xd, +1.0)
                 dist = math.hypot(resp.point[0] - xa[0], resp.point[1] - xa[1])
                 nu = dist / dur if dur > 0.0 else nu
-            it.run_to(now, resp.point, nu, "captured", d.id)
+            it.run_to(now, point, nu, "captured", d.id)
             self.log(now, "engaged", it.id, d.id, xd)
             d.plan_t = math.nan
             self.set_legs(
-                d, [Leg(now, it.t_stop, xd[0], xd[1], resp.point[0], resp.point[1])], [("chase", it.id)], "chase", it.id
+                d, [Leg(now, it.t_stop, xd[0], xd[1], point[0], point[1])], [("chase", it.id)], "chase", it.id
             )
         else:
             it.in_contact.add(d.id)  # the defender is after someone else: resume the radial run
@@ -478,6 +534,8 @@ class Game:
         """Act on the epoch's decision: fly the plan toward ``it``, or go idle."""
         now = self.env.now
         self.log(now, "epoch", -1 if it is None else it.id, d.id, xd)
+        if self.announcements is not None:
+            self.announcements.waiting.pop(d.id, None)  # whatever it decides now, it waits for no one
         if it is None or plan is None:
             self._go_idle(d, xd)
             return
@@ -504,6 +562,14 @@ class Game:
         d.plan = None
         d.plan_t = math.nan
         hold = [Leg(now, now, xd[0], xd[1], xd[0], xd[1])]
+        if self.announcements is not None:
+            wait = self.announcements.waiting_flight(self, d, xd) if self.opt.warned_idle == "waiting_point" else None
+            if wait is not None:  # fly to the waiting point of an announced arrival and hold there
+                (wx, wy), k = wait
+                dist = math.hypot(wx - xd[0], wy - xd[1])
+                legs = [Leg(now, now + dist / d.speed, xd[0], xd[1], wx, wy)] if dist > 1e-12 else hold
+                self.set_legs(d, legs, [("wait", k)], "idle", -1)
+                return
         if self.idle == "station":
             sx, sy = d.station
             dist = math.hypot(sx - xd[0], sy - xd[1])
@@ -568,9 +634,11 @@ class Game:
         }
         team = self.team
         team_columns = {  # table columns only: the summary stays the one-defender game's
+            "angles": angles_name(angles_of(self.spec.arrivals)),
             "team_size": len(self.defenders),
             "assignment": team.assignment_name,
             "contact": team.contact,
+            "capture_point": self.opt.capture_point,
         }
         tables, trial = self.rec.tables(self.end_time, self.intruders, self.defenders, counters, labels, team_columns)
         return TrialResult(tables, trial)
