@@ -95,7 +95,7 @@ DESCRIPTIONS: dict[str, str] = {
     "Recorded as `trials.warning_time`.",
     "defender.warned_idle": "With a warning time, what the defender does when it has nothing to capture: "
     "`waiting_point` flies to the point of the earliest announced arrival's ray farthest out that it reaches "
-    "by the spawn (at most rho_A inside the spawn circle) and holds there, so the head-on engagement starts "
+    "by the spawn (at most rho_A inside the spawn circle) and holds there, so the engagement can start "
     "soonest after the spawn (a team's defenders each wait for a different arrival); `idle_run` flies the "
     "idle run, as without a warning. Recorded as `trials.warned_idle`.",
     "defender.detour_sides": "Directions of the polygon that sensing-safe detours fly around the "
@@ -151,7 +151,7 @@ RULES: dict[str, str] = {
     "defender.idle_radius": "only with `idle_stop: radius`; at most the capture circle's radius",
     "defender.detour_sides": "even",
     "defender.warning_time": "finite; above 0 not with `arrivals.process: sequential` (its arrival times are "
-    "not known in advance)",
+    "not known in advance) nor with `angles.distribution: adversarial` (its angles are chosen at the spawn)",
     "arrivals.period": "required by periodic and batch; not with poisson or sequential",
     "arrivals.rate": "required by poisson; not with the other processes",
     "arrivals.count": "only with sequential",

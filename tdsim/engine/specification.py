@@ -13,6 +13,7 @@ from tdsim.model.arrivals import ArrivalProcess
 from tdsim.model.engagement import PlannerConfig
 from tdsim.model.numeric_limits import horizon_problem
 from tdsim.model.params import GameParams
+from tdsim.model.ring import RING_INSET
 
 OUTCOMES = ("captured", "breached", "escaped", "active")
 TIME_TOL = 1e-9
@@ -134,7 +135,7 @@ class TeamSpec:
 
     size: number of defenders (>= 1).
     start: 'center', 'ring' (evenly spaced on the guaranteed radius of the game's parameters,
-        the first at angle 0), a tuple of (x, y) per defender, or 'default' (centre for a team
+        `RING_INSET` inside it, the first at angle 0), a tuple of (x, y) per defender, or 'default' (centre for a team
         of one, ring otherwise).
     speeds: one per defender (default: all 1, the paper's defender speed).
     assignment: 'independent' (each free defender applies the trial's strategy, lowest id
@@ -205,13 +206,13 @@ class TeamSpec:
         return tuple(float(v) for v in self.speeds) if self.speeds is not None else (1.0,) * self.size
 
     def start_points(self, ring_radius: float) -> tuple[tuple[float, float], ...]:
-        """Each defender's start point; the ring is on ``ring_radius`` (the centre if <= 0)."""
+        """Each defender's start point; the ring is on ``ring_radius`` (the centre if <= 0), `RING_INSET` inside."""
         start = self.start
         if not isinstance(start, str):
             return tuple((float(x), float(y)) for x, y in start)
         if start == "center" or (start == "default" and self.size == 1):
             return ((0.0, 0.0),) * self.size
-        r = max(0.0, ring_radius)
+        r = max(0.0, ring_radius) * (1.0 - RING_INSET)
         return tuple(
             (r * math.cos(2.0 * math.pi * k / self.size), r * math.sin(2.0 * math.pi * k / self.size))
             for k in range(self.size)
@@ -243,10 +244,17 @@ class TrialSpec:
         )  # fmt: skip
         if problem:
             raise ValueError(problem)
-        if self.options.warning_time > 0 and getattr(getattr(self.arrivals, "base", self.arrivals), "triggered", False):
+        source = getattr(self.arrivals, "base", self.arrivals)
+        if self.options.warning_time > 0 and getattr(source, "triggered", False):
             raise ValueError(
                 f"warning_time={self.options.warning_time!r}: sequential arrivals appear when the last intruder "
                 "ends, so no arrival can be announced before it spawns; use warning_time 0"
+            )
+        angles = getattr(source, "angles", None)
+        if self.options.warning_time > 0 and getattr(angles, "chosen_at_spawn", False):
+            raise ValueError(
+                f"warning_time={self.options.warning_time!r}: these spawn angles are chosen at the spawn "
+                f"({type(angles).__name__}), so they cannot be announced before it; use warning_time 0"
             )
         r = self.options.idle_radius
         if r is not None and r > self.params.capture_radius:
