@@ -53,12 +53,13 @@ class Guarded(NamedTuple):
 
 
 class _Path:
-    """What `first_entry` reads of a defender: its segments and their bounding box."""
+    """What `first_entry` reads of a defender: its segments, their bounding box and its speed."""
 
-    __slots__ = ("box", "segs")
+    __slots__ = ("box", "segs", "speed")
 
-    def __init__(self, legs: list[Leg]) -> None:
+    def __init__(self, legs: list[Leg], speed: float) -> None:
         self.segs, self.box = leg_geometry(legs)
+        self.speed = speed
 
 
 def reserved(game: Game, d: Defender) -> list[tuple[Intruder, float]]:
@@ -88,7 +89,7 @@ def guard(game: Game, d: Defender, legs: list[Leg], now: float) -> Guarded:
     blocks = reserved(game, d)
     if not blocks:
         return Guarded(legs, math.nan)
-    met = _met(_Path(legs), blocks, now)
+    met = _met(_Path(legs, d.speed), blocks, now)
     if not met:
         return Guarded(legs, math.nan)
     leg = legs[0]
@@ -98,13 +99,13 @@ def guard(game: Game, d: Defender, legs: list[Leg], now: float) -> Guarded:
         y = leg.y0 + s * (leg.y1 - leg.y0)
         return [Leg(now, now + s * (leg.t1 - leg.t0), leg.x0, leg.y0, x, y)]
 
-    if _met(_Path(cut(0.0)), blocks, now):
+    if _met(_Path(cut(0.0), d.speed), blocks, now):
         away = _step_aside(d, blocks, now, leg.x0, leg.y0)  # holding here is sensed too
         return Guarded(legs, math.nan) if away is None else Guarded(away, max(met))
     lo, hi = 0.0, 1.0
     for _ in range(BISECTIONS):
         mid = 0.5 * (lo + hi)
-        if _met(_Path(cut(mid)), blocks, now):
+        if _met(_Path(cut(mid), d.speed), blocks, now):
             hi = mid
         else:
             lo = mid
@@ -118,7 +119,7 @@ def _step_aside(d: Defender, blocks: list[tuple[Intruder, float]], now: float, x
     its radial line (perpendicular to it), then straight away from the intruder; lengths up to
     `STEP_ASIDE_MAX` sensing radii, the shortest safe one by bisection (each candidate checked exactly).
     """
-    hold = _Path([Leg(now, now, x, y, x, y)])
+    hold = _Path([Leg(now, now, x, y, x, y)], d.speed)
     first = min(
         (first_entry(it, hold, now, it.p.sensing_radius, t_e), k)  # type: ignore[arg-type]
         for k, (it, t_e) in enumerate(blocks)
@@ -140,12 +141,12 @@ def _step_aside(d: Defender, blocks: list[tuple[Intruder, float]], now: float, x
         return [Leg(now, now + length / d.speed, x, y, x + length * wx, y + length * wy)]
 
     for wx, wy in directions:
-        if _met(_Path(step(wx, wy, reach)), blocks, now):
+        if _met(_Path(step(wx, wy, reach), d.speed), blocks, now):
             continue
         lo, hi = 0.0, reach
         for _ in range(BISECTIONS):
             mid = 0.5 * (lo + hi)
-            if _met(_Path(step(wx, wy, mid)), blocks, now):
+            if _met(_Path(step(wx, wy, mid), d.speed), blocks, now):
                 lo = mid
             else:
                 hi = mid

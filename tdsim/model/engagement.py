@@ -30,7 +30,7 @@ from typing import Any, NamedTuple
 import numpy as np
 
 from tdsim.model import geometry as geo
-from tdsim.model import jit, surface
+from tdsim.model import jit, surface, tolerances
 from tdsim.model.detour import DEFAULT_PLANNER, PlannerConfig
 from tdsim.model.geometry import Point
 from tdsim.model.params import GameParams
@@ -219,6 +219,22 @@ def _solve(
     return (phi, KIND_OF_CODE[code], branch) if status == solver.FOUND else None
 
 
+def _solve_or_tie(
+    params: GameParams, g: np.ndarray, solve_kernel: Any, r_a: float, qx: float, qy: float, rho0: float, mode: int
+) -> tuple[int, float, int, int]:
+    """`solver.solve`; when nothing is feasible, a tie to rounding counts: solved again with
+    `tolerances.tie_time` more for the defender (the intruder that much farther out on its ray, the
+    defender where it is). Every engagement found without it is unchanged."""
+    fast_solve = _fast_calls.get(id(solve_kernel)) or _fast(solve_kernel)
+    status, phi, code, branch = fast_solve(g, r_a, qx, qy, rho0, mode, False)
+    if status == solver.NONE:
+        shift = params.speed_ratio * tolerances.tie_time(params)
+        qx_t = qx - shift
+        if solver.reach_possible(g, r_a + shift, qx_t, qy):
+            status, phi, code, branch = fast_solve(g, r_a + shift, qx_t, qy, math.hypot(qx_t, qy), mode, False)
+    return status, phi, code, branch
+
+
 def _tau_of(params: GameParams, cfg: PlannerConfig, r_a: float, phi: float) -> float:
     return float(plan.plan_tau(_game(params, cfg), r_a, phi))
 
@@ -256,9 +272,7 @@ def _planned(
         _game(params, cfg)
     g = last[2]
     solve_kernel = solver.solve  # as bound now: compiled or interpreted
-    status, phi, code, branch = (_fast_calls.get(id(solve_kernel)) or _fast(solve_kernel))(
-        g, r_a, qx, qy, rho0, mode, False
-    )
+    status, phi, code, branch = _solve_or_tie(params, g, solve_kernel, r_a, qx, qy, rho0, mode)
     if status != solver.FOUND:
         _failed(status)
         return None
@@ -358,9 +372,7 @@ def earliest_capture_delay(
         return math.inf if contact is None else contact.capture_duration
     g = _game(params, config)
     solve_kernel = solver.solve
-    status, phi, _code, _branch = (_fast_calls.get(id(solve_kernel)) or _fast(solve_kernel))(
-        g, r_a, qx, qy, rho0, solver.SAFE, False
-    )
+    status, phi, _code, _branch = _solve_or_tie(params, g, solve_kernel, r_a, qx, qy, rho0, solver.SAFE)
     if status != solver.FOUND:
         _failed(status)
         return math.inf

@@ -67,6 +67,14 @@ def time_noise(params: GameParams, t: float) -> float:
     return NOISE_ULPS * (math.ulp(abs(t)) + EPS * params.breach_time)
 
 
+def tie_time(params: GameParams) -> float:
+    """How late a defender may reach an engagement point and still make it: a tie to rounding, `NOISE_ULPS`
+    steps of the plane's coordinates and of the game's longest duration (the breach time rho_T / nu).
+    A defender holding exactly on the guaranteed radius meets the intruder spawning opposite with zero
+    slack, which the float radius (rounded up) turns into a deficit of about 1e-15."""
+    return NOISE_ULPS * EPS * (length_unit(params) + params.breach_time)
+
+
 def sensing_tol(params: GameParams, radius: float, t: float, speed: float) -> float:
     """The graze tolerance of a sensing disc of ``radius`` for a defender at ``speed`` near time ``t``."""
     return max(SENSING_RTOL * radius, 2.0 * position_noise(params, t, speed))

@@ -125,30 +125,24 @@ def test_one_defender_at_t15_captures_every_intruder_when_the_grid_misses_the_ex
     assert len(ended) >= 119 and set(ended) == {"captured"}
 
 
-def test_at_t15_the_exact_opposite_spawn_is_a_zero_slack_rounding() -> None:
+def test_at_t15_the_exact_opposite_spawn_is_a_zero_slack_tie_and_captured() -> None:
     # with an even grid the spawn exactly opposite a defender holding at r_g is a candidate; the engagement
-    # has zero slack in exact arithmetic (the frontal surface point), but the float r_g is rounded up,
-    # the solver's margin is -9e-16 and the intruder breaches: every breach is of that kind
+    # has zero slack in exact arithmetic (the frontal surface point), and the float r_g, rounded up, makes
+    # the solver's margin -9e-16: a tie to rounding, which counts (`tolerances.tie_time`), so nobody breaches
     res = run_trial(
         _spec(PeriodicArrivals(15.0, AdversarialAngles(360)), 15.0 * 20, record_path=True), np.random.default_rng(3)
     )
     intr = res.tables["intruders"]
-    path = res.tables["defender_path"]
+    assert set(intr["outcome"]) <= {"captured", "active"}
+    assert res.summary["plan_deviations"] == 0
     r_g = P.guaranteed_radius
-    breached = [i for i, o in enumerate(intr["outcome"]) if o == "breached"]
-    assert breached  # the finding
-    for i in breached:
-        t = intr["t_arrival"][i]
-        # where the defender holds at the spawn
-        k = max(j for j, t0 in enumerate(path["t_start"]) if t0 <= t)
-        xd = (path["x_end"][k], path["y_end"][k])
-        assert math.hypot(*xd) == pytest.approx(r_g, abs=1e-12)
-        th = intr["theta_arrival"][i]
-        assert abs(math.remainder(th - math.atan2(xd[1], xd[0]) - math.pi, math.tau)) < 1e-12
-        xa = (P.spawn_radius * math.cos(th), P.spawn_radius * math.sin(th))
-        assert eng.earliest_capture_delay(P, xd, xa) == math.inf
-        inside = (xd[0] * (1 - 1e-12), xd[1] * (1 - 1e-12))  # a hair inside the guaranteed disc: captured
-        assert eng.earliest_capture_delay(P, inside, xa) == pytest.approx(first_capture_time(P), abs=1e-6)
+    xd = (-r_g, 0.0)  # holding on the guaranteed radius, the spawn exactly opposite
+    xa = (P.spawn_radius, 0.0)
+    inside = (xd[0] * (1 - 1e-12), xd[1])  # a hair inside the guaranteed disc
+    assert eng.earliest_capture_delay(P, xd, xa) == pytest.approx(first_capture_time(P), abs=1e-6)
+    assert eng.earliest_capture_delay(P, inside, xa) == pytest.approx(first_capture_time(P), abs=1e-6)
+    beyond = (xd[0] * (1 + 1e-9), xd[1])  # beyond it by far more than a tie: not reachable
+    assert eng.earliest_capture_delay(P, beyond, xa) == math.inf
 
 
 @pytest.mark.parametrize(
