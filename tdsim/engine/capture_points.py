@@ -37,7 +37,7 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any, Protocol, cast, runtime_checkable
 
 from tdsim.engine.bodies import Defender, Intruder
-from tdsim.model import capture_set
+from tdsim.model import capture_set, tolerances
 from tdsim.model import engagement as eng
 from tdsim.model import geometry as geo
 from tdsim.model.arrivals import Arrival
@@ -316,12 +316,12 @@ def idle_position(game: Game, d: Defender, start: Point, t_start: float, t: floa
     else:
         r = math.hypot(*start)
         r_stop = game.r_stop[d.id]
-        if r <= r_stop + 1e-12:
+        if r <= r_stop + tolerances.tiny_length(game.p):
             return start
         s = r_stop / r
         end = (start[0] * s, start[1] * s)
     dist = math.hypot(end[0] - start[0], end[1] - start[1])
-    if dist <= 1e-12:
+    if dist <= tolerances.tiny_length(game.p):
         return start
     f = min(1.0, (t - t_start) * d.speed / dist)
     return (start[0] + f * (end[0] - start[0]), start[1] + f * (end[1] - start[1]))

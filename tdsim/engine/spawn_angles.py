@@ -24,7 +24,7 @@ The earliest capture of a spawn at angle theta by a defender ready at (t_r, x_r)
 duration, in the pair's game, `tdsim.model.defender_speed`), with the intruder where its radial run has
 brought it at t_r (no capture when it has breached by then). The value of theta is the earliest
 capture over the defenders (inf: nobody can capture it); the rule takes the candidate of largest value,
-ties (within `TIME_TOL`) to the smallest angle (smallest k). The angle depends on the defenders' states
+ties (within `tolerances.time_tol`) to the smallest angle (smallest k). The angle depends on the defenders' states
 only: the other intruders in play and the defenders' future decisions are not foreseen (so the
 intruders of one batch, spawning at one instant, all take the same angle). The planner option is not
 read: the value is always the sensing-safe earliest capture (under ``planner: eq8`` too).
@@ -39,8 +39,8 @@ import math
 from typing import TYPE_CHECKING, Protocol, runtime_checkable
 
 from tdsim.engine.bodies import Defender
-from tdsim.engine.specification import TIME_TOL
 from tdsim.model import engagement as eng
+from tdsim.model import tolerances
 from tdsim.model.arrivals import AdversarialAngles, AngleDistribution, Arrival, ArrivalProcess, candidate_angles
 from tdsim.model.detour import DEFAULT_PLANNER, PlannerConfig
 from tdsim.model.geometry import Point
@@ -140,11 +140,11 @@ class AdversarialAngleRule:
 
     def best_index(self, p: GameParams, ready: list[tuple[float, Point, float, GameParams]], now: float) -> int:
         """The rule's choice for defenders ``ready`` (as in `capture_time`): argmax_k min_d
-        capture_time(d, k), ties within TIME_TOL to the smallest k, with pruning.
+        capture_time(d, k), ties within `tolerances.time_tol` to the smallest k, with pruning.
 
         Phase 1 finds the largest value V: a candidate is dropped as soon as one defender captures it no
         later than the best value so far (defenders nearest in angle first, the likeliest to). Phase 2
-        takes the smallest k whose value is at least V - TIME_TOL, finishing only the candidates that
+        takes the smallest k whose value is at least V less that tolerance, finishing only the candidates that
         phase 1 dropped above that line. Both phases compute exact values where they decide, so the
         choice is the definition's, whatever the order of evaluation.
         """
@@ -184,7 +184,7 @@ class AdversarialAngleRule:
                 refine(k, best)
                 if done[k] == len(ready) and upper[k] > best:
                     best = upper[k]
-        line = best - TIME_TOL
+        line = best - (tolerances.time_tol(p, best) if math.isfinite(best) else 0.0)
         for k in range(n):
             if upper[k] < line:
                 continue
