@@ -187,13 +187,17 @@ def _fmt_errors(exc: ValidationError) -> str:
         ]
         hint = _did_you_mean(parts) if e["type"] == "extra_forbidden" else ""
         rows.append((".".join(parts) or "<root>", e["msg"].removeprefix("Value error, "), e.get("input"), hint))
-    # a value that fails every branch of 'number or list' also fails 'list': keep the real rule
-    paths_with_rule = {r[0] for r in rows if not r[1].startswith("Input should be a valid list")}
-    # a list whose items fail also fails the 'number' branch: keep the items' rules
-    paths_with_items = {r[0].rsplit(".", 1)[0] for r in rows if r[0].rsplit(".", 1)[-1].isdigit()}
+    # a value that fails every branch of 'value or list' also fails 'list': keep the real rule (at the
+    # path itself, or inside it for a section)
+    rules = [r[0] for r in rows if not r[1].startswith("Input should be a valid list")]
+    # a list whose items fail also fails the 'value' branch: keep the items' rules
+    paths_with_items = set()
+    for r in rows:
+        parts = r[0].split(".")
+        paths_with_items |= {".".join(parts[:i]) for i, part in enumerate(parts) if part.isdigit()}
     lines = []
     for path, msg, val, hint in rows:
-        if msg.startswith("Input should be a valid list") and path in paths_with_rule:
+        if msg.startswith("Input should be a valid list") and any(q == path or q.startswith(path + ".") for q in rules):
             continue
         if isinstance(val, list) and path in paths_with_items and msg.startswith("Input should be a valid"):
             continue
@@ -289,7 +293,7 @@ def _expand(sc: Scenario, source: str, trust_code: bool = True) -> tuple[Cell, .
                 except ValueError as exc:
                     problems.append(f"  intruders.capture_point: {exc}")
     cells: list[Cell] = []
-    # typed as Any: a product of 17 iterables of mixed types has no useful static type
+    # typed as Any: a product of 18 iterables of mixed types has no useful static type
     grid: Any = itertools.product(
         _as_list(g.target_radius),
         _as_list(g.sensing_radius),
@@ -308,6 +312,7 @@ def _expand(sc: Scenario, source: str, trust_code: bool = True) -> tuple[Cell, .
         [None] if sc.team is None else _as_list(sc.team.assignment),
         [None] if sc.team is None else _as_list(sc.team.contact),
         _as_list(sc.intruders.capture_point),
+        _as_list(ar.angles),
     )
     from tdsim.strategies import make_strategy
     from tdsim.strategies.teams import make_team_strategy
@@ -315,7 +320,7 @@ def _expand(sc: Scenario, source: str, trust_code: bool = True) -> tuple[Cell, .
     seen_params: set[tuple[float, float, float, float]] = set()
     problems_seen: set[str] = set()
     for values in grid:
-        *game_axes, size, assignment, contact, cpoint = values
+        *game_axes, size, assignment, contact, cpoint, angle_section = values
         rt, ra, rho, nu, rate, strat, w, planner, replan, idle_r, threshold, warning, warned = game_axes
         if warning == 0 and warned != warned_idles[0]:
             continue  # without a warning the rule never applies: the game plays once, not once per rule
@@ -397,7 +402,7 @@ def _expand(sc: Scenario, source: str, trust_code: bool = True) -> tuple[Cell, .
         except (ValueError, TypeError) as exc:
             problems.append(f"  defender: {exc}")
             continue
-        angles = _angles(ar.angles)
+        angles = _angles(angle_section)
         arrivals: ArrivalProcess
         if ar.process == "periodic":
             arrivals, label, period = PeriodicArrivals(rate, angles), f"periodic(T={_exact(rate)})", rate
@@ -441,7 +446,7 @@ def _expand(sc: Scenario, source: str, trust_code: bool = True) -> tuple[Cell, .
         desc = {
             "game": params.as_dict(),
             "arrivals": label,
-            "angles": ar.angles.key_fields(),
+            "angles": angle_section.key_fields(),
             "strategy": strat,
             "weight": None if w is None else w + 0.0,  # + 0.0: -0.0 and 0.0 are one weight
             "planner": planner,
@@ -481,7 +486,7 @@ def _expand(sc: Scenario, source: str, trust_code: bool = True) -> tuple[Cell, .
             if v is not None:
                 desc[f"intruders.{cap}"] = v if isinstance(v, (int, float)) else v.model_dump()
         key = hashlib.sha1(json.dumps(desc, sort_keys=True).encode()).hexdigest()[:12]
-        swept = tuple(values)
+        swept = (*values[:-1], angle_section.model_dump())
         cells.append(
             Cell(
                 len(cells),
@@ -510,7 +515,7 @@ SWEEPS = (
     "game.target_radius", "game.sensing_radius", "game.tsr_width", "game.speed_ratio", "arrivals.period",
     "arrivals.rate", "defender.strategy", "defender.weight", "defender.planner", "defender.replan",
     "defender.idle_radius", "defender.decline_threshold", "defender.warning_time", "defender.warned_idle",
-    "team.size", "team.assignment", "team.contact", "intruders.capture_point",
+    "team.size", "team.assignment", "team.contact", "intruders.capture_point", "arrivals.angles",
 )  # fmt: skip
 """The keys whose lists sweep (the grid is their cartesian product)."""
 
@@ -519,7 +524,7 @@ _GRID_KEYS = (
     "game.target_radius", "game.sensing_radius", "game.tsr_width", "game.speed_ratio", "arrivals.period",
     "defender.strategy", "defender.weight", "defender.planner", "defender.replan", "defender.idle_radius",
     "defender.decline_threshold", "defender.warning_time", "defender.warned_idle", "team.size", "team.assignment",
-    "team.contact", "intruders.capture_point",
+    "team.contact", "intruders.capture_point", "arrivals.angles",
 )  # fmt: skip
 """The key of each coordinate of the grid `_expand` walks (the rate of a Poisson process in place of the period)."""
 
@@ -569,6 +574,8 @@ def _repeated_values(sc: Scenario) -> list[str]:
             continue
         seen: list[Any] = []
         for v in values:
+            # two spellings of one angle distribution (candidates left out or given as 360) are one game
+            v = v.key_fields() if isinstance(v, AnglesSection) else v
             if v in seen:
                 first = seen[seen.index(v)]
                 same = "" if repr(first) == repr(v) else f" ({first!r} and {v!r} are one value)"

@@ -124,9 +124,10 @@ class ArrivalsSection(_Model):
     size: Annotated[int, Field(ge=1)] = 2
     count: Annotated[int, Field(ge=1)] | None = None
     """sequential: the trial ends when this many intruders have ended (absent: at the horizon)"""
-    angles: AnglesSection = AnglesSection()
+    angles: AnglesSection | list[AnglesSection] = AnglesSection()
+    """a list sweeps: every distribution meets the same arrival times in trial i"""
 
-    @field_validator("period", "rate")
+    @field_validator("period", "rate", "angles")
     @classmethod
     def _nonempty(cls, v: Any) -> Any:
         return _nonempty_list(v)
@@ -383,6 +384,7 @@ class Scenario(_Model):
                 [1] if self.team is None else self.team.assignment,
                 [1] if self.team is None else self.team.contact,
                 self.intruders.capture_point,
+                ar.angles,
             )
         )
         if self.defender.capture_time == "printed" and any(
@@ -397,7 +399,8 @@ class Scenario(_Model):
                 f"the grid has {n_cells} cells, more than run.max_cells={self.run.max_cells}; "
                 "shorten a list or raise run.max_cells"
             )
-        if ar.angles.distribution == "adversarial" and any(w > 0 for w in _as_list(de.warning_time)):
+        adversarial = any(a.distribution == "adversarial" for a in _as_list(ar.angles))
+        if adversarial and any(w > 0 for w in _as_list(de.warning_time)):
             raise ValueError(
                 f"defender.warning_time={de.warning_time!r}: adversarial angles are chosen at each spawn, so none "
                 "can be announced before it; use warning_time 0 or another angle distribution"

@@ -1,9 +1,9 @@
 """What the worst case costs: the team study's stage under worst-case (adversarial) arrivals.
 
 `runs` gives the stage's runs of ``scenarios/team-periodic.yaml`` with ``arrivals.angles: adversarial``
-(`CANDIDATES` angles) and the optimal assignment, into ``OUT/team-adversarial/``, and, once the scenario
-schema has ``intruders.capture_point``, the same with ``capture_point: lure`` into
-``OUT/team-adversarial-lure/`` (until then the report marks that column pending). Same seed, trials and
+(`CANDIDATES` angles) and the optimal assignment, into ``OUT/team-adversarial/``, and the same with
+``intruders.capture_point: lure`` into ``OUT/team-adversarial-lure/`` (a column the folder does not hold
+yet is marked "not run"). Same seed, trials and
 horizon as the uniform run ``OUT/team-periodic/``, but one trial: periodic arrivals at worst-case angles
 draw nothing, so every trial would be the same game; the report pairs it with each uniform trial.
 
@@ -46,13 +46,6 @@ ASSIGNMENT = "optimal"
 ANGLE_LABELS = {"uniform": "uniform", "adversarial": "adversarial", "lure": "adversarial + lure"}
 
 
-def lure_available() -> bool:
-    """Whether the scenario schema has ``intruders.capture_point`` (the lure column can be run)."""
-    from tdsim.io.scenario_schema import IntrudersSection
-
-    return "capture_point" in IntrudersSection.model_fields
-
-
 def overrides(size: dict[str, Any], lure: bool = False) -> dict[str, Any]:
     """The dotted overrides of the stage's run over ``team-periodic.yaml`` (``size``: run size overrides)."""
     over: dict[str, Any] = {
@@ -67,13 +60,13 @@ def overrides(size: dict[str, Any], lure: bool = False) -> dict[str, Any]:
 
 
 def runs(out: Path, scenario: Path, size: dict[str, Any]) -> list[tuple[str, Path, Plan]]:
-    """(label, folder, plan) of the stage's runs: adversarial, and adversarial + lure when the schema has it."""
+    """(label, folder, plan) of the stage's runs: adversarial, then adversarial + lure."""
     from tdsim.io.scenario import load_scenario
 
-    plans = [(ADVERSARIAL, out / ADVERSARIAL, load_scenario(scenario, overrides(size)))]
-    if lure_available():
-        plans.append((LURE, out / LURE, load_scenario(scenario, overrides(size, lure=True))))
-    return plans
+    return [
+        (ADVERSARIAL, out / ADVERSARIAL, load_scenario(scenario, overrides(size))),
+        (LURE, out / LURE, load_scenario(scenario, overrides(size, lure=True))),
+    ]
 
 
 def worst_capture_delay(params: Any, radius: float, candidates: int = CANDIDATES) -> float:
@@ -157,7 +150,7 @@ def worst_case_parts(out: Path, uniform: pd.DataFrame, params: Any) -> list[str]
     conditions = [c for c in ("uniform", "adversarial", "lure") if c in set(st["condition"])]
     sizes = sorted({int(s) for s in st["team_size"]})
     by = {(r["condition"], int(r["team_size"]), float(r["period"])): r for r in st.to_dict("records")}
-    shown = ["uniform", "adversarial", "lure"]  # lure: "pending" until the stage has run it
+    shown = ["uniform", "adversarial", "lure"]
     head = ["T", *(f"N={n} {ANGLE_LABELS[c]}" for n in sizes for c in shown)]
     rows = []
     periods = sorted({float(p) for p in st["period"]})
@@ -166,14 +159,14 @@ def worst_case_parts(out: Path, uniform: pd.DataFrame, params: Any) -> list[str]
         for n in sizes:
             for c in shown:
                 r = by.get((c, n, t))
-                cells.append(("pending" if c not in conditions else "-") if r is None else _pm(r["mean"], r["ci95"]))
+                cells.append(("not run" if c not in conditions else "-") if r is None else _pm(r["mean"], r["ci95"]))
         rows.append([f"{t:g}", *cells])
     parts = [
         "## What the worst case costs",
         f"Capture fraction per trial, mean ± 95% interval, {ASSIGNMENT} assignment; adversarial: each spawn "
         f"at the one of {CANDIDATES} angles whose earliest capture by any defender is latest (worst-case "
         "arrivals); adversarial + lure: intruders also choose their capture point to delay the next capture"
-        + ("" if "lure" in conditions else " (pending: the schema has no intruders.capture_point yet)")
+        + ("" if "lure" in conditions else " (not run in this folder)")
         + ". Periodic arrivals at worst-case angles draw nothing: the adversarial columns are one game (every "
         "trial would repeat it), paired with each uniform trial.",
         _table(head, rows),

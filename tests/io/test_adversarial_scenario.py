@@ -67,3 +67,50 @@ def test_a_run_records_the_distribution(tmp_path: Path) -> None:
     assert list(tr["angles"]) == ["adversarial", "adversarial"]
     th = load(tmp_path / "out", "intruders")["theta_arrival"]
     assert th.notna().all() and len(th) == 2 * 8
+
+
+SWEEP = (
+    "name: s\narrivals: {process: periodic, period: 8, angles: [{distribution: uniform}, "
+    "{distribution: adversarial, candidates: 36}]}\nrun: {trials: 2, horizon: 60, seed: 4}\n"
+    "record: [trials, intruders]\n"
+)
+
+
+def test_angles_sweep_pairs_distributions_by_trial(tmp_path: Path) -> None:
+    """A list of angle distributions is a sweep: one cell each, the same arrival times in trial i."""
+    from tdsim.io.scenario import load_scenario
+
+    plan = parse_scenario(SWEEP)
+    assert [type(c.arrivals.angles).__name__ for c in plan.cells] == ["UniformAngles", "AdversarialAngles"]  # type: ignore[attr-defined]
+    assert len({c.key for c in plan.cells}) == 2
+    f = tmp_path / "s.yaml"
+    f.write_text(SWEEP)
+    execute(load_scenario(f), tmp_path / "out", workers=1)
+    trials, intruders = load(tmp_path / "out", "trials"), load(tmp_path / "out", "intruders")
+    assert sorted(trials["angles"]) == ["adversarial", "adversarial", "uniform", "uniform"]
+    by_cell = {cell: g.sort_values(["trial", "intruder"]) for cell, g in intruders.groupby("cell")}
+    uniform, adversarial = (by_cell[c.key] for c in plan.cells)
+    assert uniform["t_arrival"].tolist() == adversarial["t_arrival"].tolist()
+    assert uniform["theta_arrival"].tolist() != adversarial["theta_arrival"].tolist()
+
+
+@pytest.mark.parametrize(
+    ("angles", "message"),
+    [
+        ("[]", r"arrivals\.angles: empty list"),
+        (
+            "[{distribution: adversarial}, {distribution: adversarial, candidates: 360}]",
+            r"arrivals\.angles: the list gives .* twice",
+        ),
+        ("[{distribution: uniform}, {distribution: adversarial, candidates: 0}]", r"arrivals\.angles\.1\.candidates"),
+    ],
+)
+def test_bad_angle_sweeps_are_refused_naming_the_entry(angles: str, message: str) -> None:
+    with pytest.raises(ScenarioError, match=message):
+        parse_scenario(f"name: s\narrivals: {{process: periodic, period: 8, angles: {angles}}}\n")
+
+
+def test_a_warning_time_is_refused_when_any_swept_distribution_is_adversarial() -> None:
+    text = SWEEP + "defender: {warning_time: 4}\n"
+    with pytest.raises(ScenarioError, match=r"defender\.warning_time=4\.0: adversarial angles"):
+        parse_scenario(text)

@@ -40,7 +40,9 @@ def test_the_stage_runs_paired_and_reports(tmp_path: Path) -> None:
     assert "## What the worst case costs" in report
     assert "adversarial minus uniform, paired by trial:" in report
     assert "sufficient (ring argument)" in report
-    assert ("pending" in report) != wc.lure_available()
+    lure = load(tmp_path / wc.LURE, "trials")
+    assert set(lure["capture_point"]) == {"lure"} and set(lure["angles"]) == {"adversarial"}
+    assert "not run" not in report and "adversarial + lure" in report
     assert "Necessary condition (one defender, adversarial arrivals): T >= 14.85" in report
 
 
