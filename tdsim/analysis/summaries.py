@@ -291,11 +291,13 @@ def period_summary(out: str | Path) -> pd.DataFrame:
     Columns: cell, strategy, weight, period, planner, replan, arrivals, the four game
     parameters, horizon, n (trials), mean, sd, ci95, lo, hi (normal 95% interval
     over trials of the per-trial capture fraction), arrivals_mean (mean intruders
-    arrived per trial), captured_mean, warning_time, warned_idle. Sorted by strategy, weight,
+    arrived per trial), captured_mean, warning_time, warned_idle, angles and capture_point (those the
+    trials have). Sorted by strategy, weight,
     planner, replan, period. Grouping is by cell, so grids over game parameters are never pooled.
     """
     tr = _trials(out)
-    keys = [*CELL_COLUMNS, "arrivals", *GAME_COLUMNS, "horizon", "warning_time", "warned_idle"]
+    sides = [c for c in SIDE_COLUMNS if c in tr.columns]
+    keys = [*CELL_COLUMNS, "arrivals", *GAME_COLUMNS, "horizon", "warning_time", "warned_idle", *sides]
     g = tr.groupby(keys, dropna=False, sort=False)
     res = fraction_intervals(g, arrivals_mean=("n_arrived", "mean"), captured_mean=("n_captured", "mean"))
     order = ["strategy", "weight", "planner", "replan", "period", "cell"]
