@@ -15,6 +15,7 @@ from tdsim.model.arrivals import Arrival
 from tdsim.model.engagement import Engagement, Leg
 from tdsim.model.geometry import Point
 from tdsim.model.params import GameParams
+from tdsim.model.tolerances import PairTolerances
 
 # an intruder's phase; plain ints because the game loop compares them millions of times
 RADIAL, RUN, CHASE, DONE = 0, 1, 2, 3
@@ -41,6 +42,7 @@ class Intruder:
         "p",
         "pair_next",
         "pair_p",
+        "pair_tol",
         "path",
         "proc",
         "reacts_to",
@@ -92,6 +94,8 @@ class Intruder:
         """Per defender: the pair's next event, None when it must be recomputed."""
         self.pair_p: list[GameParams] = [p]
         """Per defender: the pair's game (`tdsim.model.defender_speed.pair_params`)."""
+        self.pair_tol: list[PairTolerances] = []
+        """Per defender: the pair's clock-dependent tolerances (set by the game)."""
         self.wake_at: tuple[float, str, int] = (math.nan, "", -1)
         """Its next event (time, kind, defender) as last computed."""
         self.wake_timer: Any = None

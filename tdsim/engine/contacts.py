@@ -15,10 +15,16 @@ import math
 from tdsim.engine.bodies import Defender, Intruder
 from tdsim.model import geometry as geo
 from tdsim.model import tolerances
+from tdsim.model.tolerances import PairTolerances
 
 
-def first_entry(it: Intruder, d: Defender, now: float, radius: float, t_max: float) -> float:
-    """The first time in [now, t_max) at which ``d`` enters ``it``'s disc of ``radius`` (inf: none)."""
+def first_entry(
+    it: Intruder, d: Defender, now: float, radius: float, t_max: float, tols: PairTolerances | None = None
+) -> float:
+    """The first time in [now, t_max) at which ``d`` enters ``it``'s disc of ``radius`` (inf: none).
+
+    ``tols``: the pair's cached tolerances (the game's; ``radius`` is then the intruder's own); None:
+    computed for this call."""
     # exact prune: if the boxes around both paths over [now, t_max] are farther apart
     # than the radius (with a margin far above rounding), no leg can bring a contact
     ivx, ivy = it.vx, it.vy
@@ -34,10 +40,16 @@ def first_entry(it: Intruder, d: Defender, now: float, radius: float, t_max: flo
     xlo, xhi, ylo, yhi = d.box
     gx = ax - xhi if ax > xhi else (xlo - bx if xlo > bx else 0.0)
     gy = ay - yhi if ay > yhi else (ylo - by if ylo > by else 0.0)
-    reach = radius + tolerances.prune_margin(it.p, t_max, d.speed)
+    if tols is None:
+        margin = tolerances.prune_margin(it.p, t_max, d.speed)
+    else:  # the hottest test of the engine: the cached tolerance, inline
+        prune = tols.prune
+        until = prune.until
+        margin = prune.early if -until < t_max < until else prune.of(t_max)
+    reach = radius + margin
     if gx * gx + gy * gy > reach * reach:
         return math.inf
-    tol = tolerances.sensing_tol(it.p, radius, t_max, d.speed)
+    tol = tolerances.sensing_tol(it.p, radius, t_max, d.speed) if tols is None else tols.sensing.at(t_max)
     for t0, t1, x0, y0, vx, vy in d.segs:
         if t1 <= now:
             continue
@@ -55,9 +67,11 @@ def first_entry(it: Intruder, d: Defender, now: float, radius: float, t_max: flo
     return math.inf
 
 
-def first_exit(it: Intruder, d: Defender, now: float, radius: float, t_max: float) -> float:
+def first_exit(
+    it: Intruder, d: Defender, now: float, radius: float, t_max: float, tols: PairTolerances | None = None
+) -> float:
     """The first time in [now, t_max) at which ``d``, inside ``it``'s disc, leaves it (inf: none)."""
-    tol = tolerances.sensing_tol(it.p, radius, t_max, d.speed)
+    tol = tolerances.sensing_tol(it.p, radius, t_max, d.speed) if tols is None else tols.sensing.at(t_max)
     for t0, t1, x0, y0, vx, vy in d.segs:
         if t1 <= now:
             continue

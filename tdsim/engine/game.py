@@ -67,6 +67,7 @@ from tdsim.model.defender_speed import at_defender_speed, check_pairs, pair_para
 from tdsim.model.engagement import Engagement, Leg
 from tdsim.model.geometry import Point
 from tdsim.model.params import GameParams
+from tdsim.model.tolerances import PairTolerances
 
 INTERVAL_SAMPLES = 513
 """Samples of theta_max's first search under ``capturable_set: interval`` (the bounded refinement
@@ -133,6 +134,10 @@ class Game:
         """Contacts with several sensed defenders are decided by their discs' intersection."""
         self._pair_cache: dict[tuple[float, float, float], GameParams] = {}
         self._pairs_cache: dict[tuple[float, float], list[GameParams]] = {}
+        self._tols_cache: dict[tuple[float, float], list[PairTolerances]] = {}
+        self._time_tol = PairTolerances(self.p, self.p, 1.0).time
+        """The watchdog's tolerance (the game's own intruders')."""
+        self._tiny = tolerances.tiny_length(self.p)
         self.plan_deviations = 0
         self.running: Intruder | None = None
         """The intruder whose event is being handled (it recomputes its next event itself)."""
@@ -200,6 +205,14 @@ class Game:
             pairs = self._pairs_cache[key] = [self._pair(p, d.speed) for d in self.defenders]
         return pairs
 
+    def _pair_tols(self, p: GameParams, pairs: list[GameParams]) -> list[PairTolerances]:
+        """Per defender, the tolerances of an intruder of game ``p`` (one list per intruder type: read only)."""
+        key = (p.speed_ratio, p.sensing_radius)
+        tols = self._tols_cache.get(key)
+        if tols is None:
+            tols = self._tols_cache[key] = [PairTolerances(p, pairs[d.id], d.speed) for d in self.defenders]
+        return tols
+
     def _pair(self, p: GameParams, speed: float) -> GameParams:
         key = (p.speed_ratio, p.sensing_radius, speed)
         pp = self._pair_cache.get(key)
@@ -227,6 +240,7 @@ class Game:
             it = Intruder(idx, arr, self._params_for(arr))
             it.pair_next = [None] * n_def
             it.pair_p = self._pairs(it.p)
+            it.pair_tol = self._pair_tols(it.p, it.pair_p)
             if self.opt.record_intruder_path:
                 it.path = []
             self.intruders.append(it)
@@ -314,7 +328,7 @@ class Game:
                     if d.mode == "engage" and math.isfinite(d.plan_t):
                         # watchdog: the planned contact must have happened by then
                         version = d.version
-                        slack = 10 * tolerances.time_tol(self.p, d.plan_t) + 8 * math.ulp(d.plan_t)
+                        slack = 10 * self._time_tol.at(d.plan_t) + 8 * math.ulp(d.plan_t)
                         yield env.timeout(max(0.0, d.plan_t - env.now) + slack)
                         if d.version == version and d.mode == "engage":
                             self._plan_failed(d)
@@ -362,13 +376,14 @@ class Game:
         t_b = it.t_breach
         a = it.p.sensing_radius
         if d.target == it.id and d.mode == "engage" and math.isfinite(d.plan_t):
-            t_early = first_entry(it, d, now, a, min(d.plan_t, t_b))
-            if t_early < d.plan_t - tolerances.time_tol(it.p, d.plan_t):
+            tols = it.pair_tol[d.id]
+            t_early = first_entry(it, d, now, a, min(d.plan_t, t_b), tols)
+            if t_early < d.plan_t - tols.time.at(d.plan_t):
                 return (t_early, "contact", d.id)
             return (d.plan_t, "planned", d.id)
         if d.id in it.in_contact:
-            return (first_exit(it, d, now, a, t_b), "exit", d.id)
-        return (first_entry(it, d, now, a, t_b), "contact", d.id)
+            return (first_exit(it, d, now, a, t_b, it.pair_tol[d.id]), "exit", d.id)
+        return (first_entry(it, d, now, a, t_b, it.pair_tol[d.id]), "contact", d.id)
 
     def moved(self, it: Intruder) -> None:
         """The intruder's own segment or contact state changed: its pairs are stale."""
@@ -395,7 +410,7 @@ class Game:
             xd = d.pos(now)
             xa = it.pos(now)
             a = it.p.sensing_radius
-            if math.hypot(xd[0] - xa[0], xd[1] - xa[1]) > a + tolerances.planned_tol(it.p, a, now, d.speed):
+            if math.hypot(xd[0] - xa[0], xd[1] - xa[1]) > a + it.pair_tol[d.id].planned.at(now):
                 # the plan promised a contact the physics does not grant
                 self.plan_deviations += 1
                 self.log(now, "deviation", it.id, d.id, xd)
@@ -446,7 +461,7 @@ class Game:
         if math.isnan(it.t_sensed):
             it.t_sensed = now
         self.log(now, "sensed", it.id, d.id, xa)
-        tol = tolerances.tangency_tol(it.pair_p[d.id], now, d.speed)
+        tol = it.pair_tol[d.id].tangency.at(now)
         resp = contact_response(
             it.pair_p[d.id], xa, xd, is_target, self.opt.non_target_escape, self.opt.breach_run, tol
         )
@@ -573,12 +588,12 @@ class Game:
         if self.idle == "station":
             sx, sy = d.station
             dist = math.hypot(sx - xd[0], sy - xd[1])
-            moves = dist > tolerances.tiny_length(self.p)
+            moves = dist > self._tiny
             legs = [Leg(now, now + dist / d.speed, xd[0], xd[1], sx, sy)] if moves else hold
         else:
             r = math.hypot(*xd)
             r_stop = self.r_stop[d.id]
-            if r > r_stop + tolerances.tiny_length(self.p):
+            if r > r_stop + self._tiny:
                 s = r_stop / r
                 end = (xd[0] * s, xd[1] * s)
                 legs = [Leg(now, now + (r - r_stop) / d.speed, xd[0], xd[1], end[0], end[1])]

@@ -25,7 +25,6 @@ from typing import TYPE_CHECKING
 
 from tdsim.engine.bodies import CHASE, RUN, Defender, Intruder
 from tdsim.engine.rules import intersection_response
-from tdsim.model import tolerances
 from tdsim.model.engagement import Leg
 
 if TYPE_CHECKING:
@@ -48,7 +47,7 @@ def members(game: Game, it: Intruder, d: Defender, now: float) -> list[Defender]
             out.append(o)
             continue
         xo = o.pos(now)
-        reach = it.p.sensing_radius + tolerances.sensing_tol(it.p, it.p.sensing_radius, now, o.speed)
+        reach = it.p.sensing_radius + it.pair_tol[o.id].sensing.at(now)
         if math.hypot(xo[0] - xa[0], xo[1] - xa[1]) <= reach:
             out.append(o)
     return out
@@ -68,7 +67,7 @@ def joint_full_info(game: Game, it: Intruder, d: Defender, team: list[Defender],
         engaged,
         game.opt.non_target_escape,
         game.opt.breach_run,
-        max(tolerances.tangency_tol(it.pair_p[o.id], now, o.speed) for o in team),
+        max(it.pair_tol[o.id].tangency.at(now) for o in team),
     )
     resp = joint.response
     nu = it.p.speed_ratio

@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import math
 import sys
+from collections.abc import Callable
 
 from tdsim.model.params import GameParams
 
@@ -92,3 +93,106 @@ def tiny_length(params: GameParams) -> float:
 def prune_margin(params: GameParams, t: float, speed: float) -> float:
     """The slack of the contact prune's box test."""
     return max(PRUNE_RTOL * params.sensing_radius, 4.0 * position_noise(params, t, speed))
+
+
+class ClockTolerance:
+    """One tolerance of clock time t for a fixed game and speed, cheap where rounding is below its meaning.
+
+    Each tolerance above depends on t only through ulp(|t|), and does not decrease with it (rounded
+    sums and products are monotone); so it keeps its value at t = 0 (``early``) for every |t| below
+    the first power of two at which it changes (``until``, found once). ``at(t)`` equals ``of(t)``
+    to the last bit for every t; below ``until`` it costs one comparison.
+    """
+
+    __slots__ = ("early", "of", "until")
+
+    def __init__(self, of: Callable[[float], float], guess: float = 1.0) -> None:
+        """``of``: the tolerance as a function of t; ``guess``: a clock time near where rounding overtakes
+        its meaning (only the search's cost depends on it)."""
+        self.of = of
+        self.early = of(0.0)
+        self.until = _quiet_until(of, self.early, guess)
+
+    def at(self, t: float) -> float:
+        return self.early if -self.until < t < self.until else self.of(t)
+
+
+def _quiet_until(of: Callable[[float], float], early: float, guess: float) -> float:
+    """The smallest power of two 2^e with of(2^e) != early (inf: none below the largest float)."""
+
+    def quiet(e: int) -> bool:  # of is early on the binade [2^e, 2^(e+1)) (e = 1024: past the floats)
+        return e < 1024 and of(math.ldexp(1.0, e)) == early
+
+    e = min(max(math.frexp(guess)[1] if guess > 0.0 and math.isfinite(guess) else 0, -1074), 1024)
+    step = 1
+    if quiet(e):  # gallop up to a bracket quiet(lo), not quiet(hi)
+        lo = e
+        hi = min(e + step, 1024)
+        while quiet(hi):
+            lo, step = hi, 2 * step
+            hi = min(lo + step, 1024)
+    else:  # gallop down
+        hi = e
+        lo = max(e - step, -1075)
+        while lo > -1075 and not quiet(lo):
+            hi, step = lo, 2 * step
+            lo = max(hi - step, -1075)
+    while hi - lo > 1:  # quiet(lo) (or lo = -1075: below every float), not quiet(hi)
+        mid = (lo + hi) // 2
+        if quiet(mid):
+            lo = mid
+        else:
+            hi = mid
+    return math.inf if hi >= 1024 else math.ldexp(1.0, hi)
+
+
+class PairTolerances:
+    """The clock-dependent tolerances of one (intruder type, defender) pair, as `ClockTolerance`s built on
+    first use: ``sensing``, ``prune``, ``planned`` (of the intruder's sensing radius and the defender's
+    speed), ``time`` (the intruder's game) and ``tangency`` (the pair's game, ``pair``)."""
+
+    sensing: ClockTolerance
+    prune: ClockTolerance
+    planned: ClockTolerance
+    time: ClockTolerance
+    tangency: ClockTolerance
+
+    def __init__(self, intruder: GameParams, pair: GameParams, speed: float) -> None:
+        self._intruder, self._pair, self._speed = intruder, pair, speed
+
+    def __getattr__(self, name: str) -> ClockTolerance:  # only for a tolerance not built yet
+        if name.startswith("_"):  # never recurse through a half-built object (copy, pickle)
+            raise AttributeError(name)
+        p, pair, v = self._intruder, self._pair, self._speed
+        a = p.sensing_radius
+        floor = EPS * length_unit(p)  # the clock-free part of the position noise, for the guesses
+        # each guess: the ulp at which rounding reaches the meaning, then the clock time of that ulp
+        if name == "sensing":
+            made = ClockTolerance(
+                lambda t: sensing_tol(p, a, t, v), _time_of_ulp(SENSING_RTOL * a / (2.0 * NOISE_ULPS) - floor, v)
+            )
+        elif name == "prune":
+            made = ClockTolerance(
+                lambda t: prune_margin(p, t, v), _time_of_ulp(PRUNE_RTOL * a / (4.0 * NOISE_ULPS) - floor, v)
+            )
+        elif name == "planned":
+            made = ClockTolerance(
+                lambda t: planned_tol(p, a, t, v), _time_of_ulp(PLANNED_RTOL * a / (2.0 * NOISE_ULPS) - floor, v)
+            )
+        elif name == "time":
+            made = ClockTolerance(
+                lambda t: time_tol(p, t), _time_of_ulp(TIME_RTOL * a / NOISE_ULPS - EPS * p.breach_time, 1.0)
+            )
+        elif name == "tangency":
+            amplification = pair.alpha + pair.beta + 2.0 * pair.gamma
+            guess = _time_of_ulp(TANGENCY_RTOL * pair.sensing_radius / (amplification * NOISE_ULPS) - floor, v)
+            made = ClockTolerance(lambda t: tangency_tol(pair, t, v), guess)
+        else:
+            raise AttributeError(name)
+        setattr(self, name, made)
+        return made
+
+
+def _time_of_ulp(ulp: float, speed: float) -> float:
+    """About the clock time whose ulp times ``speed`` is ``ulp`` (a search's starting guess)."""
+    return ulp / speed / EPS
