@@ -5,6 +5,7 @@ from __future__ import annotations
 import functools
 import math
 from pathlib import Path
+from typing import Any
 
 import pandas as pd
 
@@ -14,9 +15,9 @@ from tdsim.studies.study_rows import BOUND_RULE, Row, evaluate_rows, rollout_fac
 TINY = {
     "periods": [3.0, 8.0],
     "tune": {"run.trials": 2, "run.horizon": 25.0},
-    "eval": {"trials": 2, "horizon": 40.0, "bound_trials": 2, "team_trials": 1},
+    "eval": {"trials": 2, "horizon": 40.0, "bound_trials": 2, "team_trials": 1, "warnings": [4.0]},
     "rollout": {"periods": [8.0], "trials": 1, "samples": 1, "lookahead": 5.0},
-    "clairvoyant": {"periods": [8.0], "horizon": 30.0, "trials": 2, "limit": 5.0},
+    "offline": {"periods": [8.0], "arrivals": 4, "trials": 2, "limit": 5.0},
 }
 
 
@@ -31,7 +32,11 @@ def test_study_writes_its_report_and_resumes(tmp_path: Path) -> None:
         "Poisson arrivals of the same rate",
         "A team of 2",
         "The upper bound holds trial by trial",
-        "Clairvoyant yardstick and competitive ratios",
+        "What each yardstick is and is not",
+        "Online, warned, offline and the bound, per T (short instances)",
+        "Competitive ratios against the free-motion optimum",
+        "The online/offline gap, decomposed",
+        "The value of information",
     ):
         assert heading in text
     assert "lookahead_10" in text
@@ -49,13 +54,45 @@ def test_study_writes_its_report_and_resumes(tmp_path: Path) -> None:
         key = (r["process"], r["period"], r["trial"])
         if key in bound.index:
             assert r["n_captured"] <= bound[key]
-    cv = pd.read_csv(tmp_path / "clairvoyant.csv")
-    assert len(cv) == 2 and (cv["chain_bound"] >= cv["clairvoyant"]).all()
-    assert (tmp_path / "figures" / "study_capture_vs_period.png").stat().st_size > 0
+    offline = pd.read_csv(tmp_path / "offline.csv")
+    assert len(offline) == 2 and (offline["horizon"] == 32.0).all()
+    # the yardsticks in order on every instance: online <= free-motion optimum <= chain bound
+    assert (offline["chain_bound"] >= offline["offline"]).all() and (offline["offline"] >= offline["online"]).all()
+    assert (offline["offline"] >= offline["api_valid"]).all() and offline["free_proven"].all()
+    short = pd.read_csv(tmp_path / "offline_rows.csv")
+    m = short.merge(offline, on=["period", "trial"])
+    assert len(m) >= 2 * 4 and (m["n_captured"] <= m["offline"]).all()  # every policy there, none above
+    assert set(rows["warning_time"]) == {0.0, 12.0, 32.0}  # w = 4T at T = 3 and 8
+    assert set(short["warning_time"]) == {0.0, 32.0}
+    for figure in ("study_capture_vs_period.png", "study_value_of_information.png"):
+        assert (tmp_path / "figures" / figure).stat().st_size > 0
     assert not math.isnan(rows["capture_fraction"].mean())
     before = rows.to_dict("records")
     run_study(tmp_path, workers=1, size=TINY, policies=extra)  # everything resumes: the same rows
     assert pd.read_csv(tmp_path / "rows.csv").to_dict("records") == before
+
+
+def test_the_study_command_writes_the_new_tables_and_figures(tmp_path: Path, monkeypatch: Any) -> None:
+    # `tdsim study --quick` as a user runs it, with the quick size shrunk to seconds
+    from typer.testing import CliRunner
+
+    from tdsim.cli import app
+    from tdsim.studies import study
+
+    monkeypatch.setitem(study.SIZES, "quick", TINY)
+    res = CliRunner().invoke(app, ["study", "--quick", "--out", str(tmp_path), "--workers", "1", "--no-progress"])
+    assert res.exit_code == 0, res.output
+    text = (tmp_path / "STUDY.md").read_text()
+    assert "Size: **quick** (REDUCED SIZE)" in text
+    per_t = text.split("## Online, warned, offline and the bound, per T (short instances)")[1].split("## ")[0]
+    assert "| T | trials | proven | Earliest Breach | best online | best warned, w = 1T |" in per_t
+    assert "| 8 | 2 | 2/2 |" in per_t  # one row per period of the short instances, both searches proven
+    row = next(line for line in per_t.splitlines() if line.startswith("| 8 |")).split(" | ")
+    assert row[5:7] == ["not run", "not run"] and row[7] != "not run"  # only w = 4T was asked for
+    assert "| 8 | EB |" in text.split("## The value of information")[1]
+    assert "| T | gap | recovered by warning (4T) | remains |" in text
+    for name in ("offline.csv", "offline_rows.csv", "figures/study_value_of_information.png"):
+        assert (tmp_path / name).stat().st_size > 0
 
 
 def test_study_size_errors(tmp_path: Path) -> None:
