@@ -587,7 +587,7 @@ class Game:
             if wait is not None:  # fly to the waiting point of an announced arrival and hold there
                 (wx, wy), k = wait
                 dist = math.hypot(wx - xd[0], wy - xd[1])
-                moves = dist > tolerances.tiny_length(self.p)
+                moves = dist > self._tiny
                 legs = [Leg(now, now + dist / d.speed, xd[0], xd[1], wx, wy)] if moves else hold
                 self.set_legs(d, legs, [("wait", k)], "idle", -1)
                 return
