@@ -135,7 +135,7 @@ class Game:
         """Contacts with several sensed defenders are decided by their discs' intersection."""
         self._pair_cache: dict[tuple[float, float, float], GameParams] = {}
         self._pairs_cache: dict[tuple[float, float], list[GameParams]] = {}
-        self._tols_cache: dict[tuple[float, float], list[PairTolerances]] = {}
+        self._types_cache: dict[tuple[float, float], tuple[list[GameParams], list[PairTolerances]]] = {}
         self._time_tol = PairTolerances(self.p, self.p, 1.0).time
         """The watchdog's tolerance (the game's own intruders')."""
         self._tiny = tolerances.tiny_length(self.p)
@@ -206,13 +206,14 @@ class Game:
             pairs = self._pairs_cache[key] = [self._pair(p, d.speed) for d in self.defenders]
         return pairs
 
-    def _pair_tols(self, p: GameParams, pairs: list[GameParams]) -> list[PairTolerances]:
-        """Per defender, the tolerances of an intruder of game ``p`` (one list per intruder type: read only)."""
-        key = (p.speed_ratio, p.sensing_radius)
-        tols = self._tols_cache.get(key)
-        if tols is None:
-            tols = self._tols_cache[key] = [PairTolerances(p, pairs[d.id], d.speed) for d in self.defenders]
-        return tols
+    def _new_type(self, p: GameParams) -> tuple[list[GameParams], list[PairTolerances]]:
+        """Per defender, the pair's game and tolerances of a new intruder type (cached: read only)."""
+        pairs = self._pairs(p)
+        entry = self._types_cache[(p.speed_ratio, p.sensing_radius)] = (
+            pairs,
+            [PairTolerances(p, pairs[d.id], d.speed) for d in self.defenders],
+        )
+        return entry
 
     def _pair(self, p: GameParams, speed: float) -> GameParams:
         key = (p.speed_ratio, p.sensing_radius, speed)
@@ -225,6 +226,8 @@ class Game:
     def _arrivals(self) -> Any:
         env = self.env
         n_def = len(self.defenders)
+        attacker, angle_rule = self.attacker, self.angle_rule  # set before play: read once, not per spawn
+        types = self._types_cache
         for idx, arr in enumerate(self.schedule):
             if self.triggered and idx > 0:
                 self.next_due = env.event()
@@ -232,16 +235,16 @@ class Game:
                 arr = replace(arr, t=env.now)
             elif arr.t > env.now:
                 yield env.timeout(arr.t - env.now)
-            if self.attacker is not None and self.attacker.decided(idx):
-                arr = self.attacker.spawned(idx, arr)
-            elif self.angle_rule is not None:
-                arr = replace(arr, theta=float(self.angle_rule.choose_angle(self, arr, env.now)))
+            if attacker is not None and attacker.decided(idx):
+                arr = attacker.spawned(idx, arr)
+            elif angle_rule is not None:
+                arr = replace(arr, theta=float(angle_rule.choose_angle(self, arr, env.now)))
             elif arr.theta != arr.theta:
                 raise ValueError(f"arrival {idx}: its angle is chosen at the spawn, and the game has no angle rule")
             it = Intruder(idx, arr, self._params_for(arr))
             it.pair_next = [None] * n_def
-            it.pair_p = self._pairs(it.p)
-            it.pair_tol = self._pair_tols(it.p, it.pair_p)
+            p = it.p
+            it.pair_p, it.pair_tol = types.get((p.speed_ratio, p.sensing_radius)) or self._new_type(p)
             if self.opt.record_intruder_path:
                 it.path = []
             self.intruders.append(it)

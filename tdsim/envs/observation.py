@@ -128,8 +128,13 @@ def build(
     values += [defender[0], defender[1], now]
     if max_announced:
         values += announced_values(game.announced(), now, game.p.spawn_radius, max_announced)
-    low, high = bounds.low.tolist(), bounds.high.tolist()
-    return np.array([clamp_near(v, lo, hi) for v, lo, hi in zip(values, low, high, strict=True)], dtype=np.float64)
+    out = np.array(values, dtype=np.float64)
+    low, high = bounds.low, bounds.high
+    if out.shape != low.shape:
+        raise ValueError(f"observation of {out.size} entries for bounds of {low.size}")
+    for i in np.flatnonzero(~((out >= low) & (out <= high))).tolist():  # rare: only these need clamp_near
+        out[i] = clamp_near(float(out[i]), float(low[i]), float(high[i]))
+    return out
 
 
 def capturable_mask(slots: Sequence[Candidate], engagement: Callable[[int], Engagement | None]) -> list[bool]:
