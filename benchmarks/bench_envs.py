@@ -5,7 +5,10 @@ For each setting, the same trial is played (a) by `run_trial` with Earliest Brea
 the two and keeping the best of ``--repeats`` runs of each. Prints decision steps per second and
 the ratio env / engine (target: at most 1.5).
 
-    python benchmarks/bench_envs.py [--repeats 5] [--horizon 1000]
+    python benchmarks/bench_envs.py [--repeats 5] [--horizon 1000] [--clock cpu]
+
+``--clock cpu`` times CPU time (``time.process_time``) instead of the wall clock: on a machine shared
+with other jobs the wall clock also counts the time they hold the core.
 """
 
 from __future__ import annotations
@@ -29,6 +32,8 @@ SETTINGS: dict[str, dict[str, Any]] = {
     "poisson rate 1, K=16": {"arrivals": {"process": "poisson", "rate": 1.0}, "max_candidates": 16},
 }
 SEED, TRIAL = 2023, 0
+CLOCKS = {"wall": time.perf_counter, "cpu": time.process_time}
+clock = CLOCKS["wall"]
 
 
 def scenario(setting: dict[str, Any], horizon: float) -> dict[str, Any]:
@@ -40,7 +45,7 @@ def scenario(setting: dict[str, Any], horizon: float) -> dict[str, Any]:
 
 def episode(env: TargetDefenseEnv) -> tuple[float, int, float, int]:
     """(wall seconds, decision steps, capture fraction, decisions with hidden candidates) of one episode."""
-    t0 = time.perf_counter()
+    t0 = clock()
     _, info = env.reset(seed=SEED, options={"trial": TRIAL})
     steps, truncated = 0, info["events"]["decisions_truncated"]
     while True:
@@ -48,15 +53,21 @@ def episode(env: TargetDefenseEnv) -> tuple[float, int, float, int]:
         steps += 1
         truncated += info["events"]["decisions_truncated"]
         if terminated:
-            return time.perf_counter() - t0, steps, float(info["summary"]["capture_fraction"]), truncated
+            return clock() - t0, steps, float(info["summary"]["capture_fraction"]), truncated
 
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeats", type=int, default=5)
     ap.add_argument("--horizon", type=float, default=1000.0)
+    ap.add_argument("--clock", choices=sorted(CLOCKS), default="wall")
     args = ap.parse_args()
-    print(f"tdsim.envs overhead: seed {SEED}, trial {TRIAL}, horizon {args.horizon:g}, best of {args.repeats}")
+    global clock
+    clock = CLOCKS[args.clock]
+    print(
+        f"tdsim.envs overhead: seed {SEED}, trial {TRIAL}, horizon {args.horizon:g}, "
+        f"best of {args.repeats}, {args.clock} clock"
+    )
     print(f"{'setting':32s} {'steps':>6s} {'steps/s':>9s} {'env s':>8s} {'engine s':>9s} {'ratio':>6s}  captures")
     for name, setting in SETTINGS.items():
         sc = scenario(setting, args.horizon)
@@ -66,9 +77,9 @@ def main() -> None:
         best_env, best_engine = float("inf"), float("inf")
         steps, frac_env, frac_engine = 0, float("nan"), float("nan")
         for _ in range(args.repeats):
-            t0 = time.perf_counter()
+            t0 = clock()
             res = run_trial(spec, trial_rng(SEED, TRIAL))
-            best_engine = min(best_engine, time.perf_counter() - t0)
+            best_engine = min(best_engine, clock() - t0)
             frac_engine = float(res.summary["capture_fraction"])
             wall, steps, frac_env, truncated = episode(env)
             best_env = min(best_env, wall)
