@@ -136,6 +136,7 @@ class Game:
         self._pair_cache: dict[tuple[float, float, float], GameParams] = {}
         self._pairs_cache: dict[tuple[float, float], list[GameParams]] = {}
         self._types_cache: dict[tuple[float, float], tuple[list[GameParams], list[PairTolerances]]] = {}
+        self._types_met: set[tuple[float, float]] = set()
         self._time_tol = PairTolerances(self.p, self.p, 1.0).time
         """The watchdog's tolerance (the game's own intruders')."""
         self._tiny = tolerances.tiny_length(self.p)
@@ -207,12 +208,18 @@ class Game:
         return pairs
 
     def _new_type(self, p: GameParams) -> tuple[list[GameParams], list[PairTolerances]]:
-        """Per defender, the pair's game and tolerances of a new intruder type (cached: read only)."""
+        """Per defender, the pair's game and tolerances of an intruder type not cached yet (read only).
+
+        The tolerances' searches pay off only for a type met again: the game's own type and a type met
+        before are cached with them; a type met once (a continuous capability) computes them per call."""
+        key = (p.speed_ratio, p.sensing_radius)
         pairs = self._pairs(p)
-        entry = self._types_cache[(p.speed_ratio, p.sensing_radius)] = (
-            pairs,
-            [PairTolerances(p, pairs[d.id], d.speed) for d in self.defenders],
-        )
+        search = p is self.p or key in self._types_met
+        entry = (pairs, [PairTolerances(p, pairs[d.id], d.speed, search) for d in self.defenders])
+        if search:
+            self._types_cache[key] = entry
+        else:
+            self._types_met.add(key)
         return entry
 
     def _pair(self, p: GameParams, speed: float) -> GameParams:

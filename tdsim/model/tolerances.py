@@ -106,12 +106,16 @@ class ClockTolerance:
 
     __slots__ = ("early", "of", "until")
 
-    def __init__(self, of: Callable[[float], float], guess: float = 1.0) -> None:
+    def __init__(self, of: Callable[[float], float], guess: float = 1.0, search: bool = True) -> None:
         """``of``: the tolerance as a function of t; ``guess``: a clock time near where rounding overtakes
-        its meaning (only the search's cost depends on it)."""
+        its meaning (only the search's cost depends on it); ``search=False``: no search (``until`` = 0,
+        ``at`` always calls ``of``), for a tolerance used a few times only."""
         self.of = of
-        self.early = of(0.0)
-        self.until = _quiet_until(of, self.early, guess)
+        if search:
+            self.early = of(0.0)
+            self.until = _quiet_until(of, self.early, guess)
+        else:
+            self.early, self.until = math.nan, 0.0
 
     def at(self, t: float) -> float:
         return self.early if -self.until < t < self.until else self.of(t)
@@ -149,7 +153,8 @@ def _quiet_until(of: Callable[[float], float], early: float, guess: float) -> fl
 class PairTolerances:
     """The clock-dependent tolerances of one (intruder type, defender) pair, as `ClockTolerance`s built on
     first use: ``sensing``, ``prune``, ``planned`` (of the intruder's sensing radius and the defender's
-    speed), ``time`` (the intruder's game) and ``tangency`` (the pair's game, ``pair``)."""
+    speed), ``time`` (the intruder's game) and ``tangency`` (the pair's game, ``pair``). ``search=False``:
+    without `ClockTolerance`'s search (an intruder type met once costs no more than the functions)."""
 
     sensing: ClockTolerance
     prune: ClockTolerance
@@ -157,42 +162,30 @@ class PairTolerances:
     time: ClockTolerance
     tangency: ClockTolerance
 
-    def __init__(self, intruder: GameParams, pair: GameParams, speed: float) -> None:
-        self._intruder, self._pair, self._speed = intruder, pair, speed
+    def __init__(self, intruder: GameParams, pair: GameParams, speed: float, search: bool = True) -> None:
+        self._intruder, self._pair, self._speed, self._search = intruder, pair, speed, search
 
     def __getattr__(self, name: str) -> ClockTolerance:  # only for a tolerance not built yet
         if name.startswith("_"):  # never recurse through a half-built object (copy, pickle)
             raise AttributeError(name)
-        p, pair, v = self._intruder, self._pair, self._speed
+        p, pair, v, search = self._intruder, self._pair, self._speed, self._search
         a = p.sensing_radius
         floor = EPS * length_unit(p)  # the clock-free part of the position noise, for the guesses
         # each guess: the ulp at which rounding reaches the meaning, then the clock time of that ulp
+        of: Callable[[float], float]
         if name == "sensing":
-            made = ClockTolerance(
-                lambda t: sensing_tol(p, a, t, v), _time_of_ulp(SENSING_RTOL * a / (2.0 * NOISE_ULPS) - floor, v)
-            )
+            of, ulp, speed = (lambda t: sensing_tol(p, a, t, v)), SENSING_RTOL * a / (2.0 * NOISE_ULPS) - floor, v
         elif name == "prune":
-            made = ClockTolerance(
-                lambda t: prune_margin(p, t, v), _time_of_ulp(PRUNE_RTOL * a / (4.0 * NOISE_ULPS) - floor, v)
-            )
+            of, ulp, speed = (lambda t: prune_margin(p, t, v)), PRUNE_RTOL * a / (4.0 * NOISE_ULPS) - floor, v
         elif name == "planned":
-            made = ClockTolerance(
-                lambda t: planned_tol(p, a, t, v), _time_of_ulp(PLANNED_RTOL * a / (2.0 * NOISE_ULPS) - floor, v)
-            )
+            of, ulp, speed = (lambda t: planned_tol(p, a, t, v)), PLANNED_RTOL * a / (2.0 * NOISE_ULPS) - floor, v
         elif name == "time":
-            made = ClockTolerance(
-                lambda t: time_tol(p, t), _time_of_ulp(TIME_RTOL * a / NOISE_ULPS - EPS * p.breach_time, 1.0)
-            )
+            of, ulp, speed = (lambda t: time_tol(p, t)), TIME_RTOL * a / NOISE_ULPS - EPS * p.breach_time, 1.0
         elif name == "tangency":
-            amplification = pair.alpha + pair.beta + 2.0 * pair.gamma
-            guess = _time_of_ulp(TANGENCY_RTOL * pair.sensing_radius / (amplification * NOISE_ULPS) - floor, v)
-            made = ClockTolerance(lambda t: tangency_tol(pair, t, v), guess)
+            of, speed = (lambda t: tangency_tol(pair, t, v)), v
+            ulp = TANGENCY_RTOL * pair.sensing_radius / NOISE_ULPS - floor  # times 1/amplification: a guess only
         else:
             raise AttributeError(name)
+        made = ClockTolerance(of, ulp / speed / EPS, search)  # the clock time whose ulp is about that much
         setattr(self, name, made)
         return made
-
-
-def _time_of_ulp(ulp: float, speed: float) -> float:
-    """About the clock time whose ulp times ``speed`` is ``ulp`` (a search's starting guess)."""
-    return ulp / speed / EPS

@@ -80,3 +80,14 @@ def test_a_tolerance_of_pure_rounding_keeps_its_early_value_only_where_the_ulp_d
 def test_an_unknown_tolerance_is_an_attribute_error() -> None:
     with pytest.raises(AttributeError, match="graze"):
         _ = tol.PairTolerances(PAPER_PARAMS, PAPER_PARAMS, 1.0).graze
+
+
+@pytest.mark.parametrize("speed", SPEEDS)
+def test_without_the_search_the_tolerances_are_the_functions(speed: float) -> None:
+    p = PAPER_PARAMS
+    plain = tol.PairTolerances(p, pair_params(p, speed, check=False), speed, search=False)
+    for name, of in references(p, speed).items():
+        c = getattr(plain, name)
+        assert c.until == 0.0
+        for t in (0.0, 1.0, 3e5, 1e12, -7.0, math.inf):
+            assert c.at(t) == of(t)
