@@ -4,8 +4,8 @@ At a capture contact (the pair's Apollonius disc inside the TSR, clear of the ta
 defender coming for it) the intruder picks a point of its reachable capture set, the closed
 Apollonius disc (`tdsim.model.capture_set`), and both bodies run straight to it:
 
-* ``farthest``: the circle's point farthest from the target (Eq. 10), today's rule. The engine
-  then takes its own code path, untouched (results bit for bit as before).
+* ``farthest``: the circle's point farthest from the target (Eq. 10), the paper's rule and
+  the default. The engine then takes its own code path, untouched by the other rules.
 * ``lure``: the intruders coordinate and know their own next spawn (time and angle; under adversarial
   arrivals they foresee the rule's choice, `_adversarial_values`). Among the
   candidates, ``capture_candidates`` equally spaced points of the Apollonius circle starting at
@@ -37,7 +37,7 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any, Protocol, cast, runtime_checkable
 
 from tdsim.engine.bodies import Defender, Intruder
-from tdsim.model import capture_set
+from tdsim.model import capture_set, tolerances
 from tdsim.model import engagement as eng
 from tdsim.model import geometry as geo
 from tdsim.model.arrivals import Arrival
@@ -88,7 +88,7 @@ class CaptureContext:
     radius: float
     """the reachable capture set: the closed disc of this centre and radius"""
     farthest: Point
-    """today's capture point, the disc's point farthest from the target"""
+    """the default capture point, the disc's point farthest from the target (the paper's rule)"""
     schedule: tuple[Arrival, ...]
     """the intruders' arrivals still to come, in order (their own schedule)"""
     sequential: bool
@@ -282,8 +282,8 @@ def _adversarial_values(
         t_ready = max(t_spawn, t_capture)
         ready = [(t_ready, idle_position(game, d, point, t_capture, t_ready), d.speed, pairs[d.id])]
         ready += [(*ready_state(game, e, t_spawn), e.speed, pairs[e.id]) for e in game.defenders if e is not d]
-        k = rule._best(p, ready, t_spawn)
-        values.append(min(rule._capture(p, r, k, t_spawn) for r in ready))
+        k = rule.best_index(p, ready, t_spawn)
+        values.append(min(rule.capture_time(p, r, k, t_spawn) for r in ready))
     return values
 
 
@@ -316,12 +316,12 @@ def idle_position(game: Game, d: Defender, start: Point, t_start: float, t: floa
     else:
         r = math.hypot(*start)
         r_stop = game.r_stop[d.id]
-        if r <= r_stop + 1e-12:
+        if r <= r_stop + tolerances.tiny_length(game.p):
             return start
         s = r_stop / r
         end = (start[0] * s, start[1] * s)
     dist = math.hypot(end[0] - start[0], end[1] - start[1])
-    if dist <= 1e-12:
+    if dist <= tolerances.tiny_length(game.p):
         return start
     f = min(1.0, (t - t_start) * d.speed / dist)
     return (start[0] + f * (end[0] - start[0]), start[1] + f * (end[1] - start[1]))

@@ -24,7 +24,7 @@ The earliest capture of a spawn at angle theta by a defender ready at (t_r, x_r)
 duration, in the pair's game, `tdsim.model.defender_speed`), with the intruder where its radial run has
 brought it at t_r (no capture when it has breached by then). The value of theta is the earliest
 capture over the defenders (inf: nobody can capture it); the rule takes the candidate of largest value,
-ties (within `TIME_TOL`) to the smallest angle (smallest k). The angle depends on the defenders' states
+ties (within `tolerances.time_tol`) to the smallest angle (smallest k). The angle depends on the defenders' states
 only: the other intruders in play and the defenders' future decisions are not foreseen (so the
 intruders of one batch, spawning at one instant, all take the same angle). The planner option is not
 read: the value is always the sensing-safe earliest capture (under ``planner: eq8`` too).
@@ -39,8 +39,8 @@ import math
 from typing import TYPE_CHECKING, Protocol, runtime_checkable
 
 from tdsim.engine.bodies import Defender
-from tdsim.engine.specification import TIME_TOL
 from tdsim.model import engagement as eng
+from tdsim.model import tolerances
 from tdsim.model.arrivals import AdversarialAngles, AngleDistribution, Arrival, ArrivalProcess, candidate_angles
 from tdsim.model.detour import DEFAULT_PLANNER, PlannerConfig
 from tdsim.model.geometry import Point
@@ -109,17 +109,18 @@ class AdversarialAngleRule:
         p = game._params_for(arrival)
         pairs = game._pairs(p)
         ready = [(*ready_state(game, d, now), d.speed, pairs[d.id]) for d in game.defenders]
-        return self._best(p, ready, now)
+        return self.best_index(p, ready, now)
 
     def values(self, game: Game, arrival: Arrival, now: float) -> list[float]:
         """Every candidate's earliest capture time (inf: nobody captures it); the choice needs only some."""
         p = game._params_for(arrival)
         pairs = game._pairs(p)
         ready = [(*ready_state(game, d, now), d.speed, pairs[d.id]) for d in game.defenders]
-        return [min(self._capture(p, r, k, now) for r in ready) for k in range(self.candidates)]
+        return [min(self.capture_time(p, r, k, now) for r in ready) for k in range(self.candidates)]
 
-    def _capture(self, p: GameParams, ready: tuple[float, Point, float, GameParams], k: int, now: float) -> float:
-        """Earliest capture time of candidate k by one ready defender (inf: none)."""
+    def capture_time(self, p: GameParams, ready: tuple[float, Point, float, GameParams], k: int, now: float) -> float:
+        """Earliest capture time of candidate k, spawning at ``now``, by one defender ``ready`` as
+        (t_r, x_r, speed, pair) (`ready_state`, its speed and its pair game); inf: it cannot capture it."""
         t_r, x_r, speed, pair = ready
         wait = t_r - now
         rs = p.spawn_radius
@@ -137,12 +138,13 @@ class AdversarialAngleRule:
             self._cache[key] = delay
         return t_r + delay / speed
 
-    def _best(self, p: GameParams, ready: list[tuple[float, Point, float, GameParams]], now: float) -> int:
-        """argmax_k min_d capture(d, k), ties within TIME_TOL to the smallest k, with pruning.
+    def best_index(self, p: GameParams, ready: list[tuple[float, Point, float, GameParams]], now: float) -> int:
+        """The rule's choice for defenders ``ready`` (as in `capture_time`): argmax_k min_d
+        capture_time(d, k), ties within `tolerances.time_tol` to the smallest k, with pruning.
 
         Phase 1 finds the largest value V: a candidate is dropped as soon as one defender captures it no
         later than the best value so far (defenders nearest in angle first, the likeliest to). Phase 2
-        takes the smallest k whose value is at least V - TIME_TOL, finishing only the candidates that
+        takes the smallest k whose value is at least V less that tolerance, finishing only the candidates that
         phase 1 dropped above that line. Both phases compute exact values where they decide, so the
         choice is the definition's, whatever the order of evaluation.
         """
@@ -169,7 +171,7 @@ class AdversarialAngleRule:
             """Evaluate defenders for k until its running minimum is <= stop_at or all are done."""
             o = order(k)
             while done[k] < len(o) and upper[k] > stop_at:
-                v = self._capture(p, ready[o[done[k]]], k, now)
+                v = self.capture_time(p, ready[o[done[k]]], k, now)
                 done[k] += 1
                 if v < upper[k]:
                     upper[k] = v
@@ -182,7 +184,7 @@ class AdversarialAngleRule:
                 refine(k, best)
                 if done[k] == len(ready) and upper[k] > best:
                     best = upper[k]
-        line = best - TIME_TOL
+        line = best - (tolerances.time_tol(p, best) if math.isfinite(best) else 0.0)
         for k in range(n):
             if upper[k] < line:
                 continue

@@ -11,6 +11,7 @@ from tdsim.engine.capture_points import DEFAULT_CAPTURE_CANDIDATES, check_captur
 from tdsim.engine.decisions import Strategy
 from tdsim.model.arrivals import ArrivalProcess
 from tdsim.model.engagement import PlannerConfig
+from tdsim.model.numeric_limits import horizon_problem
 from tdsim.model.params import GameParams
 from tdsim.model.ring import RING_INSET
 
@@ -237,6 +238,12 @@ class TrialSpec:
             raise ValueError(f"team={self.team!r}: must be a TeamSpec (TeamSpec() is the one-defender game)")
         if not (isinstance(self.horizon, (int, float)) and math.isfinite(self.horizon) and self.horizon > 0):
             raise ValueError(f"horizon={self.horizon!r}: must be a finite number > 0")
+        problem = horizon_problem(
+            float(self.horizon), self.params.spawn_radius, least_sensing_radius(self.params, self.arrivals),
+            max(self.team.defender_speeds()),
+        )  # fmt: skip
+        if problem:
+            raise ValueError(problem)
         source = getattr(self.arrivals, "base", self.arrivals)
         if self.options.warning_time > 0 and getattr(source, "triggered", False):
             raise ValueError(
@@ -254,6 +261,14 @@ class TrialSpec:
             raise ValueError(
                 f"idle_radius={r!r}: must be <= the capture circle's radius {self.params.capture_radius!r}"
             )
+
+
+def least_sensing_radius(params: GameParams, arrivals: ArrivalProcess) -> float:
+    """The smallest sensing radius of the trial's intruders (the game's, or its intruder types' least)."""
+    types = getattr(arrivals, "types", None)
+    if not callable(types):
+        return params.sensing_radius
+    return min(a for _, a in types(params.speed_ratio, params.sensing_radius))
 
 
 @dataclass

@@ -16,9 +16,10 @@ capture). The *reachable capture set* is the closed disc D:
   decreasing there (``g'(1) <= |P - x_A| - t_P < 0`` since |P - x_A| <= nu t_P), so positive
   on [0, 1).
 
-On the Apollonius circle both run at full speed (|P - x_A| = nu t_P); today's rule takes the
-circle's point farthest from the target, x_p = x_C + r_C u(theta_C) (Eq. 10). Contacts,
-captures and breaches stay closed-form: the capture time and both legs follow from P alone.
+On the Apollonius circle both run at full speed (|P - x_A| = nu t_P); the paper's rule (the
+default, ``farthest``) takes the circle's point farthest from the target,
+x_p = x_C + r_C u(theta_C) (Eq. 10). Contacts, captures and breaches stay closed-form: the capture
+time and both legs follow from P alone.
 """
 
 from __future__ import annotations
@@ -26,20 +27,22 @@ from __future__ import annotations
 import math
 
 from tdsim.model import geometry as geo
+from tdsim.model import tolerances
 from tdsim.model.geometry import Point
 from tdsim.model.params import GameParams
 
 __all__ = ["CaptureRun", "capture_run", "circle_points", "in_capture_set", "outside_by"]
 
 SET_TOL = geo.TANGENCY_TOL
-"""A point within this distance outside the Apollonius circle still counts as on it (rounding)."""
+"""A point within this distance outside the Apollonius circle still counts as on it (rounding), at the
+paper's rho_A = 1; in general `tolerances.tangency_tol` of the game (relative to rho_A)."""
 
 
 def circle_points(params: GameParams, x_a: Point, x_d: Point, count: int) -> list[Point]:
     """``count`` equally spaced points of the pair's Apollonius circle, the first the farthest point x_p.
 
     Point k sits at angle theta_C + 2 pi k / count around the centre; point 0 is exactly
-    `geometry.capture_point` (today's capture point, bit for bit).
+    `geometry.capture_point` (the default capture point, bit for bit).
     """
     if count < 1:
         raise ValueError(f"count={count!r}: must be >= 1")
@@ -61,11 +64,12 @@ def outside_by(params: GameParams, x_a: Point, x_d: Point, point: Point) -> floa
     return math.hypot(point[0] - cx, point[1] - cy) - rc
 
 
-def in_capture_set(params: GameParams, x_a: Point, x_d: Point, point: Point, tol: float = SET_TOL) -> bool:
-    """Is P in the reachable capture set, the closed Apollonius disc (within ``tol``)?"""
+def in_capture_set(params: GameParams, x_a: Point, x_d: Point, point: Point, tol: float | None = None) -> bool:
+    """Is P in the reachable capture set, the closed Apollonius disc (within ``tol``, default
+    `tolerances.tangency_tol` of the game)?"""
     if not (math.isfinite(point[0]) and math.isfinite(point[1])):
         return False
-    return outside_by(params, x_a, x_d, point) <= tol
+    return outside_by(params, x_a, x_d, point) <= (tolerances.tangency_tol(params) if tol is None else tol)
 
 
 class CaptureRun:
@@ -85,12 +89,12 @@ def capture_run(
 ) -> CaptureRun:
     """Both bodies' straight runs to P of the pair's disc (``params``: the pair's game).
 
-    On the Apollonius circle (within `SET_TOL`) both run at full speed and the capture comes after
+    On the Apollonius circle (within `tolerances.tangency_tol`) both run at full speed and the capture comes after
     |P - x_A| / nu, as for the farthest point; inside the disc the defender's flight |P - x_D| / v_D
     is the longer and the intruder slows to arrive with it. ``nu``: the intruder's own speed.
     """
     run = math.hypot(point[0] - x_a[0], point[1] - x_a[1])
-    if outside_by(params, x_a, x_d, point) >= -SET_TOL:
+    if outside_by(params, x_a, x_d, point) >= -tolerances.tangency_tol(params):
         return CaptureRun(run / nu, nu)
     duration = math.hypot(point[0] - x_d[0], point[1] - x_d[1]) / defender_speed
     return CaptureRun(duration, run / duration)

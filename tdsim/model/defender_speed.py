@@ -16,8 +16,9 @@ from __future__ import annotations
 from collections.abc import Sequence
 from dataclasses import replace
 
+from tdsim.model import numeric_limits
 from tdsim.model.engagement import Engagement, Leg
-from tdsim.model.params import GameParams
+from tdsim.model.params import GameParams, margin_2b_problem
 
 
 def pair_params(intruder: GameParams, defender_speed: float, check: bool | None = None) -> GameParams:
@@ -70,6 +71,12 @@ def check_pairs(
             if not 0.0 < nu < 1.0:
                 out.append(f"{who}: the pair's nu = v_intruder / v_defender = {nu:.6g} must satisfy 0 < nu < 1")
                 continue
+            limits = numeric_limits.scale_problems(rt, a, rho, v_a)
+            if nu < numeric_limits.MIN_SPEED_RATIO:
+                limits.append(numeric_limits.speed_problem(nu, "the pair's nu = v_intruder / v_defender"))
+            if limits:  # what double precision cannot resolve: refused with or without the assumptions
+                out.extend(f"{who}: {m}" for m in dict.fromkeys(limits))
+                continue
             if not check:
                 continue
             need = (1.0 + 2.0 * nu / (1.0 - nu * nu)) * a
@@ -83,4 +90,8 @@ def check_pairs(
                     f"{who}: Assumption (2b) nu * target_radius <= tsr_width fails with nu = {nu:.6g}: "
                     f"{nu * rt:.6g} > {rho!r}"
                 )
+            elif need <= rho * (1.0 + 1e-12):
+                problem = margin_2b_problem(GameParams(rt, a, rho, nu, check_assumption=False))
+                if problem:
+                    out.append(f"{who}, the pair's nu = {nu:.6g}: {problem}")
     return out

@@ -22,8 +22,10 @@ from __future__ import annotations
 import math
 import sys
 from collections.abc import Callable
+from typing import TYPE_CHECKING
 
-from tdsim.model.params import GameParams
+if TYPE_CHECKING:  # params imports the numeric limits, which import this module
+    from tdsim.model.params import GameParams
 
 EPS = sys.float_info.epsilon
 NOISE_ULPS = 16.0
@@ -43,6 +45,10 @@ TINY_RTOL = 1e-12
 """Lengths below this times rho_A are no move at all (a leg that short is a hold)."""
 PRUNE_RTOL = 1e-6
 """Slack of the contact prune's box test, far above the rounding of any leg position."""
+SEARCH_RESOLUTION = 1e-10
+"""The certified search's resolution in the engagement offset phi (radians, no unit): an interval
+narrower than this that is still unsettled is skipped, so a feasible sliver where f = tau - T exceeds 0
+by less than lipschitz * SEARCH_RESOLUTION / 2 can be missed (`tdsim.model.solver.search`)."""
 
 
 def length_unit(params: GameParams) -> float:
@@ -60,6 +66,14 @@ def time_noise(params: GameParams, t: float) -> float:
     """How far an event time near ``t`` may be off by rounding: `NOISE_ULPS` steps of the clock and of
     the longest duration of the game (the breach time rho_T / nu)."""
     return NOISE_ULPS * (math.ulp(abs(t)) + EPS * params.breach_time)
+
+
+def tie_time(params: GameParams) -> float:
+    """How late a defender may reach an engagement point and still make it: a tie to rounding, `NOISE_ULPS`
+    steps of the plane's coordinates and of the game's longest duration (the breach time rho_T / nu).
+    A defender holding exactly on the guaranteed radius meets the intruder spawning opposite with zero
+    slack, which the float radius (rounded up) turns into a deficit of about 1e-15."""
+    return NOISE_ULPS * EPS * (length_unit(params) + params.breach_time)
 
 
 def sensing_tol(params: GameParams, radius: float, t: float, speed: float) -> float:
