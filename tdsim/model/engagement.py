@@ -167,9 +167,10 @@ _MODE_OF_KINDS = {KINDS_SAFE: solver.SAFE, (Kind.EQ8,): solver.EQ8_ONLY, KINDS_I
 KIND_OF_CODE = (Kind.EQ8, Kind.STRAIGHT, Kind.DETOUR_CCW, Kind.DETOUR_CW, Kind.INF_CCW, Kind.INF_CW)
 """The `Kind` of each kind code of the solver kernels (`solver.solve`'s codes)."""
 
-_last_game: list[Any] = [None, None, None, None]
-"""(params, config, game array, plan rows) of the last solve: the engine asks one game at a time, and
-hashing a `GameParams` for the cache costs more than the solve of an intruder that cannot be captured."""
+_last_game: list[Any] = [None, None, None, None, None, None]
+"""(params, config, game array, plan rows, tie shift, tangency tolerance) of the last solve: the engine asks
+one game at a time, and hashing a `GameParams` for the cache costs more than the solve of an intruder that
+cannot be captured (so do the tolerances, computed once here)."""
 
 
 def _game(params: GameParams, cfg: PlannerConfig) -> np.ndarray:
@@ -177,6 +178,8 @@ def _game(params: GameParams, cfg: PlannerConfig) -> np.ndarray:
     if last[0] is not params or last[1] is not cfg:
         g = game.game_array(params, cfg)
         last[0], last[1], last[2], last[3] = params, cfg, g, plan.plan_rows(g)
+        last[4] = params.speed_ratio * tolerances.tie_time(params)
+        last[5] = tolerances.tangency_tol(params)
     return last[2]
 
 
@@ -228,9 +231,11 @@ def _solve_or_tie(
     fast_solve = _fast_calls.get(id(solve_kernel)) or _fast(solve_kernel)
     status, phi, code, branch = fast_solve(g, r_a, qx, qy, rho0, mode, False)
     if status == solver.NONE:
-        shift = params.speed_ratio * tolerances.tie_time(params)
+        last = _last_game
+        shift = last[4] if last[0] is params else params.speed_ratio * tolerances.tie_time(params)
         qx_t = qx - shift
-        if solver.reach_possible(g, r_a + shift, qx_t, qy):
+        reach = solver.reach_possible
+        if (_fast_calls.get(id(reach)) or _fast(reach))(g, r_a + shift, qx_t, qy):
             status, phi, code, branch = fast_solve(g, r_a + shift, qx_t, qy, math.hypot(qx_t, qy), mode, False)
     return status, phi, code, branch
 
@@ -288,7 +293,7 @@ def _planned(
     start = (final.x1, final.y1)
     nu = params.speed_ratio
     x_int = (xa_x + (-nu * c) * tau, xa_y + (-nu * s) * tau)
-    out = geo.classify_contact(params, x_int, start)
+    out = geo.classify_contact(params, x_int, start, last[5])  # last[0] is params (above)
     kind = KIND_OF_CODE[code]
     if kind is Kind.EQ8:
         # the solver's own visibility criterion (q0 . q1 >= rho_A^2), not a sampled replay
