@@ -68,6 +68,7 @@ from tdsim.model.defender_speed import at_defender_speed, check_pairs, pair_para
 from tdsim.model.engagement import Engagement, Leg
 from tdsim.model.geometry import Point
 from tdsim.model.params import GameParams
+from tdsim.model.tolerances import PairTolerances
 
 INTERVAL_SAMPLES = 513
 """Samples of theta_max's first search under ``capturable_set: interval`` (the bounded refinement
@@ -134,6 +135,11 @@ class Game:
         """Contacts with several sensed defenders are decided by their discs' intersection."""
         self._pair_cache: dict[tuple[float, float, float], GameParams] = {}
         self._pairs_cache: dict[tuple[float, float], list[GameParams]] = {}
+        self._types_cache: dict[tuple[float, float], tuple[list[GameParams], list[PairTolerances]]] = {}
+        self._types_met: set[tuple[float, float]] = set()
+        self._time_tol = PairTolerances(self.p, self.p, 1.0).time
+        """The watchdog's tolerance (the game's own intruders')."""
+        self._tiny = tolerances.tiny_length(self.p)
         self.plan_deviations = 0
         self.running: Intruder | None = None
         """The intruder whose event is being handled (it recomputes its next event itself)."""
@@ -201,6 +207,21 @@ class Game:
             pairs = self._pairs_cache[key] = [self._pair(p, d.speed) for d in self.defenders]
         return pairs
 
+    def _new_type(self, p: GameParams) -> tuple[list[GameParams], list[PairTolerances]]:
+        """Per defender, the pair's game and tolerances of an intruder type not cached yet (read only).
+
+        The tolerances' searches pay off only for a type met again: the game's own type and a type met
+        before are cached with them; a type met once (a continuous capability) computes them per call."""
+        key = (p.speed_ratio, p.sensing_radius)
+        pairs = self._pairs(p)
+        search = p is self.p or key in self._types_met
+        entry = (pairs, [PairTolerances(p, pairs[d.id], d.speed, search) for d in self.defenders])
+        if search:
+            self._types_cache[key] = entry
+        else:
+            self._types_met.add(key)
+        return entry
+
     def _pair(self, p: GameParams, speed: float) -> GameParams:
         key = (p.speed_ratio, p.sensing_radius, speed)
         pp = self._pair_cache.get(key)
@@ -212,6 +233,8 @@ class Game:
     def _arrivals(self) -> Any:
         env = self.env
         n_def = len(self.defenders)
+        attacker, angle_rule = self.attacker, self.angle_rule  # set before play: read once, not per spawn
+        types = self._types_cache
         for idx, arr in enumerate(self.schedule):
             if self.triggered and idx > 0:
                 self.next_due = env.event()
@@ -219,15 +242,16 @@ class Game:
                 arr = replace(arr, t=env.now)
             elif arr.t > env.now:
                 yield env.timeout(arr.t - env.now)
-            if self.attacker is not None and self.attacker.decided(idx):
-                arr = self.attacker.spawned(idx, arr)
-            elif self.angle_rule is not None:
-                arr = replace(arr, theta=float(self.angle_rule.choose_angle(self, arr, env.now)))
+            if attacker is not None and attacker.decided(idx):
+                arr = attacker.spawned(idx, arr)
+            elif angle_rule is not None:
+                arr = replace(arr, theta=float(angle_rule.choose_angle(self, arr, env.now)))
             elif arr.theta != arr.theta:
                 raise ValueError(f"arrival {idx}: its angle is chosen at the spawn, and the game has no angle rule")
             it = Intruder(idx, arr, self._params_for(arr))
             it.pair_next = [None] * n_def
-            it.pair_p = self._pairs(it.p)
+            p = it.p
+            it.pair_p, it.pair_tol = types.get((p.speed_ratio, p.sensing_radius)) or self._new_type(p)
             if self.opt.record_intruder_path:
                 it.path = []
             self.intruders.append(it)
@@ -315,7 +339,7 @@ class Game:
                     if d.mode == "engage" and math.isfinite(d.plan_t):
                         # watchdog: the planned contact must have happened by then
                         version = d.version
-                        slack = 10 * tolerances.time_tol(self.p, d.plan_t) + 8 * math.ulp(d.plan_t)
+                        slack = 10 * self._time_tol.at(d.plan_t) + 8 * math.ulp(d.plan_t)
                         yield env.timeout(max(0.0, d.plan_t - env.now) + slack)
                         if d.version == version and d.mode == "engage":
                             self._plan_failed(d)
@@ -363,13 +387,14 @@ class Game:
         t_b = it.t_breach
         a = it.p.sensing_radius
         if d.target == it.id and d.mode == "engage" and math.isfinite(d.plan_t):
-            t_early = first_entry(it, d, now, a, min(d.plan_t, t_b))
-            if t_early < d.plan_t - tolerances.time_tol(it.p, d.plan_t):
+            tols = it.pair_tol[d.id]
+            t_early = first_entry(it, d, now, a, min(d.plan_t, t_b), tols)
+            if t_early < d.plan_t - tols.time.at(d.plan_t):
                 return (t_early, "contact", d.id)
             return (d.plan_t, "planned", d.id)
         if d.id in it.in_contact:
-            return (first_exit(it, d, now, a, t_b), "exit", d.id)
-        return (first_entry(it, d, now, a, t_b), "contact", d.id)
+            return (first_exit(it, d, now, a, t_b, it.pair_tol[d.id]), "exit", d.id)
+        return (first_entry(it, d, now, a, t_b, it.pair_tol[d.id]), "contact", d.id)
 
     def moved(self, it: Intruder) -> None:
         """The intruder's own segment or contact state changed: its pairs are stale."""
@@ -396,7 +421,7 @@ class Game:
             xd = d.pos(now)
             xa = it.pos(now)
             a = it.p.sensing_radius
-            if math.hypot(xd[0] - xa[0], xd[1] - xa[1]) > a + tolerances.planned_tol(it.p, a, now, d.speed):
+            if math.hypot(xd[0] - xa[0], xd[1] - xa[1]) > a + it.pair_tol[d.id].planned.at(now):
                 # the plan promised a contact the physics does not grant
                 self.plan_deviations += 1
                 self.log(now, "deviation", it.id, d.id, xd)
@@ -447,7 +472,7 @@ class Game:
         if math.isnan(it.t_sensed):
             it.t_sensed = now
         self.log(now, "sensed", it.id, d.id, xa)
-        tol = tolerances.tangency_tol(it.pair_p[d.id], now, d.speed)
+        tol = it.pair_tol[d.id].tangency.at(now)
         resp = contact_response(
             it.pair_p[d.id], xa, xd, is_target, self.opt.non_target_escape, self.opt.breach_run, tol
         )
@@ -572,19 +597,19 @@ class Game:
             if wait is not None:  # fly to the waiting point of an announced arrival and hold there
                 (wx, wy), k = wait
                 dist = math.hypot(wx - xd[0], wy - xd[1])
-                moves = dist > tolerances.tiny_length(self.p)
+                moves = dist > self._tiny
                 legs = [Leg(now, now + dist / d.speed, xd[0], xd[1], wx, wy)] if moves else hold
                 self.set_legs(d, legs, [("wait", k)], "idle", -1)
                 return
         if self.idle == "station":
             sx, sy = d.station
             dist = math.hypot(sx - xd[0], sy - xd[1])
-            moves = dist > tolerances.tiny_length(self.p)
+            moves = dist > self._tiny
             legs = [Leg(now, now + dist / d.speed, xd[0], xd[1], sx, sy)] if moves else hold
         else:
             r = math.hypot(*xd)
             r_stop = self.r_stop[d.id]
-            if r > r_stop + tolerances.tiny_length(self.p):
+            if r > r_stop + self._tiny:
                 s = r_stop / r
                 end = (xd[0] * s, xd[1] * s)
                 legs = [Leg(now, now + (r - r_stop) / d.speed, xd[0], xd[1], end[0], end[1])]
