@@ -273,8 +273,8 @@ def _adversarial_values(
             f"capture_point='lure': the next arrival's angle is chosen at its spawn by {type(rule).__name__}, "
             "which the intruders cannot foresee; lure needs scheduled or adversarial angles"
         )
-    p = game._params_for(nxt)
-    pairs = game._pairs(p)
+    p = game.pair_games.params_for(nxt)
+    pairs = game.pair_games.pairs(p)
     values = []
     for point in points:
         t_capture = now + capture_set.capture_run(it.pair_p[d.id], xa, xd, point, it.p.speed_ratio, d.speed).duration
@@ -300,12 +300,12 @@ def next_arrival_capture(
     """
     t_plan = max(t_spawn, t_free)
     xd = d.pos(t_plan) if freed_at is None else idle_position(game, d, freed_at, t_free, t_plan)
-    p = game._params_for(nxt)
+    p = game.pair_games.params_for(nxt)
     r = p.spawn_radius - p.speed_ratio * (t_plan - t_spawn)
     if r <= p.target_radius:
         return math.inf  # it breaches before the defender is free
     xa = (r * math.cos(nxt.theta), r * math.sin(nxt.theta))
-    plan = plan_of(game, game._pairs(p)[d.id], d.speed, xd, xa)
+    plan = plan_of(game, game.pair_games.pairs(p)[d.id], d.speed, xd, xa)
     return math.inf if plan is None else t_plan + plan.tau + plan.capture_duration
 
 

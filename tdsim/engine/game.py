@@ -53,6 +53,7 @@ from tdsim.engine.decisions import Announcement, PendingDecision, Strategy
 from tdsim.engine.epochs import Diverged, Epochs
 from tdsim.engine.idle_paths import guard
 from tdsim.engine.intersection_contacts import joint_full_info, members
+from tdsim.engine.pair_games import PairGames
 from tdsim.engine.recorder import Recorder
 from tdsim.engine.rules import capture_duration_formula, contact_response
 from tdsim.engine.spawn_angles import AngleRule, angle_rule_for, angles_of
@@ -62,12 +63,11 @@ __all__ = ["INTERVAL_SAMPLES", "Diverged", "Game", "run_trial"]
 from tdsim.model import engagement as eng
 from tdsim.model import geometry as geo
 from tdsim.model import jit, tolerances
-from tdsim.model.arrivals import Arrival, angles_name
+from tdsim.model.arrivals import angles_name
 from tdsim.model.capture_set import capture_run
 from tdsim.model.defender_speed import at_defender_speed, check_pairs, pair_params
 from tdsim.model.engagement import Engagement, Leg
 from tdsim.model.geometry import Point
-from tdsim.model.params import GameParams
 from tdsim.model.tolerances import PairTolerances
 
 INTERVAL_SAMPLES = 513
@@ -133,10 +133,8 @@ class Game:
             raise ValueError("; ".join(problems))
         self.intersect = team.contact == "intersect" and len(self.defenders) > 1
         """Contacts with several sensed defenders are decided by their discs' intersection."""
-        self._pair_cache: dict[tuple[float, float, float], GameParams] = {}
-        self._pairs_cache: dict[tuple[float, float], list[GameParams]] = {}
-        self._types_cache: dict[tuple[float, float], tuple[list[GameParams], list[PairTolerances]]] = {}
-        self._types_met: set[tuple[float, float]] = set()
+        self.pair_games = PairGames(self.p, team.defender_speeds())
+        """The game and tolerances of each (defender, intruder type) pair."""
         self._time_tol = PairTolerances(self.p, self.p, 1.0).time
         """The watchdog's tolerance (the game's own intruders')."""
         self._tiny = tolerances.tiny_length(self.p)
@@ -186,55 +184,13 @@ class Game:
         """The decision an outside decider has yet to answer (`Epochs.pending`)."""
         return self.epochs.pending
 
-    # -- intruder parameters (heterogeneous intruders keep the game's target and TSR) -------
-    def _params_for(self, arr: Arrival) -> GameParams:
-        if arr.speed_ratio is None and arr.sensing_radius is None:
-            return self.p
-        p = self.p
-        return replace(
-            p,
-            speed_ratio=p.speed_ratio if arr.speed_ratio is None else arr.speed_ratio,
-            sensing_radius=p.sensing_radius if arr.sensing_radius is None else arr.sensing_radius,
-            # Assumption (2) is a property of each (defender, intruder) pair (checked in _pair)
-            check_assumption=False,
-        )
-
-    def _pairs(self, p: GameParams) -> list[GameParams]:
-        """Per defender, the pair's game of an intruder of game ``p`` (one list per intruder type: read only)."""
-        key = (p.speed_ratio, p.sensing_radius)
-        pairs = self._pairs_cache.get(key)
-        if pairs is None:
-            pairs = self._pairs_cache[key] = [self._pair(p, d.speed) for d in self.defenders]
-        return pairs
-
-    def _new_type(self, p: GameParams) -> tuple[list[GameParams], list[PairTolerances]]:
-        """Per defender, the pair's game and tolerances of an intruder type not cached yet (read only).
-
-        The tolerances' searches pay off only for a type met again: the game's own type and a type met
-        before are cached with them; a type met once (a continuous capability) computes them per call."""
-        key = (p.speed_ratio, p.sensing_radius)
-        pairs = self._pairs(p)
-        search = p is self.p or key in self._types_met
-        entry = (pairs, [PairTolerances(p, pairs[d.id], d.speed, search) for d in self.defenders])
-        if search:
-            self._types_cache[key] = entry
-        else:
-            self._types_met.add(key)
-        return entry
-
-    def _pair(self, p: GameParams, speed: float) -> GameParams:
-        key = (p.speed_ratio, p.sensing_radius, speed)
-        pp = self._pair_cache.get(key)
-        if pp is None:
-            pp = self._pair_cache[key] = pair_params(p, speed, check=self.p.check_assumption)
-        return pp
-
     # -- processes ---------------------------------------------------------------------------
     def _arrivals(self) -> Any:
         env = self.env
         n_def = len(self.defenders)
         attacker, angle_rule = self.attacker, self.angle_rule  # set before play: read once, not per spawn
-        types = self._types_cache
+        pair_games = self.pair_games
+        types = pair_games.types
         for idx, arr in enumerate(self.schedule):
             if self.triggered and idx > 0:
                 self.next_due = env.event()
@@ -248,10 +204,10 @@ class Game:
                 arr = replace(arr, theta=float(angle_rule.choose_angle(self, arr, env.now)))
             elif arr.theta != arr.theta:
                 raise ValueError(f"arrival {idx}: its angle is chosen at the spawn, and the game has no angle rule")
-            it = Intruder(idx, arr, self._params_for(arr))
+            it = Intruder(idx, arr, pair_games.params_for(arr))
             it.pair_next = [None] * n_def
             p = it.p
-            it.pair_p, it.pair_tol = types.get((p.speed_ratio, p.sensing_radius)) or self._new_type(p)
+            it.pair_p, it.pair_tol = types.get((p.speed_ratio, p.sensing_radius)) or pair_games.of_type(p)
             if self.opt.record_intruder_path:
                 it.path = []
             self.intruders.append(it)

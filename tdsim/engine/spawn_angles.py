@@ -106,15 +106,15 @@ class AdversarialAngleRule:
 
     def choose_index(self, game: Game, arrival: Arrival, now: float) -> int:
         """The index k of the chosen candidate angle."""
-        p = game._params_for(arrival)
-        pairs = game._pairs(p)
+        p = game.pair_games.params_for(arrival)
+        pairs = game.pair_games.pairs(p)
         ready = [(*ready_state(game, d, now), d.speed, pairs[d.id]) for d in game.defenders]
         return self.best_index(p, ready, now)
 
     def values(self, game: Game, arrival: Arrival, now: float) -> list[float]:
         """Every candidate's earliest capture time (inf: nobody captures it); the choice needs only some."""
-        p = game._params_for(arrival)
-        pairs = game._pairs(p)
+        p = game.pair_games.params_for(arrival)
+        pairs = game.pair_games.pairs(p)
         ready = [(*ready_state(game, d, now), d.speed, pairs[d.id]) for d in game.defenders]
         return [min(self.capture_time(p, r, k, now) for r in ready) for k in range(self.candidates)]
 
