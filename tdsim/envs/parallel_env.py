@@ -63,6 +63,14 @@ from tdsim.io.trial_specs import trial_rng
 
 Observation = NDArray[np.float64]
 AgentID = str
+StepResult = tuple[
+    dict[AgentID, Observation],
+    dict[AgentID, float],
+    dict[AgentID, bool],
+    dict[AgentID, bool],
+    dict[AgentID, dict[str, Any]],
+]
+"""What ``step`` returns: observations, rewards, terminations, truncations, infos (per agent)."""
 
 
 def agent_name(defender: int) -> AgentID:
@@ -158,15 +166,7 @@ class TargetDefenseParallelEnv(ParallelEnv[AgentID, Observation, int]):
         self.agents = list(self.possible_agents)
         return self._observe(), self._infos(counts, 0.0, 0)
 
-    def step(
-        self, actions: Mapping[AgentID, Any]
-    ) -> tuple[
-        dict[AgentID, Observation],
-        dict[AgentID, float],
-        dict[AgentID, bool],
-        dict[AgentID, bool],
-        dict[AgentID, dict[str, Any]],
-    ]:
+    def step(self, actions: Mapping[AgentID, Any]) -> StepResult:
         ep = self.episode
         if not ep.started:
             raise RuntimeError("step() before reset(): call reset() first")
@@ -214,15 +214,7 @@ class TargetDefenseParallelEnv(ParallelEnv[AgentID, Observation, int]):
         ep.answer_slots(slots)
         return self._advance(t0, overruled)
 
-    def _advance(
-        self, t0: float, overruled: int
-    ) -> tuple[
-        dict[AgentID, Observation],
-        dict[AgentID, float],
-        dict[AgentID, bool],
-        dict[AgentID, bool],
-        dict[AgentID, dict[str, Any]],
-    ]:
+    def _advance(self, t0: float, overruled: int) -> StepResult:
         ep = self.episode
         counts = ep.advance()
         done = ep.done
