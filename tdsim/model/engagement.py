@@ -222,24 +222,6 @@ def _solve(
     return (phi, KIND_OF_CODE[code], branch) if status == solver.FOUND else None
 
 
-def _solve_or_tie(
-    params: GameParams, g: np.ndarray, solve_kernel: Any, r_a: float, qx: float, qy: float, rho0: float, mode: int
-) -> tuple[int, float, int, int]:
-    """`solver.solve`; when nothing is feasible, a tie to rounding counts: solved again with
-    `tolerances.tie_time` more for the defender (the intruder that much farther out on its ray, the
-    defender where it is). Every engagement found without it is unchanged."""
-    fast_solve = _fast_calls.get(id(solve_kernel)) or _fast(solve_kernel)
-    status, phi, code, branch = fast_solve(g, r_a, qx, qy, rho0, mode, False)
-    if status == solver.NONE:
-        last = _last_game
-        shift = last[4] if last[0] is params else params.speed_ratio * tolerances.tie_time(params)
-        qx_t = qx - shift
-        reach = solver.reach_possible
-        if (_fast_calls.get(id(reach)) or _fast(reach))(g, r_a + shift, qx_t, qy):
-            status, phi, code, branch = fast_solve(g, r_a + shift, qx_t, qy, math.hypot(qx_t, qy), mode, False)
-    return status, phi, code, branch
-
-
 def _tau_of(params: GameParams, cfg: PlannerConfig, r_a: float, phi: float) -> float:
     return float(plan.plan_tau(_game(params, cfg), r_a, phi))
 
@@ -276,8 +258,8 @@ def _planned(
     if last[0] is not params or last[1] is not cfg:
         _game(params, cfg)
     g = last[2]
-    solve_kernel = solver.solve  # as bound now: compiled or interpreted
-    status, phi, code, branch = _solve_or_tie(params, g, solve_kernel, r_a, qx, qy, rho0, mode)
+    tied = solver.solve_or_tie  # as bound now: compiled or interpreted; one kernel call per solve
+    status, phi, code, branch = (_fast_calls.get(id(tied)) or _fast(tied))(g, r_a, qx, qy, rho0, mode, False, last[4])
     if status != solver.FOUND:
         _failed(status)
         return None
@@ -376,8 +358,10 @@ def earliest_capture_delay(
         contact = _contact_engagement(params, _frame(defender_xy, intruder_xy), "earliest")
         return math.inf if contact is None else contact.capture_duration
     g = _game(params, config)
-    solve_kernel = solver.solve
-    status, phi, _code, _branch = _solve_or_tie(params, g, solve_kernel, r_a, qx, qy, rho0, solver.SAFE)
+    tied = solver.solve_or_tie
+    status, phi, _code, _branch = (_fast_calls.get(id(tied)) or _fast(tied))(
+        g, r_a, qx, qy, rho0, solver.SAFE, False, _last_game[4]
+    )
     if status != solver.FOUND:
         _failed(status)
         return math.inf

@@ -206,3 +206,18 @@ def solve(
         if status == FOUND and (not have or r < best or (r == best and branch > 0)):
             have, best, best_kind, best_branch = True, r, kind, branch
     return (FOUND, best, best_kind, best_branch) if have else (NONE, 0.0, -1, 0)
+
+
+@kernel
+def solve_or_tie(
+    g: np.ndarray, r_a: float, qx: float, qy: float, rho0: float, mode: int, certified: bool, shift: float
+) -> tuple[int, float, int, int]:
+    """`solve`; when nothing is feasible, a tie to rounding counts: solved again with the intruder ``shift``
+    farther out on its ray (``shift`` = nu x `tolerances.tie_time`: that much more time for the defender,
+    which stays where it is). Every engagement found without the second solve is unchanged, and a "not
+    capturable" answer is still one kernel call."""
+    status, phi, code, branch = solve(g, r_a, qx, qy, rho0, mode, certified)
+    if status == NONE and shift > 0.0:
+        qx_t = qx - shift
+        return solve(g, r_a + shift, qx_t, qy, math.hypot(qx_t, qy), mode, certified)
+    return status, phi, code, branch
