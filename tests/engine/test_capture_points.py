@@ -109,9 +109,8 @@ def test_lure_with_one_candidate_is_farthest() -> None:
     _same_except_column(base, one)
 
 
-def test_lure_never_makes_the_next_capture_earlier(monkeypatch: pytest.MonkeyPatch) -> None:
-    """Per decision: the chosen candidate's earliest next capture >= the farthest point's, and it is the
-    first maximiser; on these games lure moves at least one capture point and changes the trial."""
+def _spy_lure(monkeypatch: pytest.MonkeyPatch) -> list[tuple[list[float], int]]:
+    """Every lure decision of the trials played after it, as (each candidate's value, the chosen index)."""
     decisions: list[tuple[list[float], int]] = []
     real = cp.lure_index
 
@@ -121,6 +120,13 @@ def test_lure_never_makes_the_next_capture_earlier(monkeypatch: pytest.MonkeyPat
         return k
 
     monkeypatch.setattr(cp, "lure_index", spy)
+    return decisions
+
+
+def test_lure_never_makes_the_next_capture_earlier(monkeypatch: pytest.MonkeyPatch) -> None:
+    """Per decision: the chosen candidate's earliest next capture >= the farthest point's, and it is the
+    first maximiser; on these games lure moves at least one capture point and changes the trial."""
+    decisions = _spy_lure(monkeypatch)
     lure = _tables(_spec("lure", period=8.0, horizon=200.0))
     assert decisions
     moved = 0
@@ -138,15 +144,7 @@ def test_lure_never_makes_the_next_capture_earlier(monkeypatch: pytest.MonkeyPat
 def test_lure_under_adversarial_arrivals_foresees_the_rule(monkeypatch: pytest.MonkeyPatch) -> None:
     """The next angle is the adversarial rule's: each candidate's value is the rule's value with the chaser
     ready at the candidate; the choice is the first maximiser, so never earlier than the farthest point's."""
-    decisions: list[tuple[list[float], int]] = []
-    real = cp.lure_index
-
-    def spy(game: Game, it: Intruder, d: Any, now: float, xa: Any, xd: Any, points: Any) -> int:
-        k = real(game, it, d, now, xa, xd, points)
-        decisions.append((cp.lure_values(game, it, d, now, xa, xd, points), k))
-        return k
-
-    monkeypatch.setattr(cp, "lure_index", spy)
+    decisions = _spy_lure(monkeypatch)
     options = EngineOptions(capture_point="lure", capture_candidates=12)
     arrivals = PeriodicArrivals(15.0, AdversarialAngles(12))
     team = TeamSpec(size=2, start="ring")  # one defender: the farthest point already leaves the next uncapturable
