@@ -217,7 +217,7 @@ class Game:
             it.proc = env.process(self._lifecycle(it))
             for d in self.defenders:
                 if self._wants_arrivals(d):
-                    self._wake(d, ("arrival", d.version))
+                    self.wake(d, ("arrival", d.version))
         if self.triggered and self.count is None:
             self.next_due = env.event()
             yield self.next_due
@@ -317,9 +317,6 @@ class Game:
 
     def wake(self, d: Defender, cause: Wake) -> None:
         """Wake ``d``'s process with ``cause`` (a new epoch if `_wakes` agrees); never itself, nor mid-decision."""
-        self._wake(d, cause)
-
-    def _wake(self, d: Defender, cause: Wake) -> None:
         if d.proc is not None and d.proc.is_alive and d.proc is not self.env.active_process and not d.deciding:
             d.proc.interrupt(cause)
 
@@ -399,7 +396,7 @@ class Game:
             self._sequential_end(now)
         for d in self.defenders:
             if d.target == it.id:
-                self._wake(d, ("target", d.version))
+                self.wake(d, ("target", d.version))
 
     def _sequential_end(self, now: float) -> None:
         """An intruder ended: the trial ends at the count-th, else the next arrival is due when none is left.
@@ -436,13 +433,13 @@ class Game:
         if resp.action != "resume" and len(self.defenders) > 1:
             for o in self.defenders:
                 if o is not d and o.engaging(it.id):
-                    self._wake(o, ("target", o.version))  # its target left the radial run
+                    self.wake(o, ("target", o.version))  # its target left the radial run
         if resp.action == "breach_run" or resp.action == "escape_run":
             it.state = RUN
             it.run_to(now, resp.point, nu, resp.outcome, d.id)
             if is_target:
                 it.t_engaged = now
-                self._wake(d, ("target", d.version))
+                self.wake(d, ("target", d.version))
         elif resp.action == "capture_run":
             it.state = CHASE
             it.t_engaged = now
@@ -596,7 +593,7 @@ class Game:
         """Wake a holding idle defender at ``t`` unless it has decided since."""
         yield self.env.timeout(max(0.0, t - self.env.now))
         if d.version == version and d.mode == "idle":
-            self._wake(d, ("hold", version))
+            self.wake(d, ("hold", version))
 
     def _plan_failed(self, d: Defender) -> None:
         """The planned engagement did not happen: hold here and decide again."""
@@ -606,7 +603,7 @@ class Game:
         d.mode = "replan"
         for other in self.alive.values():
             other.pair_next[d.id] = None
-        self._wake(d, ("target", d.version))
+        self.wake(d, ("target", d.version))
 
     def rearm(self, d: Defender) -> None:
         """Let the defender's process see its new plan (its watchdog waits on the plan's instant)."""
