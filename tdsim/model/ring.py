@@ -44,9 +44,8 @@ import numpy as np
 
 from tdsim.model.bounds import capture_duration_max, first_capture_time, first_engagement_time
 from tdsim.model.engagement import earliest_engagement
+from tdsim.model.geometry import Point, first_contact_time
 from tdsim.model.params import GameParams
-
-Point = tuple[float, float]
 
 RING_INSET = 1e-12
 """Ring stations sit this fraction inside the guaranteed radius (`ring_stations`, the engine's ``start: ring``).
@@ -78,22 +77,16 @@ def disc_entry_distance(start: Point, end: Point, radius: float) -> float:
     """Distance along the segment start -> end until it first meets the closed disc ``|x| <= radius``.
 
     0 if ``start`` is inside; the segment's length if it meets the disc only at ``end``; inf if never.
+    The entry is `geometry.first_contact_time` of the unit-speed motion along the segment.
     """
-    sx, sy = start
-    dx, dy = end[0] - sx, end[1] - sy
+    dx, dy = end[0] - start[0], end[1] - start[1]
     length = math.hypot(dx, dy)
-    c = sx * sx + sy * sy - radius * radius
-    if c <= 0.0:
+    if start[0] * start[0] + start[1] * start[1] <= radius * radius:
         return 0.0
-    if length == 0.0:
-        return math.inf
-    ux, uy = dx / length, dy / length
-    b = sx * ux + sy * uy  # |start + t u|^2 = r^2  <=>  t^2 + 2 b t + c = 0
-    disc = b * b - c
-    if b >= 0.0 or disc < 0.0:
-        return math.inf if math.hypot(*end) > radius * (1 + 1e-12) else length
-    t = -b - math.sqrt(disc)
-    return min(t, length) if t >= 0.0 else length
+    t = None if length == 0.0 else first_contact_time(start, (dx / length, dy / length), radius, length)
+    if t is not None:
+        return t
+    return length if math.hypot(*end) <= radius * (1 + 1e-12) else math.inf
 
 
 @dataclass(frozen=True, slots=True)
