@@ -276,41 +276,22 @@ def arc_probability(theta_max: float | None, reading: str = "full") -> float:
 # --------------------------------------------------------------------------------------
 
 
-def _reach_angle(params: GameParams, r_d: float, r_a: float, phi: np.ndarray) -> np.ndarray:
-    """Eq. (6) at surface offsets phi, uncapped: arccos(...) + phi_eng; -inf where unreachable."""
-    rp = geo.surface_radius(params, phi)
-    tau = np.maximum((r_a - rp) / params.speed_ratio, 0.0)
-    a = params.sensing_radius
-    ex, ey = rp + a * np.cos(phi), a * np.sin(phi)
-    reng = np.hypot(ex, ey)
-    phieng = np.arctan2(ey, ex)
-    if r_d == 0.0:
-        return np.where(geo.reaches_from_centre(reng, tau), math.pi, -np.inf)
-    arg = (reng**2 + r_d**2 - tau**2) / (2.0 * reng * r_d)
-    ang = np.arccos(np.clip(arg, -1.0, 1.0)) + phieng
-    return np.where(arg > 1.0, -np.inf, ang)
-
-
 def argmax_delay(params: GameParams, r_defender: float, r_intruder: float) -> float | None:
     """tau at the maximiser of theta_max(r_defender, r_intruder) over the surface (Eq. 6).
 
     Where theta_max saturates at pi, the smallest delay whose surface point reaches the
     diametrically opposite intruder. None where nothing is capturable.
     """
-    from scipy.optimize import minimize_scalar
-
-    lo, hi = params.surface_radial_range
-    if r_intruder < lo:
+    phi = geo.reachable_offsets(params, r_intruder, _ARGMAX_SAMPLES)
+    if phi is None:
         return None
-    phi_min = 0.0 if r_intruder >= hi else geo.surface_phi(params, r_intruder)
-    phi = np.linspace(phi_min, math.pi, _ARGMAX_SAMPLES)
-    ang = _reach_angle(params, r_defender, r_intruder, phi)
+    ang = geo.reach_angle(params, r_defender, r_intruder, phi)
 
     def tau_of(x: float) -> float:
         return max(0.0, float(geo.surface_tau(params, r_intruder, x)))
 
     def ang_of(x: float) -> float:
-        return float(_reach_angle(params, r_defender, r_intruder, np.array([x]))[0])
+        return float(geo.reach_angle(params, r_defender, r_intruder, np.array([x]))[0])
 
     if not np.isfinite(ang).any():
         return None
@@ -328,13 +309,8 @@ def argmax_delay(params: GameParams, r_defender: float, r_intruder: float) -> fl
                 a_ = m
         return tau_of(b_)
     i = int(np.argmax(ang))
-    x_best, v_best = float(phi[i]), float(ang[i])
-    a_, b_ = float(phi[max(i - 1, 0)]), float(phi[min(i + 1, phi.size - 1)])
-    if b_ > a_:
-        res = minimize_scalar(lambda x: -ang_of(x), bounds=(a_, b_), method="bounded", options={"xatol": 1e-13})
-        if -float(res.fun) > v_best:
-            x_best = float(res.x)
-    return tau_of(x_best)
+    found = geo.refine_maximum(ang_of, phi, i)
+    return tau_of(found[0] if found is not None and found[1] > float(ang[i]) else float(phi[i]))
 
 
 # --------------------------------------------------------------------------------------

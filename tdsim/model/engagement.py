@@ -24,6 +24,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, replace
+from enum import StrEnum
 from functools import lru_cache
 from typing import Any, NamedTuple
 
@@ -34,7 +35,6 @@ from tdsim.model import jit, surface, tolerances
 from tdsim.model.detour import DEFAULT_PLANNER, PlannerConfig
 from tdsim.model.geometry import Point
 from tdsim.model.params import GameParams
-from tdsim.model.pieces import KINDS_INF, KINDS_SAFE, Kind
 from tdsim.model.solver import game, plan
 from tdsim.model.solver import solve as solver
 
@@ -56,6 +56,39 @@ __all__ = [
     "reach_possible",
     "total_time_is_monotone",
 ]
+
+
+class Kind(StrEnum):
+    """How the defender reaches a surface point rho_A u(phi) of the intruder's co-moving frame, as the
+    solver reports it: a straight leg, the polygon detour around the sensing disc on either side, or the
+    detour's tangent-and-arc infimum. Values are the solver's strings (a Kind compares equal to them);
+    ``method`` is the public `Engagement.method` of its plan ('' for the infimum kinds, bounds never
+    flown). The piece functions of each kind are `tdsim.model.solver.pieces`.
+    """
+
+    method: str
+
+    def __new__(cls, value: str, method: str) -> Kind:
+        obj = str.__new__(cls, value)
+        obj._value_, obj.method = value, method
+        return obj
+
+    EQ8 = ("eq8", "straight")
+    """The paper's Eq. (8): a straight leg, sensing ignored (its plan is a 'straight' one)."""
+    STRAIGHT = ("straight", "straight")
+    """A straight leg that reaches the disc from outside (q0 . q1 >= rho_A^2)."""
+    DETOUR_CCW = ("detour-ccw", "detour-ccw")
+    DETOUR_CW = ("detour-cw", "detour-cw")
+    """The polygon detour around the disc, counter-clockwise or clockwise."""
+    INF_CCW = ("inf-ccw", "")
+    INF_CW = ("inf-cw", "")
+    """The tangent-and-arc infimum of the detour (a bound, never flown)."""
+
+
+KINDS_SAFE = (Kind.STRAIGHT, Kind.DETOUR_CCW, Kind.DETOUR_CW)
+"""The executed sensing-safe plans, in tie-breaking order."""
+KINDS_INF = (Kind.STRAIGHT, Kind.INF_CCW, Kind.INF_CW)
+"""The infimum problem: straight where visible, tangent and arc otherwise."""
 
 
 class Leg(NamedTuple):

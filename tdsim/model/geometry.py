@@ -24,10 +24,10 @@ Conventions used throughout:
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from typing import NamedTuple, TypeVar, cast
 
 import numpy as np
-from scipy.special import ellipeinc
 
 from tdsim.model import surface, tolerances
 from tdsim.model.params import GameParams
@@ -209,11 +209,6 @@ def surface_radius(params: GameParams, phi: FloatOrArray) -> FloatOrArray:
     return surface.radius(*surface.shape_terms(params), phi)
 
 
-def surface_radius_dphi(params: GameParams, phi: FloatOrArray) -> FloatOrArray:
-    """d r'/d phi = -beta rho_A sin(phi) (1 + beta rho_A cos(phi) / Q), Q the square root above."""
-    return surface.radius_and_slope(*surface.shape_terms(params), phi)[1]
-
-
 def surface_tau(params: GameParams, r_a: float, phi: FloatOrArray) -> FloatOrArray:
     """Delay tau(phi) = (r_A - r'(phi)) / nu until an intruder now at radius r_A reaches r'(phi)."""
     return cast(FloatOrArray, (r_a - surface_radius(params, phi)) / params.speed_ratio)
@@ -234,19 +229,6 @@ def surface_point(params: GameParams, x_a: Point, phi: float) -> tuple[float, Po
     a = params.sensing_radius
     xd = (xa[0] + a * math.cos(th + phi), xa[1] + a * math.sin(th + phi))
     return tau, xa, xd
-
-
-def surface_point_at_tau(params: GameParams, x_a: Point, tau: float, branch: int = 1) -> tuple[Point, Point]:
-    """Surface engagement at delay tau on branch +1 (phi > 0) or -1 (Eq. 4 solved for phi).
-
-    Returns (intruder position, defender engagement position). tau must put the
-    intruder radius r_A - nu tau inside the surface's radial range.
-    """
-    r_a = math.hypot(*x_a)
-    rp = r_a - params.speed_ratio * tau
-    phi = branch * surface_phi(params, rp)
-    _, xa, xd = surface_point(params, x_a, phi)
-    return xa, xd
 
 
 def surface_engagement_outcome(params: GameParams, phi: float) -> tuple[float, float]:
@@ -375,34 +357,27 @@ def straight_is_safe(q0: Point, q1: Point, radius: float) -> bool:
     return q0[0] * q1[0] + q0[1] * q1[1] >= radius * radius * (1.0 - 1e-15)
 
 
-def arc_time(nu: float, radius: float, psi_a: float, psi_b: float) -> float:
-    """Infimum time to slide counter-clockwise along the circle |q| = radius from psi_a to psi_b.
-
-    Co-moving frame, intruder velocity (-nu, 0). Along the tangent
-    e = (-sin psi, cos psi) the top relative speed is
-    s = -nu sin psi + sqrt(1 - nu^2 cos^2 psi), so
-    T = radius/(1-nu^2) * [E(psi_b + pi/2 | nu^2) - E(psi_a + pi/2 | nu^2)
-        + nu (cos psi_a - cos psi_b)],
-    E the incomplete elliptic integral of the second kind. psi_b >= psi_a.
-    This is an infimum: the arc itself lies on the sensing boundary.
-    """
-    m = nu * nu
-    e = float(ellipeinc(psi_b + math.pi / 2, m) - ellipeinc(psi_a + math.pi / 2, m))
-    return radius / (1.0 - m) * (e + nu * (math.cos(psi_a) - math.cos(psi_b)))
-
-
 # --------------------------------------------------------------------------------------
 # Capturability after the paper (Eq. 6 generalised): straight reach, no sensing check
 # --------------------------------------------------------------------------------------
 
 
-def _reach_angle(params: GameParams, r_d: float, phi: np.ndarray, r_i: float) -> np.ndarray:
-    _, tau, reng, phieng = _surface_at(params, r_i, phi)
-    if r_d == 0.0:
+def reach_angle(params: GameParams, r_defender: float, r_intruder: float, phi: np.ndarray) -> np.ndarray:
+    """Eq. (6) at surface offsets phi, uncapped: arccos((r_eng^2 + r^2 - tau^2) / (2 r_eng r)) + phi_eng.
+
+    r_eng, phi_eng: the polar coordinates of the engagement point relative to the intruder's direction
+    (Eq. 6b-c), r = r_defender, tau >= 0 the delay at phi; -inf where the point is out of reach. From
+    the centre the angle is pi where the point is reached (`reaches_from_centre`).
+    """
+    rp = surface_radius(params, phi)
+    tau = np.maximum((r_intruder - rp) / params.speed_ratio, 0.0)
+    a = params.sensing_radius
+    ex, ey = rp + a * np.cos(phi), a * np.sin(phi)
+    reng = np.hypot(ex, ey)
+    if r_defender == 0.0:
         return np.where(reaches_from_centre(reng, tau), math.pi, -np.inf)
-    arg = (reng**2 + r_d**2 - tau**2) / (2.0 * reng * r_d)
-    ang = np.where(arg <= -1.0, math.pi, np.arccos(np.clip(arg, -1.0, 1.0)) + phieng)
-    return np.where(arg > 1.0, -np.inf, np.minimum(ang, math.pi))
+    arg = (reng**2 + r_defender**2 - tau**2) / (2.0 * reng * r_defender)
+    return np.where(arg > 1.0, -np.inf, np.arccos(np.clip(arg, -1.0, 1.0)) + np.arctan2(ey, ex))
 
 
 def reaches_from_centre(r_eng: np.ndarray, tau: np.ndarray) -> np.ndarray:
@@ -410,12 +385,28 @@ def reaches_from_centre(r_eng: np.ndarray, tau: np.ndarray) -> np.ndarray:
     return np.asarray(r_eng <= tau + REACH_TIE_RTOL * np.maximum(r_eng, 1.0))
 
 
-def _surface_at(params: GameParams, r_i: float, phi: np.ndarray) -> tuple[np.ndarray, ...]:
-    rp = surface_radius(params, phi)
-    tau = np.maximum((r_i - rp) / params.speed_ratio, 0.0)
-    a = params.sensing_radius
-    ex, ey = rp + a * np.cos(phi), a * np.sin(phi)
-    return phi, tau, np.hypot(ex, ey), np.arctan2(ey, ex)
+def reachable_offsets(params: GameParams, r_intruder: float, samples: int) -> np.ndarray | None:
+    """``samples`` offsets from the least one the intruder at r_intruder still reaches (tau >= 0) to pi;
+    None below the surface."""
+    lo, hi = params.surface_radial_range
+    if r_intruder < lo:
+        return None
+    return np.linspace(0.0 if r_intruder >= hi else surface_phi(params, r_intruder), math.pi, samples)
+
+
+def refine_maximum(objective: Callable[[float], float], phi: np.ndarray, i: int) -> tuple[float, float] | None:
+    """(x, objective(x)) of a bounded scalar search for the maximum on the samples' bracket around
+    phi[i] (None: no bracket). The bracket's ends may lie where the objective is -inf (e.g. when one
+    sample alone is reachable): Brent's parabolic step then computes 0 * inf = NaN, and the method
+    takes a golden-section step instead, as it is meant to; only numpy's report of that NaN is silenced."""
+    from scipy.optimize import minimize_scalar
+
+    a, b = float(phi[max(i - 1, 0)]), float(phi[min(i + 1, phi.size - 1)])
+    if not b > a:
+        return None
+    with np.errstate(invalid="ignore"):
+        res = minimize_scalar(lambda x: -objective(x), bounds=(a, b), method="bounded", options={"xatol": 1e-13})
+    return float(res.x), -float(res.fun)
 
 
 def max_angular_separation(
@@ -423,11 +414,8 @@ def max_angular_separation(
 ) -> float | None:
     """theta_max of Eq. (6) generalised to an intruder at radius r_intruder.
 
-    theta_max = max over surface points (tau, phi) with tau >= 0 of
-    arccos((r_eng^2 + r^2 - tau^2) / (2 r_eng r)) + phi_eng, capped at pi, where
-    r_eng, phi_eng are the polar coordinates of the engagement point relative to
-    the intruder's direction (Eq. 6b-c) and r = r_defender. This is the paper's
-    straight-line reach test (Eq. 8's constraint); it ignores sensing safety.
+    theta_max = max over surface points (tau, phi) with tau >= 0 of `reach_angle`, capped at pi. This
+    is the paper's straight-line reach test (Eq. 8's constraint); it ignores sensing safety.
     Returns None where no angular separation allows a surface engagement.
     The maximum over the surface is located on a dense sample and refined by a
     bounded scalar search on the neighbouring bracket.
@@ -435,33 +423,21 @@ def max_angular_separation(
     error of about eps R / r near -1, so the angle is good to about sqrt(2 eps R / r)
     (1.9e-5 at r = 4e-6, R = 6), not to 1e-9.
     """
-    from scipy.optimize import minimize_scalar
-
-    lo, hi = params.surface_radial_range
-    if r_intruder < lo:
+    phi = reachable_offsets(params, r_intruder, samples)
+    if phi is None:
         return None
-    phi_min = 0.0 if r_intruder >= hi else surface_phi(params, r_intruder)
-    phi = np.linspace(phi_min, math.pi, samples)
-    vals = _reach_angle(params, r_defender, phi, r_intruder)
+    vals = np.minimum(reach_angle(params, r_defender, r_intruder, phi), math.pi)
     i = int(np.argmax(vals))
     best = float(vals[i])
     if not math.isfinite(best):
         return None
     if best >= math.pi:
         return math.pi
-    a_, b_ = phi[max(i - 1, 0)], phi[min(i + 1, samples - 1)]
-    if b_ > a_:
-        # The bracket's ends may lie where the defender reaches nothing (the objective is +inf there, e.g. when
-        # one sample alone is reachable): Brent's parabolic step then computes 0 * inf = NaN, and the method
-        # takes a golden-section step instead, as it is meant to. Only numpy's report of that NaN is silenced.
-        with np.errstate(invalid="ignore"):
-            res = minimize_scalar(
-                lambda p: -float(_reach_angle(params, r_defender, np.array([p]), r_intruder)[0]),
-                bounds=(float(a_), float(b_)),
-                method="bounded",
-                options={"xatol": 1e-13},
-            )
-        best = max(best, -float(res.fun))
+    found = refine_maximum(
+        lambda p: float(min(reach_angle(params, r_defender, r_intruder, np.array([p]))[0], math.pi)), phi, i
+    )
+    if found is not None:
+        best = max(best, found[1])
     return min(best, math.pi)
 
 

@@ -319,7 +319,7 @@ def test_argmax_maximises_theta_max() -> None:
         tm = geo.max_angular_separation(P, r_d, r_a)
         assert tau is not None and tm is not None
         phi = geo.surface_phi(P, r_a - P.speed_ratio * tau)
-        assert float(b._reach_angle(P, r_d, r_a, np.array([phi]))[0]) == pytest.approx(tm, abs=1e-9)
+        assert float(geo.reach_angle(P, r_d, r_a, np.array([phi]))[0]) == pytest.approx(tm, abs=1e-9)
     # saturated: the only point reaching the opposite spawn from the guaranteed radius is frontal
     assert b.argmax_delay(P, P.guaranteed_radius, P.spawn_radius) == pytest.approx(b.max_engagement_delay(P), abs=1e-6)
     assert b.argmax_delay(P, P.capture_radius, 4.0) is None

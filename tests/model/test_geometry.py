@@ -6,14 +6,12 @@ equations written out again, dense sampling, numerical quadrature or a brute-for
 
 from __future__ import annotations
 
-import itertools
 import math
 
 import numpy as np
 import pytest
 from hypothesis import assume, example, given, settings
 from hypothesis import strategies as st
-from scipy.integrate import quad
 
 from tdsim.model import geometry as g
 from tdsim.model.params import PAPER_PARAMS, GameParams
@@ -218,20 +216,8 @@ def test_surface_radius_paper_ends() -> None:
 
 
 @QUICK
-@given(admissible_params(), angles())
-def test_surface_radius_dphi_finite_difference(p: GameParams, phi: float) -> None:
-    h = 1e-5
-    fd = (float(g.surface_radius(p, phi + h)) - float(g.surface_radius(p, phi - h))) / (2 * h)
-    hi = p.surface_radial_range[1]
-    d = float(g.surface_radius_dphi(p, phi))
-    assert d == pytest.approx(fd, rel=1e-6, abs=1e-8 * hi)
-    if 1e-6 < phi < math.pi - 1e-6:
-        assert d < 0.0
-
-
-@QUICK
 @given(admissible_params(), angles(), angles(), unit_floats())
-def test_surface_point_at_tau_roundtrip(p: GameParams, theta_a: float, phi: float, f: float) -> None:
+def test_surface_point_roundtrip(p: GameParams, theta_a: float, phi: float, f: float) -> None:
     hi = p.surface_radial_range[1]
     r_a = lerp(hi, p.spawn_radius, f)
     x_a = (r_a * math.cos(theta_a), r_a * math.sin(theta_a))
@@ -241,11 +227,8 @@ def test_surface_point_at_tau_roundtrip(p: GameParams, theta_a: float, phi: floa
     assert norm(xa) == pytest.approx(r_a - p.speed_ratio * tau, rel=1e-12)
     assert dist(xa, xd) == pytest.approx(p.sensing_radius, rel=1e-12)
     assert g.surface_tau(p, r_a, phi) == pytest.approx(tau, rel=1e-12, abs=1e-12)
-    branch = 1 if phi >= 0 else -1
-    xa2, xd2 = g.surface_point_at_tau(p, x_a, tau, branch)
-    assert xa2 == pytest.approx(xa, abs=1e-9 * p.spawn_radius)
-    # the offset is recovered up to the end-point conditioning of surface_phi
-    assert xd2 == pytest.approx(xd, abs=1e-6 * p.spawn_radius)
+    # the offset is recovered from the radius up to the end-point conditioning of surface_phi
+    assert g.surface_phi(p, norm(xa)) == pytest.approx(abs(phi), abs=1e-6)
 
 
 # --------------------------------------------------------------------------------------
@@ -610,51 +593,6 @@ def test_straight_is_safe_exact() -> None:
     assert not g.straight_is_safe((-3.0, 0.0), (1.0, 0.0), 1.0)  # through the disc
     assert g.straight_is_safe((1.0, 5.0), (1.0, 0.0), 1.0)  # along the tangent
     assert g.straight_is_safe((1.0, 1.0), (0.0, 1.0), 1.0)  # q0.q1 = r^2: along the tangent
-
-
-# --------------------------------------------------------------------------------------
-# arc_time
-# --------------------------------------------------------------------------------------
-
-
-def arc_time_quad(nu: float, radius: float, psi_a: float, psi_b: float) -> float:
-    def inv_speed(psi: float) -> float:
-        s = -nu * math.sin(psi) + math.sqrt(1 - nu * nu * math.cos(psi) ** 2)
-        return radius / s
-
-    # pieces of at most a quarter turn keep quad well inside its comfort zone
-    edges = np.linspace(psi_a, psi_b, max(2, math.ceil((psi_b - psi_a) / (math.pi / 2)) + 1))
-    return sum(quad(inv_speed, lo, hi, limit=200, epsabs=0.0, epsrel=1e-11)[0] for lo, hi in itertools.pairwise(edges))
-
-
-@QUICK
-@given(
-    st.floats(0.05, 0.95),
-    st.floats(0.1, 10.0),
-    st.floats(-10.0, 10.0),
-    st.one_of(st.just(0.0), st.floats(1e-6, 15.0)),  # quad warns on spans ~1e-13
-)
-def test_arc_time_quadrature(nu, radius, psi_a, span) -> None:
-    psi_b = psi_a + span
-    ref = arc_time_quad(nu, radius, psi_a, psi_b)
-    res = g.arc_time(nu, radius, psi_a, psi_b)
-    assert res == pytest.approx(ref, rel=1e-9, abs=1e-12 * radius)
-    assert res >= 0.0
-
-
-def test_arc_time_exact() -> None:
-    nu, r = 0.75, 2.0
-    assert g.arc_time(nu, r, 1.0, 1.0) == pytest.approx(0.0, abs=1e-15)
-    # a full turn: the nu sin(psi) part integrates to zero, leaving 4 E(nu^2) / (1 - nu^2)
-    from scipy.special import ellipe
-
-    full = r * 4.0 * float(ellipe(nu * nu)) / (1 - nu * nu)
-    for start in (-2.0, 0.0, 0.7, 5.0):
-        assert g.arc_time(nu, r, start, start + 2 * math.pi) == pytest.approx(full, rel=1e-12)
-    # additivity over consecutive arcs
-    assert g.arc_time(nu, r, -1.0, 8.0) == pytest.approx(
-        g.arc_time(nu, r, -1.0, 2.5) + g.arc_time(nu, r, 2.5, 8.0), rel=1e-12
-    )
 
 
 # --------------------------------------------------------------------------------------

@@ -1,11 +1,11 @@
-"""Reach kinds (tdsim.model.pieces) and the piece functions (tdsim.model.solver.pieces), laid out by
+"""Reach kinds (tdsim.model.engagement.Kind) and the piece functions (tdsim.model.solver.pieces), laid out by
 tdsim.model.solver.layout.
 
 Every piece function's derivative matches finite differences, and each equals an independent
 construction: the straight pieces tau from Eq. 4 written out again minus the leg time from the
 quadratic of the co-moving frame; the polygon pieces tau minus the sum of the relative leg times
 along the plan's own waypoints; the infimum pieces tau minus the tangent leg and
-`geometry.arc_time` (scipy's elliptic integral). The plans are checked end to end against
+`arc_time` below (scipy's elliptic integral). The plans are checked end to end against
 independent rebuilds in test_engagement.py.
 """
 
@@ -17,11 +17,14 @@ import math
 import numpy as np
 import pytest
 from hypothesis import event, given, settings
+from hypothesis import strategies as st
+from scipy.integrate import quad
+from scipy.special import ellipeinc
 
 from tdsim.model import engagement as eng
 from tdsim.model import geometry as geo
+from tdsim.model.engagement import KINDS_INF, KINDS_SAFE, Kind
 from tdsim.model.params import GameParams
-from tdsim.model.pieces import KINDS_INF, KINDS_SAFE, Family, Kind
 from tdsim.model.solver import game, layout, pieces, plan, solve
 from tests.support.strategies import admissible_params, angles, unit_floats
 
@@ -36,10 +39,7 @@ def test_kinds_keep_their_strings_and_public_methods() -> None:
         "detour-cw": "detour-cw",
     }
     assert [Kind(k.value) for k in Kind] == list(Kind)
-    assert [k.side for k in Kind] == [0, 0, 1, -1, 1, -1]
-    assert [k.family for k in Kind] == [Family.LEG] * 2 + [Family.POLYGON] * 2 + [Family.INFIMUM] * 2
     assert Kind.INF_CCW.method == Kind.INF_CW.method == ""  # bounds, never flown
-    assert eng.KINDS_SAFE is KINDS_SAFE  # the public name
 
 
 def independent_straight(p: GameParams, r_a: float, q0: tuple[float, float], phi: np.ndarray) -> np.ndarray:
@@ -122,5 +122,61 @@ def test_piece_functions_against_independent_constructions(p: GameParams, fr: fl
                     pt = psi0 + math.acos(min(1.0, a / d))
                     u = psi0 + (sign * x - psi0) % (2.0 * math.pi)
                     tangent = geo.relative_leg_time(a * math.cos(pt) - q0[0], a * math.sin(pt) - qy, nu)
-                    ref = tau - (tangent + geo.arc_time(nu, a, pt, u))
+                    ref = tau - (tangent + arc_time(nu, a, pt, u))
                 assert v == pytest.approx(ref, abs=1e-10 * scale), (fn, sign, x)
+
+
+def arc_time(nu: float, radius: float, psi_a: float, psi_b: float) -> float:
+    """Infimum time to slide counter-clockwise along the circle |q| = radius from psi_a to psi_b
+    (co-moving frame, intruder velocity (-nu, 0)): along the tangent e = (-sin psi, cos psi) the top
+    relative speed is s = -nu sin psi + sqrt(1 - nu^2 cos^2 psi), so T = radius/(1-nu^2) *
+    [E(psi_b + pi/2 | nu^2) - E(psi_a + pi/2 | nu^2) + nu (cos psi_a - cos psi_b)], by scipy's
+    elliptic integral: the reference of the INFIMUM pieces (which use the solver's own kernel)."""
+    m = nu * nu
+    e = float(ellipeinc(psi_b + math.pi / 2, m) - ellipeinc(psi_a + math.pi / 2, m))
+    return radius / (1.0 - m) * (e + nu * (math.cos(psi_a) - math.cos(psi_b)))
+
+
+# --------------------------------------------------------------------------------------
+# arc_time
+# --------------------------------------------------------------------------------------
+
+
+def arc_time_quad(nu: float, radius: float, psi_a: float, psi_b: float) -> float:
+    def inv_speed(psi: float) -> float:
+        s = -nu * math.sin(psi) + math.sqrt(1 - nu * nu * math.cos(psi) ** 2)
+        return radius / s
+
+    # pieces of at most a quarter turn keep quad well inside its comfort zone
+    edges = np.linspace(psi_a, psi_b, max(2, math.ceil((psi_b - psi_a) / (math.pi / 2)) + 1))
+    return sum(quad(inv_speed, lo, hi, limit=200, epsabs=0.0, epsrel=1e-11)[0] for lo, hi in itertools.pairwise(edges))
+
+
+@settings(max_examples=150, deadline=None)
+@given(
+    st.floats(0.05, 0.95),
+    st.floats(0.1, 10.0),
+    st.floats(-10.0, 10.0),
+    st.one_of(st.just(0.0), st.floats(1e-6, 15.0)),  # quad warns on spans ~1e-13
+)
+def test_arc_time_quadrature(nu, radius, psi_a, span) -> None:
+    psi_b = psi_a + span
+    ref = arc_time_quad(nu, radius, psi_a, psi_b)
+    res = arc_time(nu, radius, psi_a, psi_b)
+    assert res == pytest.approx(ref, rel=1e-9, abs=1e-12 * radius)
+    assert res >= 0.0
+
+
+def test_arc_time_exact() -> None:
+    nu, r = 0.75, 2.0
+    assert arc_time(nu, r, 1.0, 1.0) == pytest.approx(0.0, abs=1e-15)
+    # a full turn: the nu sin(psi) part integrates to zero, leaving 4 E(nu^2) / (1 - nu^2)
+    from scipy.special import ellipe
+
+    full = r * 4.0 * float(ellipe(nu * nu)) / (1 - nu * nu)
+    for start in (-2.0, 0.0, 0.7, 5.0):
+        assert arc_time(nu, r, start, start + 2 * math.pi) == pytest.approx(full, rel=1e-12)
+    # additivity over consecutive arcs
+    assert arc_time(nu, r, -1.0, 8.0) == pytest.approx(
+        arc_time(nu, r, -1.0, 2.5) + arc_time(nu, r, 2.5, 8.0), rel=1e-12
+    )

@@ -72,7 +72,6 @@ def test_geometry_evaluates_the_one_formula(p: GameParams) -> None:
     phi = np.linspace(-math.pi, math.pi, 101)
     terms = surface.shape_terms(p)
     assert np.array_equal(geo.surface_radius(p, phi), surface.radius(*terms, phi))
-    assert np.array_equal(geo.surface_radius_dphi(p, phi), surface.radius_and_slope(*terms, phi)[1])
     c = surface.branch_constants(p)
     r_a = p.spawn_radius
     assert np.array_equal(geo.surface_tau(p, r_a, phi), surface.tau(c, r_a, phi))

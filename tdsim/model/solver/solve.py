@@ -37,7 +37,7 @@ from tdsim.model.solver.game import (
 NONE, FOUND, FAILED = search.NONE, search.FOUND, search.FAILED
 
 EQ8, STRAIGHT, DETOUR_CCW, DETOUR_CW, INF_CCW, INF_CW = range(6)
-"""Kind codes of an answer (the order of `tdsim.model.pieces.Kind`)."""
+"""Kind codes of an answer (the order of `tdsim.model.engagement.Kind`)."""
 SAFE, EQ8_ONLY, INFIMUM = 0, 1, 2
 """Modes: the executed sensing-safe plans (straight, polygon detours), Eq. (8) as written (straight reach,
 sensing ignored), the tangent-and-arc infimum (straight, tangent and arc: a bound, never flown)."""
