@@ -26,7 +26,6 @@ from functools import lru_cache
 import numpy as np
 
 from tdsim.model.solver import formulas
-from tdsim.model.surface import BranchConstants
 
 TWO_PI = 2.0 * math.pi
 
@@ -77,11 +76,6 @@ class Polygon:
     edge_unit: np.ndarray  # time per unit length along edge k (V_k -> V_k+1)
     curv: float  # bound on |T''| of the edge-and-drop path on one edge (`solver.pieces.POLYGON`)
     curv_direct: float  # |W'|^2 / k^1.5: the 1/|d| part for the first (direct) edge
-
-
-def polygon_for(c: BranchConstants, cfg: PlannerConfig) -> Polygon:
-    """The polygon of one game's sensing disc under a planner configuration."""
-    return polygon(c.rho_a, c.nu, cfg.detour_sides, cfg.detour_margin)
 
 
 @lru_cache(maxsize=64)

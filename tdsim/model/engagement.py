@@ -464,8 +464,7 @@ def first_intruder_engagement(
     fr = _frame(defender_xy, intruder_xy)
     if math.hypot(*fr.q0) <= params.sensing_radius:
         return _contact_engagement(params, fr, "first-intruder")
-    c = surface.branch_constants(params)
-    if fr.r_a < c.r_low:
+    if fr.r_a < params.surface_radial_range[0]:
         return None
     phi_lo = float(solver.lowest_offset(_game(params, DEFAULT_PLANNER), fr.r_a))
     best: tuple[float, float, int] | None = None  # (dist, phi, branch)
@@ -477,7 +476,7 @@ def first_intruder_engagement(
     if best is None:
         return None
     dmin, phi_b, branch = best
-    tau = float(surface.tau(c, fr.r_a, np.array([phi_b]))[0])
+    tau = float(geo.surface_tau(params, fr.r_a, np.array([phi_b]))[0])
     signed = phi_b * branch
     _, xa, xd = geo.surface_point(params, fr.x_a, signed)
     legs = (
@@ -496,11 +495,10 @@ def _closest_reachable(
 ) -> tuple[float, float] | None:
     """(distance, phi) of the surface point of the upper branch (defender at q0) closest to the defender
     among those it reaches by their tau at speed 1 (dense sample, refined by a bounded scalar search)."""
-    c = surface.branch_constants(params)
-    a, nu = c.rho_a, c.nu
+    a, nu = params.sensing_radius, params.speed_ratio
 
     def tau(x: np.ndarray) -> np.ndarray:
-        return surface.tau(c, r_a, x)
+        return geo.surface_tau(params, r_a, x)
 
     def dist(x: np.ndarray) -> np.ndarray:
         # ground-frame distance = |q1 + intruder displacement (-nu tau, 0) - q0|

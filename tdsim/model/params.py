@@ -151,7 +151,7 @@ def resolved_margin(params: GameParams) -> float:
     """
     from tdsim.model import surface  # here: surface imports this module
 
-    lipschitz = surface.branch_constants(params).lipschitz
+    lipschitz = surface.lipschitz(params)
     return MARGIN_FACTOR * max(lipschitz * SEARCH_RESOLUTION / 2.0, NOISE_ULPS * EPS * params.breach_time)
 
 

@@ -1,14 +1,14 @@
-"""The engagement surface r'(phi) (inverse of Eq. 4) and the constants of its branches.
+"""The engagement surface r'(phi) (inverse of Eq. 4) and the bounds of its derivatives.
 
 This module is the one place where the surface radius is written out:
 
     r'(phi) = beta rho_A cos(phi) + Q(phi),   Q(phi) = sqrt((r_T + gamma rho_A)^2 - beta^2 rho_A^2 sin^2(phi)),
     d r'/d phi = -beta rho_A sin(phi) (1 + beta rho_A cos(phi) / Q(phi)),
 
-and where the constants that every branch of one game's surface needs (`BranchConstants`,
-including the Lipschitz and curvature bounds of the certified search) are computed. These are the
-array evaluations (`geometry.surface_radius`, the bounds, the figures); the solver's kernels evaluate
-the same formulas on scalars in `tdsim.model.solver.formulas`.
+with the Lipschitz and curvature bounds of the certified search (`lipschitz`, `tau_curvature`;
+`tdsim.model.solver.game` holds them with the game's other constants). These are the array
+evaluations (`geometry.surface_radius`, the bounds, the figures); the solver's kernels evaluate the
+same formulas on scalars in `tdsim.model.solver.formulas`.
 
 `radius` and `radius_and_slope` take the numeric module ``xp`` (``math`` for one Python float,
 ``numpy`` for arrays). Python's ``float ** 2`` calls the C library's ``pow`` (within an ulp of the
@@ -23,7 +23,7 @@ from __future__ import annotations
 import math
 from functools import lru_cache
 from types import ModuleType
-from typing import NamedTuple, TypeVar, cast
+from typing import TypeVar, cast
 
 import numpy as np
 
@@ -68,39 +68,6 @@ def radius_and_slope(
     return beta_rho * c + q, -bs * (1.0 + beta_rho * c / q)
 
 
-class BranchConstants(NamedTuple):
-    """What every branch of one game's surface needs, computed once per game (`branch_constants`).
-
-    The curvature fields bound |f''| of tau(phi) minus a reach time, for the second-order
-    certificate of `solver.search.first_nonnegative`.
-    """
-
-    r_low: float
-    """Lower end of the surface's radial range, r_T + (gamma - beta) rho_A (phi = pi)."""
-    r_high: float
-    """Upper end, r_T + (gamma + beta) rho_A (phi = 0)."""
-    rho_a: float
-    """Sensing radius rho_A: the surface point sits at rho_A u(phi) from the intruder."""
-    nu: float
-    """Speed ratio nu."""
-    lipschitz: float
-    """Lipschitz bound in phi of tau(phi) - T(phi) for every reach time T of the solver."""
-    one_minus_nu2: float
-    """1 - nu^2 (the relative-leg time's denominator)."""
-    beta_rho: float
-    """beta rho_A."""
-    k_squared: float
-    """(r_T + gamma rho_A)^2."""
-    tau_curvature: float
-    """Bound on |tau''(phi)| (see `tau_curvature`)."""
-    leg_curvature: float
-    """rho_A^2 / (1 - nu^2)^1.5: the 1/|d| part of a straight leg's curvature to a u(phi)."""
-    linear_curvature: float
-    """rho_A / (1 - nu): the distance-free part of that curvature."""
-    infimum_curvature: float
-    """Bound on |f''| for the tangent-and-arc infimum."""
-
-
 @lru_cache(maxsize=256)
 def tau_curvature(params: GameParams) -> float:
     """|tau''(phi)| = |d^2 r'/d phi^2| / nu over [0, pi], estimated with a 25% margin.
@@ -116,33 +83,10 @@ def tau_curvature(params: GameParams) -> float:
     return 1.25 * float(np.max(np.abs(d2))) / params.speed_ratio
 
 
-@lru_cache(maxsize=256)
-def branch_constants(params: GameParams) -> BranchConstants:
-    """The `BranchConstants` of one game (parameters are frozen, so cached per game)."""
-    lo, hi = params.surface_radial_range
+def lipschitz(params: GameParams) -> float:
+    """Lipschitz bound in phi of tau(phi) - T(phi) for every reach time T of the solver: |f'| <= |tau'| + |T'|,
+    |d r'/d phi| <= beta rho_A (1 + beta rho_A / Q_min), |T'| <= rho_A / (1 - nu)."""
     a, be, nu = params.sensing_radius, params.beta, params.speed_ratio
-    k = 1.0 - nu * nu
-    c_tau = tau_curvature(params)
-    beta_rho, k_squared = shape_terms(params)
-    # |f'| <= |tau'| + |T'|: |d r'/d phi| <= beta rho_A (1 + beta rho_A / Q_min), |T'| <= rho_A / (1 - nu)
     big_k = params.target_radius + params.gamma * a
     qmin = math.sqrt(big_k * big_k - (be * a) ** 2)
-    return BranchConstants(
-        r_low=lo,
-        r_high=hi,
-        rho_a=a,
-        nu=nu,
-        lipschitz=(be * a / nu) * (1.0 + be * a / qmin) + a / (1.0 - nu),
-        one_minus_nu2=k,
-        beta_rho=beta_rho,
-        k_squared=k_squared,
-        tau_curvature=c_tau,
-        leg_curvature=a * a / k**1.5,
-        linear_curvature=a / (1.0 - nu),
-        infimum_curvature=c_tau + a * (nu * nu / math.sqrt(k) + nu) / k,
-    )
-
-
-def tau(c: BranchConstants, r_a: float, phi: FloatOrArray, xp: ModuleType = np) -> FloatOrArray:
-    """Delay tau(phi) = (r_A - r'(phi)) / nu until an intruder now at radius r_A reaches r'(phi)."""
-    return (r_a - radius(c.beta_rho, c.k_squared, phi, xp)) / c.nu
+    return (be * a / nu) * (1.0 + be * a / qmin) + a / (1.0 - nu)

@@ -1,4 +1,4 @@
-"""The engagement surface r'(phi) and its branch constants (tdsim.model.surface).
+"""The engagement surface r'(phi) and its bounds (tdsim.model.surface), as the solver's game array holds them.
 
 References are independent: r' as the positive root of the Eq. (4) quadratic solved by
 numpy.roots, Eq. (4) itself in its sin^2(phi/2) form, derivatives by finite differences.
@@ -14,8 +14,9 @@ from hypothesis import given, settings
 
 from tdsim.model import geometry as geo
 from tdsim.model import surface
+from tdsim.model.detour import DEFAULT_PLANNER
 from tdsim.model.params import PAPER_PARAMS, GameParams
-from tdsim.model.solver import formulas
+from tdsim.model.solver import formulas, game
 from tests.support.strategies import admissible_params, angles
 
 
@@ -72,45 +73,45 @@ def test_geometry_evaluates_the_one_formula(p: GameParams) -> None:
     phi = np.linspace(-math.pi, math.pi, 101)
     terms = surface.shape_terms(p)
     assert np.array_equal(geo.surface_radius(p, phi), surface.radius(*terms, phi))
-    c = surface.branch_constants(p)
-    r_a = p.spawn_radius
-    assert np.array_equal(geo.surface_tau(p, r_a, phi), surface.tau(c, r_a, phi))
+    r_a, nu = p.spawn_radius, p.speed_ratio
+    assert np.array_equal(geo.surface_tau(p, r_a, phi), (r_a - surface.radius(*terms, phi)) / nu)
     # the solver's scalar kernels: the same formula, the square through pow (Python's float ** 2) or a
     # product (numpy's arrays)
     for x in phi.tolist():
         assert formulas.radius(*terms, x) == surface.radius(*terms, x, math)
         assert formulas.radius_by_product(*terms, x) == surface.radius(*terms, np.array([x]))[0]
-        tau, slope = formulas.tau_and_slope(*terms, c.nu, r_a, x)
-        assert tau == surface.tau(c, r_a, x, math)
-        assert slope == -surface.radius_and_slope(*terms, x, math)[1] / c.nu
+        tau, slope = formulas.tau_and_slope(*terms, nu, r_a, x)
+        assert tau == (r_a - surface.radius(*terms, x, math)) / nu
+        assert slope == -surface.radius_and_slope(*terms, x, math)[1] / nu
 
 
 @given(admissible_params())
 @settings(max_examples=30, deadline=None)
-def test_branch_constants(p: GameParams) -> None:
-    c = surface.branch_constants(p)
+def test_game_constants(p: GameParams) -> None:
+    g = game.game_array(p, DEFAULT_PLANNER)
     ba, k, a = coeffs(p)
     nu = p.speed_ratio
-    assert (c.r_low, c.r_high) == p.surface_radial_range
-    assert c.rho_a == a and c.nu == nu
-    assert c.beta_rho == pytest.approx(ba, rel=1e-15)
-    assert c.k_squared == pytest.approx(k * k, rel=1e-15)
-    assert c.one_minus_nu2 == 1.0 - nu * nu
+    assert (g[game.R_LOW], g[game.R_HIGH]) == p.surface_radial_range
+    assert g[game.RHO_A] == a and g[game.NU] == nu
+    assert g[game.BETA_RHO] == pytest.approx(ba, rel=1e-15)
+    assert g[game.K_SQUARED] == pytest.approx(k * k, rel=1e-15)
+    assert g[game.ONE_MINUS_NU2] == 1.0 - nu * nu
+    assert g[game.LIPSCHITZ] == surface.lipschitz(p)
     # the surface's ends: r'(0) = r_high, r'(pi) = r_low
-    assert radius_by_roots(p, 0.0) == pytest.approx(c.r_high, rel=1e-12)
-    assert radius_by_roots(p, math.pi) == pytest.approx(c.r_low, rel=1e-12)
+    assert radius_by_roots(p, 0.0) == pytest.approx(g[game.R_HIGH], rel=1e-12)
+    assert radius_by_roots(p, math.pi) == pytest.approx(g[game.R_LOW], rel=1e-12)
     # the bounds bound what they claim, measured on an independent fine sample
     phi = np.linspace(0.0, math.pi, 2001)
     r = radius_by_formula(p, phi)
     h = phi[1] - phi[0]
     d1 = np.gradient(r, h)
     d2 = np.diff(r, 2) / (h * h)
-    assert np.max(np.abs(d1)) / nu <= c.lipschitz
-    assert np.max(np.abs(d2)) / nu <= c.tau_curvature * (1.0 + 1e-6)
-    assert c.infimum_curvature >= c.tau_curvature
+    assert np.max(np.abs(d1)) / nu <= g[game.LIPSCHITZ]
+    assert np.max(np.abs(d2)) / nu <= g[game.TAU_CURV] * (1.0 + 1e-6)
+    assert g[game.INF_CURV] >= g[game.TAU_CURV] == surface.tau_curvature(p)
 
 
 def test_paper_surface_ends() -> None:
-    c = surface.branch_constants(PAPER_PARAMS)
-    assert float(surface.radius(c.beta_rho, c.k_squared, 0.0)) == pytest.approx(7.0, rel=1e-15)
-    assert float(surface.radius(c.beta_rho, c.k_squared, math.pi, math)) == pytest.approx(4.0 + 3.0 / 7.0, rel=1e-15)
+    terms = surface.shape_terms(PAPER_PARAMS)
+    assert float(surface.radius(*terms, 0.0)) == pytest.approx(7.0, rel=1e-15)
+    assert float(surface.radius(*terms, math.pi, math)) == pytest.approx(4.0 + 3.0 / 7.0, rel=1e-15)
