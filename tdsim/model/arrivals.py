@@ -161,14 +161,13 @@ class BatchArrivals:
     def schedule(self, horizon: float, rng: np.random.Generator) -> list[Arrival]:
         n = max(0, math.ceil(horizon / self.period - 1e-12))
         theta = self.angles.sample(rng, n * self.size)
-        out = []
-        for i in range(n):
-            t = i * self.period
-            if t >= horizon:
-                break
-            for k in range(self.size):
-                out.append(Arrival(t, float(theta[i * self.size + k])))
-        return out
+        times = [i * self.period for i in range(n)]
+        return [
+            Arrival(t, float(theta[i * self.size + k]))
+            for i, t in enumerate(times)
+            if t < horizon
+            for k in range(self.size)
+        ]
 
 
 SEQUENTIAL_ANGLE_LIMIT = 100_000
@@ -196,11 +195,8 @@ class SequentialArrivals:
     """The game schedules each arrival (at the end of the previous intruder), not the schedule."""
 
     def __post_init__(self) -> None:
-        for name in ("count", "limit"):
-            v = getattr(self, name)
-            if v is None and name == "count":
-                continue
-            if isinstance(v, bool) or not isinstance(v, int) or v < 1:
+        for name, v in (("count", self.count), ("limit", self.limit)):
+            if (v is not None or name == "limit") and (isinstance(v, bool) or not isinstance(v, int) or v < 1):
                 raise ValueError(f"{name}={v!r}: must be an integer >= 1")
 
     def schedule(self, horizon: float, rng: np.random.Generator) -> list[Arrival]:

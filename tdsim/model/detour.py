@@ -27,8 +27,6 @@ import numpy as np
 
 from tdsim.model.solver import formulas
 
-TWO_PI = 2.0 * math.pi
-
 HOPELESS_MARGIN = 1e-9
 """A detour side is skipped only if its fastest vertex time beats tau by this much times rho_A (in
 the defender's time, speed 1): far above rounding, so the search it saves could not have found a
@@ -81,7 +79,7 @@ class Polygon:
 @lru_cache(maxsize=64)
 def polygon(a: float, nu: float, n: int, margin: float) -> Polygon:
     """The polygon around the disc of radius a, with its edge times and curvature bounds."""
-    step = TWO_PI / n
+    step = formulas.TWO_PI / n
     a_s = a * (1.0 + margin)
     rho_v = a_s / math.cos(step / 2.0)
     ang = np.arange(n) * step

@@ -459,8 +459,6 @@ def first_intruder_engagement(
     circle at rho_T/nu + 2 gamma rho_A. ``sensing_safe`` reports whether the
     go-then-wait plan is sensed early.
     """
-    from scipy.optimize import minimize_scalar
-
     fr = _frame(defender_xy, intruder_xy)
     if math.hypot(*fr.q0) <= params.sensing_radius:
         return _contact_engagement(params, fr, "first-intruder")
@@ -470,7 +468,7 @@ def first_intruder_engagement(
     best: tuple[float, float, int] | None = None  # (dist, phi, branch)
     for branch in (1, -1):
         q0 = fr.q0 if branch > 0 else (fr.q0[0], -fr.q0[1])
-        found = _closest_reachable(params, fr.r_a, phi_lo, q0, samples, minimize_scalar)
+        found = _closest_reachable(params, fr.r_a, phi_lo, q0, samples)
         if found is not None and (best is None or found[0] < best[0] - 1e-15):
             best = (found[0], found[1], branch)
     if best is None:
@@ -491,7 +489,7 @@ def first_intruder_engagement(
 
 
 def _closest_reachable(
-    params: GameParams, r_a: float, phi_lo: float, q0: Point, samples: int, minimize_scalar: Any
+    params: GameParams, r_a: float, phi_lo: float, q0: Point, samples: int
 ) -> tuple[float, float] | None:
     """(distance, phi) of the surface point of the upper branch (defender at q0) closest to the defender
     among those it reaches by their tau at speed 1 (dense sample, refined by a bounded scalar search)."""
@@ -512,14 +510,9 @@ def _closest_reachable(
     dd = np.where(feas, d, np.inf)
     i = int(np.argmin(dd))
     cand = [(float(dd[i]), float(phi[i]))]
-    lo_, hi_ = float(phi[max(i - 1, 0)]), float(phi[min(i + 1, samples - 1)])
-    if hi_ > lo_:
-        res = minimize_scalar(
-            lambda x: float(dist(np.array([x]))[0]), bounds=(lo_, hi_), method="bounded", options={"xatol": 1e-12}
-        )
-        x = float(res.x)
-        if dist(np.array([x]))[0] <= tau(np.array([x]))[0]:
-            cand.append((float(res.fun), x))
+    found = geo.refine_maximum(lambda x: -float(dist(np.array([x]))[0]), phi, i, xatol=1e-12)
+    if found is not None and dist(np.array([found[0]]))[0] <= tau(np.array([found[0]]))[0]:
+        cand.append((-found[1], found[0]))
     return min(cand)
 
 

@@ -394,7 +394,9 @@ def reachable_offsets(params: GameParams, r_intruder: float, samples: int) -> np
     return np.linspace(0.0 if r_intruder >= hi else surface_phi(params, r_intruder), math.pi, samples)
 
 
-def refine_maximum(objective: Callable[[float], float], phi: np.ndarray, i: int) -> tuple[float, float] | None:
+def refine_maximum(
+    objective: Callable[[float], float], phi: np.ndarray, i: int, xatol: float = 1e-13
+) -> tuple[float, float] | None:
     """(x, objective(x)) of a bounded scalar search for the maximum on the samples' bracket around
     phi[i] (None: no bracket). The bracket's ends may lie where the objective is -inf (e.g. when one
     sample alone is reachable): Brent's parabolic step then computes 0 * inf = NaN, and the method
@@ -405,7 +407,7 @@ def refine_maximum(objective: Callable[[float], float], phi: np.ndarray, i: int)
     if not b > a:
         return None
     with np.errstate(invalid="ignore"):
-        res = minimize_scalar(lambda x: -objective(x), bounds=(a, b), method="bounded", options={"xatol": 1e-13})
+        res = minimize_scalar(lambda x: -objective(x), bounds=(a, b), method="bounded", options={"xatol": xatol})
     return float(res.x), -float(res.fun)
 
 

@@ -107,13 +107,6 @@ def expected_percentage_infinite(p: float) -> float:
     return 100.0 / (2.0 - p)
 
 
-def capture_probability_by_game(p: float, n: int) -> list[float]:
-    """P(capture in game k), k = 1..n: (1 - (p - 1)^k) / (2 - p)."""
-    _check_probability(p)
-    _check_count(n)
-    return [(1.0 - (p - 1.0) ** k) / (2.0 - p) for k in range(1, n + 1)]
-
-
 def sequential_assumption(params: GameParams) -> SequentialAssumption:
     """Whether the two-state chain describes the game for these parameters (module docstring)."""
     r_g = params.guaranteed_radius
@@ -137,26 +130,16 @@ def sequential_table(params: GameParams, counts: Sequence[float]) -> list[dict[s
     p = capture_probability(params)
     rows: list[dict[str, float]] = []
     for n in counts:
-        if n == math.inf:
-            rows.append(
-                {
-                    "n": math.inf,
-                    "p_star": p,
-                    "theta_max": p * math.pi,
-                    "expected_captures": math.inf,
-                    "percentage": expected_percentage_infinite(p),
-                }
-            )
-        else:
-            if not (isinstance(n, (int, float)) and float(n).is_integer()):
-                raise ValueError(f"counts: {n!r}: a count must be an integer >= 1 or math.inf")
-            rows.append(
-                {
-                    "n": float(n),
-                    "p_star": p,
-                    "theta_max": p * math.pi,
-                    "expected_captures": expected_captures(p, int(n)),
-                    "percentage": expected_percentage(p, int(n)),
-                }
-            )
+        finite = n != math.inf
+        if finite and not (isinstance(n, (int, float)) and float(n).is_integer()):
+            raise ValueError(f"counts: {n!r}: a count must be an integer >= 1 or math.inf")
+        rows.append(
+            {
+                "n": float(n),
+                "p_star": p,
+                "theta_max": p * math.pi,
+                "expected_captures": expected_captures(p, int(n)) if finite else math.inf,
+                "percentage": expected_percentage(p, int(n)) if finite else expected_percentage_infinite(p),
+            }
+        )
     return rows

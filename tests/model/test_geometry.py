@@ -227,8 +227,11 @@ def test_surface_point_roundtrip(p: GameParams, theta_a: float, phi: float, f: f
     assert norm(xa) == pytest.approx(r_a - p.speed_ratio * tau, rel=1e-12)
     assert dist(xa, xd) == pytest.approx(p.sensing_radius, rel=1e-12)
     assert g.surface_tau(p, r_a, phi) == pytest.approx(tau, rel=1e-12, abs=1e-12)
-    # the offset is recovered from the radius up to the end-point conditioning of surface_phi
-    assert g.surface_phi(p, norm(xa)) == pytest.approx(abs(phi), abs=1e-6)
+    # tau back to the engagement (Eq. 4 solved for phi on the branch), up to the end-point conditioning of surface_phi
+    branch = 1 if phi >= 0 else -1
+    _, xa2, xd2 = g.surface_point(p, x_a, branch * g.surface_phi(p, r_a - p.speed_ratio * tau))
+    assert xa2 == pytest.approx(xa, abs=1e-9 * p.spawn_radius)
+    assert xd2 == pytest.approx(xd, abs=1e-6 * p.spawn_radius)
 
 
 # --------------------------------------------------------------------------------------

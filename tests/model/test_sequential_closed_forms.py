@@ -47,7 +47,7 @@ def test_small_counts_by_hand() -> None:
 
 def test_per_game_probabilities_sum_to_expected_captures() -> None:
     p = 0.42
-    per_game = seq.capture_probability_by_game(p, 30)
+    per_game = [(1.0 - (p - 1.0) ** k) / (2.0 - p) for k in range(1, 31)]  # P(capture in game k), the chain's
     assert per_game[0] == pytest.approx(1.0)
     assert sum(per_game) == pytest.approx(seq.expected_captures(p, 30), rel=1e-13)
 

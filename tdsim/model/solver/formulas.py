@@ -18,6 +18,8 @@ import math
 from tdsim.model import geometry
 from tdsim.model.jit import kernel, libm_pow
 
+TWO_PI, HALF_PI = 2.0 * math.pi, 0.5 * math.pi
+
 
 @kernel
 def radius(beta_rho: float, k_squared: float, phi: float) -> float:

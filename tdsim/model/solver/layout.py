@@ -17,10 +17,8 @@ import numpy as np
 from tdsim.model.detour import HOPELESS_MARGIN
 from tdsim.model.jit import kernel
 from tdsim.model.solver import elliptic, formulas
+from tdsim.model.solver.formulas import HALF_PI, TWO_PI
 from tdsim.model.solver.game import A_S, BETA_RHO, ELLIPTIC_M, HEADER, K_SQUARED, NU, RHO_A, SIDES, STEP
-
-TWO_PI = 2.0 * math.pi
-HALF_PI = 0.5 * math.pi
 
 
 @kernel

@@ -24,6 +24,7 @@ import numpy as np
 from tdsim.model.jit import kernel
 from tdsim.model.solver import formulas
 from tdsim.model.solver.elliptic import ellipeinc
+from tdsim.model.solver.formulas import HALF_PI, TWO_PI
 from tdsim.model.solver.game import A_S, BETA_RHO, ELLIPTIC_M, K_SQUARED, NU, ONE_MINUS_NU2, RHO_A, TAN_HALF_STEP
 
 Code = int | np.int64
@@ -32,9 +33,6 @@ compile one specialisation per value (one signature per kernel, `tdsim.model.jit
 
 MARGIN, LEG, POLYGON, INFIMUM = 0, 1, 2, 3
 """Function codes (integers, so that one compiled kernel serves them all)."""
-
-TWO_PI = 2.0 * math.pi
-HALF_PI = 0.5 * math.pi
 
 
 @kernel

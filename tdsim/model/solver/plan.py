@@ -17,11 +17,11 @@ import numpy as np
 
 from tdsim.model.jit import kernel
 from tdsim.model.solver import formulas, layout, solve
+from tdsim.model.solver.formulas import TWO_PI
 from tdsim.model.solver.game import A_S, BETA_RHO, HEADER, K_SQUARED, NU, RHO_A, SIDES, STEP
 
 T0, T1, X0, Y0, X1, Y1, VX, VY = range(8)
 """Columns of a plan row."""
-TWO_PI = 2.0 * math.pi
 
 
 @kernel

@@ -17,6 +17,7 @@ import numpy as np
 
 from tdsim.model.jit import kernel, libm_pow
 from tdsim.model.solver import brent, layout, pieces, quartic, search
+from tdsim.model.solver.formulas import TWO_PI
 from tdsim.model.solver.game import (
     BETA,
     INF_CURV,
@@ -42,7 +43,6 @@ SAFE, EQ8_ONLY, INFIMUM = 0, 1, 2
 """Modes: the executed sensing-safe plans (straight, polygon detours), Eq. (8) as written (straight reach,
 sensing ignored), the tangent-and-arc infimum (straight, tangent and arc: a bound, never flown)."""
 
-TWO_PI = 2.0 * math.pi
 REACH_RTOL = 1e-12
 """Slack of `reach_possible`, relative to rho_A (far above rounding of a time of the game)."""
 
