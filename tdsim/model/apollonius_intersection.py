@@ -26,7 +26,7 @@ two circles, or a point on a third circle through it, counts as inside.
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from typing import NamedTuple
 
 from tdsim.model.geometry import TANGENCY_TOL, Point
@@ -63,6 +63,19 @@ def circle_crossings(a: Disc, b: Disc, tol: float = TANGENCY_TOL) -> list[Point]
     return [(mx - h * uy, my + h * ux), (mx + h * uy, my - h * ux)]
 
 
+def _first_best(
+    points: Sequence[Point], score: Callable[[Point], float], ok: Callable[[Point, float], bool]
+) -> Point | None:
+    """The point of highest ``score`` among those ``ok`` accepts (the first of equals; None: no point is)."""
+    best: Point | None = None
+    best_score = -math.inf
+    for p in points:
+        s = score(p)
+        if s > best_score and ok(p, s):
+            best, best_score = p, s
+    return best
+
+
 def vertices(discs: Sequence[Disc], tol: float = TANGENCY_TOL) -> list[Point]:
     """Every pairwise circle crossing (candidates for the vertices of the intersection)."""
     out: list[Point] = []
@@ -97,14 +110,10 @@ def farthest_point(
         ux, uy = ((cx - ox) / dc, (cy - oy) / dc) if dc > 0.0 else fallback
         cands.append((cx + r * ux, cy + r * uy))
     cands.extend(vertices(discs, tol))
-    best: Point | None = None
-    best_d = -math.inf
-    for x in cands:
-        dist = math.hypot(x[0] - ox, x[1] - oy)
-        if dist > best_d and contains_all(discs, x, tol):
-            best, best_d = x, dist
+    best = _first_best(cands, lambda x: math.hypot(x[0] - ox, x[1] - oy), lambda x, _: contains_all(discs, x, tol))
     if best is None:
         return None
+    best_d = math.hypot(best[0] - ox, best[1] - oy)
     binding = tuple(k for k, (cx, cy, r) in enumerate(discs) if math.hypot(best[0] - cx, best[1] - cy) >= r - tol)
     return Farthest(best, best_d, binding)
 
@@ -123,13 +132,7 @@ def nearest_point(discs: Sequence[Disc], x: Point, tol: float = TANGENCY_TOL) ->
     """The point of the intersection of ``discs`` nearest to ``x`` (None: it is empty)."""
     cands = [project(disc, x) for disc in discs]
     cands.extend(vertices(discs, tol))
-    best: Point | None = None
-    best_d = math.inf
-    for p in cands:
-        dist = math.hypot(p[0] - x[0], p[1] - x[1])
-        if dist < best_d and contains_all(discs, p, tol):
-            best, best_d = p, dist
-    return best
+    return _first_best(cands, lambda p: -math.hypot(p[0] - x[0], p[1] - x[1]), lambda p, _: contains_all(discs, p, tol))
 
 
 class IntersectionOutcome(NamedTuple):
@@ -172,13 +175,7 @@ def classify_intersection(
 
 def deepest_of(discs: Sequence[Disc], points: Sequence[Point], tol: float = TANGENCY_TOL) -> Point | None:
     """Of ``points``, the one deepest inside every disc (`depth`), among those in all (None: none is)."""
-    best: Point | None = None
-    best_depth = -math.inf
-    for p in points:
-        dp = depth(discs, p)
-        if dp >= -tol and dp > best_depth:
-            best, best_depth = p, dp
-    return best
+    return _first_best(points, lambda p: depth(discs, p), lambda _, dp: dp >= -tol)
 
 
 def exit_crossing(start: Point, end: Point, radius: float) -> Point:

@@ -100,13 +100,10 @@ class ContactWindow:
     deadline: float  # D = rho_T/nu - rho_A/(1+nu): the slack is rho_A up to it
     breach: float  # rho_T / nu: the slack is (1 + nu)(rho_T/nu - x) up to it
 
-    @staticmethod
-    def of(p: GameParams) -> ContactWindow:
-        return _window(p)
-
 
 @functools.lru_cache(maxsize=64)
-def _window(p: GameParams) -> ContactWindow:
+def contact_window(p: GameParams) -> ContactWindow:
+    """The `ContactWindow` of a game (cached: every contact test asks)."""
     nu, rho_a = p.speed_ratio, p.sensing_radius
     return ContactWindow(rho_a / (1.0 + nu), p.tsr_width / nu - rho_a / (1.0 + nu), p.tsr_width / nu)
 
@@ -114,7 +111,7 @@ def _window(p: GameParams) -> ContactWindow:
 def contact_slack(p: GameParams, x: float) -> float:
     """e(x): the largest defender-intruder distance from which a chase can end in capture, for an
     intruder x time units after its arrival (derivation step 2; <= 0 outside (0, rho_T/nu))."""
-    w = _window(p)
+    w = contact_window(p)
     if x <= w.escape_end:
         return (1.0 + p.speed_ratio) * x
     if x <= w.deadline:
@@ -129,7 +126,7 @@ def _position(p: GameParams, t_k: float, u: Point, s: float) -> Point:
 
 def _gap(p: GameParams, tau: float, q: Point, t_k: float, u: Point, s: float) -> float:
     """f(s) - EPS of derivation step 5: <= 0 iff a contact with intruder k at s is reachable."""
-    r = p.spawn_radius - p.speed_ratio * (s - t_k)
+    r = p.spawn_radius - p.speed_ratio * (s - t_k)  # _position inlined: the label search calls this most
     return math.hypot(q[0] - r * u[0], q[1] - r * u[1]) - (s - tau) - contact_slack(p, s - t_k) - EPS
 
 
@@ -142,7 +139,7 @@ def earliest_contact(p: GameParams, tau: float, q: Point, t_k: float, theta_k: f
     quadratic of its piece (|q - P(s)|^2 = w(s)^2 with w linear in s), checked and, if rounding
     puts it outside the piece or off the root, bisected.
     """
-    w = _window(p)
+    w = contact_window(p)
     u = (math.cos(theta_k), math.sin(theta_k))
     lo = max(t_k, tau)
     if lo - t_k >= w.breach:
@@ -252,7 +249,7 @@ def capture_chain_bound(
     n = len(ts)
     if n == 0:
         return ChainBound(0, 0, 0, [])
-    window = ContactWindow.of(params)
+    window = contact_window(params)
     reach_all = 2.0 * params.spawn_radius  # from any chain state, any later spawn is reachable after this
     units = [(math.cos(t), math.sin(t)) for t in th]
 

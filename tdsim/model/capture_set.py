@@ -25,6 +25,7 @@ time and both legs follow from P alone.
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
 from tdsim.model import geometry as geo
 from tdsim.model import tolerances
@@ -72,16 +73,13 @@ def in_capture_set(params: GameParams, x_a: Point, x_d: Point, point: Point, tol
     return outside_by(params, x_a, x_d, point) <= (tolerances.tangency_tol(params) if tol is None else tol)
 
 
-class CaptureRun:
+class CaptureRun(NamedTuple):
     """The closed-form capture at a point P of the reachable set: duration and the intruder's speed."""
 
-    __slots__ = ("duration", "intruder_speed")
-
-    def __init__(self, duration: float, intruder_speed: float) -> None:
-        self.duration = duration
-        """Real time from the contact to the capture at P."""
-        self.intruder_speed = intruder_speed
-        """The intruder's constant speed on its straight run to P (its own nu on the circle)."""
+    duration: float
+    """Real time from the contact to the capture at P."""
+    intruder_speed: float
+    """The intruder's constant speed on its straight run to P (its own nu on the circle)."""
 
 
 def capture_run(

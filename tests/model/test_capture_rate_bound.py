@@ -10,9 +10,9 @@ import pytest
 from tdsim.engine import EngineOptions, TrialSpec, run_trial
 from tdsim.model.arrivals import Arrival, PeriodicArrivals, PoissonArrivals
 from tdsim.model.capture_rate_bound import (
-    ContactWindow,
     capture_chain_bound,
     contact_slack,
+    contact_window,
     earliest_contact,
     team_bound,
     windowed_chain_bound,
@@ -73,7 +73,7 @@ def _slack_array(x: np.ndarray) -> np.ndarray:
 
 
 def test_slack_pieces_and_earliest_contact_against_a_fine_scan() -> None:
-    w = ContactWindow.of(P)
+    w = contact_window(P)
     xs = np.linspace(0.0, w.breach, 101)
     np.testing.assert_allclose([contact_slack(P, float(x)) for x in xs], _slack_array(xs), atol=1e-12)
     rng = np.random.default_rng(4)
