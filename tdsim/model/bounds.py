@@ -271,6 +271,11 @@ def arc_probability(theta_max: float | None, reading: str = "full") -> float:
     return min(max(theta_max, 0.0) / (2.0 * math.pi), 1.0)
 
 
+def _arcs(thetas: list[float | None], reading: str) -> tuple[tuple[float, ...], tuple[float, ...]]:
+    """(theta_max with 0.0 for None, arc probability) of each of ``thetas``."""
+    return tuple(0.0 if t is None else float(t) for t in thetas), tuple(arc_probability(t, reading) for t in thetas)
+
+
 # --------------------------------------------------------------------------------------
 # tau at the maximiser of theta_max (the section III-A remark's tau*_eng(r))
 # --------------------------------------------------------------------------------------
@@ -338,9 +343,7 @@ def lemma2_terms(
 
     # check 0: the orbits
     radii = orbit_radii(params, T)
-    tms = [_theta_max(params, r_c, r) for r in radii]
-    varphi = tuple(0.0 if t is None else float(t) for t in tms)
-    q = tuple(arc_probability(t, reading) for t in tms)
+    varphi, q = _arcs([_theta_max(params, r_c, r) for r in radii], reading)
     p_omega = 1.0 - math.prod(1.0 - qi for qi in q)
 
     # checks 1..ell: the new spawn, defender running inwards
@@ -349,9 +352,7 @@ def lemma2_terms(
     ell = max(ell_paper, 1)
     r_floor = min(r_stop, r_c)
     d_radii = tuple(max(r_c - j * T, r_floor) for j in range(1, ell + 1))
-    tmd = [_theta_max(params, r, r_s) for r in d_radii]
-    theta_d = tuple(0.0 if t is None else float(t) for t in tmd)
-    p = tuple(arc_probability(t, reading) for t in tmd)
+    theta_d, p = _arcs([_theta_max(params, r, r_s) for r in d_radii], reading)
 
     # delay bounds
     if tau_star == "max_delay":
@@ -377,17 +378,11 @@ def lemma2_terms(
         surv *= 1.0 - p[j - 1]
     p_l, tau_l = p[ell - 1], tau_j[ell - 1]
     remainder = surv * (1.0 - p_l)
-    if tail == "omit":
-        w_l = surv * p_l
+    w_l = surv * p_l if tail == "omit" else surv
+    if tail != "geometric":
         total += w_l * (tau_l + ell * T)
-    elif tail == "at_ell":
-        w_l = surv
-        total += w_l * (tau_l + ell * T)
-    else:
-        w_l = surv
-        if surv > 0.0:
-            mean_j = math.inf if p_l <= 0.0 else ell + (1.0 - p_l) / p_l
-            total += surv * (tau_l + T * mean_j)
+    elif surv > 0.0:  # the defender keeps checking from r_ell: J - ell is geometric with p_ell
+        total += surv * (tau_l + T * (math.inf if p_l <= 0.0 else ell + (1.0 - p_l) / p_l))
     weights.append(w_l)
 
     return Lemma2Terms(

@@ -403,11 +403,7 @@ def earliest_capture_delay(
         beta_rho, k_squared = surface.shape_terms(params)
         terms[:] = [params, beta_rho, k_squared, params.alpha * params.sensing_radius, params.speed_ratio]
     _, beta_rho, k_squared, alpha_rho, nu = terms
-    # the capture duration of the surface engagement at phi, as `geometry.surface_engagement_outcome` has it
-    rp = surface.radius(beta_rho, k_squared, phi, math)
-    theta_c = math.atan2(-beta_rho * math.sin(phi), rp - beta_rho * math.cos(phi))
-    duration = alpha_rho * math.sqrt(max(0.0, 1.0 + nu * nu - 2.0 * nu * math.cos(phi - theta_c)))
-    return float(plan.plan_tau(g, r_a, phi)) + duration
+    return float(plan.plan_tau(g, r_a, phi)) + geo.surface_outcome(beta_rho, k_squared, alpha_rho, nu, phi)[1]
 
 
 _last_terms: list[Any] = [None, 0.0, 0.0, 0.0, 0.0]

@@ -117,14 +117,12 @@ def classify_contact(params: GameParams, x_a: Point, x_d: Point, tol: float | No
     ux, uy = _centre_direction(cx, cy, x_a)
     nu = params.speed_ratio
     if clearance < -tol:
-        p = (rt * ux, rt * uy)
-        return ContactOutcome("breach", p, math.hypot(p[0] - x_a[0], p[1] - x_a[1]) / nu, clearance)
-    if dc + rc > params.spawn_radius + tol:
-        rs = params.spawn_radius
-        p = (rs * ux, rs * uy)
-        return ContactOutcome("escape", p, math.hypot(p[0] - x_a[0], p[1] - x_a[1]) / nu, clearance)
-    p = (cx + rc * ux, cy + rc * uy)
-    return ContactOutcome("capture", p, math.hypot(p[0] - x_a[0], p[1] - x_a[1]) / nu, clearance)
+        outcome, p = "breach", (rt * ux, rt * uy)
+    elif dc + rc > params.spawn_radius + tol:
+        outcome, p = "escape", (params.spawn_radius * ux, params.spawn_radius * uy)
+    else:
+        outcome, p = "capture", (cx + rc * ux, cy + rc * uy)
+    return ContactOutcome(outcome, p, math.hypot(p[0] - x_a[0], p[1] - x_a[1]) / nu, clearance)
 
 
 def capture_point(params: GameParams, x_a: Point, x_d: Point) -> Point:
@@ -235,13 +233,19 @@ def surface_engagement_outcome(params: GameParams, phi: float) -> tuple[float, f
     """(theta_e - theta_C, capture duration) of the surface engagement at offset phi.
 
     In the intruder-aligned frame the Apollonius centre is
-    (r' - beta rho_A cos phi, -beta rho_A sin phi); theta_e = phi.
+    (r' - beta rho_A cos phi, -beta rho_A sin phi); theta_e = phi. The duration is
+    `capture_duration_remark`'s; `surface_outcome` evaluates both from the game's terms.
     """
-    a, be = params.sensing_radius, params.beta
-    rp = float(surface_radius(params, phi))
-    theta_c = math.atan2(-be * a * math.sin(phi), rp - be * a * math.cos(phi))
-    d = phi - theta_c
-    return d, capture_duration_remark(params, phi, theta_c)
+    beta_rho, k_squared = surface.shape_terms(params)
+    return surface_outcome(beta_rho, k_squared, params.alpha * params.sensing_radius, params.speed_ratio, phi)
+
+
+def surface_outcome(beta_rho: float, k_squared: float, alpha_rho: float, nu: float, phi: float) -> tuple[float, float]:
+    """`surface_engagement_outcome` from beta rho_A, (r_T + gamma rho_A)^2, alpha rho_A and nu (scalars, the
+    C library's rounding: `surface.radius` with ``math``)."""
+    rp = surface.radius(beta_rho, k_squared, phi, math)
+    theta_c = math.atan2(-beta_rho * math.sin(phi), rp - beta_rho * math.cos(phi))
+    return phi - theta_c, alpha_rho * math.sqrt(max(0.0, 1.0 + nu * nu - 2.0 * nu * math.cos(phi - theta_c)))
 
 
 # --------------------------------------------------------------------------------------

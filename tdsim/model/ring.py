@@ -56,10 +56,14 @@ rounding (worst-case arrivals find it); 1e-12 inside, it is captured."""
 
 def ring_stations(params: GameParams, size: int) -> tuple[Point, ...]:
     """The N stations on the guaranteed radius (`RING_INSET` inside), the first at angle 0 (``start: ring``)."""
-    if isinstance(size, bool) or not isinstance(size, int) or size < 1:
-        raise ValueError(f"size={size!r}: must be an integer >= 1")
+    _check_size(size, 1, "must be an integer >= 1")
     r = max(0.0, params.guaranteed_radius) * (1.0 - RING_INSET)
     return tuple((r * math.cos(2.0 * math.pi * k / size), r * math.sin(2.0 * math.pi * k / size)) for k in range(size))
+
+
+def _check_size(size: int, least: int, rule: str) -> None:
+    if isinstance(size, bool) or not isinstance(size, int) or size < least:
+        raise ValueError(f"size={size!r}: {rule}")
 
 
 def single_defender_cycle(params: GameParams) -> float:
@@ -152,8 +156,7 @@ def _worst(params: GameParams, hi: float, key: str, samples: int) -> StationCycl
 @lru_cache(maxsize=256)  # pure and a few hundred solves: reports and figures ask again for the same game
 def arc_worst_cycle(params: GameParams, size: int, samples: int = 31) -> StationCycle:
     """The arc argument: the longest station-to-station cycle over offsets in [0, pi/size] (size >= 2)."""
-    if isinstance(size, bool) or not isinstance(size, int) or size < 2:
-        raise ValueError(f"size={size!r}: the arc argument is for rings of 2 or more stations")
+    _check_size(size, 2, "the arc argument is for rings of 2 or more stations")
     return _worst(params, math.pi / size, "cycle", samples)
 
 
@@ -170,8 +173,7 @@ def pooled_period(params: GameParams, size: int, availability: float | None = No
     get the value for engagements that start at a station, or `single_defender_cycle` for the radial
     idle run (``idle: guaranteed``), whose return to the disc is ``r_c - r_g``.
     """
-    if isinstance(size, bool) or not isinstance(size, int) or size < 1:
-        raise ValueError(f"size={size!r}: must be an integer >= 1")
+    _check_size(size, 1, "must be an integer >= 1")
     a = availability_bound(params) if availability is None else float(availability)
     return a / size
 
