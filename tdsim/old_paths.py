@@ -31,6 +31,7 @@ OLD_PATHS: dict[str, str] = {
     "tdsim.rootfind": "tdsim.model.solver.search",
     "tdsim.model.rootfind": "tdsim.model.solver.search",  # the solver is one source in tdsim.model.solver
     "tdsim.model.brent": "tdsim.model.solver.brent",
+    "tdsim.model.pieces": "tdsim.model.engagement",  # the reach kinds are the engagement API's
     "tdsim.records": "tdsim.io.records",
     "tdsim.runner": "tdsim.io.runner",
     "tdsim.scenario": "tdsim.io.scenario",

@@ -34,6 +34,7 @@ OLD_NAMES = {
     "tdsim.rootfind": "first_nonnegative",
     "tdsim.model.rootfind": "first_nonnegative",
     "tdsim.model.brent": "brentq",
+    "tdsim.model.pieces": "KINDS_SAFE",
     "tdsim.runner": "execute",
     "tdsim.scenario": "load_scenario",
     "tdsim.viz.figures": "plot_run",

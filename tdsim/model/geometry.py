@@ -25,12 +25,13 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from typing import NamedTuple, TypeVar, cast
+from typing import NamedTuple, cast
 
 import numpy as np
 
 from tdsim.model import surface, tolerances
 from tdsim.model.params import GameParams
+from tdsim.model.surface import FloatOrArray
 
 TANGENCY_TOL = 1e-9
 """Length tolerance of the tangency tests at the paper's rho_A = 1 (`tolerances.tangency_tol` in
@@ -45,8 +46,6 @@ paper's parameters the intruder at the top of the surface r_T + (gamma + beta) r
 |x_eng| = tau at phi = pi exactly (r_T = rho_A / (1 - nu)), and rounding put |x_eng| 4e-16 above."""
 
 Point = tuple[float, float]
-FloatOrArray = TypeVar("FloatOrArray", float, np.ndarray)
-"""Closed forms that accept a float or a numpy array return the same kind."""
 
 
 def unit(theta: float) -> Point:

@@ -12,6 +12,9 @@ from dataclasses import dataclass, field
 from tdsim.model.numeric_limits import scale_problems
 from tdsim.model.tolerances import EPS, NOISE_ULPS, SEARCH_RESOLUTION
 
+FIELDS = ("target_radius", "sensing_radius", "tsr_width", "speed_ratio")
+"""The four numbers of a game, in order."""
+
 
 class ParameterError(ValueError):
     """Raised for inadmissible game parameters; the message names field, value and rule."""
@@ -38,7 +41,7 @@ class GameParams:
     check_assumption: bool = field(default=True, compare=False, repr=False)
 
     def __post_init__(self) -> None:
-        for name in ("target_radius", "sensing_radius", "tsr_width", "speed_ratio"):
+        for name in FIELDS:
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, (int, float)):
                 raise ParameterError(f"{name}={value!r}: must be a real number")
@@ -126,12 +129,7 @@ class GameParams:
 
     def as_dict(self) -> dict[str, float]:
         """The four defining fields (for records and metadata)."""
-        return {
-            "target_radius": self.target_radius,
-            "sensing_radius": self.sensing_radius,
-            "tsr_width": self.tsr_width,
-            "speed_ratio": self.speed_ratio,
-        }
+        return {name: getattr(self, name) for name in FIELDS}
 
 
 MARGIN_FACTOR = 10.0

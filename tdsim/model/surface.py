@@ -30,6 +30,7 @@ import numpy as np
 from tdsim.model.params import GameParams
 
 FloatOrArray = TypeVar("FloatOrArray", float, np.ndarray)
+"""Closed forms that accept a float or a numpy array return the same kind."""
 
 
 def shape_terms(params: GameParams) -> tuple[float, float]:
