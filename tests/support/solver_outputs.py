@@ -21,11 +21,13 @@ import numpy as np
 
 from tdsim.model import engagement as eng
 from tdsim.model import geometry as geo
+from tdsim.model import surface
 from tdsim.model.params import PAPER_PARAMS, GameParams
 
 PARAMS = [
     PAPER_PARAMS,
-    GameParams(target_radius=3.0, sensing_radius=0.125, tsr_width=0.9375, speed_ratio=0.3125),
+    # on Assumption (2b)'s edge (zero margin), which GameParams refuses unless waived
+    GameParams(target_radius=3.0, sensing_radius=0.125, tsr_width=0.9375, speed_ratio=0.3125, check_assumption=False),
     GameParams(target_radius=5.0, sensing_radius=1.0, tsr_width=12.0, speed_ratio=0.8),
     GameParams(target_radius=2.0, sensing_radius=0.5, tsr_width=4.0, speed_ratio=0.5),
 ]
@@ -46,6 +48,11 @@ def r(x: object) -> str:
     if isinstance(x, eng.Engagement):
         return "E(" + ",".join(f"{f}={r(getattr(x, f))}" for f in eng.Engagement.__dataclass_fields__) + ")"
     return repr(x)
+
+
+def slope(p: GameParams, phi: object) -> object:
+    """d r'/d phi (`surface.radius_and_slope`)."""
+    return surface.radius_and_slope(*surface.shape_terms(p), phi)[1]  # type: ignore[type-var]
 
 
 def call(fn: Callable[..., object], *a: object, **k: object) -> str:
@@ -106,13 +113,13 @@ def main() -> None:
     for pi, p in enumerate(PARAMS):
         phis = np.linspace(-math.pi, math.pi, 257)
         lines.append(f"P{pi} surface_radius {call(geo.surface_radius, p, phis)}")
-        lines.append(f"P{pi} surface_radius_dphi {call(geo.surface_radius_dphi, p, phis)}")
+        lines.append(f"P{pi} surface_radius_dphi {call(slope, p, phis)}")
         lines.append(f"P{pi} surface_tau {call(geo.surface_tau, p, p.spawn_radius, phis)}")
         lines.append(f"P{pi} total_time_is_monotone {call(eng.total_time_is_monotone, p)}")
         count += 4
         for ph in phis[::8]:
             ph = float(ph)
-            lines.append(f"P{pi} surf {ph!r} {call(geo.surface_radius, p, ph)} {call(geo.surface_radius_dphi, p, ph)}")
+            lines.append(f"P{pi} surf {ph!r} {call(geo.surface_radius, p, ph)} {call(slope, p, ph)}")
             lines.append(f"P{pi} spt {ph!r} {call(geo.surface_point, p, (p.spawn_radius, 0.3), ph)}")
             lines.append(f"P{pi} seo {ph!r} {call(geo.surface_engagement_outcome, p, ph)}")
             count += 4
