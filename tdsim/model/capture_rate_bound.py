@@ -85,6 +85,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 from tdsim.model.arrivals import Arrival
+from tdsim.model.bounds import first_engagement_time
 from tdsim.model.geometry import Point
 from tdsim.model.params import GameParams
 
@@ -104,8 +105,7 @@ class ContactWindow:
 @functools.lru_cache(maxsize=64)
 def contact_window(p: GameParams) -> ContactWindow:
     """The `ContactWindow` of a game (cached: every contact test asks)."""
-    nu, rho_a = p.speed_ratio, p.sensing_radius
-    return ContactWindow(rho_a / (1.0 + nu), p.tsr_width / nu - rho_a / (1.0 + nu), p.tsr_width / nu)
+    return ContactWindow(p.sensing_radius / (1.0 + p.speed_ratio), first_engagement_time(p), p.breach_time)
 
 
 def contact_slack(p: GameParams, x: float) -> float:

@@ -34,10 +34,6 @@ from tdsim.model.params import GameParams
 
 __all__ = ["CaptureRun", "capture_run", "circle_points", "in_capture_set", "outside_by"]
 
-SET_TOL = geo.TANGENCY_TOL
-"""A point within this distance outside the Apollonius circle still counts as on it (rounding), at the
-paper's rho_A = 1; in general `tolerances.tangency_tol` of the game (relative to rho_A)."""
-
 
 def circle_points(params: GameParams, x_a: Point, x_d: Point, count: int) -> list[Point]:
     """``count`` equally spaced points of the pair's Apollonius circle, the first the farthest point x_p.
