@@ -208,6 +208,13 @@ def scaled(u: Point, r: float) -> Point:
     return (r * u[0], r * u[1])
 
 
+def _deepest_own_point(discs: Sequence[Disc], intruder: Point, radius: float) -> Point | None:
+    """Of the discs' own points radius u(c_k) (the one-disc rule; the intruder's direction for a disc centred
+    on the origin), the one deepest inside every disc (None: none is in all)."""
+    fb = unit_toward(intruder, (1.0, 0.0))
+    return deepest_of(discs, [scaled(unit_toward((cx, cy), fb), radius) for cx, cy, _ in discs])
+
+
 def breach_point(discs: Sequence[Disc], intruder: Point, target_radius: float, rule: str) -> Point:
     """Where an intruder whose intersection meets the target runs (contract: a breach outcome).
 
@@ -216,14 +223,9 @@ def breach_point(discs: Sequence[Disc], intruder: Point, target_radius: float, r
     points r_T u(c_k) (the one-disc rule), the deepest inside K; when none lies in K, the
     rational point. Either is in K, so the straight run to it is safe (K is convex and holds A).
     """
-    rational_set = [*discs, (0.0, 0.0, target_radius)]
-    if rule == "apollonius_center":
-        fb = unit_toward(intruder, (1.0, 0.0))
-        own = [scaled(unit_toward((cx, cy), fb), target_radius) for cx, cy, _ in discs]
-        p = deepest_of(discs, own)
-        if p is not None:
-            return p
-    p = nearest_point(rational_set, intruder)
+    if rule == "apollonius_center" and (p := _deepest_own_point(discs, intruder, target_radius)) is not None:
+        return p
+    p = nearest_point([*discs, (0.0, 0.0, target_radius)], intruder)
     if p is None:
         raise ValueError("breach_point: the intersection does not meet the target (not a breach contact)")
     return p
@@ -236,7 +238,5 @@ def escape_point(discs: Sequence[Disc], intruder: Point, farthest: Point, tsr_ra
     K; when none lies in K, the point where the straight run toward K's farthest point crosses the
     TSR boundary. Either is in K.
     """
-    fb = unit_toward(intruder, (1.0, 0.0))
-    own = [scaled(unit_toward((cx, cy), fb), tsr_radius) for cx, cy, _ in discs]
-    p = deepest_of(discs, own)
+    p = _deepest_own_point(discs, intruder, tsr_radius)
     return p if p is not None else exit_crossing(intruder, farthest, tsr_radius)
