@@ -454,15 +454,6 @@ def bound_table(
     for t in periods:
         terms = lemma2_terms(params, float(t), reading=reading, tau_star=tau_star, tail=tail)
         c = lemma1_c_inf(params, float(t), terms["tau_avg"])
-        rows.append(
-            {
-                "period": float(t),
-                "k": terms["k"],
-                "ell": terms["ell"],
-                "p_omega": terms["p_omega"],
-                "tau_star": terms["tau_star"],
-                "tau_avg": terms["tau_avg"],
-                "bound": min(max(c, 0.0), 1.0),
-            }
-        )
+        values = {**terms, "period": float(t), "bound": min(max(c, 0.0), 1.0)}
+        rows.append({name: values[name] for name in TABLE_COLUMNS})
     return pd.DataFrame(rows, columns=list(TABLE_COLUMNS))

@@ -365,7 +365,7 @@ def earliest_engagement(
     if with_infimum and eng is not None and eng.method != "contact":
         fr = _frame(defender_xy, intruder_xy)
         inf = _solve(params, fr, KINDS_INF, config)
-        eng = _replace(eng, tau_infimum=math.nan if inf is None else _tau_of(params, config, fr.r_a, inf[0]))
+        eng = replace(eng, tau_infimum=math.nan if inf is None else _tau_of(params, config, fr.r_a, inf[0]))
     return eng
 
 
@@ -526,7 +526,7 @@ def min_total_time_engagement(
     if not total_time_is_monotone(params):
         raise NotImplementedError("tau + capture duration is not monotone in |phi| for these parameters")
     e = earliest_engagement(params, defender_xy, intruder_xy, config=config)
-    return None if e is None else _replace(e, rule="min-total")
+    return None if e is None else replace(e, rule="min-total")
 
 
 @lru_cache(maxsize=256)
@@ -543,7 +543,3 @@ def total_time_is_monotone(params: GameParams, samples: int = 20001) -> bool:
     tcap = params.alpha * a * np.sqrt(1 + nu * nu - 2 * nu * np.cos(phi - theta_c))
     total = -rp / nu + tcap
     return bool(np.all(np.diff(total) >= -1e-13))
-
-
-def _replace(e: Engagement, **kw: object) -> Engagement:
-    return replace(e, **kw)  # type: ignore[arg-type]
