@@ -61,13 +61,11 @@ DEFAULT_PLANNER = PlannerConfig()
 
 @dataclass(frozen=True)
 class Polygon:
-    """The circumscribed polygon: vertex k at angle k step, radius rho_v; edge k is V_k -> V_k+1."""
+    """The circumscribed polygon: vertex k at angle k step, radius a_s / cos(step / 2); edge k is V_k -> V_k+1."""
 
     n: int
     step: float
-    a: float
-    a_s: float
-    rho_v: float
+    a_s: float  # the inradius rho_A (1 + margin)
     vx: np.ndarray
     vy: np.ndarray
     prefix: np.ndarray  # prefix sums of ccw edge times over 3n edges
@@ -103,4 +101,4 @@ def polygon(a: float, nu: float, n: int, margin: float) -> Polygon:
     w2 = a_s * (sec**3 * (1.0 + tan * tan) + sec + 2.0 * sec * tan)
     t1_direct = w2 / (1.0 - nu)
     curv = t2 + max(t1_edge, t1_direct)
-    return Polygon(n, step, a, a_s, rho_v, vx, vy, prefix, edge_unit, curv, w1 * w1 / k**1.5)
+    return Polygon(n, step, a_s, vx, vy, prefix, edge_unit, curv, w1 * w1 / k**1.5)
