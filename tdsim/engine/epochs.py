@@ -90,6 +90,8 @@ class Epochs:
             a = team.assignment
             self.team_rule = OptimalAssignment() if a == "optimal" else cast(TeamStrategy, a)
         self.requests: set[int] = set()
+        self._free_now: tuple[float, frozenset[int]] = (math.nan, frozenset())
+        """(instant, ids) of the last team epoch's free defenders (`deciding`)."""
         self.team_epoch_scheduled = False
         # the paper's first-intruder rule is a rule of the one-defender game; a larger team sends the
         # first intruder through the assignment like every other
@@ -97,6 +99,11 @@ class Epochs:
         ranks = [_ranking(m) for m in members]
         self.ranks: list[Ranking] | None = None if None in ranks else cast(list[Ranking], ranks)
         """The members' ranking hooks when every member has one (decided on lists, no context)."""
+
+    def deciding(self, now: float) -> frozenset[int]:
+        """The defenders free in the team epoch being decided at ``now`` (empty outside one)."""
+        t, ids = self._free_now
+        return ids if t == now else frozenset()
 
     def solves(self, member: int = 0) -> int:
         """The solves charged to ``member``'s trial: its strategy's and the engine's own."""
@@ -299,8 +306,10 @@ class Epochs:
             yield pending.answered
 
     def _free_defenders(self, requests: set[int]) -> list[Defender]:
-        """Every defender that asked, and every one without a target, lowest id first."""
-        return [d for d in self.game.defenders if d.id in requests or d.mode in ("idle", "replan")]
+        """Every defender that asked, and every one without a target, lowest id first (kept for `deciding`)."""
+        free = [d for d in self.game.defenders if d.id in requests or d.mode in ("idle", "replan")]
+        self._free_now = (self.game.env.now, frozenset(d.id for d in free))
+        return free
 
     def _unclaimed_pool(self, free: list[Defender]) -> list[Intruder]:
         """The intruders in their radial run that no defender outside ``free`` engages or chases."""
@@ -434,6 +443,7 @@ class Epochs:
     def _apply_team(self, d: Defender, xd: Point, it: Intruder | None, plan: Engagement | None, asked: bool) -> None:
         """Commit a team epoch's decision for ``d`` (a defender that stays idle unasked keeps its run)."""
         if it is None and not asked and d.mode == "idle":
+            self.game.stays_idle(d)
             return
         d.version += 1
         self.n_epochs += 1

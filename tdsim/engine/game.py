@@ -51,7 +51,7 @@ from tdsim.engine.capture_points import CapturePoints
 from tdsim.engine.contacts import first_entry, first_exit
 from tdsim.engine.decisions import Announcement, PendingDecision, Strategy
 from tdsim.engine.epochs import Diverged, Epochs
-from tdsim.engine.idle_paths import guard
+from tdsim.engine.idle_paths import blocking, decide_again_at, guard, radial_first
 from tdsim.engine.intersection_contacts import joint_full_info, members
 from tdsim.engine.pair_games import PairGames
 from tdsim.engine.recorder import Recorder
@@ -139,6 +139,12 @@ class Game:
         """The watchdog's tolerance (the game's own intruders')."""
         self._tiny = tolerances.tiny_length(self.p)
         self.plan_deviations = 0
+        self._decide_at: dict[int, float] = {}
+        """Per defender: the instant `stays_idle` last set for it to decide again."""
+        self._held: set[int] = set()
+        """Defenders whose idle flight the guard cut to a hold or a step aside since they last engaged: until back
+        in the disc of their station's radius, their return enters it radially first (`_go_idle`)."""
+        """Per defender: the instant `stays_idle` last set for it to decide again."""
         self.running: Intruder | None = None
         """The intruder whose event is being handled (it recomputes its next event itself)."""
         self.capture_points = (
@@ -507,7 +513,16 @@ class Game:
             plan = eng.earliest_engagement(pp, xd, xa, config=self.opt.planner_config)
         else:
             plan = eng.eq8_engagement(pp, xd, xa)
-        return None if plan is None else at_defender_speed(plan, d.speed)
+        if plan is None:
+            return None
+        plan = at_defender_speed(plan, d.speed)
+        if len(self.defenders) > 1 and plan.method != "contact":
+            # a flight that a teammate's reserved intruder would sense first is not flown (`idle_paths.blocking`)
+            now = self.env.now
+            t_free = blocking(self, d, it.id, plan_legs(plan, now), now)
+            if t_free == t_free:
+                return None
+        return plan
 
     def commit(self, d: Defender, xd: Point, it: Intruder | None, plan: Engagement | None) -> None:
         """Act on the epoch's decision: fly the plan toward ``it``, or go idle."""
@@ -518,18 +533,15 @@ class Game:
         if it is None or plan is None:
             self._go_idle(d, xd)
             return
+        self._held.discard(d.id)
         d.plan = plan
         if plan.method == "contact":
             d.plan_t = math.nan
             self.set_legs(d, [Leg(now, now, xd[0], xd[1], xd[0], xd[1])], [("engage", it.id)], "engage", it.id)
             self._full_info(it, d, now, True)
             return
-        legs = [  # the plan's legs shifted to the clock
-            _LEG(Leg, (t0 + now, t1 + now, x0, y0, x1, y1, vx, vy)) for t0, t1, x0, y0, x1, y1, vx, vy in plan.legs
-        ]
+        legs = plan_legs(plan, now)
         t_e = now + plan.tau
-        cp = plan.capture_point
-        legs.append(Leg(t_e, t_e + plan.capture_duration, plan.point[0], plan.point[1], cp[0], cp[1]))
         modes = [("engage", it.id)] * (len(legs) - 1) + [("chase", it.id)]
         d.plan_t = t_e
         self.set_legs(d, legs, modes, "engage", it.id)
@@ -554,11 +566,17 @@ class Game:
                 legs = [Leg(now, now + dist / d.speed, xd[0], xd[1], wx, wy)] if moves else hold
                 self.set_legs(d, legs, [("wait", k)], "idle", -1)
                 return
+        held = d.id in self._held
         if self.idle == "station":
             sx, sy = d.station
             dist = math.hypot(sx - xd[0], sy - xd[1])
             moves = dist > self._tiny
             legs = [Leg(now, now + dist / d.speed, xd[0], xd[1], sx, sy)] if moves else hold
+            r, r_s = math.hypot(*xd), math.hypot(sx, sy)
+            if r <= r_s + self._tiny:
+                self._held.discard(d.id)
+            elif held and moves:  # after a guarded hold, until back in the disc: into it first, radially
+                legs = radial_first(now, xd, d.station, d.speed)
         else:
             r = math.hypot(*xd)
             r_stop = self.r_stop[d.id]
@@ -569,31 +587,44 @@ class Game:
             else:
                 legs = hold
         if len(self.defenders) > 1:
-            legs = self._guarded(d, legs)
-        self.set_legs(d, legs, [("idle", -1)], "idle", -1)
+            legs = self._guarded(d, legs, held)
+        self.set_legs(d, legs, [("idle", -1)] * len(legs), "idle", -1)
+        self.stays_idle(d)
 
-    def _guarded(self, d: Defender, legs: list[Leg]) -> list[Leg]:
-        """The idle legs cut short before an intruder a teammate is about to engage (`idle_paths.guard`)."""
-        g = guard(self, d, legs, self.env.now)
+    def _guarded(self, d: Defender, legs: list[Leg], enter_first: bool = False) -> list[Leg]:
+        """The idle legs kept out of the intruders a teammate is about to engage (`idle_paths.guard`)."""
+        g = guard(self, d, legs, self.env.now, enter_first)
         if g.resume == g.resume:  # a hold: decide again when the reservation it respects ends
+            self._held.add(d.id)
             self.env.process(self._resume_idle(d, d.version, g.resume))
         return g.legs
 
     def _reguard(self, d: Defender) -> None:
         """An idle defender's remaining flight (or hold), guarded against a reservation made after it was planned."""
         now = self.env.now
-        last = d.legs[-1]
         x, y = d.pos(now)
-        g = guard(self, d, [Leg(now, max(now, last.t1), x, y, last.x1, last.y1)], now)
+        legs = [leg if leg.t0 >= now else Leg(now, leg.t1, x, y, leg.x1, leg.y1) for leg in d.legs if leg.t1 > now] or [
+            Leg(now, now, x, y, x, y)
+        ]
+        g = guard(self, d, legs, now, d.id in self._held)
+        if g.legs is not legs:  # a safe flight around, a hold or a step aside
+            self.set_legs(d, g.legs, [("idle", -1)] * len(g.legs), "idle", -1)
         if g.resume == g.resume:
-            self.set_legs(d, g.legs, [("idle", -1)], "idle", -1)
+            self._held.add(d.id)
             self.env.process(self._resume_idle(d, d.version, g.resume))
 
+    def stays_idle(self, d: Defender) -> None:
+        """``d`` is idle after an epoch: it decides again when `idle_paths.decide_again_at` says (once per instant)."""
+        t = decide_again_at(self, d) if len(self.defenders) > 1 else math.nan
+        if t == t and self._decide_at.get(d.id) != t:
+            self._decide_at[d.id] = t
+            self.env.process(self._resume_idle(d, -1, t))
+
     def _resume_idle(self, d: Defender, version: int, t: float) -> Any:
-        """Wake a holding idle defender at ``t`` unless it has decided since."""
+        """Wake an idle defender at ``t`` unless it has decided since ``version`` (-1: whenever it decided)."""
         yield self.env.timeout(max(0.0, t - self.env.now))
-        if d.version == version and d.mode == "idle":
-            self.wake(d, ("hold", version))
+        if d.mode == "idle" and version in (d.version, -1):
+            self.wake(d, ("hold", d.version))
 
     def _plan_failed(self, d: Defender) -> None:
         """The planned engagement did not happen: hold here and decide again."""
@@ -651,6 +682,15 @@ class Game:
         }
         tables, trial = self.rec.tables(self.end_time, self.intruders, self.defenders, counters, labels, team_columns)
         return TrialResult(tables, trial)
+
+
+def plan_legs(plan: Engagement, now: float) -> list[Leg]:
+    """A plan solved at ``now`` as ground legs on the clock: its legs to the engagement, then the chase leg."""
+    legs = [_LEG(Leg, (t0 + now, t1 + now, x0, y0, x1, y1, vx, vy)) for t0, t1, x0, y0, x1, y1, vx, vy in plan.legs]
+    t_e = now + plan.tau
+    cp = plan.capture_point
+    legs.append(Leg(t_e, t_e + plan.capture_duration, plan.point[0], plan.point[1], cp[0], cp[1]))
+    return legs
 
 
 def run_trial(spec: TrialSpec, rng: np.random.Generator) -> TrialResult:

@@ -35,9 +35,10 @@ RUNS = [
     (4, "optimal", PeriodicArrivals(0.5), None, "pair"),
     (4, "independent", PeriodicArrivals(1.0), (1.0, 1.1, 1.0, 1.3), "intersect"),
 ]
-HORIZON = {"pair": 150.0, "intersect": 250.0}
-"""Contacts with several sensed defenders are rare (about one per 40 time units here): the
-intersect run is longer, so that the intersection rule decides several of them."""
+HORIZON = {"pair": 150.0, "intersect": 350.0}
+"""Contacts with several sensed defenders are rare (about one per 100 time units here, since engagement
+flights keep out of a teammate's reserved intruder): the intersect run is longer, so that the
+intersection rule decides several of them."""
 
 
 def _run(
