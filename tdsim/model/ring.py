@@ -11,7 +11,9 @@ capture circle ``r_c = r_T + 2 gamma rho_A``; the idle run back to ``r_g`` takes
 
 A ring of N (`tdsim.engine` ``team: {start: ring, idle: station}``): stations on ``r_g`` at angles
 ``2 pi k/N``. Two arguments, both *sufficient* conditions for capturing every intruder, both
-ignoring non-target contacts (an intruder engaged by one defender that senses another):
+ignoring non-target contacts (an intruder engaged by one defender that senses another; the engine's
+team flight rules, `tdsim.engine.idle_paths`, keep flights out of those contacts where a safe flight
+exists, and a flight aimed at a point of the circle r_g that it sees never delays the return past A):
 
 * **Arc** (`arc_worst_cycle`). If every arrival finds all defenders at their stations and is taken
   by the nearest one (what ``assignment: optimal`` does: the nearest station's defender has the
