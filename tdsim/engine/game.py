@@ -144,7 +144,6 @@ class Game:
         self._held: set[int] = set()
         """Defenders whose idle flight the guard cut to a hold or a step aside since they last engaged: until back
         in the disc of their station's radius, their return enters it radially first (`_go_idle`)."""
-        """Per defender: the instant `stays_idle` last set for it to decide again."""
         self.running: Intruder | None = None
         """The intruder whose event is being handled (it recomputes its next event itself)."""
         self.capture_points = (
