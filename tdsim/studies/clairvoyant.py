@@ -10,43 +10,70 @@ completed by H. Two decision classes (``motion``):
 and at every capture (the engine's epochs). At a decision the defender either
 
 - **engages** an intruder in its radial run: the earliest sensing-safe engagement from the
-  current positions (`tdsim.model.engagement.earliest_engagement`, the planner the game uses),
-  flown to the end: the defender is at the capture point at t + tau + capture_duration, and
-  the capture counts if that is <= H. No decision is taken while engaged (as in Algorithm 2
-  with ``replan: capture``); or
-- **waits** until the next arrival, on the engine's idle run toward the centre that stops at
-  the guaranteed radius (``idle``, the default) or holding still (``hold``); ``waits`` names
-  which of them the search may use.
+  current positions (`tdsim.model.engagement.earliest_engagement`, the planner the game uses;
+  from inside the intruder's disc, the contact's own capture), flown to the end: the defender is
+  at the capture point at t + tau + capture_duration, and the capture counts if that is <= H. No
+  decision is taken while engaged (as in Algorithm 2 with ``replan: capture``); or
+- **engages the first intruder by the paper's rule** (``first_intruder``; at the first arrival
+  only, intruder 0): fly to its closest reachable engagement point and wait there
+  (`tdsim.model.engagement.first_intruder_engagement`, as the engine's default first-intruder
+  rule); the contact, planned or earlier where the wait is sensed first, is decided by the game's
+  rule for a target: a capture ends the move at the capture point, a breach or escape run ends it
+  at the contact (the defender decides again there); or
+- **waits** until the next arrival: holds still (``"hold"`` in ``waits``), or flies the engine's
+  idle run, radially toward the centre at speed 1, stopping at a radius of ``idle_radii`` and
+  holding there (holding where it already is when inside that radius; ``"idle"`` in ``waits``).
+
+``idle_radii``: default the guaranteed radius (the engine's ``idle_stop: guaranteed``) for api;
+for free, the guaranteed radius and every multiple of rho_A from 0 to the capture circle's radius
+(the engine's ``idle_stop: center`` and ``idle_stop: radius`` at those radii, the study's sweep).
+``first_intruder``: default False for api, True for free.
 
 **``motion="free"``: flying ahead of arrivals.** Every decision of the api class, plus, at each
-decision at time t, **wait-ahead** moves: for an intruder k not yet captured or breached that
-passes the reach test below and is either in its radial run or among the next ``ahead`` arrivals
-after t (default 1; None: every later arrival), and each waiting point w_k(r) = r u(theta_k) of
-its ray, fly straight to w_k(r) at speed 1 and hold there, engaging k. The move lasts until the
-next decision: the next arrival (the defender is then wherever its flight has taken it, and
-decides again: going on toward the same point is one of its options), or a contact with k if k
-is in its radial run and senses the defender first. Such a contact is played by the game's rule
-for a target's contact (`tdsim.model.geometry.classify_contact`): a capture ends the move at the
-capture point at the contact time + the chase's duration (counted if <= H). Not in the class: a
-move whose contact would be a breach or escape or only grazes k's disc (approach speed below
-1e-6, which the game might not count as a contact), and a move during which k breaches (or the
-horizon comes) before any contact or later arrival (it gains nothing and leaves no decision).
-At k's own arrival the defender may also engage it from where it waits with the game's planner
-(an api decision). The radii r are ``waiting_points``: n (an int, default 3) radii evenly spaced
-from max(0, guaranteed radius) to spawn_radius - rho_A (beyond it the intruder would sense the
-defender as it spawns), both ends included, or an explicit sequence of radii in
-[0, spawn_radius - rho_A]; for an intruder already in its run only the points more than rho_A
-ahead of it are used. Refining nests the class when the grids nest (n - 1 dividing m - 1) or
-``ahead`` grows: the optimum then never drops. ``free`` contains every plan of ``api`` with the
-same ``contacts``, so free >= api; the search adds the chain bound (`capture_chain_bound`) from
-the node's state as a second admissible bound.
+decision at time t, **wait-ahead** moves: for an intruder k not yet decided (and not in contact
+with the defender) that passes the reach test below and is either in its radial run or among the
+next ``ahead`` arrivals after t (default 1; None: every later arrival), and each waiting point
+w_k(r) = r u(theta_k) of its ray, fly straight to w_k(r) at speed 1 and hold there, engaging k.
+The move lasts until the next decision: the next arrival (the defender is then wherever its
+flight has taken it, and decides again: going on toward the same point is one of its options), or
+a contact with k if k is in its radial run and senses the defender first. Such a contact is
+played by the game's rule for a target's contact (`tdsim.model.geometry.classify_contact`): a
+capture ends the move at the capture point at the contact time + the chase's duration (counted if
+<= H). Not in the class: a move whose contact with k would be a breach or escape or only grazes
+k's disc (approach speed below 1e-6, which the game might not count as a contact), and a move
+during which k breaches (or the horizon comes) before any contact or later arrival (it gains
+nothing and leaves no decision). At k's own arrival the defender may also engage it from where it
+waits with the game's planner (an api decision). The radii r are ``waiting_points``: n (an int,
+default 3) radii evenly spaced from max(0, guaranteed radius) to spawn_radius - rho_A (beyond it
+the intruder would sense the defender as it spawns), both ends included, or an explicit sequence
+of radii in [0, spawn_radius - rho_A]; for an intruder already in its run only the points more
+than rho_A ahead of it are used. Refining nests the class when the grids nest (n - 1 dividing
+m - 1) or ``ahead`` grows: the optimum then never drops. With the same ``waits``, ``idle_radii``,
+``first_intruder`` and ``contacts``, ``free`` contains every plan of ``api`` (its children are
+api's plus the wait-ahead moves), so free >= api; the defaults nest too. The search adds the
+chain bound (`capture_chain_bound`) from the node's state as a second admissible bound.
 
 **Non-target contacts** (``contacts``): in the game a defender coming within rho_A of an
-intruder it is not engaging starts a contact that can bend that intruder's run into a breach
-or leave it marked as sensed. ``"ignore"`` (the api default, the historical simplified game)
-does not look at them; ``"reject"`` (the free default) drops every move whose flown legs, wait
-or chase come within rho_A of any other intruder in its radial run (closed-form first contact
-per leg, grazing included), so every plan it returns is valid in the game's physics.
+intruder it is not after starts a full-information phase against the wrong defender.
+``"play"`` (the default) plays it exactly as the game does (`tdsim.studies.clairvoyant_contacts`,
+with the engine's kernels, rule and tolerances): at each entry into the disc (deeper than the
+engine's graze tolerance) the game's rule for a non-target decides; a breach run ends that
+intruder's play (it can no longer be captured), otherwise it resumes its radial run and stays in
+contact while the defender is inside its disc, and a later entry is a new contact. The search's
+state carries the intruders decided (captured or put on a breach run) and those in contact, so
+every plan it returns is a play of the game: the api class's plans, played by the engine through
+a strategy that makes the same decisions, capture what the search says (tested). ``"ignore"``
+(the historical simplified game) does not look at them, so its plans need not be valid in the
+game; ``"reject"`` drops every move whose flown legs, wait or chase come within rho_A of any
+other intruder in its radial run (grazing included): a subset of ``"play"``'s plans.
+
+What the classes contain: every play of a single defender in the engine with the default game
+rules (``replan: capture``, the sensing-safe planner, ``non_target_escape: resume``, ``breach_run:
+rational``, the paper's first-intruder rule or none) whose strategy chooses among the capturable
+intruders at its epochs and whose idle run stops at one of ``idle_radii`` (Earliest Breach, the
+declining threshold, rollout, the linear scorer at the study's radii) is a plan of the api class
+with ``first_intruder=True``, so of the free class with its defaults: an exact optimum of either
+is never below such a policy on the same arrivals (up to ties decided by rounding at 1e-9).
 
 **The search** is depth-first branch and bound: the bound at a node is its captures plus the
 intruders still undecided that pass the necessary reach test (`_reachable`): to capture
@@ -60,10 +87,10 @@ s = s* is necessary, whatever the motion. The bound counts each intruder that pa
 capture, so it never under-estimates (admissible); the search is exact within its class.
 `brute_force` walks the same tree without pruning, and the tests compare the two.
 
-What the yardstick is not: a proof about every motion of the game. The online game re-plans
-when a plan is sensed early, here plans are solved once from the state the sequence produces;
-the first intruder is engaged by the same primitive, not the paper's closest-point-then-wait
-rule; waiting points off the rays and waits that end between epochs are outside the class.
+What the yardstick is not: a proof about every motion of the game. Plans are solved once from
+the state the sequence produces (the online game re-plans when a plan is sensed early); waiting
+points off the rays, idle stops off ``idle_radii`` and waits that end between epochs are outside
+the class.
 """
 
 from __future__ import annotations
@@ -75,11 +102,13 @@ from dataclasses import dataclass, field
 from typing import NamedTuple
 
 from tdsim.model import geometry as geo
+from tdsim.model import tolerances
 from tdsim.model.arrivals import Arrival
 from tdsim.model.capture_rate_bound import capture_chain_bound
-from tdsim.model.engagement import Leg, earliest_engagement
+from tdsim.model.engagement import Leg, earliest_engagement, first_intruder_engagement
 from tdsim.model.geometry import Point
 from tdsim.model.params import GameParams
+from tdsim.studies.clairvoyant_contacts import RadialRun, first_entry, play_flight
 
 WAITS = ("idle", "hold")
 """The waiting primitives: the engine's idle run to the guaranteed radius, or hold still."""
@@ -87,7 +116,7 @@ WAITS = ("idle", "hold")
 MOTIONS = ("api", "free")
 """The decision classes of the module docstring."""
 
-CONTACTS = ("ignore", "reject")
+CONTACTS = ("play", "ignore", "reject")
 """What the search does with a move that meets another intruder's sensing disc."""
 
 
@@ -98,7 +127,19 @@ class WaitAt(NamedTuple):
     point: Point
 
 
-Decision = int | str | WaitAt
+class FirstIntruder(NamedTuple):
+    """The paper's first-intruder rule: fly to the closest engagement point of ``intruder``, then wait."""
+
+    intruder: int
+
+
+class IdleTo(NamedTuple):
+    """An idle run toward the centre that stops at radius ``stop`` (other than the guaranteed radius)."""
+
+    stop: float
+
+
+Decision = int | str | WaitAt | IdleTo | FirstIntruder
 
 
 class Capture(NamedTuple):
@@ -113,6 +154,7 @@ class _Child(NamedTuple):
     t: float
     x: Point
     done: frozenset[int]
+    inside: frozenset[int]
     gain: int
     decision: Decision
     legs: tuple[Leg, ...]
@@ -181,6 +223,8 @@ class _Instance:
         contacts: str | None = None,
         waiting_points: int | Sequence[float] | None = None,
         ahead: int | None = 1,
+        idle_radii: Sequence[float] | None = None,
+        first_intruder: bool | None = None,
     ) -> None:
         bad = [w for w in waits if w not in WAITS]
         if bad or not waits:
@@ -191,10 +235,10 @@ class _Instance:
         if motion not in MOTIONS:
             raise ValueError(f"motion={motion!r}: give one of {', '.join(MOTIONS)}")
         if contacts is None:
-            contacts = "ignore" if motion == "api" else "reject"
+            contacts = "play"
         if contacts not in CONTACTS:
             raise ValueError(f"contacts={contacts!r}: give one of {', '.join(CONTACTS)}")
-        self.motion, self.reject = motion, contacts == "reject"
+        self.motion, self.contacts, self.reject = motion, contacts, contacts == "reject"
         self.p = params
         self.horizon = horizon
         self.t = [a.t for a in arrivals if a.t < horizon]
@@ -206,7 +250,12 @@ class _Instance:
         self.r_min = rt + nu * rho_a / (1.0 + nu)
         self.reach_deadline = [t + (params.spawn_radius - self.r_min) / nu for t in self.t]
         self.r_stop = max(0.0, params.guaranteed_radius)
+        self.runs = [RadialRun(t, u, b) for t, u, b in zip(self.t, self.unit, self.breach, strict=True)]
         self.radii = self._radii(waiting_points)
+        self.idle_radii = self._idle_radii(idle_radii)
+        if first_intruder is not None and not isinstance(first_intruder, bool):
+            raise ValueError(f"first_intruder={first_intruder!r}: give True, False or None (the motion's default)")
+        self.first_intruder = motion == "free" if first_intruder is None else first_intruder
         if ahead is not None and (isinstance(ahead, bool) or not isinstance(ahead, int) or ahead < 0):
             raise ValueError(f"ahead={ahead!r}: give a count >= 0 of future arrivals, or None for all")
         self.ahead = ahead
@@ -245,6 +294,26 @@ class _Instance:
                 f"= [0, {top:g}] (one at least)"
             )
         return sorted(set(radii))
+
+    def _idle_radii(self, idle_radii: Sequence[float] | None) -> list[float]:
+        """The stop radii of the idle run, the guaranteed radius first when it is one of them."""
+        top = self.p.capture_radius
+        if idle_radii is None:
+            if self.motion == "api":
+                return [self.r_stop]
+            grid = [k * self.p.sensing_radius for k in range(int(top / self.p.sensing_radius + 1e-9) + 1)]
+            return [self.r_stop, *(r for r in grid if r != self.r_stop)]
+        if isinstance(idle_radii, str) or not isinstance(idle_radii, Sequence):
+            raise ValueError(f"idle_radii={idle_radii!r}: give a sequence of radii")
+        if any(isinstance(r, bool) or not isinstance(r, (int, float)) for r in idle_radii):
+            raise ValueError(f"idle_radii={list(idle_radii)!r}: every radius must be a number")
+        radii = [float(r) for r in idle_radii]
+        if not radii or any(not (math.isfinite(r) and 0.0 <= r <= top) for r in radii):
+            raise ValueError(
+                f"idle_radii={list(idle_radii)!r}: radii must be in [0, capture_radius] = [0, {top:g}] (one at least)"
+            )
+        rest = sorted(set(radii) - {self.r_stop})
+        return [self.r_stop, *rest] if self.r_stop in radii else rest
 
     def position(self, j: int, t: float) -> Point:
         r = self.p.spawn_radius - self.p.speed_ratio * (t - self.t[j])
@@ -307,11 +376,28 @@ class _Instance:
                 return True
         return False
 
-    def children(self, t: float, x: Point, done: frozenset[int]) -> list[_Child]:
+    def flown(
+        self, legs: Sequence[Leg], target: int | None, done: frozenset[int], inside: frozenset[int]
+    ) -> tuple[frozenset[int], frozenset[int]] | None:
+        """What a move's legs do to the intruders other than ``target`` (module docstring, ``contacts``):
+        (the decided intruders after it, those in contact at its end), or None when the move is not in the class."""
+        if self.contacts == "ignore":
+            return done, frozenset()
+        if self.contacts == "reject":
+            return None if self.meets_other(legs, target, done) else (done, frozenset())
+        runs = {j: self.runs[j] for j in range(self.n) if j != target and j not in done}
+        out = play_flight(self.p, legs, runs, inside)
+        if out is None:
+            return None
+        return done | out.lost, out.inside
+
+    def children(self, t: float, x: Point, done: frozenset[int], inside: frozenset[int]) -> list[_Child]:
         """Every option at a decision: (time, position, decided, captures gained, decision, legs, capture)."""
         out: list[_Child] = []
         alive = [j for j in range(self.n) if j not in done and self.t[j] <= t < self.breach[j]]
         alive.sort(key=lambda j: (self.breach[j], j))  # Earliest Breach first: good incumbents early
+        if self.first_intruder and self.n and t == self.t[0] and 0 not in done:
+            out += self._first_rule(t, x, done, inside)
         for j in alive:
             if self.test_engagements and not self._reachable(j, t, x):
                 continue
@@ -325,37 +411,95 @@ class _Instance:
                 legs = tuple(leg.shifted(t) for leg in e.legs)
                 chase = Leg(t_e, t_c, e.point[0], e.point[1], e.capture_point[0], e.capture_point[1])
                 legs = (*legs, chase)
-                if self.meets_other(legs, j, done):
+                after = self.flown(legs, j, done, inside)
+                if after is None:
                     continue
-                out.append(_Child(t_c, e.capture_point, done | {j}, 1, j, legs, Capture(j, t_e, t_c)))
+                out.append(_Child(t_c, e.capture_point, after[0] | {j}, after[1], 1, j, legs, Capture(j, t_e, t_c)))
         later = [tj for tj in self.t if tj > t]
         t_next = later[0] if later else math.inf
         if self.motion == "free":
-            out += self._wait_ahead(t, x, done, t_next)
+            out += self._wait_ahead(t, x, done, inside, t_next)
         if later:
-            r = math.hypot(*x)
-            if "hold" in self.waits or r <= self.r_stop + 1e-12:
-                legs = (Leg(t, t_next, x[0], x[1], x[0], x[1], 0.0, 0.0),)
-                if not self.meets_other(legs, None, done):
-                    out.append(_Child(t_next, x, done, 0, "hold", legs, None))
-            if "idle" in self.waits and r > self.r_stop + 1e-12:
-                s = max(self.r_stop, r - (t_next - t)) / r
-                stop = (x[0] * self.r_stop / r, x[1] * self.r_stop / r)
-                legs = _path_to(x, stop, t, t_next)
-                if not self.meets_other(legs, None, done):
-                    out.append(_Child(t_next, (x[0] * s, x[1] * s), done, 0, "idle", legs, None))
+            out += self._idle(t, x, done, inside, t_next)
         return out
 
-    def _wait_ahead(self, t: float, x: Point, done: frozenset[int], t_next: float) -> list[_Child]:
+    def _first_rule(self, t: float, x: Point, done: frozenset[int], inside: frozenset[int]) -> list[_Child]:
+        """The engine's first-intruder rule at the first arrival (module docstring): its plan flown as the
+        engine flies it, the contact (planned, or earlier where the plan is sensed early) decided by the
+        game's rule for a target."""
+        self.solves += 1
+        e = first_intruder_engagement(self.p, x, self.position(0, t))
+        if e is None:
+            return []
+        legs = tuple(leg.shifted(t) for leg in e.legs)
+        if e.method == "contact":
+            hit, xd = t, x
+        else:
+            t_plan = t + e.tau
+            early = first_entry(self.p, legs, self.runs[0], t, t_plan)
+            if early < t_plan - tolerances.time_tol(self.p, t_plan):
+                hit = early
+                legs = _cut(legs, hit)
+                xd = legs[-1].position(hit)
+            else:
+                hit, xd = t_plan, e.point
+        res = geo.classify_contact(self.p, self.position(0, hit), xd, tolerances.tangency_tol(self.p, hit))
+        t_c = hit + res.duration
+        if res.outcome == "capture":
+            if t_c > self.horizon:
+                return []
+            legs = (*legs, Leg(hit, t_c, xd[0], xd[1], res.point[0], res.point[1]))
+        after = self.flown(legs, 0, done, inside)
+        if after is None:
+            return []
+        if res.outcome != "capture":  # a breach or escape run: the defender decides again at the contact
+            return [_Child(hit, xd, after[0] | {0}, after[1], 0, FirstIntruder(0), legs, None)]
+        return [_Child(t_c, res.point, after[0] | {0}, after[1], 1, FirstIntruder(0), legs, Capture(0, hit, t_c))]
+
+    def _idle(self, t: float, x: Point, done: frozenset[int], inside: frozenset[int], t_next: float) -> list[_Child]:
+        """The waits until the next arrival: hold still, or the idle run toward the centre stopping at each
+        of ``idle_radii`` (holding where it is already inside the stop); one child per distinct flight."""
+        r = math.hypot(*x)
+        moves: list[tuple[Decision, Point]] = []
+        if "hold" in self.waits:
+            moves.append(("hold", x))
+        if "idle" in self.waits:
+            for stop in self.idle_radii:
+                if r <= stop + 1e-12:
+                    moves.append(("hold", x))
+                else:
+                    s = max(stop, r - (t_next - t)) / r
+                    moves.append(("idle" if stop == self.r_stop else IdleTo(stop), (x[0] * s, x[1] * s)))
+        out: list[_Child] = []
+        seen: set[Point] = set()
+        for decision, end in moves:
+            if end in seen:
+                continue  # the same flight as an earlier stop's (neither stop reached by the next arrival)
+            seen.add(end)
+            if decision == "hold":
+                legs: tuple[Leg, ...] = (Leg(t, t_next, x[0], x[1], x[0], x[1], 0.0, 0.0),)
+            else:
+                legs = _path_to(x, (x[0] * self._stop_of(decision) / r, x[1] * self._stop_of(decision) / r), t, t_next)
+            after = self.flown(legs, None, done, inside)
+            if after is not None:
+                out.append(_Child(t_next, end, after[0], after[1], 0, decision, legs, None))
+        return out
+
+    def _stop_of(self, decision: Decision) -> float:
+        return decision.stop if isinstance(decision, IdleTo) else self.r_stop
+
+    def _wait_ahead(
+        self, t: float, x: Point, done: frozenset[int], inside: frozenset[int], t_next: float
+    ) -> list[_Child]:
         """The wait-ahead moves of the module docstring, one per (intruder, waiting point)."""
         out: list[_Child] = []
-        seen: set[tuple[float, Point, frozenset[int]]] = set()
+        seen: set[tuple[float, Point, frozenset[int], frozenset[int]]] = set()
         rho_a = self.p.sensing_radius
         future = [k for k in range(self.n) if self.t[k] > t and k not in done]
         allowed = set(future if self.ahead is None else future[: self.ahead])
         for k in range(self.n):
-            if k in done or self.breach[k] <= t or not self._reachable(k, t, x):
-                continue
+            if k in done or k in inside or self.breach[k] <= t or not self._reachable(k, t, x):
+                continue  # (from inside k's disc, engaging k is an api decision: the contact's capture)
             arrived = self.t[k] <= t
             if not arrived and k not in allowed:
                 continue
@@ -371,7 +515,10 @@ class _Instance:
                 if hit is None:
                     if end != t_next:
                         continue  # the intruder breaches before any decision: no gain
-                    child = _Child(t_next, legs[-1].position(t_next), done, 0, WaitAt(k, w), legs, None)
+                    after = self.flown(legs, k, done, inside)
+                    if after is None:
+                        continue
+                    child = _Child(t_next, legs[-1].position(t_next), *after, 0, WaitAt(k, w), legs, None)
                 else:
                     if not self._enters(legs, k, hit):
                         continue  # a grazing touch: the game would not count it as a contact
@@ -382,9 +529,14 @@ class _Instance:
                     if res.outcome != "capture" or t_c > self.horizon:
                         continue
                     legs = (*legs, Leg(hit, t_c, xd[0], xd[1], res.point[0], res.point[1]))
-                    child = _Child(t_c, res.point, done | {k}, 1, WaitAt(k, w), legs, Capture(k, hit, t_c))
-                state = (child.t, child.x, child.done)
-                if state in seen or self.meets_other(legs, k, done):
+                    after = self.flown(legs, k, done, inside)
+                    if after is None:
+                        continue
+                    child = _Child(
+                        t_c, res.point, after[0] | {k}, after[1], 1, WaitAt(k, w), legs, Capture(k, hit, t_c)
+                    )
+                state = (child.t, child.x, child.done, child.inside)
+                if state in seen:
                     continue
                 seen.add(state)
                 out.append(child)
@@ -401,38 +553,49 @@ def clairvoyant(
     contacts: str | None = None,
     waiting_points: int | Sequence[float] | None = None,
     ahead: int | None = 1,
+    idle_radii: Sequence[float] | None = None,
+    first_intruder: bool | None = None,
     time_limit: float | None = None,
 ) -> SearchResult:
     """The most captures of a clairvoyant decision class (module docstring) by branch and bound.
 
     ``motion``: "api" (the default: the best of the strategy API) or "free" (adds the wait-ahead
     moves at ``waiting_points``, default 3, for the intruders in their run and the next ``ahead``
-    arrivals, default 1). ``contacts``: "ignore" or "reject" non-target
-    contacts (default: "ignore" for api, "reject" for free). Nodes that repeat a state already
-    searched (same time, position and undecided intruders still in play, as happens when
-    different orders of holds meet) are searched once: ``memo`` maps a state to the most
-    captures its subtree was shown to allow (exact, or a bound it did not beat).
+    arrivals, default 1). ``contacts``: "play" (the default: the game's rule), "ignore" or
+    "reject" non-target contacts. ``idle_radii`` (the idle run's stops) and ``first_intruder``
+    (the paper's first-intruder rule offered at the first arrival): defaults of the module
+    docstring, per motion. Nodes that repeat a state already searched (same time, position,
+    undecided intruders still in play and those in contact, as happens when different orders of
+    holds meet) are searched once: ``memo`` maps a state to the most captures its subtree was
+    shown to allow (exact, or a bound it did not beat).
     ``time_limit`` (seconds): stop early; the result says whether it is proven optimal.
     """
-    inst = _Instance(params, arrivals, horizon, waits, motion, contacts, waiting_points, ahead)
+    inst = _Instance(
+        params, arrivals, horizon, waits, motion, contacts, waiting_points, ahead, idle_radii, first_intruder
+    )
     start = _time.perf_counter()
     best_captures = 0
     best_steps: list[tuple[float, _Child]] = []
     cut = False
-    memo: dict[tuple[float, Point, frozenset[int]], int] = {}
+    memo: dict[tuple[float, Point, frozenset[int], frozenset[int]], int] = {}
 
-    def key(t: float, x: Point, done: frozenset[int]) -> tuple[float, Point, frozenset[int]]:
+    def key(
+        t: float, x: Point, done: frozenset[int], inside: frozenset[int]
+    ) -> tuple[float, Point, frozenset[int], frozenset[int]]:
         # only the undecided intruders that can still matter: arrived or arriving, not yet breached
-        return (t, x, frozenset(j for j in range(inst.n) if j not in done and inst.breach[j] > t))
+        play = frozenset(j for j in range(inst.n) if j not in done and inst.breach[j] > t)
+        return (t, x, play, inside & play)
 
-    def dfs(t: float, x: Point, done: frozenset[int], got: int, steps: list[tuple[float, _Child]]) -> int:
+    def dfs(
+        t: float, x: Point, done: frozenset[int], inside: frozenset[int], got: int, steps: list[tuple[float, _Child]]
+    ) -> int:
         """Search below a node; returns an upper bound on the captures its subtree adds (exact when
         the subtree was searched to the end without a cut)."""
         nonlocal best_captures, best_steps, cut
         inst.nodes += 1
         if got > best_captures:
             best_captures, best_steps = got, list(steps)
-        k = key(t, x, done)
+        k = key(t, x, done, inside)
         bound = min(inst.bound(t, x, done), memo.get(k, inst.n))
         if got + bound <= best_captures:
             return bound
@@ -445,16 +608,16 @@ def clairvoyant(
             cut = True
             return bound
         most = 0
-        for child in inst.children(t, x, done):
+        for child in inst.children(t, x, done, inside):
             steps.append((t, child))
-            most = max(most, child.gain + dfs(child.t, child.x, child.done, got + child.gain, steps))
+            most = max(most, child.gain + dfs(child.t, child.x, child.done, child.inside, got + child.gain, steps))
             steps.pop()
         # 'most' is exact where no child was pruned, and otherwise at most the pruned children's
         # bounds, which never exceed what they could add: an upper bound either way
         memo[k] = min(memo.get(k, inst.n), most)
         return most
 
-    dfs(0.0, (0.0, 0.0), frozenset(), 0, [])
+    dfs(0.0, (0.0, 0.0), frozenset(), frozenset(), 0, [])
     root = inst.bound(0.0, (0.0, 0.0), frozenset())
     if inst.motion == "free":
         root = min(root, inst.chain_bound(0.0, (0.0, 0.0), frozenset()))
@@ -482,16 +645,20 @@ def brute_force(
     contacts: str | None = None,
     waiting_points: int | Sequence[float] | None = None,
     ahead: int | None = 1,
+    idle_radii: Sequence[float] | None = None,
+    first_intruder: bool | None = None,
 ) -> int:
     """The same optimum by walking every sequence of the decision tree (no bound; tiny instances).
 
     The reach test stays only where it is part of the class (which intruders a wait-ahead move
     may wait for); engagements are offered without it.
     """
-    inst = _Instance(params, arrivals, horizon, waits, motion, contacts, waiting_points, ahead)
+    inst = _Instance(
+        params, arrivals, horizon, waits, motion, contacts, waiting_points, ahead, idle_radii, first_intruder
+    )
     inst.test_engagements = False
 
-    def walk(t: float, x: Point, done: frozenset[int]) -> int:
-        return max((c.gain + walk(c.t, c.x, c.done) for c in inst.children(t, x, done)), default=0)
+    def walk(t: float, x: Point, done: frozenset[int], inside: frozenset[int]) -> int:
+        return max((c.gain + walk(c.t, c.x, c.done, c.inside) for c in inst.children(t, x, done, inside)), default=0)
 
-    return walk(0.0, (0.0, 0.0), frozenset())
+    return walk(0.0, (0.0, 0.0), frozenset(), frozenset())

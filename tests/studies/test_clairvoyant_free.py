@@ -33,7 +33,7 @@ def _schedule(process: PeriodicArrivals | PoissonArrivals, horizon: float, seed:
 
 
 @pytest.mark.parametrize(("process", "horizon", "seed"), TINY)
-@pytest.mark.parametrize(("contacts", "ahead"), [("reject", 1), ("ignore", None)])
+@pytest.mark.parametrize(("contacts", "ahead"), [("play", 1), ("reject", 1), ("ignore", None)])
 def test_branch_and_bound_matches_brute_force(
     process: PeriodicArrivals | PoissonArrivals, horizon: float, seed: int, contacts: str, ahead: int | None
 ) -> None:
@@ -53,18 +53,22 @@ def test_free_is_never_below_api_nor_above_the_chain_bound(
     arrivals = _schedule(process, horizon, seed)
     chain = capture_chain_bound(P, arrivals, horizon).captures
     free = {}
-    for contacts in ("reject", "ignore"):
+    for contacts in ("play", "reject", "ignore"):
         api = clairvoyant(P, arrivals, horizon, contacts=contacts)
         free[contacts] = clairvoyant(P, arrivals, horizon, motion="free", contacts=contacts).captures
         assert api.proven
         assert api.captures <= free[contacts] <= chain
-    assert free["reject"] <= free["ignore"]  # rejecting contacts only removes moves
+    # rejecting contacts only removes moves: of those that play them, and of those that ignore them
+    assert free["reject"] <= min(free["play"], free["ignore"])
     finer = clairvoyant(P, arrivals, horizon, motion="free", waiting_points=5, ahead=2)
-    assert free["reject"] <= finer.captures <= chain  # the grids nest: refining never loses
+    assert free["play"] <= finer.captures <= chain  # the grids nest: refining never loses
 
 
-def _replay(arrivals: list[Arrival], horizon: float, res: SearchResult) -> None:
-    """Check a returned plan against the game's physics, independently of the search."""
+def _replay(arrivals: list[Arrival], horizon: float, res: SearchResult) -> int:
+    """Check a returned plan against the game's physics, independently of the search: a continuous path
+    at speed <= 1; every entry into a non-target's sensing disc (the relative motion's quadratic, solved
+    here) classified by the game's rule, and no intruder the plan captures put on a breach run before its
+    capture; each capture a capture of the game's rule at its contact. Returns the non-target contacts."""
     nu, a = P.speed_ratio, P.sensing_radius
     path = res.path
     assert path[0].t0 == 0.0 and (path[0].x0, path[0].y0) == (0.0, 0.0)
@@ -82,32 +86,37 @@ def _replay(arrivals: list[Arrival], horizon: float, res: SearchResult) -> None:
         r = P.spawn_radius - nu * (t - arrivals[j].t)
         return (r * math.cos(arrivals[j].theta), r * math.sin(arrivals[j].theta))
 
+    played = 0
     for j, arrival in enumerate(arrivals):
         end = contact.get(j, arrival.t + P.tsr_width / nu)
+        u = (math.cos(arrival.theta), math.sin(arrival.theta))
         for leg in path:
             lo, hi = max(leg.t0, arrival.t), min(leg.t1, end)
             if hi <= lo:
                 continue
-            # sampled distances: a cross-check that shares no code with the search
-            for s in np.linspace(lo, hi, 41)[:-1]:
-                d, p = leg.position(float(s)), intruder(j, float(s))
-                assert math.hypot(d[0] - p[0], d[1] - p[1]) >= a - 1e-7, (j, float(s))
-            # closed form: the minimum of the quadratic distance over the window
             d0, p0 = leg.position(lo), intruder(j, lo)
             dt = leg.t1 - leg.t0
-            v = ((leg.x1 - leg.x0) / dt, (leg.y1 - leg.y0) / dt) if dt > 0.0 else (0.0, 0.0)
-            u = (math.cos(arrival.theta), math.sin(arrival.theta))
+            v = ((leg.x1 - leg.x0) / dt, (leg.y1 - leg.y0) / dt)
             rp, rv = (d0[0] - p0[0], d0[1] - p0[1]), (v[0] + nu * u[0], v[1] + nu * u[1])
-            vv = rv[0] ** 2 + rv[1] ** 2
-            s = 0.0 if vv == 0.0 else min(max(-(rp[0] * rv[0] + rp[1] * rv[1]) / vv, 0.0), hi - lo)
-            assert math.hypot(rp[0] + rv[0] * s, rp[1] + rv[1] * s) >= a - 1e-7, (j, lo + s)
+            # |rp + rv s|^2 = a^2: an entry at the smaller root s1 > 0 (from outside), deeper than a graze
+            qa, qb, qc = rv[0] ** 2 + rv[1] ** 2, rp[0] * rv[0] + rp[1] * rv[1], rp[0] ** 2 + rp[1] ** 2 - a * a
+            if qa == 0.0 or qc <= 0.0 or qb * qb - qa * qc <= 1e-12:
+                continue
+            s1 = (-qb - math.sqrt(qb * qb - qa * qc)) / qa
+            if not 0.0 < s1 < hi - lo - 1e-9:
+                continue
+            played += 1
+            te = lo + s1
+            out = geo.classify_contact(P, intruder(j, te), leg.position(te))
+            assert out.outcome != "breach" or j not in contact, (j, te)  # a breach run: never captured after
     for c in res.captured:
         d = next(leg for leg in path if leg.t0 <= c.contact <= leg.t1).position(c.contact)
         p = intruder(c.intruder, c.contact)
-        assert math.hypot(d[0] - p[0], d[1] - p[1]) == pytest.approx(a, abs=1e-7)
+        assert math.hypot(d[0] - p[0], d[1] - p[1]) <= a + 1e-7
         out = geo.classify_contact(P, p, d)
         assert out.outcome == "capture"
         assert c.time == pytest.approx(c.contact + out.duration, abs=1e-9) and c.time <= horizon
+    return played
 
 
 @pytest.mark.parametrize(("process", "horizon", "seed"), SMALL[:6])
@@ -172,18 +181,12 @@ def test_free_is_never_below_an_online_policy_of_the_game(trial: int) -> None:
             assert online <= free.captures, (name, rule)
 
 
-@pytest.mark.xfail(
-    strict=True,
-    raises=AssertionError,
-    reason="known gaps of the free class: contacts='reject' drops every plan that touches another intruder's "
-    "disc, also a harmless contact the game plays (99, 3, 4: chasing intruder 0 senses intruder 1, which "
-    "breaches anyway); the default grid of 3 waiting radii misses an idle hold at radius 6 (99, 4, 3)",
-)
 @pytest.mark.parametrize(("seed", "period", "trial"), [(99, 3.0, 4), (99, 4.0, 3)])
 def test_free_is_never_below_the_online_policies_on_these_small_instances(seed: int, period: float, trial: int) -> None:
-    # found by a sweep of 6 (4) arrivals x periods x 10 trials x 3 strategies x 6 idle radii: (99, 3, 4) Earliest
-    # Breach with the default idle run captures 2, the free class 1 at every waiting-point grid (3, 5, 9 radii);
-    # (99, 4, 3) Earliest Breach idling at radius 6 captures 2, the default grid of 3 radii 1 (5 radii: 2)
+    # found by a sweep of 6 (4) arrivals x periods x 10 trials x 3 strategies x 6 idle radii, when the free class
+    # rejected every non-target contact and idled to the guaranteed radius only: (99, 3, 4) Earliest Breach
+    # captures 2 (chasing intruder 0 it is sensed by intruder 1, which breaches anyway), the class 1;
+    # (99, 4, 3) Earliest Breach idling at radius 6 captures 2, the class 1
     from tdsim.engine import EngineOptions, TrialSpec, run_trial
     from tdsim.io.trial_specs import trial_rng
     from tdsim.model.params import PAPER_PARAMS
