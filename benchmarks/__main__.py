@@ -31,6 +31,7 @@ BENCHMARKS: dict[str, str] = {
     "teams": "bench_teams.py",
     "verify": "bench_verify.py",
     "clairvoyant": "bench_clairvoyant.py",
+    "dominance": "bench_dominance.py",
 }
 """name -> file in benchmarks/ (the helpers profile_categories.py and solve_table.py are not benchmarks)"""
 

@@ -27,10 +27,15 @@ look free whenever a later capture inside the window replaces it:
 - ``"captures"``: the captures completed within the window only.
 
 **The forward model** is the simplified game of `tdsim.studies.clairvoyant` (stated there): engage
-by the earliest sensing-safe engagement flown to the capture, wait on the idle run to the
-guaranteed radius until the next arrival, unengaged intruders run radially and breach, no
-non-target contacts. The decision itself is then played in the exact game by the engine (where
-warning time changes the idle move, the model still assumes the idle run).
+by the earliest sensing-safe engagement flown to the capture, wait until the next arrival,
+unengaged intruders run radially and breach, no non-target contacts. A wait is the engine's: the
+idle run to the guaranteed radius, or, with ``warning_time`` w > 0 (the game's, which the
+defender knows), the engine's warned wait (``warned_idle: waiting_point``): once the next arrival
+is announced (w before it spawns) the defender flies straight to its waiting point
+(`tdsim.model.waiting.earliest_ray_point`, as `tdsim.engine.announcements` chooses it) and holds
+there, and every announcement is a decision of the base policy, as it is an epoch of the engine.
+Every arrival of a future, sampled ones included, counts as announced w before it spawns. The
+decision itself is then played in the exact game by the engine.
 
 Not registered for scenario files: it needs the game's parameters and the arrival period, which a
 scenario's strategy does not receive yet; construct it in Python (`Rollout(params, period, ...)`).
@@ -47,10 +52,12 @@ from typing import ClassVar
 
 import numpy as np
 
+from tdsim.engine.announcements import WAIT_CLEARANCE
 from tdsim.engine.decisions import DecisionContext
 from tdsim.model.engagement import earliest_engagement
 from tdsim.model.geometry import Point
 from tdsim.model.params import GameParams
+from tdsim.model.waiting import earliest_ray_point
 
 ENDS = ("fates", "lost", "captures")
 """How a future's score values the end of the window (module docstring)."""
@@ -89,10 +96,46 @@ def _idle(p: GameParams, x: Point, seconds: float) -> Point:
     return (x[0] * s, x[1] * s)
 
 
-def base_play(p: GameParams, t: float, x: Point, pool: Sequence[FutureIntruder], end: float, mode: str) -> int:
+def _toward(x: Point, w: Point, seconds: float) -> Point:
+    """Where a straight flight at speed 1 from ``x`` toward ``w``, holding there, is after ``seconds``."""
+    dist = math.hypot(w[0] - x[0], w[1] - x[1])
+    if dist <= seconds:
+        return w
+    s = seconds / dist
+    return (x[0] + (w[0] - x[0]) * s, x[1] + (w[1] - x[1]) * s)
+
+
+def wait_step(
+    p: GameParams, t: float, x: Point, pool: Sequence[FutureIntruder], warning: float = 0.0
+) -> tuple[float, Point] | None:
+    """The engine's wait from ``x`` at ``t`` (module docstring) to the next decision: the next
+    arrival, or with ``warning`` > 0 an announcement before it; (its time, the defender's position
+    then), or None when nothing arrives after ``t``."""
+    later = [it for it in pool if it.t0 > t]
+    if not later:
+        return None
+    first = min(later, key=lambda it: it.t0)
+    if warning <= 0.0:
+        return first.t0, _idle(p, x, first.t0 - t)
+    stop = min([first.t0] + [it.t0 - warning for it in later if t < it.t0 - warning < first.t0])
+    if first.t0 - warning > t:  # not announced yet: the idle run until its announcement
+        return stop, _idle(p, x, stop - t)
+    outer = p.spawn_radius - p.sensing_radius * (1.0 + WAIT_CLEARANCE)
+    return stop, _toward(x, earliest_ray_point(x, first.t0 - t, first.theta, outer), stop - t)
+
+
+def base_play(
+    p: GameParams,
+    t: float,
+    x: Point,
+    pool: Sequence[FutureIntruder],
+    end: float,
+    mode: str,
+    warning: float = 0.0,
+) -> int:
     """The score (``mode``, one of `ENDS`) of Earliest Breach in the forward model from the defender
     at ``x`` at time ``t``, against the intruders of ``pool`` not yet decided, for a window ending at
-    ``end``. The caller gives only intruders arriving before ``end``."""
+    ``end``, with the game's warning time ``warning``. The caller gives only intruders arriving before ``end``."""
     got = 0
     pool = list(pool)
     fates = mode == "fates"
@@ -110,12 +153,10 @@ def base_play(p: GameParams, t: float, x: Point, pool: Sequence[FutureIntruder],
                 t, x = t_c, e.capture_point
                 break
         else:
-            later = [it.t0 for it in pool if it.t0 > t]
-            if not later:
+            step = wait_step(p, t, x, pool, warning)
+            if step is None:
                 break
-            t_next = min(later)
-            x = _idle(p, x, t_next - t)
-            t = t_next
+            t, x = step
     if mode == "lost":
         got -= sum(1 for it in pool if _breach(p, it) <= end)
     return got
@@ -131,6 +172,7 @@ class Rollout:
     lookahead: float = 20.0
     seed: int = 0
     end: str = "fates"
+    warning_time: float = 0.0
     name: str = "rollout"
     pure: ClassVar[bool] = True
 
@@ -143,6 +185,9 @@ class Rollout:
             raise ValueError(f"period={self.period!r}: must be a finite number > 0")
         if self.end not in ENDS:
             raise ValueError(f"end={self.end!r}: give one of {', '.join(ENDS)}")
+        w = self.warning_time
+        if isinstance(w, bool) or not isinstance(w, (int, float)) or not (math.isfinite(w) and w >= 0):
+            raise ValueError(f"warning_time={w!r}: must be a finite number >= 0 (the game's warning time)")
 
     def known(self, ctx: DecisionContext) -> dict[int, FutureIntruder]:
         """The candidates as intruders of the forward model, by id (speed from the breach time
@@ -196,20 +241,19 @@ class Rollout:
             for future in futures:
                 if option is None:
                     pool = list(known.values()) + future
-                    later = [it.t0 for it in pool if it.t0 > now]
-                    if not later:
+                    step = wait_step(p, now, ctx.defender, pool, self.warning_time)
+                    if step is None:
                         # nothing arrives: the intruders in play breach (lost) or stay undecided
                         row.append(base_play(p, now, ctx.defender, [], end, self.end) - self._lost_now(pool, end))
                         continue
-                    t_next = min(later)
-                    row.append(base_play(p, t_next, _idle(p, ctx.defender, t_next - now), pool, end, self.end))
+                    row.append(base_play(p, *step, pool, end, self.end, self.warning_time))
                 else:
                     e = ctx.engagement(option)
                     assert e is not None
                     t_c = now + e.capture_time
                     pool = [it for i, it in known.items() if i != option] + future
                     first = 1 if (self.end == "fates" or t_c <= end) else 0
-                    row.append(first + base_play(p, t_c, e.capture_point, pool, end, self.end))
+                    row.append(first + base_play(p, t_c, e.capture_point, pool, end, self.end, self.warning_time))
             out[option] = row
         return out
 

@@ -196,7 +196,7 @@ def rollout_grid(
         for entry in grid:
             samples, lookahead = int(entry[0]), float(entry[1])
             end = str(entry[2]) if len(entry) > 2 else "fates"
-            decider = Rollout(PAPER_PARAMS, period, samples, lookahead, end=end)
+            decider = Rollout(PAPER_PARAMS, period, samples, lookahead, end=end, warning_time=warning * period)
             runs = [play(decider, period, horizon, i, warning, ahead) for i in range(trials)]
             name = f"rollout M = {samples}, H = {lookahead:g}, end {end}" + (f", told {ahead:g} T" if ahead else "")
             rows.append(_row(name, runs, eb, **keys, samples=samples, lookahead=lookahead, end=end, told=ahead))

@@ -287,7 +287,8 @@ def study_rows(
         for w in warnings or []:
             rows.append(Row("earliest_breach", "periodic", t, warning_time=w * t))
             if with_rollout:
-                rows.append(Row("rollout", "periodic", t, factory=roll, warning_time=w * t))
+                warned = functools.partial(roll, warning_time=w * t)
+                rows.append(Row("rollout", "periodic", t, factory=warned, warning_time=w * t))
         if not cv:
             rows += [
                 Row("team2_earliest_breach", "periodic", t, team=TEAM),

@@ -21,8 +21,9 @@ YARDSTICKS = (
     "- **The best warned policy at w** is the better of Earliest Breach and rollout when every arrival is "
     "announced w before it spawns; it is a lower estimate of what that information is worth, not its value.",
     '- **The free-motion offline optimum** (`clairvoyant(..., motion="free")`) is the most captures of a '
-    "defender that knows every arrival and may wait ahead on the next arrival's ray, exact within that "
-    "class (proven where the search finished); it is not the optimum over every motion of the game.",
+    "defender that knows every arrival, may wait ahead on the next arrival's ray and idles as any policy "
+    "here does, every contact played by the game's rule, exact within that class (proven where the search "
+    "finished, and never below a policy played here); it is not the optimum over every motion of the game.",
     '- **The api search** (`motion="api"`) is the best of the strategy API\'s decisions with the whole '
     "future known; it is neither an optimum (the free class gains on it) nor a bound on online policies.",
     "- **The chain upper bound** holds for every defender, online or offline, trial by trial; it is loose "
@@ -65,8 +66,8 @@ def gap_markdown(gap: pd.DataFrame, offline: pd.DataFrame, warned: bool) -> list
             if warned
             else "This game has no warning time yet (`defender: {warning_time: w}`): the warned columns say 'not run'. "
         )
-        + "A cut free-motion search gives its best plan found, or the api class's with non-target contacts "
-        "rejected where that is more (a lower estimate of the optimum; 'proven' counts the finished searches).",
+        + "A cut free-motion search gives its best plan found, or the api class's where that is more (a lower "
+        "estimate of the optimum; 'proven' counts the finished searches).",
         "",
     ]
     head = ["T", "trials", "proven", "Earliest Breach", "best online"]
@@ -87,8 +88,7 @@ def gap_markdown(gap: pd.DataFrame, offline: pd.DataFrame, warned: bool) -> list
         "",
         f"Checks on these instances: {checks[0]} (policy, trial) pairs of {checks[2]} above a proven free-motion "
         f"optimum, {checks[1]} above the chain bound (counting the offline plans), "
-        f"{int(gap['free_below_api'].sum())} proven free-motion optima below the api class with contacts "
-        "rejected; all must be 0.",
+        f"{int(gap['free_below_api'].sum())} proven free-motion optima below the api class; all must be 0.",
         "",
         "## Competitive ratios against the free-motion optimum",
         "",

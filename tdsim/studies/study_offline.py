@@ -6,12 +6,12 @@ arrivals), short enough for the free-motion search to prove its optimum in secon
 
 - **the free-motion offline optimum** (`tdsim.studies.clairvoyant.clairvoyant` with
   ``motion="free"``): the most captures of a defender that knows every arrival and may fly ahead
-  to waiting points on the next arrival's ray, with plans valid in the game's physics; a cut search
-  gives its best plan and a bound;
-- **the best of the strategy API** (``motion="api"``, the historical yardstick), for comparison,
-  and the same with non-target contacts rejected (``api_valid``): a class inside the free one, so
-  the reported optimum ``offline`` is the larger of the two (they differ only where the free
-  search was cut);
+  to waiting points on the next arrival's ray, idle to any of the study's stop radii and engage
+  the first intruder by the paper's rule, every non-target contact played by the game's rule
+  (its plans are plays of the game); a cut search gives its best plan and a bound;
+- **the best of the strategy API** (``motion="api"``, the historical yardstick, contacts played
+  alike): a class inside the free one, so the reported optimum ``offline`` is the larger of the
+  two (they differ only where the free search was cut);
 - **the chain upper bound** (`capture_chain_bound`) of the same arrivals;
 - **the policies** (`tdsim.studies.study_rows`), played by the engine on the same arrivals and
   horizon: the online ones (no warning) and, where the game has warning time, Earliest Breach and
@@ -37,6 +37,8 @@ SEED = 2023
 """The evaluation seed (the study's)."""
 WARNINGS = (0.0, 1.0, 2.0, 4.0)
 """The study's warning times, in multiples of T."""
+CONTACTS = "play"
+"""How the searches treat non-target contacts (written with each row: a resume reuses only rows of it)."""
 
 
 def instance_horizon(period: float, arrivals: int) -> float:
@@ -69,7 +71,10 @@ def offline_table(
 
     say = log or _log
     old = pd.read_csv(path) if path.exists() else pd.DataFrame()
-    rows: list[dict[str, Any]] = [{str(k): v for k, v in r.items()} for r in old.to_dict("records")]
+    # rows of another decision class (written before contacts were played) are searched again
+    rows: list[dict[str, Any]] = [
+        {str(k): v for k, v in r.items()} for r in old.to_dict("records") if r.get("contacts") == CONTACTS
+    ]
     have = {(r["period"], r["trial"], r["horizon"], r["limit"]) for r in rows}
     for period in periods:
         horizon = instance_horizon(period, arrivals)
@@ -81,11 +86,9 @@ def offline_table(
                 PAPER_PARAMS, PeriodicArrivals(period), make_strategy("earliest_breach"), horizon, EngineOptions()
             )
             online = int(run_trial(spec, trial_rng(SEED, trial)).summary["n_captured"])
+            # the api class lies inside the free class: a cut free search is never reported below it
             api = clairvoyant(PAPER_PARAMS, schedule, horizon, time_limit=limit)
             free = clairvoyant(PAPER_PARAMS, schedule, horizon, motion="free", time_limit=limit)
-            # the api class with contacts rejected lies inside the free class: a cut free search is
-            # never reported below it
-            valid = clairvoyant(PAPER_PARAMS, schedule, horizon, contacts="reject", time_limit=limit)
             chain = capture_chain_bound(PAPER_PARAMS, schedule, horizon).captures
             rows.append(
                 {
@@ -95,21 +98,20 @@ def offline_table(
                     "limit": limit,
                     "arrivals": len(schedule),
                     "online": online,
+                    "contacts": CONTACTS,
                     "api": api.captures,
                     "api_proven": api.proven,
-                    "api_valid": valid.captures,
                     "free": free.captures,
                     "free_bound": free.bound,
                     "free_proven": free.proven,
                     "free_nodes": free.nodes,
-                    "offline": max(free.captures, valid.captures),
+                    "offline": max(free.captures, api.captures),
                     "chain_bound": chain,
-                    "seconds": api.seconds + free.seconds + valid.seconds,
+                    "seconds": api.seconds + free.seconds,
                 }
             )
             say(
-                f"offline T={period:g} trial {trial}: online {online}, api {api.captures} ({valid.captures} with "
-                f"contacts rejected), free {free.captures} "
+                f"offline T={period:g} trial {trial}: online {online}, api {api.captures}, free {free.captures} "
                 f"({'proven' if free.proven else f'not proven, bound {free.bound}'}, {free.seconds:.1f} s), "
                 f"chain bound {chain}"
             )
@@ -202,7 +204,7 @@ def gap_table(offline: pd.DataFrame, policies: pd.DataFrame) -> pd.DataFrame:
             (g["offline"] > g["chain_bound"]).sum()
         )
         # a proven free-motion optimum below the api class it contains would be a search error
-        row["free_below_api"] = int(((g["free"] < g["api_valid"]) & g["free_proven"]).sum())
+        row["free_below_api"] = int(((g["free"] < g["api"]) & g["free_proven"]).sum())
         row["pairs"] = len(m)
         rows.append(row)
     return pd.DataFrame(rows)

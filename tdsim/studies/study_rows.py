@@ -273,13 +273,21 @@ def _write_atomically(table: pd.DataFrame, path: Path) -> None:
 
 
 def rollout_factory(
-    period: float, samples: int = 4, lookahead: float = 20.0, seed: int = 0, end: str = "fates"
+    period: float,
+    samples: int = 4,
+    lookahead: float = 20.0,
+    seed: int = 0,
+    end: str = "fates",
+    warning_time: float = 0.0,
 ) -> Strategy:
-    """The study's rollout policy at a period (picklable with ``functools.partial``)."""
+    """The study's rollout policy at a period, its forward model waiting as the game with
+    ``warning_time`` does (picklable with ``functools.partial``)."""
     from tdsim.model.params import PAPER_PARAMS
     from tdsim.strategies import Rollout
 
-    return Rollout(PAPER_PARAMS, period, samples=samples, lookahead=lookahead, seed=seed, end=end)
+    return Rollout(
+        PAPER_PARAMS, period, samples=samples, lookahead=lookahead, seed=seed, end=end, warning_time=warning_time
+    )
 
 
 LEARNED_GAME = "paper-replan-capture"

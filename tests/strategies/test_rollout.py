@@ -40,9 +40,11 @@ def test_every_option_is_scored_on_the_same_futures(monkeypatch: pytest.MonkeyPa
     seen: list[tuple[FutureIntruder, ...]] = []
     real = rollout_module.base_play
 
-    def record(p: GameParams, t: float, x: Point, pool: list[FutureIntruder], end: float, mode: str) -> int:
+    def record(
+        p: GameParams, t: float, x: Point, pool: list[FutureIntruder], end: float, mode: str, warning: float = 0.0
+    ) -> int:
         seen.append(tuple(it for it in pool if it.t0 > ctx.time))  # the sampled (future) part
-        return real(p, t, x, pool, end, mode)
+        return real(p, t, x, pool, end, mode, warning)
 
     monkeypatch.setattr(rollout_module, "base_play", record)
     r = Rollout(P, 2.0, samples=5, lookahead=20.0, seed=3)
@@ -117,3 +119,31 @@ def test_bad_settings_are_refused() -> None:
         Rollout(P, 2.0, end="later")
     with pytest.raises(ValueError, match=r"period=0.0: must be a finite number > 0"):
         Rollout(P, 0.0)
+    with pytest.raises(ValueError, match=r"warning_time=-1.0: must be a finite number >= 0"):
+        Rollout(P, 2.0, warning_time=-1.0)
+    with pytest.raises(ValueError, match=r"warning_time=nan: must be a finite number >= 0"):
+        Rollout(P, 2.0, warning_time=math.nan)
+
+
+@pytest.mark.parametrize(("period", "warning"), [(4.0, 4.0), (8.0, 16.0)])
+def test_the_forward_model_waits_as_the_warned_engine_does(period: float, warning: float) -> None:
+    # Earliest Breach played by the forward model over the whole horizon against the true arrivals
+    # captures what the engine's Earliest Breach captures with that warning time (the first intruder by
+    # the strategy, not the paper's rule, as in the model); the idle-run model misses some of them
+    from tdsim.engine import EngineOptions, TrialSpec, run_trial
+    from tdsim.io.trial_specs import trial_rng
+    from tdsim.model.arrivals import PeriodicArrivals
+    from tdsim.model.params import PAPER_PARAMS
+    from tdsim.strategies import make_strategy
+
+    horizon = 12 * period
+    options = EngineOptions(first_intruder="strategy", warning_time=warning)
+    idle_agrees = 0
+    for trial in range(6):
+        arrivals = PeriodicArrivals(period).schedule(horizon, trial_rng(2023, trial))
+        pool = [FutureIntruder(a.t, a.theta, PAPER_PARAMS.speed_ratio) for a in arrivals]
+        spec = TrialSpec(PAPER_PARAMS, PeriodicArrivals(period), make_strategy("earliest_breach"), horizon, options)
+        engine = int(run_trial(spec, trial_rng(2023, trial)).summary["n_captured"])
+        assert base_play(PAPER_PARAMS, 0.0, (0.0, 0.0), pool, horizon, "captures", warning) == engine, trial
+        idle_agrees += base_play(PAPER_PARAMS, 0.0, (0.0, 0.0), pool, horizon, "captures") == engine
+    assert idle_agrees < 6

@@ -58,7 +58,7 @@ def test_study_writes_its_report_and_resumes(tmp_path: Path) -> None:
     assert len(offline) == 2 and (offline["horizon"] == 32.0).all()
     # the yardsticks in order on every instance: online <= free-motion optimum <= chain bound
     assert (offline["chain_bound"] >= offline["offline"]).all() and (offline["offline"] >= offline["online"]).all()
-    assert (offline["offline"] >= offline["api_valid"]).all() and offline["free_proven"].all()
+    assert (offline["offline"] >= offline["api"]).all() and offline["free_proven"].all()
     short = pd.read_csv(tmp_path / "offline_rows.csv")
     m = short.merge(offline, on=["period", "trial"])
     assert len(m) >= 2 * 4 and (m["n_captured"] <= m["offline"]).all()  # every policy there, none above

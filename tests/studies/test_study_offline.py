@@ -11,7 +11,7 @@ import pytest
 from tdsim.studies.study_offline import gap_table, instance_horizon, value_of_information
 
 
-def _offline(free: list[int], api_valid: list[int], bound: list[int], proven: bool = True) -> pd.DataFrame:
+def _offline(free: list[int], api: list[int], bound: list[int], proven: bool = True) -> pd.DataFrame:
     n = len(free)
     return pd.DataFrame(
         {
@@ -21,12 +21,11 @@ def _offline(free: list[int], api_valid: list[int], bound: list[int], proven: bo
             "limit": [10.0] * n,
             "arrivals": [8] * n,
             "online": [0] * n,
-            "api": api_valid,
-            "api_valid": api_valid,
+            "api": api,
             "free": free,
             "free_bound": free,
             "free_proven": [proven] * n,
-            "offline": [max(f, a) for f, a in zip(free, api_valid, strict=True)],
+            "offline": [max(f, a) for f, a in zip(free, api, strict=True)],
             "chain_bound": bound,
         }
     )
@@ -46,7 +45,7 @@ def _policy(label: str, captured: list[int], warning: float = 0.0) -> pd.DataFra
 
 
 def test_the_gap_splits_into_what_warning_recovers_and_what_remains() -> None:
-    offline = _offline(free=[6, 4, 8], api_valid=[5, 4, 7], bound=[8, 8, 8])
+    offline = _offline(free=[6, 4, 8], api=[5, 4, 7], bound=[8, 8, 8])
     policies = pd.concat(
         [
             _policy("earliest_breach", [4, 2, 6]),
@@ -72,13 +71,13 @@ def test_the_gap_splits_into_what_warning_recovers_and_what_remains() -> None:
 
 def test_the_checks_count_what_must_not_happen() -> None:
     # a policy above a proven optimum, an optimum above the bound, a proven optimum below the api class
-    offline = _offline(free=[3, 5], api_valid=[4, 5], bound=[8, 4])
+    offline = _offline(free=[3, 5], api=[4, 5], bound=[8, 4])
     policies = _policy("earliest_breach", [5, 4])
     row = gap_table(offline, policies).iloc[0]
     assert row["above_free"] == 1  # trial 0: 5 > offline 4
     assert row["above_bound"] == 1  # trial 1: offline 5 > bound 4
-    assert row["free_below_api"] == 1  # trial 0: free 3 < api_valid 4, proven
-    cut = gap_table(_offline(free=[3, 5], api_valid=[4, 5], bound=[8, 8], proven=False), policies).iloc[0]
+    assert row["free_below_api"] == 1  # trial 0: free 3 < api 4, proven
+    cut = gap_table(_offline(free=[3, 5], api=[4, 5], bound=[8, 8], proven=False), policies).iloc[0]
     assert cut["above_free"] == 0 and cut["free_below_api"] == 0  # a cut search proves nothing
 
 
