@@ -126,11 +126,26 @@ def play_flight(
     if not legs:
         return FlightContacts(frozenset(), inside & frozenset(runs))
     t0, t1 = legs[0].t0, legs[-1].t1
+    # an exact prune: the flight stays in the box of its legs' ends, the intruder on its segment
+    xs = [v for leg in legs for v in (leg.x0, leg.x1)]
+    ys = [v for leg in legs for v in (leg.y0, leg.y1)]
+    box = (min(xs), max(xs), min(ys), max(ys))
+    reach = p.sensing_radius * (1.0 + 1e-9) + 1e-12
+    spawn_radius, nu = p.spawn_radius, p.speed_ratio
     lost: list[int] = []
     still: list[int] = []
     for j, run in runs.items():
         if run.spawn > t1 or run.breach <= t0:
             continue
+        if j not in inside:
+            r0 = spawn_radius - nu * (max(t0, run.spawn) - run.spawn)
+            r1 = spawn_radius - nu * (min(t1, run.breach) - run.spawn)
+            ax, bx = sorted((r0 * run.unit[0], r1 * run.unit[0]))
+            ay, by = sorted((r0 * run.unit[1], r1 * run.unit[1]))
+            gx = max(ax - box[1], box[0] - bx, 0.0)
+            gy = max(ay - box[3], box[2] - by, 0.0)
+            if gx * gx + gy * gy > reach * reach:
+                continue  # never within rho_A: no contact, and not inside at the end
         s, within = t0, j in inside
         for _ in range(MAX_CONTACTS):
             if within:
