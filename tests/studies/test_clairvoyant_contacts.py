@@ -6,7 +6,10 @@ from __future__ import annotations
 import math
 import random
 
+import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from tdsim.engine import EngineOptions, TrialSpec, run_trial
 from tdsim.engine.decisions import DecisionContext
@@ -156,3 +159,63 @@ def test_errors() -> None:
         clairvoyant(P, schedule, 8.0, idle_radii=["x"])  # type: ignore[list-item]
     with pytest.raises(ValueError, match="first_intruder='paper': give True, False or None"):
         clairvoyant(P, schedule, 8.0, first_intruder="paper")  # type: ignore[arg-type]
+
+
+def _sampled(legs: tuple[Leg, ...], run: RadialRun, inside: bool) -> tuple[bool, bool] | None:
+    """(lost, in contact at the end) by a dense scan of the distance and bisection at each crossing, sharing
+    no code with the module's roots; None where a touch comes within 1e-6 of the radius (a graze)."""
+    a, t0, t1 = P.sensing_radius, legs[0].t0, min(legs[-1].t1, run.breach)
+
+    def dist(t: float) -> float:
+        leg = next(g for g in legs if g.t0 <= t <= g.t1)
+        d, r = leg.position(t), P.spawn_radius - P.speed_ratio * (t - run.spawn)
+        return math.hypot(d[0] - r * run.unit[0], d[1] - r * run.unit[1])
+
+    times = np.linspace(t0, t1, 4001)
+    values = np.array([dist(float(t)) for t in times])
+    if np.any(np.abs(values - a) < 1e-6):
+        return None
+    within = inside
+    crossings = [(float(times[0]), True)] if values[0] < a and not inside else []  # inside, not in contact: sensed now
+    for k in np.flatnonzero((values[:-1] > a) != (values[1:] > a)):
+        lo, hi, outside = float(times[k]), float(times[k + 1]), bool(values[k] > a)
+        for _ in range(60):
+            mid = 0.5 * (lo + hi)
+            lo, hi = (mid, hi) if (dist(mid) > a) == outside else (lo, mid)
+        crossings.append((hi, outside))
+    for hi, outside in crossings:
+        if outside and not within:  # an entry: the game's rule for a non-target
+            leg = next(g for g in legs if g.t0 <= hi <= g.t1)
+            r = P.spawn_radius - P.speed_ratio * (hi - run.spawn)
+            if geo.classify_contact(P, (r * run.unit[0], r * run.unit[1]), leg.position(hi)).outcome == "breach":
+                return True, False
+            within = True
+        elif not outside:
+            within = False
+    return False, within and run.breach > legs[-1].t1
+
+
+@settings(max_examples=80, deadline=None)
+@given(  # starts near the intruder's path, so that most flights meet its disc
+    st.floats(3.5, 8.5),
+    st.floats(-2.5, 2.5),
+    st.floats(-3.14, 3.14),
+    st.floats(0.0, 1.0),
+    st.floats(0.5, 4.0),
+    st.booleans(),
+)
+def test_play_flight_agrees_with_a_sampled_replay(
+    x: float, y: float, heading: float, speed: float, hold: float, inside: bool
+) -> None:
+    # a straight leg from (x, y) for 2 time units, then a hold, against an intruder spawned at t = 0 on theta = 0
+    end = (x + 2.0 * speed * math.cos(heading), y + 2.0 * speed * math.sin(heading))
+    legs = (Leg(1.0, 3.0, x, y, *end), Leg(3.0, 3.0 + hold, *end, *end, 0.0, 0.0))
+    r0 = P.spawn_radius - P.speed_ratio * 1.0
+    start_inside = math.hypot(x - r0, y) < P.sensing_radius
+    inside = inside and start_inside  # in contact only where the defender is inside at the start
+    expected = _sampled(legs, RUN, inside)
+    if expected is None:
+        return
+    out = play_flight(P, legs, {0: RUN}, frozenset({0}) if inside else frozenset())
+    assert out is not None
+    assert (0 in out.lost, 0 in out.inside) == expected
