@@ -30,6 +30,7 @@ import numpy as np
 from tdsim.engine.assignment import PendingTeamDecision
 from tdsim.engine.attacker import PendingCapture, PendingSpawn
 from tdsim.engine.decisions import PendingDecision
+from tdsim.engine.epochs import Screen
 from tdsim.engine.game import Game
 from tdsim.engine.specification import TrialResult, TrialSpec
 
@@ -43,9 +44,14 @@ AnyDecision = Decision | PendingSpawn | PendingCapture
 class Driver:
     """One trial played step by step; the spec's strategy is not consulted."""
 
-    def __init__(self, spec: TrialSpec, rng: np.random.Generator, attacker: bool = False) -> None:
+    def __init__(
+        self, spec: TrialSpec, rng: np.random.Generator, attacker: bool = False, screen: Screen | None = None
+    ) -> None:
         self.spec = spec
         self.game = Game(spec, rng, outside=True, attacker=attacker)
+        self.game.epochs.screen = screen
+        """``screen(defender, context)`` False: a one-defender decision is not returned but answered
+        None (the idle run) inside the game, as ``decision.answer(None)`` would (team epochs: all returned)."""
         self.attacker = self.game.attacker
         """With ``attacker=True``: the intruders' side decides from outside too (`tdsim.engine.attacker`)."""
         self._wall = 0.0
@@ -76,6 +82,15 @@ class Driver:
         horizon = self.spec.horizon
         t0 = _time.perf_counter()
         try:
+            if side is None and not game.triggered:  # the usual game: only a published decision stops the loop
+                epochs, peek, step = game.epochs, env.peek, env.step
+                while peek() < horizon:
+                    step()
+                    if epochs.pending is not None:
+                        return epochs.pending
+                game.close()
+                self._closed = True
+                return None
             while not game.finished and env.peek() < horizon:
                 if side is not None and (spawn := side.spawn_due()) is not None:
                     return spawn

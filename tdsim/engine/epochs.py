@@ -23,7 +23,7 @@ sees the context.
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from typing import TYPE_CHECKING, Any, cast
 
 import simpy
@@ -39,6 +39,9 @@ from tdsim.model.geometry import Point
 
 if TYPE_CHECKING:
     from tdsim.engine.game import Game
+
+Screen = Callable[[int, DecisionContext], bool]
+"""``screen(defender, context)``: is this outside decision worth publishing (`Epochs.screen`)?"""
 
 SAME_INSTANT_DEFERRALS = 64
 """How often a team epoch lets the other events of its instant run first."""
@@ -82,6 +85,9 @@ class Epochs:
         self.outside = outside
         self.pending: PendingDecision | PendingTeamDecision | None = None
         """The published decision an outside decider has not answered yet."""
+        self.screen: Screen | None = None
+        """Outside decisions of one defender: published only where ``screen(defender, context)`` is True;
+        elsewhere the idle run, applied at once as ``answer(None)`` would (`tdsim.engine.driver.Driver`)."""
         team = game.team
         self.team_epochs = not team.single
         """Decisions go through team epochs (several defenders, or a team rule other than the strategy)."""
@@ -139,6 +145,10 @@ class Epochs:
         ctx = DecisionContext(
             now, xd, self.views(xd, cands), lambda i: game.solve(by_id[i], d, xd), announced=game.announced()
         )
+        if self.screen is not None and not self.screen(d.id, ctx):
+            self._commit_choice(d, xd, cands, None, None, outside=True)  # as answer(None), without the round trip
+            self.member_solves[0] += ctx.solves
+            return None
         answered = simpy.Event(game.env)
 
         def apply(cid: int | None) -> None:

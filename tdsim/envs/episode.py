@@ -110,13 +110,16 @@ class View:
         return any(self.mask)
 
 
+def single_view(defender: int, ctx: DecisionContext, max_candidates: int) -> View:
+    """One defender's view of its decision context."""
+    slots = ordered(ctx.candidates, max_candidates)
+    return View(defender, ctx.defender, slots, capturable_mask(slots, ctx.engagement), ctx.engagement)
+
+
 def views_of(decision: Decision, max_candidates: int) -> tuple[dict[int, View], bool]:
     """Every free defender's view of ``decision``, and whether some had more candidates than slots."""
     if isinstance(decision, PendingDecision):
-        ctx = decision.context
-        slots = ordered(decision.candidates, max_candidates)
-        mask = capturable_mask(slots, ctx.engagement)
-        view = View(decision.defender, ctx.defender, slots, mask, ctx.engagement)
+        view = single_view(decision.defender, decision.context, max_candidates)
         return {decision.defender: view}, len(decision.candidates) > max_candidates
     out: dict[int, View] = {}
     truncated = False
@@ -179,9 +182,15 @@ class Episode:
         self.pending: Decision | AttackerDecision | None = None
         self.views: dict[int, View] = {}
         """Per free defender of the pending decision: what its agent sees (empty at the horizon)."""
+        self._deciding: list[int] = []
+        """The defenders of ``views`` with a capturable shown slot (`deciding`)."""
         self._seen = 0
         self._watch: list[Intruder] = []
         self._result: TrialResult | None = None
+        self._counts = Counts()
+        """The counts of the step being played (`_screen` adds to them)."""
+        self._screened: tuple[DecisionContext, View] | None = None
+        """The context `_screen` found deciding (the decision the driver returns next) and its view."""
 
     def __getstate__(self) -> dict[str, Any]:
         if self.driver is not None:
@@ -198,25 +207,30 @@ class Episode:
     @property
     def deciding(self) -> list[int]:
         """The defenders whose agents act now: free, with at least one capturable shown slot."""
-        return [d for d, v in self.views.items() if v.deciding]
+        return list(self._deciding)
 
     @property
     def slots(self) -> list[Candidate]:
         """The first deciding defender's shown slots (the single-defender environment's)."""
-        deciding = self.deciding
+        deciding = self._deciding
         return self.views[deciding[0]].slots if deciding else []
 
     @property
     def mask(self) -> list[bool]:
-        deciding = self.deciding
+        deciding = self._deciding
         return self.views[deciding[0]].mask if deciding else []
+
+    def _show(self, pending: Decision | AttackerDecision | None, views: dict[int, View]) -> None:
+        self.pending, self.views = pending, views
+        self._deciding = [d for d, v in views.items() if v.deciding]
 
     def start(self, seed: int, trial: int) -> Counts:
         """Start trial ``trial`` of ``seed`` (the stream `tdsim run` uses); plays to the first shown decision."""
         trial = trial_of(trial)
         seed = integer(seed, "seed", 0, MAX_SEED)
         self.seed, self.trial = seed, trial
-        self.driver = Driver(self.spec(trial), trial_rng(seed, trial), attacker=self.attacker)
+        self.driver = Driver(self.spec(trial), trial_rng(seed, trial), attacker=self.attacker, screen=self._screen)
+        self._screened = None
         self._seen = 0
         self._watch = []
         self._result = None
@@ -242,27 +256,43 @@ class Episode:
         driver = self.driver
         if driver is None:
             raise RuntimeError("the episode has not started: call reset() first")
-        counts = Counts()
+        counts = self._counts = Counts()
         while (decision := driver.next_decision()) is not None:
             if isinstance(decision, (PendingSpawn, PendingCapture)):
-                self.pending, self.views = decision, {}
+                self._show(decision, {})
                 self._count(counts)
                 return counts
-            views, truncated = views_of(decision, self.max_candidates)
-            counts.decisions_truncated += truncated
+            screened, self._screened = self._screened, None
+            if screened is not None and isinstance(decision, PendingDecision) and screened[0] is decision.context:
+                views = {decision.defender: screened[1]}  # counted by _screen
+            else:
+                views, truncated = views_of(decision, self.max_candidates)
+                counts.decisions_truncated += truncated
             if any(v.deciding for v in views.values()):
-                self.pending, self.views = decision, views
+                self._show(decision, views)
                 self._count(counts)
                 return counts
             counts.decisions_skipped += 1
             _answer(decision, {})
-        self.pending, self.views = None, {}
+        self._show(None, {})
         self._count(counts)
         return counts
 
+    def _screen(self, defender: int, ctx: DecisionContext) -> bool:
+        """The driver's screen of a one-defender decision: shown if a shown slot is capturable;
+        otherwise counted as skipped here and answered idle by the game."""
+        view = single_view(defender, ctx, self.max_candidates)
+        counts = self._counts
+        counts.decisions_truncated += len(ctx.candidates) > self.max_candidates
+        if view.deciding:
+            self._screened = (ctx, view)
+            return True
+        counts.decisions_skipped += 1
+        return False
+
     def answer_slot(self, slot: int | None) -> None:
         """Answer a single deciding defender's decision: the intruder in ``slot``, or None (idle)."""
-        deciding = self.deciding
+        deciding = self._deciding
         if len(deciding) != 1:
             raise RuntimeError(f"answer_slot: {len(deciding)} defenders decide now; use answer_slots")
         self.answer_slots({deciding[0]: slot})

@@ -182,10 +182,8 @@ class TargetDefenseEnv(gym.Env[Observation, np.int64]):
 
     # -- internals -----------------------------------------------------------------------------
     def _mask(self) -> NDArray[np.int8]:
-        mask = np.zeros(self.max_candidates + 1, dtype=np.int8)
-        mask[: len(self.episode.mask)] = self.episode.mask
-        mask[self.idle] = 1
-        return mask
+        shown = self.episode.mask
+        return np.array([*shown, *[False] * (self.idle - len(shown)), True], dtype=np.int8)
 
     def _check_action(self, action: Any) -> int:
         k = action_index(action, "action", self.idle)

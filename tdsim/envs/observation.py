@@ -121,19 +121,24 @@ def build(
 ) -> NDArray[np.float64]:
     """The flat observation; ``engagement`` None: no engagement entries (capturable 0);
     ``max_announced`` announcement slots filled from ``game.announced()``."""
-    values = [0.0] * (max_candidates * F)
-    for k, c in enumerate(slots):
+    values: list[float] = []
+    alive = game.alive
+    for c in slots:
         e = engagement(c.id) if engagement is not None else None
-        values[k * F : (k + 1) * F] = slot_values(c, e, game.alive[c.id].t_breach - now)
-    values += [defender[0], defender[1], now]
+        values += slot_values(c, e, alive[c.id].t_breach - now)
+    if len(slots) < max_candidates:
+        values += [0.0] * ((max_candidates - len(slots)) * F)
+    values += (defender[0], defender[1], now)
     if max_announced:
         values += announced_values(game.announced(), now, game.p.spawn_radius, max_announced)
     out = np.array(values, dtype=np.float64)
     low, high = bounds.low, bounds.high
     if out.shape != low.shape:
         raise ValueError(f"observation of {out.size} entries for bounds of {low.size}")
-    for i in np.flatnonzero(~((out >= low) & (out <= high))).tolist():  # rare: only these need clamp_near
-        out[i] = clamp_near(float(out[i]), float(low[i]), float(high[i]))
+    below, above = np.less(out, low), np.greater(out, high)  # NaN is neither: kept, as clamp_near keeps it
+    if np.count_nonzero(below) or np.count_nonzero(above):  # rare: only these entries need clamp_near
+        for i in np.flatnonzero(below | above).tolist():
+            out[i] = clamp_near(float(out[i]), float(low[i]), float(high[i]))
     return out
 
 

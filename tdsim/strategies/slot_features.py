@@ -22,6 +22,7 @@ away at contact distance d = rho_A).
 from __future__ import annotations
 
 from collections.abc import Sequence
+from operator import attrgetter
 
 from tdsim.engine.decisions import Candidate
 from tdsim.model.engagement import Engagement
@@ -59,25 +60,23 @@ def slot_bounds(params: GameParams) -> tuple[list[float], list[float]]:
     return low, high
 
 
+_SLOT_ORDER = attrgetter("radius", "id")
+
+
 def ordered(candidates: Sequence[Candidate], max_candidates: int) -> list[Candidate]:
     """The candidates shown in the slots: closest to the target centre first (ties: lower id)."""
-    return sorted(candidates, key=lambda c: (c.radius, c.id))[:max_candidates]
+    return sorted(candidates, key=_SLOT_ORDER)[:max_candidates]
 
 
 def slot_values(candidate: Candidate, engagement: Engagement | None, time_to_breach: float) -> list[float]:
     """The raw (unclamped) `SLOT_FEATURES` of one shown candidate; ``engagement`` None: not capturable."""
-    row = [0.0] * len(SLOT_FEATURES)
-    row[0] = 1.0
-    row[1], row[2] = candidate.position
-    row[3] = candidate.radius
-    row[4] = candidate.distance
-    row[5] = 1.0 if candidate.in_contact else 0.0
-    if engagement is not None:
-        row[6] = 1.0
-        row[7] = engagement.tau
-        row[8] = engagement.tau + engagement.capture_duration
-    row[9] = time_to_breach
-    return row
+    x, y = candidate.position
+    contact = 1.0 if candidate.in_contact else 0.0
+    if engagement is None:
+        return [1.0, x, y, candidate.radius, candidate.distance, contact, 0.0, 0.0, 0.0, time_to_breach]
+    tau = engagement.tau
+    time_to_capture = tau + engagement.capture_duration
+    return [1.0, x, y, candidate.radius, candidate.distance, contact, 1.0, tau, time_to_capture, time_to_breach]
 
 
 def clamp_near(value: float, low: float, high: float) -> float:
