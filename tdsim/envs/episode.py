@@ -281,11 +281,14 @@ class Episode:
     def _screen(self, defender: int, ctx: DecisionContext) -> bool:
         """The driver's screen of a one-defender decision: shown if a shown slot is capturable;
         otherwise counted as skipped here and answered idle by the game."""
-        view = single_view(defender, ctx, self.max_candidates)
+        k = self.max_candidates
+        slots = ordered(ctx.candidates, k)
+        mask = capturable_mask(slots, ctx.engagement)
         counts = self._counts
-        counts.decisions_truncated += len(ctx.candidates) > self.max_candidates
-        if view.deciding:
-            self._screened = (ctx, view)
+        if len(ctx.candidates) > k:
+            counts.decisions_truncated += 1
+        if True in mask:
+            self._screened = (ctx, View(defender, ctx.defender, slots, mask, ctx.engagement))
             return True
         counts.decisions_skipped += 1
         return False
@@ -295,6 +298,10 @@ class Episode:
         deciding = self._deciding
         if len(deciding) != 1:
             raise RuntimeError(f"answer_slot: {len(deciding)} defenders decide now; use answer_slots")
+        pending = self.pending
+        if isinstance(pending, PendingDecision):  # the one-defender decision: its answer is the intruder
+            pending.answer(None if slot is None else self.views[deciding[0]].slots[slot].id)
+            return
         self.answer_slots({deciding[0]: slot})
 
     def answer_slots(self, slots: Mapping[int, int | None]) -> None:
