@@ -8,7 +8,8 @@ import math
 import numpy as np
 import pytest
 
-from tdsim.engine import Driver, EngineOptions, TrialResult, TrialSpec, run_trial
+from tdsim.engine import Driver, EngineOptions, PendingDecision, TrialResult, TrialSpec, run_trial
+from tdsim.engine.decisions import DecisionContext
 from tdsim.model.arrivals import PeriodicArrivals
 from tdsim.model.params import PAPER_PARAMS
 from tdsim.strategies import make_strategy
@@ -80,3 +81,33 @@ def test_result_plays_the_rest_with_the_strategy() -> None:
     first.answer(spec.strategy.choose(first.context))
     assert _bits(driver.result()) == _bits(run_trial(spec, np.random.default_rng(7)))
     assert not math.isnan(driver.now)
+
+
+def _farthest_capturable(defender: int, ctx: DecisionContext) -> bool:
+    """A screen: show the decision only if the candidate farthest from the centre is capturable."""
+    farthest = max(ctx.candidates, key=lambda c: (c.radius, c.id))
+    return ctx.capturable(farthest.id)
+
+
+@pytest.mark.parametrize("replan", ["capture", "arrival"])
+def test_a_screened_out_decision_is_answered_idle_inside_the_game(replan: str) -> None:
+    opts = EngineOptions(record_events=True, record_path=True, replan=replan)  # type: ignore[arg-type]
+    spec = TrialSpec(PAPER_PARAMS, PeriodicArrivals(1.0), make_strategy("earliest_breach"), 120.0, opts)
+    # the reference: every decision returned, the screen's rule applied here, declined ones answered None
+    driver = Driver(spec, np.random.default_rng(4))
+    declined = 0
+    while (decision := driver.next_decision()) is not None:
+        if isinstance(decision, PendingDecision) and not _farthest_capturable(decision.defender, decision.context):
+            decision.answer(None)
+            declined += 1
+        else:
+            decision.answer(spec.strategy.choose(decision.context))
+    reference = driver.result()
+    screened = Driver(spec, np.random.default_rng(4), screen=_farthest_capturable)
+    shown = 0
+    while (decision := screened.next_decision()) is not None:
+        assert isinstance(decision, PendingDecision) and _farthest_capturable(decision.defender, decision.context)
+        decision.answer(spec.strategy.choose(decision.context))
+        shown += 1
+    assert declined > 0 and shown > 0
+    assert _bits(screened.result()) == _bits(reference)  # events, paths and solves to the last bit
