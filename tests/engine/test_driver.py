@@ -97,11 +97,12 @@ def test_a_screened_out_decision_is_answered_idle_inside_the_game(replan: str) -
     driver = Driver(spec, np.random.default_rng(4))
     declined = 0
     while (decision := driver.next_decision()) is not None:
-        if isinstance(decision, PendingDecision) and not _farthest_capturable(decision.defender, decision.context):
+        assert isinstance(decision, PendingDecision)  # one defender
+        if _farthest_capturable(decision.defender, decision.context):
+            decision.answer(spec.strategy.choose(decision.context))
+        else:
             decision.answer(None)
             declined += 1
-        else:
-            decision.answer(spec.strategy.choose(decision.context))
     reference = driver.result()
     screened = Driver(spec, np.random.default_rng(4), screen=_farthest_capturable)
     shown = 0
