@@ -434,9 +434,9 @@ def test_event_log_is_reproducible() -> None:
     assert list(a["t"]) == sorted(a["t"])
 
 
-def test_each_intruder_is_one_process_never_interrupted(monkeypatch: pytest.MonkeyPatch) -> None:
-    """An intruder's lifecycle is one SimPy process from arrival to fate; a moved next event moves
-    its wait onto the new timer instead of interrupting it (defenders are still interrupted)."""
+def test_each_intruder_is_one_timer_callback_never_interrupted(monkeypatch: pytest.MonkeyPatch) -> None:
+    """An intruder's lifecycle is one callback on its current timer from arrival to fate, never a
+    process: a moved next event moves the callback onto the new timer (defenders are still processes)."""
     interrupted: list[Any] = []
     real_interrupt = simpy.Process.interrupt
 
@@ -453,7 +453,8 @@ def test_each_intruder_is_one_process_never_interrupted(monkeypatch: pytest.Monk
         real_reschedule(game, it)
         if it.wake_timer is not before:
             moved += 1
-            assert it.proc._target is it.wake_timer  # the process now waits on its new timer
+            assert it.wake_timer.callbacks == [it.proc]  # the callback now waits on the new timer
+            assert before.callbacks is None or it.proc not in before.callbacks  # and nowhere else
 
     monkeypatch.setattr(simpy.Process, "interrupt", spy_interrupt)
     monkeypatch.setattr(Game, "reschedule", spy_reschedule)
@@ -461,13 +462,11 @@ def test_each_intruder_is_one_process_never_interrupted(monkeypatch: pytest.Monk
     game = Game(spec, np.random.default_rng(3))
     game.run()
     assert moved > 0 and interrupted  # both paths ran
-    intruder_procs = {id(it.proc) for it in game.intruders}
-    assert len(intruder_procs) == len(game.intruders)
-    assert not any(id(proc) in intruder_procs for proc in interrupted)
     assert all(proc in {d.proc for d in game.defenders} for proc in interrupted)
     for it in game.intruders:
-        assert isinstance(it.proc, simpy.Process)
-        assert it.proc.is_alive == (it.outcome == "active"), it.id
+        assert not isinstance(it.proc, simpy.Process)
+        waiting = it.wake_timer.callbacks is not None and it.proc in it.wake_timer.callbacks
+        assert waiting == (it.outcome == "active"), it.id
 
 
 def test_long_period_captures_everyone() -> None:
