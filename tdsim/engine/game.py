@@ -38,7 +38,7 @@ import time as _time
 from collections.abc import Sequence
 from dataclasses import replace
 from functools import partial
-from typing import Any, cast
+from typing import Any
 
 import numpy as np
 import simpy
@@ -59,6 +59,7 @@ from tdsim.engine.recorder import Recorder
 from tdsim.engine.rules import capture_duration_formula, contact_response
 from tdsim.engine.spawn_angles import AngleRule, angle_rule_for, angles_of
 from tdsim.engine.specification import TrialResult, TrialSpec
+from tdsim.engine.wakeups import Wakeup
 
 __all__ = ["INTERVAL_SAMPLES", "Diverged", "Game", "run_trial"]
 from tdsim.model import engagement as eng
@@ -279,33 +280,33 @@ class Game:
 
     def _defender(self, d: Defender) -> Any:
         env = self.env
+        idle = env.event()  # never fires: an idle defender waits on it for a wake-up (`Wakeup`)
         while True:
             pending = self.epochs.start(d)
             if pending is not None:
                 queued: list[Wake] = []
                 while True:
-                    try:
-                        yield pending.answered
+                    wake = yield pending.answered  # None: answered; else a wake-up that came meanwhile
+                    if wake is None:
                         break
-                    except simpy.Interrupt as intr:
-                        queued.append(cast(Wake, intr.cause))
+                    queued.append(wake)
                 if any(self._wakes(d, w) for w in queued):
                     continue  # a wake-up that came while the decision was pending: decide again
             while True:
-                try:
-                    if d.mode == "engage" and math.isfinite(d.plan_t):
-                        # watchdog: the planned contact must have happened by then
-                        version = d.version
-                        slack = 10 * self._time_tol.at(d.plan_t) + 8 * math.ulp(d.plan_t)
-                        yield env.timeout(max(0.0, d.plan_t - env.now) + slack)
+                if d.mode == "engage" and math.isfinite(d.plan_t):
+                    # watchdog: the planned contact must have happened by then
+                    version = d.version
+                    slack = 10 * self._time_tol.at(d.plan_t) + 8 * math.ulp(d.plan_t)
+                    wake = yield env.timeout(max(0.0, d.plan_t - env.now) + slack)
+                    if wake is None:  # the watchdog fired
                         if d.version == version and d.mode == "engage":
                             self._plan_failed(d)
                             break
                         continue
-                    yield env.event()  # only an interrupt wakes us
-                except simpy.Interrupt as intr:
-                    if self._wakes(d, cast(Wake, intr.cause)):
-                        break
+                else:
+                    wake = yield idle  # only a wake-up resumes it
+                if self._wakes(d, wake):
+                    break
 
     def _wakes(self, d: Defender, wake: Wake) -> bool:
         """Does this wake-up start a new epoch? Not if stale, nor an arrival the defender ignores."""
@@ -319,7 +320,7 @@ class Game:
     def wake(self, d: Defender, cause: Wake) -> None:
         """Wake ``d``'s process with ``cause`` (a new epoch if `_wakes` agrees); never itself, nor mid-decision."""
         if d.proc is not None and d.proc.is_alive and d.proc is not self.env.active_process and not d.deciding:
-            d.proc.interrupt(cause)
+            Wakeup(d.proc, cause)
 
     # -- intruder events ---------------------------------------------------------------------
     def _next_event(self, it: Intruder) -> Event:
@@ -606,7 +607,7 @@ class Game:
     def rearm(self, d: Defender) -> None:
         """Let the defender's process see its new plan (its watchdog waits on the plan's instant)."""
         if d.proc is not None and d.proc.is_alive and d.proc is not self.env.active_process:
-            d.proc.interrupt(("rearm", d.version))
+            Wakeup(d.proc, ("rearm", d.version))
 
     # -- results -----------------------------------------------------------------------------
     def run(self) -> TrialResult:

@@ -25,6 +25,7 @@ from tdsim.engine import OUTCOMES, EngineOptions, TrialResult, TrialSpec, run_tr
 from tdsim.engine.bodies import Defender, Intruder, bounding_box, segments
 from tdsim.engine.contacts import first_entry
 from tdsim.engine.game import Game
+from tdsim.engine.wakeups import Wakeup
 from tdsim.model import engagement as eng
 from tdsim.model.arrivals import Arrival, BatchArrivals, PeriodicArrivals, PoissonArrivals
 from tdsim.model.engagement import Leg
@@ -436,13 +437,21 @@ def test_event_log_is_reproducible() -> None:
 
 def test_each_intruder_is_one_timer_callback_never_interrupted(monkeypatch: pytest.MonkeyPatch) -> None:
     """An intruder's lifecycle is one callback on its current timer from arrival to fate, never a
-    process: a moved next event moves the callback onto the new timer (defenders are still processes)."""
+    process: a moved next event moves the callback onto the new timer. Defenders are processes woken
+    by a `Wakeup` (the cause as the value of their wait); no process is ever interrupted."""
     interrupted: list[Any] = []
+    woken: list[Any] = []
     real_interrupt = simpy.Process.interrupt
+    real_wakeup = Wakeup.__init__
 
     def spy_interrupt(proc: simpy.Process, cause: Any = None) -> None:
         interrupted.append(proc)
         real_interrupt(proc, cause)
+
+    def spy_wakeup(self: Wakeup, proc: simpy.Process, cause: Any) -> None:
+        assert cause is not None
+        woken.append(proc)
+        real_wakeup(self, proc, cause)
 
     moved = 0
     real_reschedule = Game.reschedule
@@ -457,12 +466,14 @@ def test_each_intruder_is_one_timer_callback_never_interrupted(monkeypatch: pyte
             assert before.callbacks is None or it.proc not in before.callbacks  # and nowhere else
 
     monkeypatch.setattr(simpy.Process, "interrupt", spy_interrupt)
+    monkeypatch.setattr(Wakeup, "__init__", spy_wakeup)
     monkeypatch.setattr(Game, "reschedule", spy_reschedule)
     spec = TrialSpec(P, PeriodicArrivals(2.0), make_strategy("weighted_distance", 0.5), 80.0)
     game = Game(spec, np.random.default_rng(3))
     game.run()
-    assert moved > 0 and interrupted  # both paths ran
-    assert all(proc in {d.proc for d in game.defenders} for proc in interrupted)
+    assert moved > 0 and woken  # both paths ran
+    assert not interrupted
+    assert all(proc in {d.proc for d in game.defenders} for proc in woken)
     for it in game.intruders:
         assert not isinstance(it.proc, simpy.Process)
         waiting = it.wake_timer.callbacks is not None and it.proc in it.wake_timer.callbacks
