@@ -211,9 +211,13 @@ def leg_geometry(legs: list[Leg]) -> tuple[list[Segment], tuple[float, float, fl
                 vx, vy = (x1 - x0) / dt, (y1 - y0) / dt
             out.append((t0, t1, x0, y0, vx, vy))
     last = legs[-1]
-    out.append((last.t1, math.inf, last.x1, last.y1, 0.0, 0.0))
-    xs = [v for leg in legs for v in (leg[2], leg[4])]
-    ys = [v for leg in legs for v in (leg[3], leg[5])]
+    x1, y1 = last[4], last[5]
+    out.append((last[1], math.inf, x1, y1, 0.0, 0.0))
+    if len(legs) == 1:  # the usual case (an idle run, a hold, a chase): no lists to build
+        x0, y0 = last[2], last[3]
+        return out, (x1 if x1 < x0 else x0, x1 if x1 > x0 else x0, y1 if y1 < y0 else y0, y1 if y1 > y0 else y0)
+    _, _, x0s, y0s, x1s, y1s, _, _ = zip(*legs, strict=True)
+    xs, ys = x0s + x1s, y0s + y1s
     return out, (min(xs), max(xs), min(ys), max(ys))
 
 

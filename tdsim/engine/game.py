@@ -57,9 +57,9 @@ from tdsim.engine.intersection_contacts import joint_full_info, members
 from tdsim.engine.pair_games import PairGames
 from tdsim.engine.recorder import Recorder
 from tdsim.engine.rules import capture_duration_formula, contact_response
+from tdsim.engine.scheduling import Wakeup, run_until, timer
 from tdsim.engine.spawn_angles import AngleRule, angle_rule_for, angles_of
 from tdsim.engine.specification import TrialResult, TrialSpec
-from tdsim.engine.wakeups import Wakeup
 
 __all__ = ["INTERVAL_SAMPLES", "Diverged", "Game", "run_trial"]
 from tdsim.model import engagement as eng
@@ -276,7 +276,8 @@ class Game:
         if t_next == math.inf:
             it.wake_timer = self.env.event()  # nothing to wait for: only a reschedule moves it on
         else:
-            it.wake_timer = self.env.timeout(max(0.0, t_next - self.env.now))
+            env = self.env
+            it.wake_timer = timer(env, max(0.0, t_next - env.now))
 
     def _defender(self, d: Defender) -> Any:
         env = self.env
@@ -622,7 +623,7 @@ class Game:
             while not self.finished and env.peek() < horizon:  # as env.run(until=horizon), or to the count
                 env.step()
         else:
-            self.env.run(until=self.spec.horizon)
+            run_until(self.env, self.spec.horizon)
         self.close()
         return _time.perf_counter() - t_start
 

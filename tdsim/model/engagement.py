@@ -24,7 +24,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, replace
-from functools import lru_cache
+from functools import lru_cache, partial
 from typing import Any, NamedTuple
 
 import numpy as np
@@ -270,7 +270,7 @@ def _planned(
     )
     if n < 0:
         _failed(solver.FAILED)
-    legs = tuple(Leg(*row) for row in rows[:n].tolist())
+    legs = tuple(map(_leg_of_row, rows[:n].tolist()))
     final = legs[-1]
     start = (final.x1, final.y1)
     nu = params.speed_ratio
@@ -286,6 +286,10 @@ def _planned(
     return Engagement(
         tau, start, x_int, out.point, out.duration, legs, phi * branch, kind.method, rule, safe, math.nan, out.outcome
     )
+
+
+_leg_of_row = partial(tuple.__new__, Leg)
+"""A `Leg` from a list of its eight fields, in C (the named tuple's ``__new__`` is a Python function)."""
 
 
 def _plan_is_safe(params: GameParams, fr: _Frame, legs: tuple[Leg, ...], tau: float, tol: float = 1e-9) -> bool:

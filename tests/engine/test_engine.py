@@ -25,7 +25,7 @@ from tdsim.engine import OUTCOMES, EngineOptions, TrialResult, TrialSpec, run_tr
 from tdsim.engine.bodies import Defender, Intruder, bounding_box, segments
 from tdsim.engine.contacts import first_entry
 from tdsim.engine.game import Game
-from tdsim.engine.wakeups import Wakeup
+from tdsim.engine.scheduling import Wakeup
 from tdsim.model import engagement as eng
 from tdsim.model.arrivals import Arrival, BatchArrivals, PeriodicArrivals, PoissonArrivals
 from tdsim.model.engagement import Leg
