@@ -121,7 +121,7 @@ class Epochs:
             self.request(d)
             return None
         game = self.game
-        now = game.env.now
+        now = game.env._now
         d.version += 1
         self.n_epochs += 1
         xd = d.pos(now)
@@ -213,12 +213,15 @@ class Epochs:
     ) -> tuple[list[int | None], list[set[int]]]:
         """The ranking members' choices: each takes its first capturable candidate in its order."""
         xs, ys = xd
+        hypot = math.hypot
         ids, radii, dists = [], [], []
         for it in cands:
-            x, y = it.pos(now)
+            ts = it.t_stop
+            dt = (ts if ts < now else now) - it.t0  # `Intruder.pos`, inline: min(now, t_stop) - t0
+            x, y = it.x0 + it.vx * dt, it.y0 + it.vy * dt
             ids.append(it.id)
-            radii.append(math.hypot(x, y))
-            dists.append(math.hypot(x - xs, y - ys))
+            radii.append(hypot(x, y))
+            dists.append(hypot(x - xs, y - ys))
         choices: list[int | None] = []
         asked: list[set[int]] = []
         for rank in cast(list[Ranking], self.ranks):

@@ -140,6 +140,8 @@ class Game:
         self._time_tol = PairTolerances(self.p, self.p, 1.0).time
         """The watchdog's tolerance (the game's own intruders')."""
         self._tiny = tolerances.tiny_length(self.p)
+        self._safe_planner = self.opt.planner == "safe"
+        self._interval_set = self.opt.capturable_set == "interval"
         self.plan_deviations = 0
         self.running: Intruder | None = None
         """The intruder whose event is being handled (it recomputes its next event itself)."""
@@ -193,13 +195,16 @@ class Game:
         attacker, angle_rule = self.attacker, self.angle_rule  # set before play: read once, not per spawn
         pair_games = self.pair_games
         types = pair_games.types
+        record_path = self.opt.record_intruder_path
+        defenders = self.defenders
+        replan_at_arrivals = self.opt.replan == "arrival"
         for idx, arr in enumerate(self.schedule):
             if self.triggered and idx > 0:
                 self.next_due = env.event()
                 yield self.next_due
                 arr = replace(arr, t=env.now)
-            elif arr.t > env.now:
-                yield env.timeout(arr.t - env.now)
+            elif arr.t > env._now:
+                yield timer(env, arr.t - env._now)
             if attacker is not None and attacker.decided(idx):
                 arr = attacker.spawned(idx, arr)
             elif angle_rule is not None:
@@ -210,7 +215,7 @@ class Game:
             it.pair_next = [None] * n_def
             p = it.p
             it.pair_p, it.pair_tol = types.get((p.speed_ratio, p.sensing_radius)) or pair_games.of_type(p)
-            if self.opt.record_intruder_path:
+            if record_path:
                 it.path = []
             self.intruders.append(it)
             self.alive[idx] = it
@@ -218,8 +223,9 @@ class Game:
             self._sleep(it, self._next_event(it))  # its first timer, before the defenders' wake-ups
             it.proc = partial(self._on_timer, it)
             it.wake_timer.callbacks.append(it.proc)
-            for d in self.defenders:
-                if self._wants_arrivals(d):
+            for d in defenders:
+                mode = d.mode  # `_wants_arrivals`, inline
+                if mode == "idle" or (mode == "engage" and replan_at_arrivals):
                     self.wake(d, ("arrival", d.version))
         if self.triggered and self.count is None:
             self.next_due = env.event()
@@ -277,7 +283,7 @@ class Game:
             it.wake_timer = self.env.event()  # nothing to wait for: only a reschedule moves it on
         else:
             env = self.env
-            it.wake_timer = timer(env, max(0.0, t_next - env.now))
+            it.wake_timer = timer(env, max(0.0, t_next - env._now))
 
     def _defender(self, d: Defender) -> Any:
         env = self.env
@@ -339,7 +345,7 @@ class Game:
 
     def _pair_event(self, it: Intruder, d: Defender) -> Event:
         """The next event of the (defender, intruder) pair before the intruder's breach (inf: none)."""
-        now = self.env.now
+        now = self.env._now
         t_b = it.t_breach
         a = it.p.sensing_radius
         if d.target == it.id and d.mode == "engage" and math.isfinite(d.plan_t):
@@ -357,7 +363,7 @@ class Game:
         it.pair_next = [None] * len(self.defenders)
 
     def _handle(self, it: Intruder, kind: str, who: int) -> None:
-        now = self.env.now
+        now = self.env._now
         if kind == "arrive":
             self._finish(it, it.end_kind, now)
         elif kind == "breach":
@@ -499,15 +505,17 @@ class Game:
 
     def solve(self, it: Intruder, d: Defender, xd: Point) -> Engagement | None:
         """The pair's plan in real time: solved in the pair's speed-1 game, its clock scaled back."""
-        xa = it.pos(self.env.now)
+        xa = it.pos(self.env._now)
         pp = it.pair_p[d.id]
-        if self.opt.capturable_set == "interval" and not geo.is_capturable(pp, xd, xa, INTERVAL_SAMPLES):
+        if self._interval_set and not geo.is_capturable(pp, xd, xa, INTERVAL_SAMPLES):
             return None
-        if self.opt.planner == "safe":
+        if self._safe_planner:
             plan = eng.earliest_engagement(pp, xd, xa, config=self.opt.planner_config)
         else:
             plan = eng.eq8_engagement(pp, xd, xa)
-        return None if plan is None else at_defender_speed(plan, d.speed)
+        if plan is None or d.speed == 1.0:  # a defender of speed 1 plays the pair's game in real time
+            return plan
+        return at_defender_speed(plan, d.speed)
 
     def commit(self, d: Defender, xd: Point, it: Intruder | None, plan: Engagement | None) -> None:
         """Act on the epoch's decision: fly the plan toward ``it``, or go idle."""

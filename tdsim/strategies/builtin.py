@@ -54,10 +54,8 @@ class WeightedDistance:
     def rank(self, ids: list[int], radii: list[float], distances: list[float]) -> list[int]:
         """The candidates' indices by score, ties to the lower id (the engine's hook: no objects per epoch)."""
         w, u = self.weight, 1.0 - self.weight
-        order = sorted(
-            [(u * r + w * dist, i, k) for k, (i, r, dist) in enumerate(zip(ids, radii, distances, strict=True))]
-        )
-        return [k for _, _, k in order]
+        scores = [u * r + w * dist for r, dist in zip(radii, distances, strict=True)]
+        return [k for _, _, k in sorted(zip(scores, ids, range(len(ids)), strict=True))]
 
     def choose(self, ctx: DecisionContext) -> int | None:
         cands = ctx.candidates
