@@ -9,6 +9,8 @@ plain tuples (the contact kernels' input), with an endless hold at the last poin
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
+from itertools import chain
 from typing import Any
 
 from tdsim.model.arrivals import Arrival
@@ -24,6 +26,9 @@ point; CHASE: full-information run to its capture point, the defender chasing; D
 
 Segment = tuple[float, float, float, float, float, float]
 """(t0, t1, x0, y0, vx, vy) of a constant-velocity leg; t1 may be inf (a hold)."""
+
+_LEG = tuple.__new__
+"""Builds a `Leg` from its eight fields without the named tuple's Python ``__new__`` (same object)."""
 
 END_KIND_MODE = {"breached": "breach_run", "escaped": "escape_run", "captured": "capture_run"}
 """The intruder_path mode of a full-information run, by the outcome it runs to."""
@@ -219,6 +224,51 @@ def leg_geometry(legs: list[Leg]) -> tuple[list[Segment], tuple[float, float, fl
     _, _, x0s, y0s, x1s, y1s, _, _ = zip(*legs, strict=True)
     xs, ys = x0s + x1s, y0s + y1s
     return out, (min(xs), max(xs), min(ys), max(ys))
+
+
+def shifted_geometry(
+    plan_legs: Sequence[Leg], now: float, last: Leg
+) -> tuple[list[Leg], list[Segment], tuple[float, float, float, float]]:
+    """A plan's legs (timed from the plan's start) shifted to the clock ``now``, then ``last`` as it is,
+    with their `leg_geometry`, in one pass: ``(legs, *leg_geometry(legs))``. The box has the same values,
+    found by comparisons as the legs go (a leg that starts where the one before it ended adds no point)."""
+    legs: list[Leg] = []
+    out: list[Segment] = []
+    first = plan_legs[0] if plan_legs else last
+    xlo = xhi = x_end = first[2]
+    ylo = yhi = y_end = first[3]
+    n_plan = len(plan_legs)
+    for k, (t0, t1, x0, y0, x1, y1, vx, vy) in enumerate(chain(plan_legs, (last,))):
+        if k < n_plan:
+            t0, t1 = t0 + now, t1 + now
+            legs.append(_LEG(Leg, (t0, t1, x0, y0, x1, y1, vx, vy)))
+        else:
+            legs.append(last)
+        if t1 > t0:
+            if vx != vx:  # NaN: derived from the end points (`Leg.velocity`)
+                dt = t1 - t0
+                vx, vy = (x1 - x0) / dt, (y1 - y0) / dt
+            out.append((t0, t1, x0, y0, vx, vy))
+        if x0 != x_end or y0 != y_end:  # a jump: this leg's start is a point of the box too
+            if x0 < xlo:
+                xlo = x0
+            elif x0 > xhi:
+                xhi = x0
+            if y0 < ylo:
+                ylo = y0
+            elif y0 > yhi:
+                yhi = y0
+        if x1 < xlo:
+            xlo = x1
+        elif x1 > xhi:
+            xhi = x1
+        if y1 < ylo:
+            ylo = y1
+        elif y1 > yhi:
+            yhi = y1
+        x_end, y_end = x1, y1
+    out.append((last[1], math.inf, last[4], last[5], 0.0, 0.0))
+    return legs, out, (xlo, xhi, ylo, yhi)
 
 
 def segments(legs: list[Leg]) -> list[Segment]:

@@ -47,7 +47,7 @@ from simpy.events import URGENT
 from tdsim.engine.announcements import Announcements
 from tdsim.engine.assignment import PendingTeamDecision
 from tdsim.engine.attacker import OutsideAttacker
-from tdsim.engine.bodies import CHASE, DONE, RADIAL, RUN, Defender, Intruder, leg_geometry
+from tdsim.engine.bodies import CHASE, DONE, RADIAL, RUN, Defender, Intruder, Segment, leg_geometry, shifted_geometry
 from tdsim.engine.capture_points import CapturePoints
 from tdsim.engine.contacts import first_entry, first_exit
 from tdsim.engine.decisions import Announcement, PendingDecision, Strategy
@@ -75,9 +75,6 @@ from tdsim.model.tolerances import PairTolerances
 INTERVAL_SAMPLES = 513
 """Samples of theta_max's first search under ``capturable_set: interval`` (the bounded refinement
 then finds the maximum to ~1e-15 on the paper's parameters; 4097 costs 2.5x as much per epoch)."""
-
-_LEG = tuple.__new__
-"""Builds a `Leg` from its eight fields without the named tuple's Python ``__new__`` (same object)."""
 
 Wake = tuple[str, int]
 """A defender's wake-up: (cause, the defender's version when it was sent)."""
@@ -489,11 +486,20 @@ class Game:
             it.wake_timer.callbacks.append(callback)
 
     # -- defenders ------------------------------------------------------------------------------
-    def set_legs(self, d: Defender, legs: list[Leg], modes: list[tuple[str, int]], mode: str, target: int) -> None:
+    def set_legs(
+        self,
+        d: Defender,
+        legs: list[Leg],
+        modes: list[tuple[str, int]],
+        mode: str,
+        target: int,
+        geometry: tuple[list[Segment], tuple[float, float, float, float]] | None = None,
+    ) -> None:
+        """``d`` flies ``legs`` from now (``geometry``: their `leg_geometry`, when the caller has it)."""
         if self.opt.record_path:
             Recorder.close_flown(d, self.env.now)
         d.legs = legs
-        d.segs, d.box = leg_geometry(legs)
+        d.segs, d.box = leg_geometry(legs) if geometry is None else geometry
         d.leg_modes = modes
         d.mode = mode
         d.target = target
@@ -532,15 +538,13 @@ class Game:
             self.set_legs(d, [Leg(now, now, xd[0], xd[1], xd[0], xd[1])], [("engage", it.id)], "engage", it.id)
             self._full_info(it, d, now, True)
             return
-        legs = [  # the plan's legs shifted to the clock
-            _LEG(Leg, (t0 + now, t1 + now, x0, y0, x1, y1, vx, vy)) for t0, t1, x0, y0, x1, y1, vx, vy in plan.legs
-        ]
         t_e = now + plan.tau
         cp = plan.capture_point
-        legs.append(Leg(t_e, t_e + plan.capture_duration, plan.point[0], plan.point[1], cp[0], cp[1]))
+        chase = Leg(t_e, t_e + plan.capture_duration, plan.point[0], plan.point[1], cp[0], cp[1])
+        legs, segs, box = shifted_geometry(plan.legs, now, chase)  # the plan's legs shifted to the clock
         modes = [("engage", it.id)] * (len(legs) - 1) + [("chase", it.id)]
         d.plan_t = t_e
-        self.set_legs(d, legs, modes, "engage", it.id)
+        self.set_legs(d, legs, modes, "engage", it.id, (segs, box))
         self.log(now, "plan", it.id, d.id, plan.point)
         if len(self.defenders) > 1:  # the new reservation may lie on a teammate's idle flight
             for o in self.defenders:
