@@ -106,7 +106,7 @@ class Intruder:
         self.wake_timer: Any = None
         """The SimPy timeout its lifecycle waits on; any other of its timers that fires is stale."""
         self.proc: Any = None
-        """Its lifecycle: the callback on ``wake_timer`` that handles its next event (`tdsim.engine.game.Game`)."""
+        """Its lifecycle (`tdsim.engine.game.Game`'s process from arrival to fate)."""
         self.same_instant = 0
         self.last_t = -1.0
         self.path: list[tuple[float, float, float, float, float, float, float, float, str, int]] | None = None

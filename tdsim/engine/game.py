@@ -4,8 +4,8 @@ Processes
 ---------
 * arrivals: sleeps until each scheduled arrival, creates the intruder, and wakes the
   defenders that have no target (and, under ``replan='arrival'``, those still approaching one).
-* per intruder, its lifecycle from arrival to fate: a callback on a timer set for its next event
-  (no process of its own). A radial run at speed nu ends in a breach at ``t_arrival + rho_T/nu`` unless a
+* one process per intruder, its lifecycle from arrival to fate: it sleeps on a timer until its
+  next event. A radial run at speed nu ends in a breach at ``t_arrival + rho_T/nu`` unless a
   contact with a defender (`contacts`) starts a full-information phase, which the pair's
   Apollonius circle decides (`rules`).
 * one process per defender: decision epochs (after each capture, at each arrival while it
@@ -27,8 +27,9 @@ with the sensing-safe planner).
 
 Contacts are kept per (defender, intruder) pair: when a defender's legs change only its
 pairs are recomputed, and an intruder whose next event moved gets a new timer at once, onto which
-its callback is moved: no intruder is ever interrupted (SimPy's timeouts cannot be
-cancelled: the old one, without the callback, wakes no one when it fires).
+its process's wait is moved: no process is ever interrupted (SimPy's timeouts cannot be
+cancelled: the old one, no longer the intruder's, wakes no one when it fires; a defender is woken
+by a `tdsim.engine.scheduling.Wakeup`, the cause as the value of its wait).
 """
 
 from __future__ import annotations
@@ -37,7 +38,6 @@ import math
 import time as _time
 from collections.abc import Sequence
 from dataclasses import replace
-from functools import partial
 from typing import Any
 
 import numpy as np
@@ -218,8 +218,7 @@ class Game:
             self.alive[idx] = it
             self.log(env.now, "arrival", idx, -1, (it.x0, it.y0))
             self._sleep(it, self._next_event(it))  # its first timer, before the defenders' wake-ups
-            it.proc = partial(self._on_timer, it)
-            it.wake_timer.callbacks.append(it.proc)
+            it.proc = env.process(self._lifecycle(it))
             for d in defenders:
                 mode = d.mode  # `_wants_arrivals`, inline
                 if mode == "idle" or (mode == "engage" and replan_at_arrivals):
@@ -245,23 +244,24 @@ class Game:
     def _wants_arrivals(self, d: Defender) -> bool:
         return d.mode == "idle" or (d.mode == "engage" and self.opt.replan == "arrival")
 
-    # -- an intruder's lifecycle: one timer callback, never interrupted -----------------------------
-    # The intruder sleeps on one SimPy timeout per next event, its callback (``it.proc``, `_on_timer`)
-    # the only one on it: no process, so no generator to resume and no start event per intruder. When
-    # that event moves (`reschedule`), a new timer is set at once and the callback is moved onto it;
-    # the old timer stays in SimPy's queue (timeouts cannot be cancelled) and, with no callback, wakes no one.
-    def _on_timer(self, it: Intruder, _timer: simpy.Event) -> None:
-        """The intruder's timer fired: handle its next event, then sleep until the one after (none once it ended)."""
-        _, kind, who = it.wake_at
-        self.running = it
-        try:
-            self._handle(it, kind, who)
-        finally:
-            self.running = None
-        if it.state == DONE:
-            return
-        self._sleep(it, self._next_event(it))
-        it.wake_timer.callbacks.append(it.proc)
+    # -- an intruder's lifecycle: one process, never interrupted --------------------------------
+    # The process sleeps on one SimPy timeout per next event. When that event moves (`reschedule`),
+    # a new timer is set at once and the process's wait is moved onto it, as an interrupt would
+    # move it but without the interrupt's own event and exception; the old timer stays in SimPy's
+    # queue (timeouts cannot be cancelled) and, no longer the intruder's ``wake_timer``, wakes no one.
+    def _lifecycle(self, it: Intruder) -> Any:
+        """From arrival to fate: handle each next event when its timer fires, then sleep until the next."""
+        while True:
+            yield it.wake_timer  # set at the arrival, then by _sleep and moved by reschedule
+            _, kind, who = it.wake_at
+            self.running = it
+            try:
+                self._handle(it, kind, who)
+            finally:
+                self.running = None
+            if it.state == DONE:
+                return
+            self._sleep(it, self._next_event(it))
 
     def _sleep(self, it: Intruder, ev: Event) -> None:
         """Set the intruder's timer to its next event ``ev`` (one that never fires when it has none)."""
@@ -481,9 +481,12 @@ class Game:
         if ev != it.wake_at:
             old = it.wake_timer
             self._sleep(it, ev)  # the old timer is stale from now on
-            callback = it.proc
-            old.callbacks.remove(callback)
-            it.wake_timer.callbacks.append(callback)
+            proc = it.proc
+            if proc._target is old:  # else not started yet: its first yield takes the new timer
+                resume = proc._resume
+                old.callbacks.remove(resume)
+                it.wake_timer.callbacks.append(resume)
+                proc._target = it.wake_timer
 
     # -- defenders ------------------------------------------------------------------------------
     def set_legs(

@@ -435,10 +435,10 @@ def test_event_log_is_reproducible() -> None:
     assert list(a["t"]) == sorted(a["t"])
 
 
-def test_each_intruder_is_one_timer_callback_never_interrupted(monkeypatch: pytest.MonkeyPatch) -> None:
-    """An intruder's lifecycle is one callback on its current timer from arrival to fate, never a
-    process: a moved next event moves the callback onto the new timer. Defenders are processes woken
-    by a `Wakeup` (the cause as the value of their wait); no process is ever interrupted."""
+def test_each_intruder_is_one_process_never_interrupted(monkeypatch: pytest.MonkeyPatch) -> None:
+    """An intruder's lifecycle is one SimPy process from arrival to fate; a moved next event moves
+    its wait onto the new timer instead of interrupting it. Defenders are woken by a `Wakeup` (the
+    cause as the value of their wait): no process is ever interrupted."""
     interrupted: list[Any] = []
     woken: list[Any] = []
     real_interrupt = simpy.Process.interrupt
@@ -462,8 +462,7 @@ def test_each_intruder_is_one_timer_callback_never_interrupted(monkeypatch: pyte
         real_reschedule(game, it)
         if it.wake_timer is not before:
             moved += 1
-            assert it.wake_timer.callbacks == [it.proc]  # the callback now waits on the new timer
-            assert before.callbacks is None or it.proc not in before.callbacks  # and nowhere else
+            assert it.proc._target is it.wake_timer  # the process now waits on its new timer
 
     monkeypatch.setattr(simpy.Process, "interrupt", spy_interrupt)
     monkeypatch.setattr(Wakeup, "__init__", spy_wakeup)
@@ -473,11 +472,12 @@ def test_each_intruder_is_one_timer_callback_never_interrupted(monkeypatch: pyte
     game.run()
     assert moved > 0 and woken  # both paths ran
     assert not interrupted
+    intruder_procs = {id(it.proc) for it in game.intruders}
+    assert len(intruder_procs) == len(game.intruders)
     assert all(proc in {d.proc for d in game.defenders} for proc in woken)
     for it in game.intruders:
-        assert not isinstance(it.proc, simpy.Process)
-        waiting = it.wake_timer.callbacks is not None and it.proc in it.wake_timer.callbacks
-        assert waiting == (it.outcome == "active"), it.id
+        assert isinstance(it.proc, simpy.Process)
+        assert it.proc.is_alive == (it.outcome == "active"), it.id
 
 
 def test_long_period_captures_everyone() -> None:
