@@ -22,6 +22,7 @@ from pathlib import Path
 import simpy
 
 from tdsim.engine import TrialSpec, run_trial
+from tdsim.engine.game import Game
 from tdsim.io.runner import execute
 from tdsim.io.scenario import parse_scenario
 from tdsim.io.trial_specs import trial_rng
@@ -54,21 +55,12 @@ def floor_model(n_intruders: int, period: float, n_steps: int, horizon: float) -
 
 
 def count_steps(spec: TrialSpec, seed: int) -> int:
-    """SimPy events the engine processes in one trial (counted in an untimed run)."""
-    n = 0
-    step = simpy.Environment.step
-
-    def counting(self: simpy.Environment) -> None:
-        nonlocal n
-        n += 1
-        step(self)
-
-    simpy.Environment.step = counting  # type: ignore[method-assign]
-    try:
-        run_trial(spec, trial_rng(seed, 0))
-    finally:
-        simpy.Environment.step = step  # type: ignore[method-assign]
-    return n
+    """SimPy events the engine processes in one trial (counted in an untimed run): every event it scheduled
+    (each gets the queue's next id) less those still queued at the end, whichever loop processed them."""
+    game = Game(spec, trial_rng(seed, 0))
+    game.run()
+    env = game.env
+    return next(env._eid) - len(env._queue)
 
 
 MEMORY_PROBE = r"""

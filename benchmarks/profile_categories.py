@@ -42,6 +42,7 @@ LEG_FUNCTIONS = {
     ("engine/bodies.py", "segments"),
     ("engine/bodies.py", "bounding_box"),
     ("engine/bodies.py", "leg_geometry"),  # segments and bounding box in one pass
+    ("engine/bodies.py", "shifted_geometry"),  # a plan's legs shifted to the clock, with their geometry
     ("engine/bodies.py", "pos"),  # Defender.pos walks the Leg list (Intruder.pos is one line: counted here too)
     ("engine/game.py", "commit"),  # shifts the plan's legs to the clock
     ("engine/game.py", "set_legs"),  # installs legs, segments and box, marks every pair stale
@@ -101,8 +102,8 @@ def category(func: Func) -> str | None:
         return _module_category(module, name)
     if name in COMPREHENSIONS:
         return None  # a comprehension or lambda is its enclosing function's work
-    if "/simpy/" in filename:
-        return SIMPY
+    if "/simpy/" in filename or filename.endswith("tdsim/engine/scheduling.py"):
+        return SIMPY  # the engine's own lean SimPy tools (wake-ups, timers, the run loop) too
     if "/numba/" in filename:
         return SOLVER  # the dispatcher's Python side
     if "/pyarrow/" in filename or "/pandas/" in filename:
@@ -224,6 +225,16 @@ TIMEOUT_LINE, INTERRUPTION_LINE, PROCESS_LINE = (
 def simpy_init(line: int) -> Callable[[Func], bool]:
     """Matches the ``__init__`` of the SimPy event class defined at ``line`` of simpy/events.py."""
     return lambda f: f[0].endswith("simpy/events.py") and f[1] == line and f[2] == "__init__"
+
+
+def engine_timer(func: Func) -> bool:
+    """Matches `tdsim.engine.scheduling.timer` (a SimPy timeout built without ``Timeout.__init__``)."""
+    return func[0].endswith("tdsim/engine/scheduling.py") and func[2] == "timer"
+
+
+def engine_wakeup(func: Func) -> bool:
+    """Matches ``Wakeup.__init__`` (`tdsim.engine.scheduling`: a wake-up delivered as a value, not an interrupt)."""
+    return func[0].endswith("tdsim/engine/scheduling.py") and func[2] == "__init__"
 
 
 def is_leg_init(func: Func) -> bool:

@@ -62,6 +62,8 @@ from profile_categories import (
     TIMEOUT_LINE,
     Profile,
     category,
+    engine_timer,
+    engine_wakeup,
     header,
     is_leg_init,
     rename_dataclass_code,
@@ -72,6 +74,7 @@ from profile_categories import (
 from solve_table import SolveTable
 
 from tdsim.engine import TrialSpec, run_trial
+from tdsim.engine.scheduling import Wakeup
 from tdsim.engine.specification import TrialResult
 from tdsim.io.runner import execute
 from tdsim.io.scenario import parse_scenario
@@ -121,10 +124,7 @@ def event_mix_model(n_intruders: int, period: float, life: float, timeouts: floa
 
     def intruder(env: simpy.Environment, k: int) -> Any:
         for _ in range(k):
-            try:
-                yield env.timeout(life / k)
-            except simpy.Interrupt:
-                continue  # as the engine's lifecycle: a fresh timeout after every interrupt
+            yield env.timeout(life / k)  # a wake-up (its value not None) ends it early: a fresh timeout after it
 
     def arrivals(env: simpy.Environment) -> Any:
         made = sent = 0
@@ -136,7 +136,7 @@ def event_mix_model(n_intruders: int, period: float, life: float, timeouts: floa
             while live and not live[-1].is_alive:
                 live.pop()
             while live and sent < round((i + 1) * interrupts):
-                live[-1].interrupt("moved")
+                Wakeup(live[-1], "moved")  # the engine's wake-up (`tdsim.engine.scheduling`), not an interrupt
                 sent += 1
             yield env.timeout(period - first)
 
@@ -216,8 +216,8 @@ def profile_trial(period: float, n_intr: int, top: int) -> dict[str, Any]:
         floor = mix = minimal = math.inf
         # the engine's own mix per intruder: timeouts (the arrivals process's sleep and the defender's
         # watchdogs included) and interrupts
-        timeouts = p.calls(simpy_init(TIMEOUT_LINE)) / n
-        interrupts = p.calls(simpy_init(INTERRUPTION_LINE)) / n
+        timeouts = (p.calls(simpy_init(TIMEOUT_LINE)) + p.calls(engine_timer)) / n
+        interrupts = (p.calls(simpy_init(INTERRUPTION_LINE)) + p.calls(engine_wakeup)) / n  # wake-ups
         life = PAPER_PARAMS.tsr_width / PAPER_PARAMS.speed_ratio
         mix_steps = events_of(lambda: event_mix_model(n, period, life, timeouts, interrupts))
         hits_before = table.hits  # the profiled lookup runs above hit the table too: not ablation runs
@@ -384,17 +384,20 @@ def main() -> None:
         print(f"   {r['T']:4.0f} {'':8} {'':7}  " + row(r["profile"].shares(True), cats, 100))
     print("   us/intr: uninstrumented run; cProf: the self time cProfile measured, per intruder")
     print(
-        "\n   per intruder: Leg objects built; SimPy events processed, of them timeouts, interrupts, processes;"
-        " epochs; solves"
+        "\n   per intruder: Leg objects built through the named tuple's __new__ (not those built in C from the"
+        " solver's rows or by shifting a plan); SimPy events processed, of them timeouts, wake-ups (interrupts"
+        " or `Wakeup`s), processes; epochs; solves"
     )
     print(
-        f"   {'T':>4} {'Legs':>6} {'events':>7} {'timeout':>7} {'intrpt':>7} {'procs':>6} {'epochs':>7} {'solves':>7}"
+        f"   {'T':>4} {'Legs':>6} {'events':>7} {'timeout':>7} {'wakeup':>7} {'procs':>6} {'epochs':>7} {'solves':>7}"
     )
     for r in results:
         n, p = r["n"], r["profile"]
         print(
-            f"   {r['T']:4.0f} {r['legs'] / n:6.1f} {r['steps'] / n:7.1f} {p.calls(simpy_init(TIMEOUT_LINE)) / n:7.2f}"
-            f" {p.calls(simpy_init(INTERRUPTION_LINE)) / n:7.2f} {p.calls(simpy_init(PROCESS_LINE)) / n:6.2f}"
+            f"   {r['T']:4.0f} {r['legs'] / n:6.1f} {r['steps'] / n:7.1f}"
+            f" {(p.calls(simpy_init(TIMEOUT_LINE)) + p.calls(engine_timer)) / n:7.2f}"
+            f" {(p.calls(simpy_init(INTERRUPTION_LINE)) + p.calls(engine_wakeup)) / n:7.2f}"
+            f" {p.calls(simpy_init(PROCESS_LINE)) / n:6.2f}"
             f" {r['epochs'] / n:7.2f} {r['solves'] / n:7.2f}"
         )
     print(
