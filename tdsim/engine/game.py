@@ -27,8 +27,9 @@ with the sensing-safe planner).
 
 Contacts are kept per (defender, intruder) pair: when a defender's legs change only its
 pairs are recomputed, and an intruder whose next event moved gets a new timer at once, onto which
-its process's wait is moved: no intruder is ever interrupted (SimPy's timeouts cannot be
-cancelled: the old one, no longer the intruder's, wakes no one when it fires).
+its process's wait is moved: no process is ever interrupted (SimPy's timeouts cannot be
+cancelled: the old one, no longer the intruder's, wakes no one when it fires; a defender is woken
+by a `tdsim.engine.scheduling.Wakeup`, the cause as the value of its wait).
 """
 
 from __future__ import annotations
@@ -37,7 +38,7 @@ import math
 import time as _time
 from collections.abc import Sequence
 from dataclasses import replace
-from typing import Any, cast
+from typing import Any
 
 import numpy as np
 import simpy
@@ -46,7 +47,7 @@ from simpy.events import URGENT
 from tdsim.engine.announcements import Announcements
 from tdsim.engine.assignment import PendingTeamDecision
 from tdsim.engine.attacker import OutsideAttacker
-from tdsim.engine.bodies import CHASE, DONE, RADIAL, RUN, Defender, Intruder, leg_geometry
+from tdsim.engine.bodies import CHASE, DONE, RADIAL, RUN, Defender, Intruder, Segment, leg_geometry, plan_on_clock
 from tdsim.engine.capture_points import CapturePoints
 from tdsim.engine.contacts import first_entry, first_exit
 from tdsim.engine.decisions import Announcement, PendingDecision, Strategy
@@ -56,6 +57,7 @@ from tdsim.engine.intersection_contacts import joint_full_info, members
 from tdsim.engine.pair_games import PairGames
 from tdsim.engine.recorder import Recorder
 from tdsim.engine.rules import capture_duration_formula, contact_response
+from tdsim.engine.scheduling import Wakeup, run_until, timer
 from tdsim.engine.spawn_angles import AngleRule, angle_rule_for, angles_of
 from tdsim.engine.specification import TrialResult, TrialSpec
 
@@ -73,9 +75,6 @@ from tdsim.model.tolerances import PairTolerances
 INTERVAL_SAMPLES = 513
 """Samples of theta_max's first search under ``capturable_set: interval`` (the bounded refinement
 then finds the maximum to ~1e-15 on the paper's parameters; 4097 costs 2.5x as much per epoch)."""
-
-_LEG = tuple.__new__
-"""Builds a `Leg` from its eight fields without the named tuple's Python ``__new__`` (same object)."""
 
 Wake = tuple[str, int]
 """A defender's wake-up: (cause, the defender's version when it was sent)."""
@@ -138,6 +137,8 @@ class Game:
         self._time_tol = PairTolerances(self.p, self.p, 1.0).time
         """The watchdog's tolerance (the game's own intruders')."""
         self._tiny = tolerances.tiny_length(self.p)
+        self._safe_planner = self.opt.planner == "safe"
+        self._interval_set = self.opt.capturable_set == "interval"
         self.plan_deviations = 0
         self._decide_at: dict[int, float] = {}
         """Per defender: the instant `stays_idle` last set for it to decide again."""
@@ -154,14 +155,11 @@ class Game:
         """The intruders' capture-point rule; None: the farthest point, the engine's own path."""
         self.attacker = OutsideAttacker(self) if attacker else None
         """The intruders' spawn angles and capture points decided from outside (`tdsim.engine.attacker`)."""
-        self.arrivals_process: simpy.Process | None = None
         self.epochs = Epochs(self, [spec.strategy] if members is None else list(members), outside)
         """The decisions: requests, pending decisions, the first-intruder rule, the counters."""
         self.rec = Recorder(self.opt.record_events, self.opt.record_path, self.opt.record_intruder_path)
         self.log = self.rec.log
-        idle: str | None = team.idle
-        if idle is None:
-            idle = self.opt.idle_stop if len(self.defenders) == 1 else "station"
+        idle: str = team.idle or (self.opt.idle_stop if len(self.defenders) == 1 else "station")
         self.idle = idle
         self.r_stop = [
             float(self.opt.idle_radius or 0.0)
@@ -182,7 +180,7 @@ class Game:
                 self.schedule, self.opt.warning_time, self.p.speed_ratio, self.p.spawn_radius
             )
             self.env.process(self.announcements.process(self))
-        self.arrivals_process = self.env.process(self._arrivals())
+        self.arrivals_process: simpy.Process | None = self.env.process(self._arrivals())
 
     @property
     def pending(self) -> PendingDecision | PendingTeamDecision | None:
@@ -196,13 +194,16 @@ class Game:
         attacker, angle_rule = self.attacker, self.angle_rule  # set before play: read once, not per spawn
         pair_games = self.pair_games
         types = pair_games.types
+        record_path = self.opt.record_intruder_path
+        defenders = self.defenders
+        replan_at_arrivals = self.opt.replan == "arrival"
         for idx, arr in enumerate(self.schedule):
             if self.triggered and idx > 0:
                 self.next_due = env.event()
                 yield self.next_due
                 arr = replace(arr, t=env.now)
-            elif arr.t > env.now:
-                yield env.timeout(arr.t - env.now)
+            elif arr.t > env._now:
+                yield timer(env, arr.t - env._now)
             if attacker is not None and attacker.decided(idx):
                 arr = attacker.spawned(idx, arr)
             elif angle_rule is not None:
@@ -213,15 +214,16 @@ class Game:
             it.pair_next = [None] * n_def
             p = it.p
             it.pair_p, it.pair_tol = types.get((p.speed_ratio, p.sensing_radius)) or pair_games.of_type(p)
-            if self.opt.record_intruder_path:
+            if record_path:
                 it.path = []
             self.intruders.append(it)
             self.alive[idx] = it
             self.log(env.now, "arrival", idx, -1, (it.x0, it.y0))
             self._sleep(it, self._next_event(it))  # its first timer, before the defenders' wake-ups
             it.proc = env.process(self._lifecycle(it))
-            for d in self.defenders:
-                if self._wants_arrivals(d):
+            for d in defenders:
+                mode = d.mode  # `_wants_arrivals`, inline
+                if mode == "idle" or (mode == "engage" and replan_at_arrivals):
                     self.wake(d, ("arrival", d.version))
         if self.triggered and self.count is None:
             self.next_due = env.event()
@@ -279,37 +281,38 @@ class Game:
         if t_next == math.inf:
             it.wake_timer = self.env.event()  # nothing to wait for: only a reschedule moves it on
         else:
-            it.wake_timer = self.env.timeout(max(0.0, t_next - self.env.now))
+            env = self.env
+            it.wake_timer = timer(env, max(0.0, t_next - env._now))
 
     def _defender(self, d: Defender) -> Any:
         env = self.env
+        idle = env.event()  # never fires: an idle defender waits on it for a wake-up (`Wakeup`)
         while True:
             pending = self.epochs.start(d)
             if pending is not None:
                 queued: list[Wake] = []
                 while True:
-                    try:
-                        yield pending.answered
+                    wake = yield pending.answered  # None: answered; else a wake-up that came meanwhile
+                    if wake is None:
                         break
-                    except simpy.Interrupt as intr:
-                        queued.append(cast(Wake, intr.cause))
+                    queued.append(wake)
                 if any(self._wakes(d, w) for w in queued):
                     continue  # a wake-up that came while the decision was pending: decide again
             while True:
-                try:
-                    if d.mode == "engage" and math.isfinite(d.plan_t):
-                        # watchdog: the planned contact must have happened by then
-                        version = d.version
-                        slack = 10 * self._time_tol.at(d.plan_t) + 8 * math.ulp(d.plan_t)
-                        yield env.timeout(max(0.0, d.plan_t - env.now) + slack)
+                if d.mode == "engage" and math.isfinite(d.plan_t):
+                    # watchdog: the planned contact must have happened by then
+                    version = d.version
+                    slack = 10 * self._time_tol.at(d.plan_t) + 8 * math.ulp(d.plan_t)
+                    wake = yield env.timeout(max(0.0, d.plan_t - env.now) + slack)
+                    if wake is None:  # the watchdog fired
                         if d.version == version and d.mode == "engage":
                             self._plan_failed(d)
                             break
                         continue
-                    yield env.event()  # only an interrupt wakes us
-                except simpy.Interrupt as intr:
-                    if self._wakes(d, cast(Wake, intr.cause)):
-                        break
+                else:
+                    wake = yield idle  # only a wake-up resumes it
+                if self._wakes(d, wake):
+                    break
 
     def _wakes(self, d: Defender, wake: Wake) -> bool:
         """Does this wake-up start a new epoch? Not if stale, nor an arrival the defender ignores."""
@@ -323,7 +326,7 @@ class Game:
     def wake(self, d: Defender, cause: Wake) -> None:
         """Wake ``d``'s process with ``cause`` (a new epoch if `_wakes` agrees); never itself, nor mid-decision."""
         if d.proc is not None and d.proc.is_alive and d.proc is not self.env.active_process and not d.deciding:
-            d.proc.interrupt(cause)
+            Wakeup(d.proc, cause)
 
     # -- intruder events ---------------------------------------------------------------------
     def _next_event(self, it: Intruder) -> Event:
@@ -341,7 +344,7 @@ class Game:
 
     def _pair_event(self, it: Intruder, d: Defender) -> Event:
         """The next event of the (defender, intruder) pair before the intruder's breach (inf: none)."""
-        now = self.env.now
+        now = self.env._now
         t_b = it.t_breach
         a = it.p.sensing_radius
         if d.target == it.id and d.mode == "engage" and math.isfinite(d.plan_t):
@@ -359,7 +362,7 @@ class Game:
         it.pair_next = [None] * len(self.defenders)
 
     def _handle(self, it: Intruder, kind: str, who: int) -> None:
-        now = self.env.now
+        now = self.env._now
         if kind == "arrive":
             self._finish(it, it.end_kind, now)
         elif kind == "breach":
@@ -488,11 +491,20 @@ class Game:
                 proc._target = it.wake_timer
 
     # -- defenders ------------------------------------------------------------------------------
-    def set_legs(self, d: Defender, legs: list[Leg], modes: list[tuple[str, int]], mode: str, target: int) -> None:
+    def set_legs(
+        self,
+        d: Defender,
+        legs: list[Leg],
+        modes: list[tuple[str, int]],
+        mode: str,
+        target: int,
+        geometry: tuple[list[Segment], tuple[float, float, float, float]] | None = None,
+    ) -> None:
+        """``d`` flies ``legs`` from now (``geometry``: their `leg_geometry`, when the caller has it)."""
         if self.opt.record_path:
             Recorder.close_flown(d, self.env.now)
         d.legs = legs
-        d.segs, d.box = leg_geometry(legs)
+        d.segs, d.box = leg_geometry(legs) if geometry is None else geometry
         d.leg_modes = modes
         d.mode = mode
         d.target = target
@@ -504,21 +516,22 @@ class Game:
 
     def solve(self, it: Intruder, d: Defender, xd: Point) -> Engagement | None:
         """The pair's plan in real time: solved in the pair's speed-1 game, its clock scaled back."""
-        xa = it.pos(self.env.now)
+        xa = it.pos(self.env._now)
         pp = it.pair_p[d.id]
-        if self.opt.capturable_set == "interval" and not geo.is_capturable(pp, xd, xa, INTERVAL_SAMPLES):
+        if self._interval_set and not geo.is_capturable(pp, xd, xa, INTERVAL_SAMPLES):
             return None
-        if self.opt.planner == "safe":
+        if self._safe_planner:
             plan = eng.earliest_engagement(pp, xd, xa, config=self.opt.planner_config)
         else:
             plan = eng.eq8_engagement(pp, xd, xa)
         if plan is None:
             return None
-        plan = at_defender_speed(plan, d.speed)
+        if d.speed != 1.0:  # a defender of speed 1 plays the pair's game in real time
+            plan = at_defender_speed(plan, d.speed)
         if len(self.defenders) > 1 and plan.method != "contact":
             # a flight that a teammate's reserved intruder would sense first is not flown (`idle_paths.blocking`)
             now = self.env.now
-            t_free = blocking(self, d, it.id, plan_legs(plan, now), now)
+            t_free = blocking(self, d, it.id, plan_on_clock(plan, now)[0], now)
             if t_free == t_free:
                 return None
         return plan
@@ -539,11 +552,11 @@ class Game:
             self.set_legs(d, [Leg(now, now, xd[0], xd[1], xd[0], xd[1])], [("engage", it.id)], "engage", it.id)
             self._full_info(it, d, now, True)
             return
-        legs = plan_legs(plan, now)
         t_e = now + plan.tau
+        legs, segs, box = plan_on_clock(plan, now)
         modes = [("engage", it.id)] * (len(legs) - 1) + [("chase", it.id)]
         d.plan_t = t_e
-        self.set_legs(d, legs, modes, "engage", it.id)
+        self.set_legs(d, legs, modes, "engage", it.id, (segs, box))
         self.log(now, "plan", it.id, d.id, plan.point)
         if len(self.defenders) > 1:  # the new reservation may lie on a teammate's idle flight
             for o in self.defenders:
@@ -602,9 +615,8 @@ class Game:
         """An idle defender's remaining flight (or hold), guarded against a reservation made after it was planned."""
         now = self.env.now
         x, y = d.pos(now)
-        legs = [leg if leg.t0 >= now else Leg(now, leg.t1, x, y, leg.x1, leg.y1) for leg in d.legs if leg.t1 > now] or [
-            Leg(now, now, x, y, x, y)
-        ]
+        legs = [leg if leg.t0 >= now else Leg(now, leg.t1, x, y, leg.x1, leg.y1) for leg in d.legs if leg.t1 > now]
+        legs = legs or [Leg(now, now, x, y, x, y)]
         g = guard(self, d, legs, now, d.id in self._held)
         if g.legs is not legs:  # a safe flight around, a hold or a step aside
             self.set_legs(d, g.legs, [("idle", -1)] * len(g.legs), "idle", -1)
@@ -638,7 +650,7 @@ class Game:
     def rearm(self, d: Defender) -> None:
         """Let the defender's process see its new plan (its watchdog waits on the plan's instant)."""
         if d.proc is not None and d.proc.is_alive and d.proc is not self.env.active_process:
-            d.proc.interrupt(("rearm", d.version))
+            Wakeup(d.proc, ("rearm", d.version))
 
     # -- results -----------------------------------------------------------------------------
     def run(self) -> TrialResult:
@@ -653,7 +665,7 @@ class Game:
             while not self.finished and env.peek() < horizon:  # as env.run(until=horizon), or to the count
                 env.step()
         else:
-            self.env.run(until=self.spec.horizon)
+            run_until(self.env, self.spec.horizon)
         self.close()
         return _time.perf_counter() - t_start
 
@@ -681,15 +693,6 @@ class Game:
         }
         tables, trial = self.rec.tables(self.end_time, self.intruders, self.defenders, counters, labels, team_columns)
         return TrialResult(tables, trial)
-
-
-def plan_legs(plan: Engagement, now: float) -> list[Leg]:
-    """A plan solved at ``now`` as ground legs on the clock: its legs to the engagement, then the chase leg."""
-    legs = [_LEG(Leg, (t0 + now, t1 + now, x0, y0, x1, y1, vx, vy)) for t0, t1, x0, y0, x1, y1, vx, vy in plan.legs]
-    t_e = now + plan.tau
-    cp = plan.capture_point
-    legs.append(Leg(t_e, t_e + plan.capture_duration, plan.point[0], plan.point[1], cp[0], cp[1]))
-    return legs
 
 
 def run_trial(spec: TrialSpec, rng: np.random.Generator) -> TrialResult:

@@ -25,6 +25,7 @@ from tdsim.engine import OUTCOMES, EngineOptions, TrialResult, TrialSpec, run_tr
 from tdsim.engine.bodies import Defender, Intruder, bounding_box, segments
 from tdsim.engine.contacts import first_entry
 from tdsim.engine.game import Game
+from tdsim.engine.scheduling import Wakeup
 from tdsim.model import engagement as eng
 from tdsim.model.arrivals import Arrival, BatchArrivals, PeriodicArrivals, PoissonArrivals
 from tdsim.model.engagement import Leg
@@ -436,13 +437,21 @@ def test_event_log_is_reproducible() -> None:
 
 def test_each_intruder_is_one_process_never_interrupted(monkeypatch: pytest.MonkeyPatch) -> None:
     """An intruder's lifecycle is one SimPy process from arrival to fate; a moved next event moves
-    its wait onto the new timer instead of interrupting it (defenders are still interrupted)."""
+    its wait onto the new timer instead of interrupting it. Defenders are woken by a `Wakeup` (the
+    cause as the value of their wait): no process is ever interrupted."""
     interrupted: list[Any] = []
+    woken: list[Any] = []
     real_interrupt = simpy.Process.interrupt
+    real_wakeup = Wakeup.__init__
 
     def spy_interrupt(proc: simpy.Process, cause: Any = None) -> None:
         interrupted.append(proc)
         real_interrupt(proc, cause)
+
+    def spy_wakeup(self: Wakeup, proc: simpy.Process, cause: Any) -> None:
+        assert cause is not None
+        woken.append(proc)
+        real_wakeup(self, proc, cause)
 
     moved = 0
     real_reschedule = Game.reschedule
@@ -456,15 +465,16 @@ def test_each_intruder_is_one_process_never_interrupted(monkeypatch: pytest.Monk
             assert it.proc._target is it.wake_timer  # the process now waits on its new timer
 
     monkeypatch.setattr(simpy.Process, "interrupt", spy_interrupt)
+    monkeypatch.setattr(Wakeup, "__init__", spy_wakeup)
     monkeypatch.setattr(Game, "reschedule", spy_reschedule)
     spec = TrialSpec(P, PeriodicArrivals(2.0), make_strategy("weighted_distance", 0.5), 80.0)
     game = Game(spec, np.random.default_rng(3))
     game.run()
-    assert moved > 0 and interrupted  # both paths ran
+    assert moved > 0 and woken  # both paths ran
+    assert not interrupted
     intruder_procs = {id(it.proc) for it in game.intruders}
     assert len(intruder_procs) == len(game.intruders)
-    assert not any(id(proc) in intruder_procs for proc in interrupted)
-    assert all(proc in {d.proc for d in game.defenders} for proc in interrupted)
+    assert all(proc in {d.proc for d in game.defenders} for proc in woken)
     for it in game.intruders:
         assert isinstance(it.proc, simpy.Process)
         assert it.proc.is_alive == (it.outcome == "active"), it.id
