@@ -281,19 +281,8 @@ class _Instance:
             if waiting_points == 1:
                 return [lo]
             return [lo + (top - lo) * i / (waiting_points - 1) for i in range(waiting_points)]
-        if isinstance(waiting_points, str) or not isinstance(waiting_points, Sequence):
-            raise ValueError(
-                f"waiting_points={waiting_points!r}: give a count >= 1 (an integer) or a sequence of radii"
-            )
-        if any(isinstance(r, bool) or not isinstance(r, (int, float)) for r in waiting_points):
-            raise ValueError(f"waiting_points={list(waiting_points)!r}: every radius must be a number")
-        radii = [float(r) for r in waiting_points]
-        if not radii or any(not (math.isfinite(r) and 0.0 <= r <= top) for r in radii):
-            raise ValueError(
-                f"waiting_points={list(waiting_points)!r}: radii must be in [0, spawn_radius - sensing_radius] "
-                f"= [0, {top:g}] (one at least)"
-            )
-        return sorted(set(radii))
+        hint = "give a count >= 1 (an integer) or a sequence of radii"
+        return sorted(set(_radii("waiting_points", waiting_points, top, "spawn_radius - sensing_radius", hint)))
 
     def _idle_radii(self, idle_radii: Sequence[float] | None) -> list[float]:
         """The stop radii of the idle run, the guaranteed radius first when it is one of them."""
@@ -303,15 +292,7 @@ class _Instance:
                 return [self.r_stop]
             grid = [k * self.p.sensing_radius for k in range(int(top / self.p.sensing_radius + 1e-9) + 1)]
             return [self.r_stop, *(r for r in grid if r != self.r_stop)]
-        if isinstance(idle_radii, str) or not isinstance(idle_radii, Sequence):
-            raise ValueError(f"idle_radii={idle_radii!r}: give a sequence of radii")
-        if any(isinstance(r, bool) or not isinstance(r, (int, float)) for r in idle_radii):
-            raise ValueError(f"idle_radii={list(idle_radii)!r}: every radius must be a number")
-        radii = [float(r) for r in idle_radii]
-        if not radii or any(not (math.isfinite(r) and 0.0 <= r <= top) for r in radii):
-            raise ValueError(
-                f"idle_radii={list(idle_radii)!r}: radii must be in [0, capture_radius] = [0, {top:g}] (one at least)"
-            )
+        radii = _radii("idle_radii", idle_radii, top, "capture_radius", "give a sequence of radii")
         rest = sorted(set(radii) - {self.r_stop})
         return [self.r_stop, *rest] if self.r_stop in radii else rest
 
@@ -541,6 +522,19 @@ class _Instance:
                 seen.add(state)
                 out.append(child)
         return out
+
+
+def _radii(name: str, values: object, top: float, span: str, hint: str) -> list[float]:
+    """``values`` as radii in [0, ``top``] (a sequence of numbers, one at least), else a ValueError naming
+    ``name``, the value and the rule (``span`` names ``top``, ``hint`` says what to give)."""
+    if isinstance(values, str) or not isinstance(values, Sequence):
+        raise ValueError(f"{name}={values!r}: {hint}")
+    if any(isinstance(r, bool) or not isinstance(r, (int, float)) for r in values):
+        raise ValueError(f"{name}={list(values)!r}: every radius must be a number")
+    radii = [float(r) for r in values]
+    if not radii or any(not (math.isfinite(r) and 0.0 <= r <= top) for r in radii):
+        raise ValueError(f"{name}={list(values)!r}: radii must be in [0, {span}] = [0, {top:g}] (one at least)")
+    return radii
 
 
 def clairvoyant(

@@ -4,6 +4,7 @@
 from __future__ import annotations
 
 import dataclasses
+from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
@@ -32,14 +33,23 @@ def _trial(size: int, period: float, seed: int, horizon: float = 600.0) -> tuple
     return pd.DataFrame(res.tables["events"]), pd.DataFrame(res.tables["defender_path"]), res.summary
 
 
-def _idle_contacts_with_reserved(ev: pd.DataFrame, path: pd.DataFrame) -> int:
-    """Contacts in which an intruder that a teammate had planned to engage senses a defender on a moving idle leg."""
-    n = 0
+def _sensed_by_another(
+    ev: pd.DataFrame, path: pd.DataFrame
+) -> Iterator[tuple[dict[str, Any], pd.DataFrame, pd.DataFrame]]:
+    """Each contact in which an intruder that a teammate had planned to engage senses another defender: the
+    contact, the intruder's plan events so far, and the sensed defender's legs at the contact."""
     for s in ev[ev["kind"] == "sensed"].to_dict("records"):
         plans = ev[(ev["kind"] == "plan") & (ev["intruder"] == s["intruder"]) & (ev["t"] <= s["t"])]
         if not len(plans) or int(plans["defender"].iloc[-1]) == int(s["defender"]):
             continue
         legs = path[(path["defender"] == s["defender"]) & (path["t_start"] < s["t"]) & (path["t_end"] >= s["t"])]
+        yield s, plans, legs
+
+
+def _idle_contacts_with_reserved(ev: pd.DataFrame, path: pd.DataFrame) -> int:
+    """Contacts in which an intruder that a teammate had planned to engage senses a defender on a moving idle leg."""
+    n = 0
+    for _, _, legs in _sensed_by_another(ev, path):
         moving = legs[(legs["mode"] == "idle") & ((legs["vx"] != 0) | (legs["vy"] != 0))]
         n += len(moving)
     return n
@@ -71,11 +81,7 @@ def _engage_contacts_with_reserved(ev: pd.DataFrame, path: pd.DataFrame) -> int:
     """Contacts in which an intruder a teammate planned (at an earlier epoch) to engage senses a defender flying
     its own engagement plan toward another intruder."""
     n = 0
-    for s in ev[ev["kind"] == "sensed"].to_dict("records"):
-        plans = ev[(ev["kind"] == "plan") & (ev["intruder"] == s["intruder"]) & (ev["t"] <= s["t"])]
-        if not len(plans) or int(plans["defender"].iloc[-1]) == int(s["defender"]):
-            continue
-        legs = path[(path["defender"] == s["defender"]) & (path["t_start"] < s["t"]) & (path["t_end"] >= s["t"])]
+    for s, plans, legs in _sensed_by_another(ev, path):
         flying = legs[(legs["mode"] == "engage") & (legs["target"] != s["intruder"])]
         later = flying["t_start"].min() > plans["t"].iloc[-1] if len(flying) else False
         n += int(later)
