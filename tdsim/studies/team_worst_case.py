@@ -39,8 +39,8 @@ ADVERSARIAL = "team-adversarial"
 LURE = "team-adversarial-lure"
 CANDIDATES = 359
 """Candidate angles of the stage's adversarial arrivals: odd, so that the spawn exactly opposite a single
-defender holding at the float guaranteed radius (a zero-slack engagement its solver loses by a rounding,
-docs: worst-case arrivals) is not a candidate after each frontal capture; ring stations sit inside r_g."""
+defender holding at the guaranteed radius (a zero-slack engagement, which the solver counts as a tie,
+`tdsim.model.tolerances.tie_time`) is not a candidate after each frontal capture."""
 ASSIGNMENT = "optimal"
 """The stage plays the optimal assignment only (the nearest defender, as the ring argument's arc reading)."""
 ANGLE_LABELS = {"uniform": "uniform", "adversarial": "adversarial", "lure": "adversarial + lure"}
@@ -209,9 +209,10 @@ def worst_case_parts(out: Path, uniform: pd.DataFrame, params: Any) -> list[str]
         f"cycle is {cycle:.3f}: the argument is sharp; tdsim.studies.team_worst_case). In these runs: "
         "the largest mean capture fraction below it is "
         f"{worst_below:.3f} (at most about 1/2 expected); at or above it "
-        f"{int(above['lost'].sum()) if len(above) else 0} intruders lost in {len(above)} cell(s). With an even "
-        "number of candidates the spawn exactly opposite a defender holding at the float guaranteed radius "
-        "is a zero-slack engagement the solver refuses by a rounding, so single defenders can lose those."
+        f"{int(above['lost'].sum()) if len(above) else 0} intruders lost in {len(above)} cell(s). No necessary "
+        "condition is derived for teams: with two or more defenders none need be inside r_g at a spawn (the "
+        "directions defenders outside it can capture may together cover the circle), so the one-defender "
+        "argument does not carry over."
     )
     return parts
 

@@ -13,8 +13,9 @@ import pytest
 from tdsim.analysis.summaries import load
 from tdsim.engine import TrialSpec, run_trial
 from tdsim.model import ring
-from tdsim.model.arrivals import AdversarialAngles, PeriodicArrivals
+from tdsim.model.arrivals import AdversarialAngles, PeriodicArrivals, candidate_angles
 from tdsim.model.bounds import first_capture_time
+from tdsim.model.engagement import earliest_capture_delay
 from tdsim.model.params import PAPER_PARAMS
 from tdsim.strategies import make_strategy
 from tdsim.studies import team_worst_case as wc
@@ -44,6 +45,7 @@ def test_the_stage_runs_paired_and_reports(tmp_path: Path) -> None:
     assert set(lure["capture_point"]) == {"lure"} and set(lure["angles"]) == {"adversarial"}
     assert "not run" not in report and "adversarial + lure" in report
     assert "Necessary condition (one defender, adversarial arrivals): T >= 14.85" in report
+    assert "No necessary condition is derived for teams" in report
 
 
 def test_without_the_stage_the_report_has_no_section(tmp_path: Path) -> None:
@@ -64,6 +66,20 @@ def test_the_one_defender_necessary_period_is_the_sufficient_cycle() -> None:
 
 def test_outside_r_g_some_spawn_is_not_capturable() -> None:
     assert wc.worst_capture_delay(PAPER_PARAMS, PAPER_PARAMS.guaranteed_radius * 1.001) == math.inf
+
+
+def test_two_defenders_outside_r_g_cover_every_candidate_together() -> None:
+    # why the one-defender argument does not carry over: no defender of a team need be inside r_g at a spawn
+    p, rs = PAPER_PARAMS, PAPER_PARAMS.spawn_radius
+    angles = candidate_angles(wc.CANDIDATES)
+
+    def uncapturable(defender: tuple[float, float]) -> set[int]:
+        spawns = [(rs * math.cos(t), rs * math.sin(t)) for t in angles]
+        return {k for k, s in enumerate(spawns) if earliest_capture_delay(p, defender, s) == math.inf}
+
+    east, west = uncapturable((4.0, 0.0)), uncapturable((-4.0, 0.0))  # radius 4 > r_g = 2.667
+    assert len(east) > 100 and len(west) > 100  # alone, each misses more than a quarter of the circle
+    assert not east & west  # together they miss nothing
 
 
 @pytest.mark.parametrize(("period", "full"), [(10.0, False), (14.8, False), (14.9, True)])
