@@ -129,8 +129,9 @@ def teams(
     verbose: VerboseOption = False,
     progress: ProgressOption = None,
 ) -> None:
-    """The team study (team sizes x assignment x T, fast-intruder shares), then its report
-    OUT/TEAMS.md and figures (resumes an interrupted run)."""
+    """The team study (team sizes x assignment x T, worst-case arrivals with and without luring
+    intruders, fast-intruder shares), then its report OUT/TEAMS.md and figures (resumes an
+    interrupted run)."""
     from tdsim.studies.teams import run_teams
 
     _check_workers(workers)

@@ -59,13 +59,16 @@ def overrides(size: dict[str, Any], lure: bool = False) -> dict[str, Any]:
     return over
 
 
-def runs(out: Path, scenario: Path, size: dict[str, Any]) -> list[tuple[str, Path, Plan]]:
-    """(label, folder, plan) of the stage's runs: adversarial, then adversarial + lure."""
+def runs(
+    out: Path, scenario: Path, size: dict[str, Any], lure_size: dict[str, Any] | None = None
+) -> list[tuple[str, Path, Plan]]:
+    """(label, folder, plan) of the stage's runs: adversarial, then adversarial + lure (``lure_size``: further
+    overrides of the lure run only, which must not change what is paired: trials, horizon, cells)."""
     from tdsim.io.scenario import load_scenario
 
     return [
         (ADVERSARIAL, out / ADVERSARIAL, load_scenario(scenario, overrides(size))),
-        (LURE, out / LURE, load_scenario(scenario, overrides(size, lure=True))),
+        (LURE, out / LURE, load_scenario(scenario, {**overrides(size, lure=True), **(lure_size or {})})),
     ]
 
 

@@ -28,7 +28,7 @@ import pandas as pd
 
 from tdsim.studies import team_worst_case
 from tdsim.studies.progress import Reporter
-from tdsim.studies.team_worst_case import ADVERSARIAL
+from tdsim.studies.team_worst_case import ADVERSARIAL, LURE
 
 if TYPE_CHECKING:
     from tdsim.io.scenario import Plan
@@ -46,9 +46,13 @@ intersect: 10 x 1000)."""
 QUICK: dict[str, Any] = {
     PERIODIC: {"run.trials": 3, "run.horizon": 300.0},
     ADVERSARIAL: {"run.trials": 3, "run.horizon": 300.0},
+    LURE: {"intruders.capture_candidates": 16},
     HETEROGENEOUS: {"run.trials": 3, "run.horizon": 300.0},
     INTERSECT: {"run.trials": 2, "run.horizon": 100.0, "arrivals.period": [2.0]},
 }
+"""Reduced sizes for a check in minutes; the adversarial + lure run (the costly one: the intruders foresee the
+worst-case angle for each capture candidate) weighs 16 capture candidates instead of 64, with the same trials,
+horizon and cells, so its pairing with the other conditions holds."""
 
 
 def share_folder(out: Path, share: float) -> Path:
@@ -84,7 +88,7 @@ def run_teams(
         runs.append((INTERSECT, out / INTERSECT, load_scenario(SCENARIOS / f"{INTERSECT}.yaml", size[INTERSECT])))
     if ADVERSARIAL in size:  # the worst-case stage: the periodic sweep's size, worst-case angles
         runs += team_worst_case.runs(
-            out, SCENARIOS / f"{PERIODIC}.yaml", {**size.get(PERIODIC, {}), **size[ADVERSARIAL]}
+            out, SCENARIOS / f"{PERIODIC}.yaml", {**size.get(PERIODIC, {}), **size[ADVERSARIAL]}, size.get(LURE)
         )
     for share in SHARES:
         speeds = {"distribution": "choice", "values": [SLOW, FAST], "p": [1.0 - share, share]}
