@@ -382,6 +382,7 @@ COLUMN_NOTES: dict[str, str] = {
     "trials.replan": "`capture` or `arrival`.",
     "trials.arrivals": "The arrival process and its parameters, as text.",
     "trials.angles": "The spawn angles' distribution: `uniform`, `von_mises` or `adversarial` (worst case).",
+    "trials.angle_candidates": "The adversarial angles' candidate count K; NA for other angle distributions.",
     "trials.target_radius": "r_T.",
     "trials.sensing_radius": "rho_A.",
     "trials.tsr_width": "rho_T.",

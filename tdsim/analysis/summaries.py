@@ -55,13 +55,16 @@ CELL_COLUMNS = ("cell", "strategy", "weight", "period", "planner", "replan")
 
 OUTCOMES = ("captured", "breached", "escaped", "active")
 
-SIDE_COLUMNS = ("angles", "capture_point")
-"""The intruders' side of a cell (the angle distribution, the capture-point rule): summarised apart, and
-printed when a cell leaves the default (uniform angles, the farthest capture point)."""
+SIDE_COLUMNS = ("angles", "angle_candidates", "capture_point")
+"""The intruders' side of a cell (the angle distribution, the adversarial angles' candidate count, the
+capture-point rule): summarised apart; the distribution and the rule are printed when a cell leaves the
+default (uniform angles, the farthest capture point), the candidate count when it differs between cells."""
+
+_SIDE_DEFAULTS = {"angles": "uniform", "capture_point": "farthest"}
 
 _STRING_COLUMNS = ("scenario", "cell", "strategy", "planner", "replan", "arrivals", "outcome", "mode", "kind")
 _FLOAT_COLUMNS = ("weight", "period")
-_INT_COLUMNS = ("trial", "intruder", "seg", "target", "captured_by", "defender")
+_INT_COLUMNS = ("trial", "intruder", "seg", "target", "captured_by", "defender", "angle_candidates")
 
 
 # --------------------------------------------------------------------------------------
@@ -75,10 +78,12 @@ def load(out: str | Path, table: str, columns: Sequence[str] | None = None, *, p
     ``columns`` reads only those columns (the intruders table of a long run is large).
 
     Strings have pandas' string dtype, ``weight`` and ``period`` are float64 (weight
-    NaN for strategies without one), ``trial``/``intruder``/``seg``/``target`` int64.
-    Columns added after a table was first written (`tdsim.io.records.FILL_FOR_OLDER_TABLES`:
-    ``intruders.captured_by``, ``defender_path.defender``, ``events.defender``) are filled with
-    the value older tables mean, so analysis code can rely on them.
+    NaN for strategies without one), ``trial``/``intruder``/``seg``/``target`` int64;
+    ``trials.angle_candidates`` is int64 when every trial has adversarial angles, else float64
+    with NaN for the others. Columns added after a table was first written
+    (`tdsim.io.records.FILL_FOR_OLDER_TABLES`: ``intruders.captured_by``, ``defender_path.defender``,
+    ``events.defender``, ``trials.angle_candidates``, ...) are filled with the value older tables
+    mean (NaN: not recorded), so analysis code can rely on them.
 
     Every file is checked first against the folder's chunk records (size, sha256, row count),
     with or without the folder's manifest, and its rows must be the cell and trials its name
@@ -291,9 +296,9 @@ def period_summary(out: str | Path) -> pd.DataFrame:
     Columns: cell, strategy, weight, period, planner, replan, arrivals, the four game
     parameters, horizon, n (trials), mean, sd, ci95, lo, hi (normal 95% interval
     over trials of the per-trial capture fraction), arrivals_mean (mean intruders
-    arrived per trial), captured_mean, warning_time, warned_idle, angles and capture_point (those the
-    trials have). Sorted by strategy, weight,
-    planner, replan, period. Grouping is by cell, so grids over game parameters are never pooled.
+    arrived per trial), captured_mean, warning_time, warned_idle, angles, angle_candidates and
+    capture_point (those the trials have). Sorted by strategy, weight, planner, replan, period.
+    Grouping is by cell, so grids over game parameters are never pooled.
     """
     tr = _trials(out)
     sides = [c for c in SIDE_COLUMNS if c in tr.columns]
@@ -307,8 +312,8 @@ def period_summary(out: str | Path) -> pd.DataFrame:
 def cell_summary(trials: pd.DataFrame | str | Path) -> pd.DataFrame:
     """Per cell: the run's summary (what `tdsim run` prints), from a trials frame or a folder.
 
-    Columns: the cell columns, warning_time, warned_idle, angles and capture_point (those the
-    trials have), trials, capture_fraction (mean over trials), ci95 (normal
+    Columns: the cell columns, warning_time, warned_idle, angles, angle_candidates and capture_point
+    (those the trials have), trials, capture_fraction (mean over trials), ci95 (normal
     95% half-width, NaN below two trials), arrived, captured, breached, escaped,
     deviations (summed), events_per_s and us_per_intruder (over the cell's trials'
     ``wall_seconds``: the engine's speed, or, for cells run in lockstep, what the cell cost
@@ -344,15 +349,14 @@ def _is_reference(strategy: pd.Series, weight: pd.Series) -> pd.Series:
 def paired_differences(out: str | Path) -> pd.DataFrame:
     """Per cell: capture fraction minus Earliest Breach's, paired by trial (same arrivals).
 
-    The reference is the Earliest Breach cell (``earliest_breach``, or
-    ``weighted_distance`` with w = 0) with the same period, planner, replan, arrivals,
-    game parameters, horizon, warning time, angle distribution and capture-point rule. Trial i of both
-    cells meets the same arrivals, so the
-    per-trial differences remove the arrival noise the two means share. Columns: the
-    cell columns, arrivals, the game parameters, horizon, warning_time, warned_idle, angles and capture_point
-    (those the trials have), ref_cell, n (paired trials),
-    mean, sd, ci95, lo, hi of the difference. Cells
-    without a reference (or the reference itself) are left out.
+    The reference is the Earliest Breach cell (``earliest_breach``, or ``weighted_distance`` with
+    w = 0) with the same period, planner, replan, arrivals, game parameters, horizon, warning time,
+    angle distribution (and candidate count) and capture-point rule. Trial i of both cells meets the
+    same arrivals, so the per-trial differences remove the arrival noise the two means share.
+    Columns: the cell columns, arrivals, the game parameters, horizon, warning_time, warned_idle,
+    angles, angle_candidates and capture_point (those the trials have), ref_cell, n (paired trials),
+    mean, sd, ci95, lo, hi of the difference. Cells without a reference (or the reference itself)
+    are left out.
     """
     tr = _trials(out)
     sides = [c for c in SIDE_COLUMNS if c in tr.columns]  # a lure cell is paired with a lure reference
@@ -408,15 +412,13 @@ def game_parameters(out: str | Path) -> list[dict[str, float]]:
 def format_summary(df: pd.DataFrame) -> str:
     """The summary table as text; a replan column appears when a cell re-decides at arrivals, a
     warning-time column when a cell has one, angle and capture-point columns when a cell's
-    intruders leave the defaults (uniform angles, the farthest point)."""
+    intruders leave the defaults (uniform angles, the farthest point), an angle-candidates column
+    when the cells' adversarial candidate counts differ ('-': angles that are not adversarial)."""
     show_replan = "replan" in df.columns and bool((df["replan"] != "capture").any())
     rp_h = f" {'replan':>7}" if show_replan else ""
-    sides = [
-        c
-        for c, default in zip(SIDE_COLUMNS, ("uniform", "farthest"), strict=True)
-        if c in df.columns and bool((df[c] != default).any())
-    ]
-    widths = {c: max(len(c), *(len(str(v)) for v in df[c])) for c in sides}
+    sides = [c for c in SIDE_COLUMNS if c in df.columns and _shows_side(df[c], _SIDE_DEFAULTS.get(c))]
+    texts = {c: [_side_text(v) for v in df[c]] for c in sides}
+    widths = {c: max(len(c), *(len(t) for t in texts[c])) for c in sides}
     rp_h += "".join(f" {c.replace('_', ' '):>{widths[c]}}" for c in sides)
     show_warning = "warning_time" in df.columns and bool((df["warning_time"] != 0).any())
     show_rule = show_warning and "warned_idle" in df.columns and bool((df["warned_idle"] != "waiting_point").any())
@@ -425,9 +427,9 @@ def format_summary(df: pd.DataFrame) -> str:
         f"{'strategy':<18} {'w':>5} {'T':>6} {'planner':>7}{rp_h}{wt_h} {'trials':>6} {'capture fraction':>22} "
         f"{'arrived':>9} {'capt':>7} {'breach':>7} {'esc':>5} {'dev':>4} {'ev/s':>8} {'us/intr':>8}"
     ]
-    for r in df.itertuples(index=False):
+    for i, r in enumerate(df.itertuples(index=False)):
         w = "-" if pd.isna(r.weight) else f"{r.weight:g}"
-        rp = (f" {r.replan:>7}" if show_replan else "") + "".join(f" {getattr(r, c)!s:>{widths[c]}}" for c in sides)
+        rp = (f" {r.replan:>7}" if show_replan else "") + "".join(f" {texts[c][i]:>{widths[c]}}" for c in sides)
         wt = (f" {r.warning_time:>7g}" if show_warning else "") + (f" {r.warned_idle:>13}" if show_rule else "")
         ci = "n/a" if pd.isna(r.ci95) else f"{r.ci95:.4f}"
         lines.append(
@@ -436,3 +438,20 @@ def format_summary(df: pd.DataFrame) -> str:
             f"{r.escaped:>5d} {r.deviations:>4d} {r.events_per_s:>8.0f} {r.us_per_intruder:>8.1f}"
         )
     return "\n".join(lines)
+
+
+def _shows_side(values: pd.Series, default: str | None) -> bool:
+    """A side column is printed when a cell leaves its default, or (no default: the candidate count)
+    when the cells differ in it (NA, for angles that are not adversarial, counts as one value)."""
+    if default is None:
+        return values.nunique(dropna=False) > 1
+    return bool((values != default).any())
+
+
+def _side_text(value: Any) -> str:
+    """A side column's value as printed: '-' for NA, counts as integers."""
+    if pd.isna(value):
+        return "-"
+    if isinstance(value, (float, np.floating)) and float(value).is_integer():
+        return str(int(value))
+    return str(value)

@@ -65,7 +65,7 @@ __all__ = ["INTERVAL_SAMPLES", "Diverged", "Game", "run_trial"]
 from tdsim.model import engagement as eng
 from tdsim.model import geometry as geo
 from tdsim.model import jit, tolerances
-from tdsim.model.arrivals import angles_name
+from tdsim.model.arrivals import AdversarialAngles, angles_name
 from tdsim.model.capture_set import capture_run
 from tdsim.model.defender_speed import at_defender_speed, check_pairs, pair_params
 from tdsim.model.engagement import Engagement, Leg
@@ -684,8 +684,10 @@ class Game:
             "wall_seconds": wall,
         }
         team = self.team
+        angles = angles_of(self.spec.arrivals)
         team_columns = {  # table columns only: the summary stays the one-defender game's
-            "angles": angles_name(angles_of(self.spec.arrivals)),
+            "angles": angles_name(angles),
+            "angle_candidates": angles.candidates if isinstance(angles, AdversarialAngles) else None,
             "team_size": len(self.defenders),
             "assignment": team.assignment_name,
             "contact": team.contact,

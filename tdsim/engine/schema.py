@@ -36,6 +36,7 @@ COLUMNS: dict[str, list[tuple[str, str]]] = {
         ("replan", "str"),
         ("arrivals", "str"),
         ("angles", "str"),
+        ("angle_candidates", "int"),
         ("target_radius", "float"),
         ("sensing_radius", "float"),
         ("tsr_width", "float"),
@@ -127,13 +128,15 @@ FILL_FOR_OLDER_TABLES: dict[str, dict[str, int | float | str]] = {
         "decline_threshold": math.nan,
         "warning_time": 0.0,
         "warned_idle": "waiting_point",
+        "angle_candidates": math.nan,
     },
     "intruders": {"captured_by": -1, "speed_ratio": math.nan, "sensing_radius": math.nan},
     "defender_path": {"defender": 0},
     "events": {"defender": -1},
 }
 """Columns added after tables were first written, and the value older (one-defender) tables mean
-(an intruder's speed_ratio and sensing_radius: NaN, i.e. the trial's own)."""
+(an intruder's speed_ratio and sensing_radius: NaN, i.e. the trial's own; a trial's angle_candidates:
+NaN, not recorded)."""
 
 
 def column_names(table: str) -> list[str]:

@@ -47,13 +47,16 @@ def merge_columns(parts: Iterable[Mapping[str, Sequence[Any]]]) -> dict[str, lis
 
 
 def to_arrow(table: str, columns: Mapping[str, Sequence[Any]], metadata: Mapping[str, str] | None = None) -> pa.Table:
-    """Columns -> Arrow table with the table's schema (missing label columns become nulls)."""
+    """Columns -> Arrow table with the table's schema (missing label columns become nulls).
+
+    An integer column's NaN is a null (as pandas reads an integer column holding nulls: float64 with NaN,
+    e.g. ``trials.angle_candidates``), so a table read with `tdsim.analysis.load` writes back unchanged."""
     sch = schema(table, metadata)
     n = len(next(iter(columns.values()))) if columns else 0
     arrays = []
     for f in sch:
         if f.name in columns:
-            arrays.append(pa.array(columns[f.name], type=f.type))
+            arrays.append(pa.array(columns[f.name], type=f.type, from_pandas=pa.types.is_integer(f.type)))
         else:
             arrays.append(pa.nulls(n, type=f.type))
     return pa.Table.from_arrays(arrays, schema=sch)

@@ -56,7 +56,7 @@ class _Series:
         )
         self.vary = [c for c in dims if attrs[c].nunique(dropna=False) > 1]
         # line style and marker tell planners (and replan rules, warning times) apart
-        self.planners = sorted(set(attrs[list(_LINE_ATTRS)].itertuples(index=False, name=None)))
+        self.planners = sorted({_line_key(k) for k in attrs[list(_LINE_ATTRS)].itertuples(index=False, name=None)})
         keys = attrs[list(_SERIES_ATTRS)].drop_duplicates()
         fam = keys["strategy"].map(_is_weighted)
         keys = keys.assign(_fam=~fam).sort_values(["_fam", "weight", "strategy", *_LINE_ATTRS], na_position="last")
@@ -77,6 +77,9 @@ class _Series:
                 extra.append(str(row[c]))
             elif c == "angles":
                 extra.append(f"{row[c]} angles")
+            elif c == "angle_candidates":
+                if not pd.isna(row[c]):  # NA: angles that are not adversarial, named by the angles
+                    extra.append(f"{int(row[c])} candidates")
             elif c == "capture_point":
                 extra.append(f"capture point {row[c]}")
             else:
@@ -90,7 +93,7 @@ class _Series:
         """
         row = dict(zip(_SERIES_ATTRS, key, strict=True))
         strategy, weight = row["strategy"], row["weight"]
-        planner = tuple(row[c] for c in _LINE_ATTRS)
+        planner = _line_key(tuple(row[c] for c in _LINE_ATTRS))
         colour = weight_colour(strategy, weight, fig5=fig5, index=self._other_index.get(strategy, 0))
         styles = _PLANNER_STYLES[1:] + _PLANNER_STYLES[:1] if fig5 else _PLANNER_STYLES
         i = self.planners.index(planner) if planner in self.planners else 0
@@ -111,3 +114,9 @@ class _Series:
             else:
                 m &= (col == v).to_numpy()
         return df[m]
+
+
+def _line_key(values: tuple[Any, ...]) -> tuple[Any, ...]:
+    """The line attributes as a key that compares equal and sorts (NaN, e.g. the candidate count of
+    angles that are not adversarial, is -inf)."""
+    return tuple(-math.inf if isinstance(v, float) and math.isnan(v) else v for v in values)

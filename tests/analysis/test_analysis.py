@@ -283,6 +283,55 @@ run: {horizon: 40, trials: 2, seed: 5}
     assert "capture point" not in format_summary(s[s["capture_point"] == "farthest"]).splitlines()[0]
 
 
+CANDIDATES = """
+name: candidate-pair
+arrivals:
+  process: periodic
+  period: 8
+  angles: [{distribution: adversarial, candidates: 360}, {distribution: adversarial, candidates: 359}]
+defender: {strategy: weighted_distance, weight: [0, 0.5]}
+run: {horizon: 40, trials: 2, seed: 3}
+record: [trials]
+"""
+
+
+def test_cells_that_differ_only_in_the_candidate_count_stay_apart(tmp_path: Path) -> None:
+    """An adversarial sweep over the candidate count: the summary, its printed text and the paired
+    differences keep the 360- and 359-candidate cells apart (the printed rows used to be identical)."""
+    from tdsim.analysis import cell_summary as summarize
+    from tdsim.analysis import format_summary
+
+    execute(parse_scenario(CANDIDATES), tmp_path, workers=1, progress=False)
+    s = summarize(analysis.load(tmp_path, "trials"))
+    assert len(s) == 4 and (s["trials"] == 2).all()
+    assert sorted(s["angle_candidates"]) == [359, 359, 360, 360]
+    lines = format_summary(s).splitlines()
+    assert "angle candidates" in lines[0] and "angles" in lines[0]
+    column = lines[0].split().index("candidates") - 1  # 'angle candidates' is two words in the header
+    assert [line.split()[column] for line in lines[1:]] == ["359", "360", "359", "360"]
+    assert len(set(lines[1:])) == 4
+    one = format_summary(s[s["angle_candidates"] == 360]).splitlines()[0]
+    assert "angles" in one and "candidates" not in one  # one count: nothing to tell apart
+    d = analysis.paired_differences(tmp_path)
+    assert sorted(d["angle_candidates"]) == [359, 360] and (d["n"] == 2).all()
+    tr = analysis.load(tmp_path, "trials").set_index("cell")
+    for r in d.itertuples(index=False):
+        assert set(tr.loc[[r.ref_cell], "angle_candidates"]) == {r.angle_candidates}
+
+
+def test_the_candidate_count_of_other_angles_prints_as_a_dash() -> None:
+    from tdsim.analysis import format_summary
+
+    row = {"strategy": "earliest_breach", "weight": 0.0, "period": 8.0, "planner": "safe", "replan": "capture"}
+    row |= {"trials": 1, "capture_fraction": 0.5, "ci95": math.nan, "arrived": 2, "captured": 1, "breached": 1}
+    row |= {"escaped": 0, "deviations": 0, "events_per_s": 1.0, "us_per_intruder": 1.0}
+    df = pd.DataFrame([row | {"angles": "uniform", "angle_candidates": math.nan}])
+    df = pd.concat([df, pd.DataFrame([row | {"angles": "adversarial", "angle_candidates": 24.0}])], ignore_index=True)
+    lines = format_summary(df).splitlines()
+    column = lines[0].split().index("candidates") - 1
+    assert [line.split()[column] for line in lines[1:]] == ["-", "24"]
+
+
 def test_paired_differences_pair_each_capture_point_rule_with_its_own_reference(tmp_path: Path) -> None:
     """A lure cell is paired with Earliest Breach under lure, never with Earliest Breach under farthest (a
     capture-point sweep paired every cell with both references, mixing the rules and doubling the rows)."""

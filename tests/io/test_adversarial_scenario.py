@@ -2,11 +2,15 @@
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 
+import pyarrow as pa
+import pyarrow.parquet as pq
 import pytest
 
 from tdsim.analysis.summaries import load
+from tdsim.io.records import to_arrow
 from tdsim.io.runner import execute
 from tdsim.io.scenario import ScenarioError, parse_scenario
 from tdsim.model.arrivals import AdversarialAngles, SequentialArrivals
@@ -114,3 +118,49 @@ def test_a_warning_time_is_refused_when_any_swept_distribution_is_adversarial() 
     text = SWEEP + "defender: {warning_time: 4}\n"
     with pytest.raises(ScenarioError, match=r"defender\.warning_time=4\.0: adversarial angles"):
         parse_scenario(text)
+
+
+CANDIDATE_SWEEP = (
+    "name: k\narrivals: {process: periodic, period: 8, angles: [{distribution: adversarial, candidates: 360}, "
+    "{distribution: adversarial, candidates: 359}, {distribution: uniform}]}\n"
+    "run: {trials: 2, horizon: 40, seed: 3}\nrecord: [trials]\n"
+)
+
+
+def test_a_candidate_sweep_records_each_cells_count(tmp_path: Path) -> None:
+    """Cells that differ only in the candidate count are told apart by trials.angle_candidates (an
+    Arrow int64, null for angles that are not adversarial: NaN once read)."""
+    plan = parse_scenario(CANDIDATE_SWEEP)
+    execute(plan, tmp_path / "out", workers=1, progress=False)
+    tr = load(tmp_path / "out", "trials")
+    by_cell = {cell: g["angle_candidates"] for cell, g in tr.groupby("cell")}
+    k360, k359, uniform = (by_cell[c.key] for c in plan.cells)
+    assert k360.tolist() == [360.0, 360.0] and k359.tolist() == [359.0, 359.0]
+    assert uniform.isna().all() and len(uniform) == 2
+    files = sorted((tmp_path / "out" / "trials").glob("*.parquet"))
+    arrow = pa.concat_tables([pq.read_table(f) for f in files])
+    assert arrow.schema.field("angle_candidates").type == pa.int64()
+    assert arrow.column("angle_candidates").null_count == 2  # the uniform cell's two trials
+    alone = load(tmp_path / "out", "trials", columns=["cell", "angle_candidates"])
+    adversarial = alone[alone["cell"] == plan.cells[0].key]["angle_candidates"]
+    assert adversarial.tolist() == [360, 360]
+    back = to_arrow("trials", {c: tr[c].tolist() for c in tr.columns})  # the NaN of a frame read back
+    assert back.column("angle_candidates").to_pylist() == [_int_or_none(v) for v in tr["angle_candidates"]]
+    assert back.column("angle_candidates").null_count == 2
+
+
+def _int_or_none(value: float) -> int | None:
+    return None if math.isnan(value) else int(value)
+
+
+def test_trials_written_before_the_count_was_recorded_read_it_as_na(tmp_path: Path) -> None:
+    execute(parse_scenario(CANDIDATE_SWEEP), tmp_path / "out", workers=1, progress=False)
+    old = tmp_path / "old"
+    (old / "trials").mkdir(parents=True)
+    for f in sorted((tmp_path / "out" / "trials").glob("*.parquet")):
+        pq.write_table(pq.read_table(f).drop(["angle_candidates"]), old / "trials" / f.name)
+    tr = load(old, "trials")  # a folder without tdsim's records: its files are read as they are
+    assert "angle_candidates" in tr.columns and tr["angle_candidates"].isna().all() and len(tr) == 6
+    assert sorted(set(tr["angles"])) == ["adversarial", "uniform"]
+    part = load(old, "trials", columns=["cell", "angle_candidates"])
+    assert list(part.columns) == ["cell", "angle_candidates"] and part["angle_candidates"].isna().all()

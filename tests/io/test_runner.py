@@ -35,6 +35,7 @@ TRIALS_COLUMNS = [
     "replan",
     "arrivals",
     "angles",
+    "angle_candidates",
     "target_radius",
     "sensing_radius",
     "tsr_width",

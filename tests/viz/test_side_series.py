@@ -1,4 +1,5 @@
-"""Figures of a sweep over the intruders' side: one series per angle distribution and capture-point rule."""
+"""Figures of a sweep over the intruders' side: one series per angle distribution, adversarial candidate
+count and capture-point rule."""
 
 from __future__ import annotations
 
@@ -21,6 +22,15 @@ arrivals:
 defender: {strategy: earliest_breach}
 run: {horizon: 60, trials: 2, seed: 1}
 """
+CANDIDATES = """
+name: side-figure
+arrivals:
+  process: periodic
+  period: [8, 15]
+  angles: [{distribution: adversarial, candidates: 360}, {distribution: adversarial, candidates: 359}]
+defender: {strategy: earliest_breach}
+run: {horizon: 60, trials: 2, seed: 1}
+"""
 CAPTURE_POINTS = """
 name: side-figure
 arrivals: {process: periodic, period: [8, 15]}
@@ -34,6 +44,7 @@ run: {horizon: 60, trials: 2, seed: 1}
     ("text", "words"),
     [
         (ANGLES, ("uniform angles", "adversarial angles")),
+        (CANDIDATES, ("360 candidates", "359 candidates")),
         (CAPTURE_POINTS, ("capture point farthest", "capture point lure")),
     ],
 )
