@@ -65,7 +65,7 @@ __all__ = ["INTERVAL_SAMPLES", "Diverged", "Game", "run_trial"]
 from tdsim.model import engagement as eng
 from tdsim.model import geometry as geo
 from tdsim.model import jit, tolerances
-from tdsim.model.arrivals import AdversarialAngles, angles_name
+from tdsim.model.arrivals import angle_candidates, angles_name
 from tdsim.model.capture_set import capture_run
 from tdsim.model.defender_speed import at_defender_speed, check_pairs, pair_params
 from tdsim.model.engagement import Engagement, Leg
@@ -159,13 +159,12 @@ class Game:
         """The decisions: requests, pending decisions, the first-intruder rule, the counters."""
         self.rec = Recorder(self.opt.record_events, self.opt.record_path, self.opt.record_intruder_path)
         self.log = self.rec.log
-        idle: str = team.idle or (self.opt.idle_stop if len(self.defenders) == 1 else "station")
-        self.idle = idle
+        self.idle: str = team.idle or (self.opt.idle_stop if len(self.defenders) == 1 else "station")
         self.r_stop = [
             float(self.opt.idle_radius or 0.0)
-            if idle == "radius"
+            if self.idle == "radius"
             else max(0.0, pair_params(self.p, d.speed).guaranteed_radius)
-            if idle == "guaranteed"
+            if self.idle == "guaranteed"
             else 0.0
             for d in self.defenders
         ]
@@ -683,14 +682,13 @@ class Game:
             "solves": solves,
             "wall_seconds": wall,
         }
-        team = self.team
         angles = angles_of(self.spec.arrivals)
         team_columns = {  # table columns only: the summary stays the one-defender game's
             "angles": angles_name(angles),
-            "angle_candidates": angles.candidates if isinstance(angles, AdversarialAngles) else None,
+            "angle_candidates": angle_candidates(angles),
             "team_size": len(self.defenders),
-            "assignment": team.assignment_name,
-            "contact": team.contact,
+            "assignment": self.team.assignment_name,
+            "contact": self.team.contact,
             "capture_point": self.opt.capture_point,
         }
         tables, trial = self.rec.tables(self.end_time, self.intruders, self.defenders, counters, labels, team_columns)

@@ -95,6 +95,11 @@ def angles_name(angles: AngleDistribution | None) -> str:
     return str(getattr(angles, "name", type(angles).__name__))
 
 
+def angle_candidates(angles: AngleDistribution | None) -> int | None:
+    """The count `trials.angle_candidates` records: the candidates of adversarial angles, else None."""
+    return angles.candidates if isinstance(angles, AdversarialAngles) else None
+
+
 @runtime_checkable
 class ArrivalProcess(Protocol):
     """Produces the arrival schedule of one trial: all arrivals with t < horizon, sorted."""
