@@ -233,9 +233,7 @@ class Epochs:
         hypot = math.hypot
         ids, radii, dists = [], [], []
         for it in cands:
-            ts = it.t_stop
-            dt = (ts if ts < now else now) - it.t0  # `Intruder.pos`, inline: min(now, t_stop) - t0
-            x, y = it.x0 + it.vx * dt, it.y0 + it.vy * dt
+            x, y = it.pos(now)
             ids.append(it.id)
             radii.append(hypot(x, y))
             dists.append(hypot(x - xs, y - ys))
