@@ -29,6 +29,7 @@ interval are NaN.
 
 from __future__ import annotations
 
+import math
 import warnings
 from collections.abc import Sequence
 from pathlib import Path
@@ -187,6 +188,19 @@ def _fix_dtypes(df: pd.DataFrame) -> pd.DataFrame:
 
 def _trials(out: str | Path) -> pd.DataFrame:
     return load(out, "trials").sort_values(["cell", "trial"], kind="stable").reset_index(drop=True)
+
+
+def sample_half_width(x: np.ndarray) -> float:
+    """The normal 95% half-width ``Z95 sd / sqrt(n)`` of the mean of the sample ``x`` (sd with one degree of
+    freedom taken; NaN below two values)."""
+    return Z95 * float(x.std(ddof=1)) / math.sqrt(len(x)) if len(x) > 1 else math.nan
+
+
+def mean_ci95(x: pd.Series) -> tuple[float, float, int]:
+    """Mean, normal 95% half-width (NaN below two values) and count of the values of ``x`` that are not NaN."""
+    n = int(x.count())
+    sd = float(x.std()) if n > 1 else math.nan
+    return float(x.mean()), Z95 * sd / math.sqrt(n) if n > 1 else math.nan, n
 
 
 def _ci(df: pd.DataFrame, mean: str, sd: str, n: str) -> pd.DataFrame:

@@ -21,6 +21,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
+from tdsim.analysis.summaries import sample_half_width
 from tdsim.engine import EngineOptions, TrialSpec, run_trial
 from tdsim.io.trial_specs import trial_rng
 from tdsim.model.arrivals import PeriodicArrivals
@@ -30,10 +31,6 @@ from tdsim.strategies import make_strategy
 SEED = 2023
 CAPTURE_TIME_PERIODS = (11.0, 12.0, 13.0, 14.0, 15.0)
 BREACH_RUN_PERIODS = (2.0, 6.0, 13.0)
-
-
-def _ci95(x: np.ndarray) -> float:
-    return 1.96 * float(x.std(ddof=1)) / math.sqrt(len(x)) if len(x) > 1 else math.nan
 
 
 def _trial(period: float, horizon: float, i: int, **options: Any) -> Any:
@@ -65,7 +62,7 @@ def capture_time_table(
                     "trials": trials,
                     "horizon": horizon,
                     "capture_fraction": float(x.mean()),
-                    "ci95": _ci95(x),
+                    "ci95": sample_half_width(x),
                     "breached": breached,
                     "escaped": escaped,
                     "active_at_horizon": active,
@@ -121,7 +118,9 @@ def breach_run_table(
             if run == "rational":
                 d = fractions["rational"] - fractions["apollonius_center"]
                 row.update(
-                    paired_difference=float(d.mean()), paired_ci95=_ci95(d), differing_trials=int((d != 0).sum())
+                    paired_difference=float(d.mean()),
+                    paired_ci95=sample_half_width(d),
+                    differing_trials=int((d != 0).sum()),
                 )
             rows.append(row)
     return pd.DataFrame(rows)

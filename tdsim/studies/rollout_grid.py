@@ -23,6 +23,7 @@ from typing import Any
 
 import pandas as pd
 
+from tdsim.analysis.summaries import Z95
 from tdsim.engine import run_trial
 from tdsim.engine.decisions import Announcement, DecisionContext
 from tdsim.io.trial_specs import cell_spec, trial_rng
@@ -155,7 +156,7 @@ def _row(policy: str, runs: list[tuple[float, Timed]], base: list[float] | None,
         diffs = [f - e for f, e in zip(fractions, base, strict=True)]
         mean = sum(diffs) / n
         sd = math.sqrt(sum((d - mean) ** 2 for d in diffs) / (n - 1)) if n > 1 else math.nan
-        ci = 1.96 * sd / math.sqrt(n) if n > 1 else math.nan
+        ci = Z95 * sd / math.sqrt(n) if n > 1 else math.nan
     seconds, decisions = sum(t.seconds for _, t in runs), sum(t.decisions for _, t in runs)
     return {
         **keys,

@@ -21,6 +21,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from tdsim.analysis.summaries import sample_half_width
 from tdsim.engine import EngineOptions, TrialSpec, run_trial
 from tdsim.io.scenario import load_scenario
 from tdsim.io.trial_specs import cell_spec, trial_rng
@@ -34,10 +35,6 @@ FIG5_COUNTS = (5, 20, 50, 200)
 MAP_COUNT = 200
 """N of the maps' eq. 13 and of their simulated trials (Fig. 5's 200 arrivals)."""
 SEED = 2022
-
-
-def _ci95(x: np.ndarray) -> float:
-    return 1.96 * float(x.std(ddof=1)) / math.sqrt(len(x)) if len(x) > 1 else math.nan
 
 
 # --------------------------------------------------------------------------------------
@@ -102,7 +99,7 @@ def fig5_comparison(
                     "n": n,
                     "trials": trials,
                     "simulated": float(x.mean()),
-                    "ci95": _ci95(x),
+                    "ci95": sample_half_width(x),
                     "eq13": seq.expected_percentage(p, n),
                     "p_star": p,
                 }
@@ -112,7 +109,7 @@ def fig5_comparison(
         for n in counts:
             d = 100.0 * (captured["safe"][:, :n].mean(axis=1) - captured["eq8"][:, :n].mean(axis=1))
             by_count.loc[by_count["n"] == n, "safe_minus_eq8"] = float(d.mean())
-            by_count.loc[by_count["n"] == n, "safe_minus_eq8_ci95"] = _ci95(d)
+            by_count.loc[by_count["n"] == n, "safe_minus_eq8_ci95"] = sample_half_width(d)
     by_count.attrs["eq14"] = seq.expected_percentage_infinite(p)
     return by_count, pd.DataFrame(chain)
 
@@ -242,7 +239,7 @@ def simulated_map(
                     p_star=p,
                     eq13=seq.expected_percentage(p, count),
                     simulated=float(pct.mean()),
-                    ci95=_ci95(pct),
+                    ci95=sample_half_width(pct),
                     wall_seconds=time.perf_counter() - t0,
                 )
             rows.append(row)

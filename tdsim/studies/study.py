@@ -34,6 +34,7 @@ from typing import Any
 
 import pandas as pd
 
+from tdsim.analysis.summaries import Z95, mean_ci95
 from tdsim.studies.progress import Reporter
 from tdsim.studies.study_offline import gap_table, instance_horizon, offline_table, value_of_information
 from tdsim.studies.study_rows import Row, StrategyFactory, evaluate_rows, rollout_factory, warning_supported
@@ -94,13 +95,6 @@ QUICK: dict[str, Any] = {
     "offline": {"periods": [2.0, 4.0, 8.0, 12.0], "arrivals": 8, "trials": 3, "limit": 10.0},
 }
 SIZES = {"quick": QUICK, "medium": MEDIUM, "full": FULL}
-
-
-def ci95(x: pd.Series) -> tuple[float, float, int]:
-    """Mean and 95% normal half-width over trials (NaN half-width for one trial)."""
-    n = int(x.count())
-    sd = float(x.std()) if n > 1 else math.nan
-    return float(x.mean()), 1.96 * sd / math.sqrt(n) if n > 1 else math.nan, n
 
 
 def run_study(
@@ -318,8 +312,8 @@ def tuning_tables(tune: Path) -> dict[str, pd.DataFrame]:
         m["diff"] = m["capture_fraction"] - m["ref"]
         rows = []
         for (period, value), g in m.groupby(["period", col]):
-            mean, ci, n = ci95(g["capture_fraction"])
-            dmean, dci, _ = ci95(g["diff"])
+            mean, ci, n = mean_ci95(g["capture_fraction"])
+            dmean, dci, _ = mean_ci95(g["diff"])
             rows.append(
                 {"period": period, col: value, "n": n, "mean": mean, "ci95": ci, "diff": dmean, "diff_ci95": dci}
             )
@@ -362,9 +356,9 @@ def _paired(df: pd.DataFrame, label: str, process: str, ref: str = "earliest_bre
 
 
 def _half_width(g: Any) -> pd.Series:
-    """The 95% normal half-width of each group (NaN for one trial), as in `ci95`."""
+    """The 95% normal half-width of each group (NaN for one trial), as in `mean_ci95`."""
     n = g.count()
-    return (1.96 * g.std() / n.pow(0.5)).where(n > 1)
+    return (Z95 * g.std() / n.pow(0.5)).where(n > 1)
 
 
 def study_tables(evaluation: pd.DataFrame, tune: dict[str, pd.DataFrame], periods: list[float]) -> dict[str, Any]:

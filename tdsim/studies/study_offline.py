@@ -33,6 +33,8 @@ from typing import Any
 
 import pandas as pd
 
+from tdsim.analysis.summaries import mean_ci95
+
 SEED = 2023
 """The evaluation seed (the study's)."""
 WARNINGS = (0.0, 1.0, 2.0, 4.0)
@@ -127,10 +129,8 @@ def offline_table(
 
 
 def _mean_ci(x: pd.Series) -> tuple[float, float]:
-    n = int(x.count())
-    if n == 0:
-        return math.nan, math.nan
-    return float(x.mean()), (1.96 * float(x.std()) / math.sqrt(n) if n > 1 else math.nan)
+    mean, half, _ = mean_ci95(x)
+    return mean, half
 
 
 def _per_trial(policies: pd.DataFrame, period: float, label: str, warning: float) -> pd.Series:

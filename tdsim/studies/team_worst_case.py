@@ -32,6 +32,8 @@ from typing import TYPE_CHECKING, Any
 
 import pandas as pd
 
+from tdsim.analysis.summaries import Z95, load
+
 if TYPE_CHECKING:
     from tdsim.io.scenario import Plan
 
@@ -98,8 +100,6 @@ def one_defender_necessary_period(params: Any, radii: int = 41, candidates: int 
 
 def _condition(out: Path, uniform: pd.DataFrame) -> pd.DataFrame:
     """The trials of every condition the folder holds, one ``condition`` column (uniform, adversarial, lure)."""
-    from tdsim.analysis.summaries import load
-
     parts = [uniform[uniform["assignment"] == ASSIGNMENT].assign(condition="uniform")]
     for name, folder in (("adversarial", ADVERSARIAL), ("lure", LURE)):
         if (out / folder / "trials").is_dir():
@@ -116,7 +116,7 @@ def _stats(df: pd.DataFrame) -> pd.DataFrame:
         lost=("n_breached", "sum"),
         escaped=("n_escaped", "sum"),
     ).reset_index()
-    res["ci95"] = 1.96 * res["sd"] / res["n"].pow(0.5)
+    res["ci95"] = Z95 * res["sd"] / res["n"].pow(0.5)
     res["full"] = (res["lost"] == 0) & (res["escaped"] == 0)
     return res
 
@@ -133,7 +133,7 @@ def _paired(df: pd.DataFrame, condition: str) -> pd.DataFrame:
     m["diff"] = m["capture_fraction_a"] - m["capture_fraction_u"]
     g = m.groupby(["team_size", "period"], sort=True)["diff"]
     res = g.agg(["count", "mean", "std"]).reset_index()
-    res["ci95"] = 1.96 * res["std"] / res["count"].pow(0.5)
+    res["ci95"] = Z95 * res["std"] / res["count"].pow(0.5)
     return res
 
 
