@@ -530,8 +530,7 @@ class Game:
         if len(self.defenders) > 1 and plan.method != "contact":
             # a flight that a teammate's reserved intruder would sense first is not flown (`idle_paths.blocking`)
             now = self.env.now
-            t_free = blocking(self, d, it.id, plan_on_clock(plan, now)[0], now)
-            if t_free == t_free:
+            if blocking(self, d, it.id, plan_on_clock(plan, now)[0], now):
                 return None
         return plan
 

@@ -11,8 +11,8 @@ sensing disc before t_e (+ `SLACK`), checked exactly with the engine's contact k
 * **Engagement flights** (`blocking`): a plan whose flight (its legs to the planned engagement, then its
   planned chase leg to the capture point) meets a reserved intruder is not available at this epoch: the
   engine's solve (`tdsim.engine.game.Game.solve`) reports the intruder not capturable by this defender
-  now, so the strategy or the team rule chooses another intruder or defender. The defender decides again
-  at the latest t_e among the reserved intruders that plan met (by then they are engaged). A plan that
+  now, so the strategy or the team rule chooses another intruder or defender. An idle defender decides
+  again when the first reservation ends (`decide_again_at`: by then that intruder is engaged). A plan that
   starts with the defender already in contact (``method: contact``) is not checked.
 * **Idle flights** (`guard`): an idle flight (its leg, then holding at its end) that meets a reserved
   intruder is replaced by the shortest safe *visible* flight when the leg flies inward (its end E is
@@ -103,17 +103,14 @@ def reserved(
     return out
 
 
-def blocking(game: Game, d: Defender, target: int, legs: list[Leg], now: float) -> float:
-    """The engagement rule: the latest planned instant of the reserved intruders ``d``'s engagement flight
-    ``legs`` (toward ``target``) meets; nan when it meets none (the plan may be flown). The reservations of
+def blocking(game: Game, d: Defender, target: int, legs: list[Leg], now: float) -> bool:
+    """The engagement rule: does ``d``'s engagement flight ``legs`` (toward ``target``) meet a reserved
+    intruder (then the plan is not flown at this epoch)? The reservations of
     teammates deciding in the same team epoch do not count (`tdsim.engine.epochs.Epochs.deciding`): the
     decisions of one epoch are made together, so a plan does not depend on the order in which the epoch
     commits its answers (or on whether an outside decider answers it)."""
     blocks = reserved(game, d, target, game.epochs.deciding(now))
-    if not blocks:
-        return math.nan
-    met = _met(_Path(legs, d.speed), blocks, now)
-    return max(met) if met else math.nan
+    return bool(blocks) and bool(_met(_Path(legs, d.speed), blocks, now))
 
 
 def decide_again_at(game: Game, d: Defender) -> float:
